@@ -1,0 +1,1 @@
+//! Fortran-ABI BLAS/LAPACK symbols backed by faer. (Being written.)

@@ -1,0 +1,1 @@
+//! lmi (being written).

@@ -1,0 +1,316 @@
+//! The robot, the controller and the parameter box (DESIGN.md §1).
+//!
+//! Error in the robot frame `e = (e1, e2, e3)` (paper eq. (5)), scheduling
+//! parameters `θ = (v_ref, ω_ref, σ)` in the box
+//! `Θ = [μ, M_v] × [−M_ω, M_ω] × [−M_σ, M_σ]`, Fierro–Lewis law (7) and the
+//! closed loop `ė = f(θ, e) + g(θ)` of (8)–(10).
+
+use nalgebra::{Matrix3, Vector3};
+use thiserror::Error;
+
+/// A value that violates a documented rule of the model.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ModelError {
+    /// A number that must be finite is NaN or infinite.
+    #[error("{name} = {value} is not a finite number")]
+    NotFinite {
+        /// Name of the offending parameter.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A parameter outside its admissible range.
+    #[error("{name} = {value} violates the rule {rule}")]
+    OutOfRange {
+        /// Name of the offending parameter.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The rule it must satisfy, e.g. `k1 > 0`.
+        rule: &'static str,
+    },
+}
+
+fn finite(name: &'static str, value: f64) -> Result<f64, ModelError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(ModelError::NotFinite { name, value })
+    }
+}
+
+fn positive(name: &'static str, value: f64, rule: &'static str) -> Result<f64, ModelError> {
+    finite(name, value)?;
+    if value > 0.0 {
+        Ok(value)
+    } else {
+        Err(ModelError::OutOfRange { name, value, rule })
+    }
+}
+
+/// Gains of the Fierro–Lewis tracking law (7): `v_x = v_ref + k1 e1`,
+/// `ω = ω_ref + k2 e2 v_ref + k3 e3`. All three are positive and finite.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gains {
+    k1: f64,
+    k2: f64,
+    k3: f64,
+}
+
+impl Gains {
+    /// The paper's gains `k1 = 1, k2 = 22, k3 = 0.8`.
+    pub const PAPER: Gains = Gains {
+        k1: 1.0,
+        k2: 22.0,
+        k3: 0.8,
+    };
+
+    /// Validated gains: each must be finite and strictly positive.
+    pub fn new(k1: f64, k2: f64, k3: f64) -> Result<Self, ModelError> {
+        Ok(Gains {
+            k1: positive("k1", k1, "k1 > 0")?,
+            k2: positive("k2", k2, "k2 > 0")?,
+            k3: positive("k3", k3, "k3 > 0")?,
+        })
+    }
+    /// `k1`, the longitudinal gain.
+    pub fn k1(&self) -> f64 {
+        self.k1
+    }
+    /// `k2`, the lateral gain (multiplied by `v_ref`).
+    pub fn k2(&self) -> f64 {
+        self.k2
+    }
+    /// `k3`, the heading gain.
+    pub fn k3(&self) -> f64 {
+        self.k3
+    }
+
+    /// Control law (7): `(v_x, ω)` for reference inputs and error `e`.
+    pub fn control(&self, v_ref: f64, omega_ref: f64, e: &Vector3<f64>) -> (f64, f64) {
+        (
+            v_ref + self.k1 * e[0],
+            omega_ref + self.k2 * e[1] * v_ref + self.k3 * e[2],
+        )
+    }
+}
+
+/// The parameter box `Θ = [μ, M_v] × [−M_ω, M_ω] × [−M_σ, M_σ]` with
+/// `0 < μ ≤ M_v`, `M_ω ≥ 0`, `M_σ ≥ 0`, all finite.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParamBox {
+    mu: f64,
+    m_v: f64,
+    m_omega: f64,
+    m_sigma: f64,
+}
+
+impl ParamBox {
+    /// The box of the paper's reference trajectory (18) with `M_σ = 1`:
+    /// `μ = 0.1`, `M_v = 0.1 + 0.3π`, `M_ω = 0.7`, `M_σ = 1`.
+    pub fn paper() -> Self {
+        ParamBox {
+            mu: 0.1,
+            m_v: 0.1 + 0.3 * std::f64::consts::PI,
+            m_omega: 0.7,
+            m_sigma: 1.0,
+        }
+    }
+
+    /// Validated box. Rules: all finite, `0 < μ ≤ M_v`, `M_ω ≥ 0`, `M_σ ≥ 0`.
+    pub fn new(mu: f64, m_v: f64, m_omega: f64, m_sigma: f64) -> Result<Self, ModelError> {
+        positive("mu", mu, "0 < mu <= m_v")?;
+        finite("m_v", m_v)?;
+        if m_v < mu {
+            return Err(ModelError::OutOfRange {
+                name: "m_v",
+                value: m_v,
+                rule: "0 < mu <= m_v",
+            });
+        }
+        for (name, v, rule) in [
+            ("m_omega", m_omega, "m_omega >= 0"),
+            ("m_sigma", m_sigma, "m_sigma >= 0"),
+        ] {
+            finite(name, v)?;
+            if v < 0.0 {
+                return Err(ModelError::OutOfRange {
+                    name,
+                    value: v,
+                    rule,
+                });
+            }
+        }
+        Ok(ParamBox {
+            mu,
+            m_v,
+            m_omega,
+            m_sigma,
+        })
+    }
+
+    /// The same box with another `M_σ` (validated).
+    pub fn with_m_sigma(&self, m_sigma: f64) -> Result<Self, ModelError> {
+        ParamBox::new(self.mu, self.m_v, self.m_omega, m_sigma)
+    }
+
+    /// Lower bound `μ` of `v_ref`.
+    pub fn mu(&self) -> f64 {
+        self.mu
+    }
+    /// Upper bound `M_v` of `v_ref`.
+    pub fn m_v(&self) -> f64 {
+        self.m_v
+    }
+    /// Bound `M_ω` of `|ω_ref|`.
+    pub fn m_omega(&self) -> f64 {
+        self.m_omega
+    }
+    /// Bound `M_σ` of `|σ|`.
+    pub fn m_sigma(&self) -> f64 {
+        self.m_sigma
+    }
+    /// The perturbation bound `δ = w̄ = M_v M_σ` (‖g‖ ≤ δ).
+    pub fn delta(&self) -> f64 {
+        self.m_v * self.m_sigma
+    }
+
+    /// The 8 corners `(v_ref, ω_ref, σ)` of Θ in a fixed order
+    /// (v slowest, σ fastest; lower end first).
+    pub fn corners(&self) -> [Theta; 8] {
+        let mut out = [Theta::default(); 8];
+        let mut k = 0;
+        for v in [self.mu, self.m_v] {
+            for w in [-self.m_omega, self.m_omega] {
+                for s in [-self.m_sigma, self.m_sigma] {
+                    out[k] = Theta {
+                        v_ref: v,
+                        omega_ref: w,
+                        sigma: s,
+                    };
+                    k += 1;
+                }
+            }
+        }
+        out
+    }
+
+    /// Whether `θ` lies in the box (closed).
+    pub fn contains(&self, th: &Theta) -> bool {
+        th.v_ref >= self.mu
+            && th.v_ref <= self.m_v
+            && th.omega_ref.abs() <= self.m_omega
+            && th.sigma.abs() <= self.m_sigma
+    }
+}
+
+/// One value of the scheduling parameters `θ = (v_ref, ω_ref, σ)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Theta {
+    /// Reference forward speed.
+    pub v_ref: f64,
+    /// Reference angular speed.
+    pub omega_ref: f64,
+    /// Lateral slip parameter, `v_y = σ v_x`.
+    pub sigma: f64,
+}
+
+/// Nominal closed loop `f(θ, e)` of (9).
+pub fn f(gains: &Gains, th: &Theta, e: &Vector3<f64>) -> Vector3<f64> {
+    let (k1, k2, k3) = (gains.k1, gains.k2, gains.k3);
+    let omega = th.omega_ref + k2 * e[1] * th.v_ref + k3 * e[2];
+    Vector3::new(
+        -k1 * e[0] + e[1] * omega + th.v_ref * (e[2].cos() - 1.0),
+        -e[0] * (omega + k1 * th.sigma) + th.v_ref * e[2].sin(),
+        -k2 * e[1] * th.v_ref - k3 * e[2],
+    )
+}
+
+/// Nonvanishing perturbation `g(θ) = (0, −v_ref σ, 0)` of (10).
+pub fn g(th: &Theta) -> Vector3<f64> {
+    Vector3::new(0.0, -th.v_ref * th.sigma, 0.0)
+}
+
+/// Full closed loop `ė = f(θ, e) + g(θ)`.
+pub fn error_rhs(gains: &Gains, th: &Theta, e: &Vector3<f64>) -> Vector3<f64> {
+    f(gains, th, e) + g(th)
+}
+
+/// Jacobian `∂f/∂e` at `e = 0`, the paper's (15):
+/// `[[−k1, ω_ref, 0], [−k1 σ − ω_ref, 0, v_ref], [0, −k2 v_ref, −k3]]`.
+pub fn linearization(gains: &Gains, th: &Theta) -> Matrix3<f64> {
+    Matrix3::new(
+        -gains.k1,
+        th.omega_ref,
+        0.0,
+        -gains.k1 * th.sigma - th.omega_ref,
+        0.0,
+        th.v_ref,
+        0.0,
+        -gains.k2 * th.v_ref,
+        -gains.k3,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rejects_bad_gains_with_named_rule() {
+        let e = Gains::new(1.0, -2.0, 0.8).unwrap_err();
+        assert_eq!(e.to_string(), "k2 = -2 violates the rule k2 > 0");
+        let e = Gains::new(f64::NAN, 2.0, 0.8).unwrap_err();
+        assert_eq!(e.to_string(), "k1 = NaN is not a finite number");
+    }
+
+    #[test]
+    fn rejects_mu_above_mv() {
+        let e = ParamBox::new(0.7, 0.6, 0.0, 0.1).unwrap_err();
+        assert_eq!(e.to_string(), "m_v = 0.6 violates the rule 0 < mu <= m_v");
+        assert!(ParamBox::new(0.0, 0.6, 0.0, 0.1).is_err());
+        assert!(ParamBox::new(0.1, 0.6, -0.1, 0.1).is_err());
+        assert!(ParamBox::new(0.1, 0.6, 0.1, f64::INFINITY).is_err());
+    }
+
+    #[test]
+    fn linearization_matches_finite_differences_of_f() {
+        let gains = Gains::new(1.3, 7.0, 0.9).unwrap();
+        let th = Theta {
+            v_ref: 0.7,
+            omega_ref: -0.3,
+            sigma: 0.4,
+        };
+        let a = linearization(&gains, &th);
+        let h = 1e-6;
+        for j in 0..3 {
+            let mut ep = Vector3::zeros();
+            ep[j] = h;
+            let col = (f(&gains, &th, &ep) - f(&gains, &th, &(-ep))) / (2.0 * h);
+            for i in 0..3 {
+                assert!((col[i] - a[(i, j)]).abs() < 1e-8, "entry ({i},{j})");
+            }
+        }
+    }
+
+    #[test]
+    fn f_vanishes_at_origin_and_g_is_lateral() {
+        let th = Theta {
+            v_ref: 0.5,
+            omega_ref: 0.2,
+            sigma: -0.3,
+        };
+        assert_eq!(f(&Gains::PAPER, &th, &Vector3::zeros()), Vector3::zeros());
+        assert_eq!(g(&th), Vector3::new(0.0, 0.15, 0.0));
+    }
+
+    #[test]
+    fn corners_cover_the_box() {
+        let b = ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap();
+        let c = b.corners();
+        assert_eq!(c.len(), 8);
+        assert!(c.iter().all(|t| b.contains(t)));
+        assert_eq!(c[0], Theta { v_ref: 0.1, omega_ref: -0.7, sigma: -0.1 });
+        assert_eq!(c[7], Theta { v_ref: 0.6, omega_ref: 0.7, sigma: 0.1 });
+    }
+}
