@@ -1,6 +1,75 @@
-//! Command-line interface (being written).
+//! Command-line interface: the only module that knows clap, stdout and exit codes.
+//!
+//! Exit codes (as ripgrep): 0 = yes (certificate found, certificate valid, run finished),
+//! 1 = the answer is no (no certificate exists, a claim fails, a bound was broken),
+//! 2 = bad input or I/O error (one line on stderr naming the value and the rule).
 
-/// Runs the CLI; returns the process exit code.
-pub fn main() -> std::process::ExitCode {
-    std::process::ExitCode::SUCCESS
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// slipcert: computable robustness certificates for a differential-drive robot under lateral slip.
+#[derive(Debug, Parser)]
+#[command(name = "slipcert", version, about, long_about = None)]
+pub struct Cli {
+    /// The subcommand to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Placeholder until the subcommands land.
+    Version,
+}
+
+/// Parses the command line, runs the subcommand and maps the outcome to an exit code.
+/// Errors (bad input, I/O) print one line `error: …` on stderr and exit 2.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            return match e.kind() {
+                ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+                    let _ = e.print();
+                    ExitCode::SUCCESS
+                }
+                _ => {
+                    // clap's own message is several lines; keep the first (it names the value and the rule).
+                    let msg = e.to_string();
+                    let line = msg.lines().next().unwrap_or("invalid arguments");
+                    eprintln!("{line}");
+                    ExitCode::from(2)
+                }
+            };
+        }
+    };
+    match run(&cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {}", one_line(&e));
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Flattens an error chain into one line: `outer: inner: …`.
+fn one_line(e: &anyhow::Error) -> String {
+    e.chain()
+        .map(|c| c.to_string())
+        .collect::<Vec<_>>()
+        .join(": ")
+        .replace('\n', " ")
+}
+
+/// Dispatches a parsed command line. `Ok(code)` carries 0 or 1; `Err` is bad input / I/O (exit 2).
+pub fn run(cli: &Cli) -> anyhow::Result<ExitCode> {
+    match &cli.command {
+        Command::Version => {
+            println!("slipcert {}", env!("CARGO_PKG_VERSION"));
+            Ok(ExitCode::SUCCESS)
+        }
+    }
 }
