@@ -4,6 +4,8 @@
 //! 1 = the answer is no (no certificate exists, a claim fails, a bound was broken),
 //! 2 = bad input or I/O error (one line on stderr naming the value and the rule).
 
+pub mod io;
+
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
