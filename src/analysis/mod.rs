@@ -1,1 +1,3 @@
-//! analysis (being written).
+//! Analyses built on certificates and simulations: admissibility frontiers.
+
+pub mod frontier;

@@ -1,1 +1,17 @@
-//! certificate (being written).
+//! Certificates: how they are found, what they claim, how they are written and how they
+//! are checked exactly.
+//!
+//! * [`lemma1`] — the Lemma 1 search (existence SDP, κ search, back-off, self-check);
+//! * [`file`] — the JSON format (`slipcert-certificate/1`);
+//! * [`verify`] — the exact re-check used by `slipcert verify` and by every export;
+//! * [`exact`] — exact rational arithmetic (LDLᵀ definiteness, sound square roots and
+//!   trigonometric bounds).
+
+pub mod exact;
+pub mod file;
+pub mod lemma1;
+pub mod verify;
+
+pub use file::Certificate;
+pub use lemma1::{certify, Lemma1Config, Lemma1Outcome};
+pub use verify::{verify_certificate, VerifyReport};

@@ -4,7 +4,9 @@
 //! 1 = the answer is no (no certificate exists, a claim fails, a bound was broken),
 //! 2 = bad input or I/O error (one line on stderr naming the value and the rule).
 
+pub mod certify;
 pub mod io;
+pub mod verify;
 
 use std::process::ExitCode;
 
@@ -22,8 +24,10 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Placeholder until the subcommands land.
-    Version,
+    /// Search a Lemma 1 certificate (common quadratic Lyapunov function) for a box.
+    Certify(certify::CertifyArgs),
+    /// Re-check a certificate file exactly (rational arithmetic).
+    Verify(verify::VerifyArgs),
 }
 
 /// Parses the command line, runs the subcommand and maps the outcome to an exit code.
@@ -69,9 +73,7 @@ fn one_line(e: &anyhow::Error) -> String {
 /// Dispatches a parsed command line. `Ok(code)` carries 0 or 1; `Err` is bad input / I/O (exit 2).
 pub fn run(cli: &Cli) -> anyhow::Result<ExitCode> {
     match &cli.command {
-        Command::Version => {
-            println!("slipcert {}", env!("CARGO_PKG_VERSION"));
-            Ok(ExitCode::SUCCESS)
-        }
+        Command::Certify(a) => certify::run(a),
+        Command::Verify(a) => verify::run(a),
     }
 }

@@ -1,1 +1,147 @@
-//! embedding (being written).
+//! Polytopic models ("embeddings") of the nominal error dynamics `ė = f(θ, e)`
+//! (DESIGN.md §2).
+//!
+//! An embedding is a finite list of vertex matrices `A_j` together with the domain on which
+//! `f(θ, e) ∈ conv{A_j e}` holds for every admissible `θ`. A quadratic Lyapunov inequality
+//! checked at every vertex then holds for every `θ(t)` in the box and every `e` in the domain.
+//!
+//! * [`Embedding::E0`] — the linearization (15) at `e = 0`, affine in `θ`: its 8 vertices are
+//!   the images of the 8 corners of Θ. Its conclusions are about the *linearized* system and
+//!   hold for the robot only near `e = 0`: every E0 result is labelled `local`.
+//!
+//! The vertex formulas are written once, generically over the number type
+//! ([`Field`]), so that the SDP builder (f64) and the exact verifier (rationals) use the
+//! same algebra.
+
+use std::ops::{Add, Mul, Neg, Sub};
+
+use nalgebra::Matrix3;
+
+use crate::model::{Gains, ParamBox};
+
+/// The arithmetic the vertex formulas need: implemented by `f64` and by exact rationals.
+pub trait Field:
+    Clone + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
+{
+    /// The additive identity.
+    fn zero() -> Self;
+}
+
+impl Field for f64 {
+    fn zero() -> Self {
+        0.0
+    }
+}
+
+impl Field for num_rational::BigRational {
+    fn zero() -> Self {
+        num_traits::Zero::zero()
+    }
+}
+
+/// Which polytopic model of `f` a certificate is built on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Embedding {
+    /// Linearization at `e = 0` (the paper's (15)); results are local.
+    E0,
+}
+
+impl Embedding {
+    /// Name used on the command line and in JSON (`"e0"`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Embedding::E0 => "e0",
+        }
+    }
+
+    /// The validity label results of this embedding carry (`"local"` for E0).
+    pub fn validity(&self) -> &'static str {
+        match self {
+            Embedding::E0 => "local",
+        }
+    }
+}
+
+/// The E0 vertex `A(θ) = [[−k1, ω, 0], [−k1 σ − ω, 0, v], [0, −k2 v, −k3]]` (row-major),
+/// for any number type.
+pub fn e0_vertex<T: Field>(k1: &T, k2: &T, k3: &T, v: &T, w: &T, s: &T) -> [[T; 3]; 3] {
+    let z = T::zero();
+    [
+        [-k1.clone(), w.clone(), z.clone()],
+        [-(k1.clone() * s.clone()) - w.clone(), z.clone(), v.clone()],
+        [z, -(k2.clone() * v.clone()), -k3.clone()],
+    ]
+}
+
+/// Corner values `(v, ω, σ)` of the box in the fixed order of [`ParamBox::corners`], generic
+/// over the number type: `(μ, M_v)`, `(M_ω)`, `(M_σ)` are supplied by the caller.
+pub fn box_corners<T: Field>(mu: &T, m_v: &T, m_omega: &T, m_sigma: &T) -> Vec<[T; 3]> {
+    let mut out = Vec::with_capacity(8);
+    for v in [mu.clone(), m_v.clone()] {
+        for w in [-m_omega.clone(), m_omega.clone()] {
+            for s in [-m_sigma.clone(), m_sigma.clone()] {
+                out.push([v.clone(), w.clone(), s]);
+            }
+        }
+    }
+    out
+}
+
+/// The 8 E0 vertex matrices of a box, in the order of [`ParamBox::corners`].
+pub fn e0_vertices(gains: &Gains, pbox: &ParamBox) -> Vec<Matrix3<f64>> {
+    let (k1, k2, k3) = (gains.k1(), gains.k2(), gains.k3());
+    box_corners(&pbox.mu(), &pbox.m_v(), &pbox.m_omega(), &pbox.m_sigma())
+        .iter()
+        .map(|[v, w, s]| {
+            let a = e0_vertex(&k1, &k2, &k3, v, w, s);
+            Matrix3::from_fn(|i, j| a[i][j])
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::linearization;
+
+    #[test]
+    fn e0_vertices_are_the_linearization_at_the_corners() {
+        let g = Gains::new(1.0, 22.0, 0.8).unwrap();
+        let b = ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap();
+        let vs = e0_vertices(&g, &b);
+        for (a, th) in vs.iter().zip(b.corners()) {
+            assert_eq!(*a, linearization(&g, &th));
+        }
+    }
+
+    /// A(θ) is affine in θ, so every interior θ gives a matrix in the vertices' convex hull
+    /// with the trilinear weights of θ in the box.
+    #[test]
+    fn interior_parameters_are_convex_combinations_of_vertices() {
+        let g = Gains::PAPER;
+        let b = ParamBox::paper();
+        let vs = e0_vertices(&g, &b);
+        let th = crate::model::Theta {
+            v_ref: 0.37,
+            omega_ref: -0.21,
+            sigma: 0.66,
+        };
+        let lam = |x: f64, lo: f64, hi: f64| (x - lo) / (hi - lo);
+        let (lv, lw, ls) = (
+            lam(th.v_ref, b.mu(), b.m_v()),
+            lam(th.omega_ref, -b.m_omega(), b.m_omega()),
+            lam(th.sigma, -b.m_sigma(), b.m_sigma()),
+        );
+        let mut hull = Matrix3::zeros();
+        let mut k = 0;
+        for wv in [1.0 - lv, lv] {
+            for ww in [1.0 - lw, lw] {
+                for ws in [1.0 - ls, ls] {
+                    hull += vs[k] * (wv * ww * ws);
+                    k += 1;
+                }
+            }
+        }
+        assert!((hull - linearization(&g, &th)).abs().max() < 1e-14);
+    }
+}

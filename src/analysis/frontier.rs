@@ -1,0 +1,115 @@
+//! Admissibility frontiers: the largest value of one box parameter for which a certificate
+//! exists, by bisection.
+//!
+//! Certificate existence is monotone in the box (a certificate for a box is one for every
+//! sub-box), so bisection on a parameter that only widens the box brackets the frontier:
+//! `certified` is a value with a certificate (exactly verified), `refuted` one without.
+//! A solver failure inside the search is reported, never counted as "no certificate".
+
+/// What a single probe of the frontier found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Probe {
+    /// A certificate exists (and passed the exact check).
+    Certified,
+    /// Clarabel proved that no certificate of this kind exists.
+    Refuted,
+    /// The solver failed; neither was established.
+    Inconclusive,
+}
+
+/// The bracket found by [`bisect`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frontier {
+    /// Largest value with a certificate (`None`: not even the lower end).
+    pub certified: Option<f64>,
+    /// Smallest value proven to have none (`None`: not even the upper end).
+    pub refuted: Option<f64>,
+    /// Values at which the solver failed (skipped).
+    pub inconclusive: Vec<f64>,
+    /// Number of probes made.
+    pub probes: usize,
+}
+
+/// Bisection on `[lo, hi]` until the bracket is narrower than `rel_tol · hi`.
+/// `probe` is called with increasing confidence near the frontier; inconclusive probes are
+/// treated as "not certified" for the bracket but listed.
+pub fn bisect<E>(
+    lo: f64,
+    hi: f64,
+    rel_tol: f64,
+    mut probe: impl FnMut(f64) -> Result<Probe, E>,
+) -> Result<Frontier, E> {
+    let mut out = Frontier {
+        certified: None,
+        refuted: None,
+        inconclusive: Vec::new(),
+        probes: 0,
+    };
+    let mut record = |x: f64, out: &mut Frontier| -> Result<bool, E> {
+        out.probes += 1;
+        Ok(match probe(x)? {
+            Probe::Certified => {
+                out.certified = Some(x);
+                true
+            }
+            Probe::Refuted => {
+                out.refuted = Some(x);
+                false
+            }
+            Probe::Inconclusive => {
+                out.inconclusive.push(x);
+                false
+            }
+        })
+    };
+    if record(hi, &mut out)? {
+        return Ok(out);
+    }
+    if !record(lo, &mut out)? {
+        return Ok(out);
+    }
+    let (mut a, mut b) = (lo, hi);
+    while b - a > rel_tol * hi.abs().max(f64::MIN_POSITIVE) {
+        let m = 0.5 * (a + b);
+        if record(m, &mut out)? {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn brackets_a_threshold() {
+        let f = bisect(0.0, 1.0, 1e-6, |x| {
+            Ok::<_, ()>(if x <= 0.3 { Probe::Certified } else { Probe::Refuted })
+        })
+        .unwrap();
+        let (c, r) = (f.certified.unwrap(), f.refuted.unwrap());
+        assert!(c <= 0.3 && r > 0.3 && r - c <= 1e-6);
+    }
+
+    #[test]
+    fn inconclusive_is_listed_not_refuted() {
+        let f = bisect(0.0, 1.0, 1e-3, |x| {
+            Ok::<_, ()>(if x <= 0.5 { Probe::Certified } else { Probe::Inconclusive })
+        })
+        .unwrap();
+        assert_eq!(f.refuted, None);
+        assert!(!f.inconclusive.is_empty());
+        assert!(f.certified.unwrap() > 0.49);
+    }
+
+    #[test]
+    fn whole_interval_certified_or_refuted() {
+        let f = bisect(0.0, 1.0, 1e-3, |_| Ok::<_, ()>(Probe::Certified)).unwrap();
+        assert_eq!((f.certified, f.refuted, f.probes), (Some(1.0), None, 1));
+        let f = bisect(0.1, 1.0, 1e-3, |_| Ok::<_, ()>(Probe::Refuted)).unwrap();
+        assert_eq!((f.certified, f.refuted, f.probes), (None, Some(0.1), 2));
+    }
+}

@@ -1,0 +1,521 @@
+//! Lemma 1 (Khalil, Lemma 9.2) certificates with a common quadratic Lyapunov function
+//! `V = eᵀPe` over the vertices of an embedding (DESIGN.md §3).
+//!
+//! Search:
+//! 1. *Existence* — `P ⪰ I`, `A_jᵀP + PA_j ⪯ −I` for all vertices, minimizing the `t` of
+//!    `P ⪯ tI`. This system is feasible exactly when a common quadratic Lyapunov function
+//!    (CQLF) exists (scale any strict solution). Primal infeasibility is Clarabel's
+//!    certificate that none exists; it is reported as such, with its dual ray as evidence.
+//! 2. *Quality* — ρ = (c3/c4)·sqrt(c1/c2) is scale-free in `P`; for fixed `κ` the SDP
+//!    `max c3  s.t. I ⪯ P ⪯ κI, A_jᵀP + PA_j ⪯ −c3 I` is solved, and `κ` is searched by golden
+//!    section on `log κ` for the largest ρ. One Clarabel problem is set up once and only its
+//!    right-hand side `b` changes between `κ` values.
+//! 3. *Export* — the constants are backed off (c1, c3 shrunk, c2 grown by a small relative
+//!    margin, derived numbers rounded in their sound direction) and the certificate is
+//!    checked by the exact verifier before it is returned; the margin grows until it passes.
+
+use nalgebra::{DMatrix, Matrix3};
+use thiserror::Error;
+
+use crate::embedding::{e0_vertices, Embedding};
+use crate::lmi::{LmiError, LmiProblem, MatExpr, SdpOutcome, SdpSolver, SdpStatus, SymVar};
+use crate::model::{Gains, ParamBox};
+
+use super::file::{Certificate, Domain, Lemma1Data, SolverInfo};
+
+/// Settings of a Lemma 1 search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lemma1Config {
+    /// The embedding whose vertices are used.
+    pub embedding: Embedding,
+    /// Radius `d` of the ball domain `D = {‖e‖ < d}` of Lemma 1.
+    pub domain: f64,
+    /// Lemma 1's `β ∈ (0, 1)`.
+    pub beta: f64,
+    /// Number of golden-section steps on `log κ` (each one SDP solve).
+    pub kappa_steps: usize,
+    /// Whether to record solve times (off for byte-reproducible output).
+    pub record_time: bool,
+}
+
+impl Default for Lemma1Config {
+    fn default() -> Self {
+        Lemma1Config {
+            embedding: Embedding::E0,
+            domain: 1.0,
+            beta: 0.9,
+            kappa_steps: 14,
+            record_time: true,
+        }
+    }
+}
+
+/// An input that violates a documented rule of the search.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum Lemma1Error {
+    /// A setting out of range.
+    #[error("{name} = {value} violates the rule {rule}")]
+    OutOfRange {
+        /// Name of the setting.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The rule.
+        rule: &'static str,
+    },
+    /// The LMI layer rejected the problem (non-finite data, for example).
+    #[error(transparent)]
+    Lmi(#[from] LmiError),
+}
+
+/// Evidence that no common quadratic Lyapunov function exists: Clarabel's certificate of
+/// primal infeasibility for `P ⪰ I, A_jᵀP + PA_j ⪯ −I`.
+///
+/// The certificate is a set of PSD matrices `Z_0` (for `P ⪰ I`) and `Z_j` (vertex `j`) with
+/// `Z_0 = Σ_j (A_j Z_j + Z_j A_jᵀ)` and `tr Z_0 + Σ_j tr Z_j > 0`; any such set proves
+/// infeasibility (Farkas). The numbers here say how well the returned ray satisfies that.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Infeasibility {
+    /// Clarabel's status name (`primal_infeasible` or `almost_primal_infeasible`).
+    pub status: &'static str,
+    /// `tr Z_0 + Σ tr Z_j` of the ray normalized to `max_j ‖Z_j‖ = 1`.
+    pub trace: f64,
+    /// `‖Z_0 − Σ_j (A_j Z_j + Z_j A_jᵀ)‖_max` of the normalized ray.
+    pub residual: f64,
+    /// Smallest eigenvalue over all blocks of the normalized ray (≥ −tolerance).
+    pub min_eigenvalue: f64,
+    /// Interior-point iterations.
+    pub iterations: u32,
+}
+
+/// Result of a Lemma 1 search. Outcomes, not errors.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Lemma1Outcome {
+    /// A certificate that has passed the exact check.
+    Certified(Box<Certificate>),
+    /// No common quadratic Lyapunov function exists for this box and embedding.
+    NoCertificate(Infeasibility),
+    /// The solver failed, or its answer could not be turned into an exactly verified
+    /// certificate. Neither existence nor non-existence is established.
+    Inconclusive {
+        /// What went wrong.
+        reason: String,
+    },
+}
+
+/// One solve of the fixed-κ quality SDP, reusing a Clarabel problem between κ values.
+struct KappaSdp {
+    solver: SdpSolver,
+    vertices: Vec<DMatrix<f64>>,
+    solves: u32,
+    iterations: u32,
+    time_s: f64,
+}
+
+/// `max c3 s.t. I ⪯ P ⪯ κI, A_jᵀP + PA_j + c3 I ⪯ 0`.
+fn kappa_problem(vertices: &[DMatrix<f64>], kappa: f64) -> (LmiProblem, SymVar, crate::lmi::ScalarVar) {
+    let mut p = LmiProblem::new();
+    let pv = p.symmetric(3);
+    let c3 = p.scalar();
+    let pe = MatExpr::sym(&pv);
+    p.psd(pe.clone().plus(&MatExpr::identity(3, -1.0)));
+    p.psd(MatExpr::identity(3, kappa).plus(&pe.clone().scaled(-1.0)));
+    for a in vertices {
+        p.nsd(
+            pe.clone()
+                .lyapunov(a)
+                .plus(&MatExpr::scalar_times(c3, DMatrix::identity(3, 3))),
+        );
+    }
+    p.minimize_term(c3, -1.0);
+    (p, pv, c3)
+}
+
+impl KappaSdp {
+    fn new(vertices: Vec<DMatrix<f64>>, kappa: f64) -> Result<Self, LmiError> {
+        let (p, _, _) = kappa_problem(&vertices, kappa);
+        Ok(KappaSdp {
+            solver: SdpSolver::new(&p.compile()?)?,
+            vertices,
+            solves: 0,
+            iterations: 0,
+            time_s: 0.0,
+        })
+    }
+
+    /// Solves at `κ`; returns the outcome with `P` and `c3`.
+    fn solve(&mut self, kappa: f64) -> Result<(SdpOutcome, DMatrix<f64>, f64), LmiError> {
+        let (p, pv, c3) = kappa_problem(&self.vertices, kappa);
+        self.solver.update(&p.compile()?)?;
+        let out = self.solver.solve();
+        self.solves += 1;
+        self.iterations += out.iterations;
+        self.time_s += out.solve_time_s;
+        let pm = out.sym_value(&pv);
+        let c = out.value(c3);
+        Ok((out, pm, c))
+    }
+}
+
+/// `ρ` of a solution: `(c3/(2 c2))·sqrt(c1/c2)` with `c1, c2` the extreme eigenvalues of `P`
+/// and `c3` the smallest eigenvalue of `−(A_jᵀP + PA_j)` over the vertices (all in f64).
+fn rho_of(p: &Matrix3<f64>, vertices: &[Matrix3<f64>]) -> (f64, f64, f64, f64) {
+    let ev = p.symmetric_eigenvalues();
+    let (c1, c2) = (ev.min(), ev.max());
+    let c3 = vertices
+        .iter()
+        .map(|a| (-(a.transpose() * p + p * a)).symmetric_eigenvalues().min())
+        .fold(f64::INFINITY, f64::min);
+    let rho = if c1 > 0.0 && c3 > 0.0 {
+        c3 / (2.0 * c2) * (c1 / c2).sqrt()
+    } else {
+        f64::NEG_INFINITY
+    };
+    (rho, c1, c2, c3)
+}
+
+fn to_m3(m: &DMatrix<f64>) -> Matrix3<f64> {
+    let s = Matrix3::from_fn(|i, j| m[(i, j)]);
+    (s + s.transpose()) * 0.5
+}
+
+/// The vertex matrices of `embedding` for this box.
+pub fn vertices(embedding: Embedding, gains: &Gains, pbox: &ParamBox) -> Vec<Matrix3<f64>> {
+    match embedding {
+        Embedding::E0 => e0_vertices(gains, pbox),
+    }
+}
+
+/// Runs the Lemma 1 search for a box (see the module docs for the three stages).
+pub fn certify(gains: &Gains, pbox: &ParamBox, cfg: &Lemma1Config) -> Result<Lemma1Outcome, Lemma1Error> {
+    if !(cfg.domain.is_finite() && cfg.domain > 0.0) {
+        return Err(Lemma1Error::OutOfRange {
+            name: "domain",
+            value: cfg.domain,
+            rule: "domain > 0 and finite",
+        });
+    }
+    if !(cfg.beta > 0.0 && cfg.beta < 1.0) {
+        return Err(Lemma1Error::OutOfRange {
+            name: "beta",
+            value: cfg.beta,
+            rule: "0 < beta < 1",
+        });
+    }
+    let verts = vertices(cfg.embedding, gains, pbox);
+    let dverts: Vec<DMatrix<f64>> = verts
+        .iter()
+        .map(|a| DMatrix::from_fn(3, 3, |i, j| a[(i, j)]))
+        .collect();
+
+    // 1. existence
+    let mut fp = LmiProblem::new();
+    let pv = fp.symmetric(3);
+    let t = fp.scalar();
+    let pe = MatExpr::sym(&pv);
+    fp.psd(pe.clone().plus(&MatExpr::identity(3, -1.0)));
+    fp.psd(MatExpr::scalar_times(t, DMatrix::identity(3, 3)).plus(&pe.clone().scaled(-1.0)));
+    for a in &dverts {
+        fp.nsd(pe.clone().lyapunov(a).plus(&MatExpr::identity(3, 1.0)));
+    }
+    fp.minimize_term(t, 1.0);
+    let compiled = fp.compile()?;
+    let mut solver = SdpSolver::new(&compiled)?;
+    let feas = solver.solve();
+    let mut iterations = feas.iterations;
+    let mut time_s = feas.solve_time_s;
+    let mut solves = 1u32;
+    let kappa0 = match feas.status {
+        SdpStatus::Solved { .. } => feas.value(t),
+        SdpStatus::PrimalInfeasible { .. } => {
+            return Ok(Lemma1Outcome::NoCertificate(infeasibility_evidence(
+                &fp, &feas, &dverts,
+            )));
+        }
+        other => {
+            return Ok(Lemma1Outcome::Inconclusive {
+                reason: format!("existence SDP ended with Clarabel status {}", other.name()),
+            })
+        }
+    };
+    let p_feas = to_m3(&feas.sym_value(&pv));
+
+    // 2. quality: golden section on log κ over [0, log κ0 + ln 1e3]
+    let mut best = (rho_of(&p_feas, &verts).0, p_feas);
+    let mut ks = KappaSdp::new(dverts.clone(), kappa0.max(1.0))?;
+    let mut eval = |log_k: f64, best: &mut (f64, Matrix3<f64>)| -> Result<f64, LmiError> {
+        let (out, pm, _c3) = ks.solve(log_k.exp())?;
+        if !out.status.is_solved() {
+            return Ok(f64::NEG_INFINITY);
+        }
+        let pm = to_m3(&pm);
+        let (rho, ..) = rho_of(&pm, &verts);
+        if rho > best.0 {
+            *best = (rho, pm);
+        }
+        Ok(rho)
+    };
+    let (mut lo, mut hi) = (0.0f64, kappa0.max(1.0).ln() + 1e3f64.ln());
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let mut x1 = hi - g * (hi - lo);
+    let mut x2 = lo + g * (hi - lo);
+    let mut f1 = eval(x1, &mut best)?;
+    let mut f2 = eval(x2, &mut best)?;
+    for _ in 2..cfg.kappa_steps {
+        if f1 >= f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - g * (hi - lo);
+            f1 = eval(x1, &mut best)?;
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + g * (hi - lo);
+            f2 = eval(x2, &mut best)?;
+        }
+    }
+    solves += ks.solves;
+    iterations += ks.iterations;
+    time_s += ks.time_s;
+
+    // 3. export with back-off, checked exactly
+    let solver_info = SolverInfo {
+        status: "solved".to_string(),
+        iterations,
+        solves,
+        solve_time_s: if cfg.record_time { Some(time_s) } else { None },
+    };
+    let p = best.1;
+    let mut margin = 1e-9;
+    let mut last_failure = String::new();
+    while margin <= 1e-3 {
+        match export(gains, pbox, cfg, &verts, &p, margin, &solver_info) {
+            Some(cert) => {
+                let report = super::verify::verify(&cert);
+                if report.is_valid() {
+                    return Ok(Lemma1Outcome::Certified(Box::new(cert)));
+                }
+                last_failure = report.first_failure().unwrap_or_default();
+            }
+            None => {
+                last_failure = "the solution is not a strict Lyapunov function in f64".into();
+                break;
+            }
+        }
+        margin *= 10.0;
+    }
+    Ok(Lemma1Outcome::Inconclusive {
+        reason: format!("no backed-off certificate passed the exact check ({last_failure})"),
+    })
+}
+
+/// Builds the exported certificate with relative back-off `margin`; `None` when the solution
+/// is not strictly feasible even in f64.
+fn export(
+    gains: &Gains,
+    pbox: &ParamBox,
+    cfg: &Lemma1Config,
+    verts: &[Matrix3<f64>],
+    p: &Matrix3<f64>,
+    margin: f64,
+    solver: &SolverInfo,
+) -> Option<Certificate> {
+    let (_, l1, l2, l3) = rho_of(p, verts);
+    if !(l1 > 0.0 && l3 > 0.0) {
+        return None;
+    }
+    let c1 = l1 * (1.0 - margin);
+    let c2 = l2 * (1.0 + margin);
+    let c3 = l3 * (1.0 - margin);
+    let c4 = 2.0 * c2;
+    let down = |x: f64| x * (1.0 - 8.0 * f64::EPSILON);
+    let up = |x: f64| x * (1.0 + 8.0 * f64::EPSILON);
+    let rho = down(c3 / c4 * (c1 / c2).sqrt());
+    let delta = up(pbox.delta());
+    let d = cfg.domain;
+    let beta = cfg.beta;
+    let delta_max = down(rho * beta * d);
+    let u_b = up(delta / (rho * beta));
+    let basin_radius = down((c1 / c2).sqrt() * d);
+    let decay_rate = down((1.0 - beta) * c3 / (2.0 * c2));
+    let lmi_margins: Vec<f64> = verts
+        .iter()
+        .map(|a| (-(a.transpose() * p + p * a)).symmetric_eigenvalues().min() - c3)
+        .collect();
+    Some(Certificate::lemma1(
+        gains,
+        pbox,
+        cfg.embedding,
+        Lemma1Data {
+            domain: Domain::Ball(d),
+            beta,
+            p: rows(p),
+            c1,
+            c2,
+            c3,
+            c4,
+            rho,
+            delta,
+            delta_max,
+            admissible: pbox.delta() < delta_max,
+            u_b,
+            basin_radius,
+            decay_rate,
+            vertices: verts.iter().map(rows).collect(),
+            backoff: margin,
+            p_eigenvalue_margins: [l1 - c1, c2 - l2],
+            lmi_margins,
+        },
+        solver.clone(),
+    ))
+}
+
+fn rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+    [
+        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
+        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
+        [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
+    ]
+}
+
+/// Summarizes Clarabel's infeasibility ray for the existence problem.
+fn infeasibility_evidence(problem: &LmiProblem, out: &SdpOutcome, verts: &[DMatrix<f64>]) -> Infeasibility {
+    // constraint order: [P − I ⪰ 0, tI − P ⪰ 0, −(AᵀP+PA) − I ⪰ 0 …]
+    let z0 = out.dual_block(problem, 0);
+    let zt = out.dual_block(problem, 1);
+    let zj: Vec<DMatrix<f64>> = (0..verts.len()).map(|k| out.dual_block(problem, k + 2)).collect();
+    let scale = zj
+        .iter()
+        .chain([&z0, &zt])
+        .map(|z| z.abs().max())
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    // Stationarity in P: Z0 − Zt − Σ (A Zj + Zj Aᵀ) = 0
+    let mut r = &z0 - &zt;
+    for (a, z) in verts.iter().zip(&zj) {
+        r -= a * z + z * a.transpose();
+    }
+    let min_eig = zj
+        .iter()
+        .chain([&z0, &zt])
+        .map(|z| z.clone().symmetric_eigenvalues().min())
+        .fold(f64::INFINITY, f64::min);
+    let trace = (z0.trace() + zj.iter().map(|z| z.trace()).sum::<f64>()) / scale;
+    Infeasibility {
+        status: out.status.name(),
+        trace,
+        residual: r.abs().max() / scale,
+        min_eigenvalue: min_eig / scale,
+        iterations: out.iterations,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::certificate::verify::verify;
+
+    fn reproducible() -> Lemma1Config {
+        Lemma1Config {
+            record_time: false,
+            ..Lemma1Config::default()
+        }
+    }
+
+    #[test]
+    fn paper_box_has_no_e0_cqlf() {
+        let b = ParamBox::new(0.1, 1.0425, 0.7, 1.0).unwrap();
+        match certify(&Gains::PAPER, &b, &reproducible()).unwrap() {
+            Lemma1Outcome::NoCertificate(ev) => {
+                assert!(ev.status.contains("primal_infeasible"));
+                // the Farkas ray is a real one: positive trace, small residual, PSD blocks
+                assert!(ev.trace > 0.0);
+                assert!(ev.residual < 1e-6, "{ev:?}");
+                assert!(ev.min_eigenvalue > -1e-6, "{ev:?}");
+            }
+            other => panic!("expected no certificate, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn straight_slow_box_is_certified_and_verifies() {
+        let b = ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap();
+        let cert = match certify(&Gains::PAPER, &b, &reproducible()).unwrap() {
+            Lemma1Outcome::Certified(c) => c,
+            other => panic!("expected a certificate, got {other:?}"),
+        };
+        assert_eq!(cert.validity, "local");
+        assert_eq!(cert.embedding, "e0");
+        let report = verify(&cert);
+        assert!(report.is_valid(), "{:?}", report.first_failure());
+        let c = cert.lemma1_claims().unwrap();
+        assert!(c.c1 > 0.0 && c.c3 > 0.0 && c.c2 >= c.c1);
+        // ρ is the certified quantity: recompute from the constants
+        let rho = c.c3 / c.c4 * (c.c1 / c.c2).sqrt();
+        assert!(c.rho <= rho && c.rho > 0.999 * rho);
+        assert!((c.u_b * c.rho * c.beta - b.delta()).abs() < 1e-12 * c.u_b.max(1.0));
+    }
+
+    /// ρ is scale-free in P and the κ search is golden section: a finer search must not
+    /// find a much better ρ than the default one (within 2%).
+    #[test]
+    fn kappa_search_is_converged() {
+        let b = ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap();
+        let rho_with = |steps| match certify(
+            &Gains::PAPER,
+            &b,
+            &Lemma1Config {
+                kappa_steps: steps,
+                ..reproducible()
+            },
+        )
+        .unwrap()
+        {
+            Lemma1Outcome::Certified(c) => c.lemma1_claims().unwrap().rho,
+            other => panic!("{other:?}"),
+        };
+        let (coarse, fine) = (rho_with(14), rho_with(40));
+        assert!(fine >= coarse * 0.999);
+        assert!(coarse >= fine * 0.98, "coarse {coarse} vs fine {fine}");
+    }
+
+    #[test]
+    fn same_input_gives_identical_certificates() {
+        let b = ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap();
+        let a = certify(&Gains::PAPER, &b, &reproducible()).unwrap();
+        let c = certify(&Gains::PAPER, &b, &reproducible()).unwrap();
+        match (a, c) {
+            (Lemma1Outcome::Certified(a), Lemma1Outcome::Certified(c)) => {
+                assert_eq!(a.to_json(), c.to_json())
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn bad_settings_are_errors_naming_the_rule() {
+        let b = ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap();
+        let e = certify(
+            &Gains::PAPER,
+            &b,
+            &Lemma1Config {
+                beta: 1.0,
+                ..reproducible()
+            },
+        )
+        .unwrap_err();
+        assert_eq!(e.to_string(), "beta = 1 violates the rule 0 < beta < 1");
+        let e = certify(
+            &Gains::PAPER,
+            &b,
+            &Lemma1Config {
+                domain: -1.0,
+                ..reproducible()
+            },
+        )
+        .unwrap_err();
+        assert_eq!(e.to_string(), "domain = -1 violates the rule domain > 0 and finite");
+    }
+}

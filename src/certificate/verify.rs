@@ -1,0 +1,464 @@
+//! Exact re-check of a certificate (DESIGN.md §6).
+//!
+//! Every claim is re-derived from the certificate's own inputs — gains, box, embedding,
+//! domain, `β`, `P` and the constants — in exact rational arithmetic: each f64 in the file is
+//! taken as the rational number it denotes. The vertex matrices are recomputed exactly
+//! (the listed ones are only compared with their f64 recomputation), each matrix inequality
+//! is decided by an exact LDLᵀ factorization, and each scalar claim by an exact comparison.
+//! Neither the SDP solver nor any floating-point eigen-solver is used.
+//!
+//! All matrix inequalities are checked *strictly* (positive definiteness), which is stronger
+//! than the non-strict statements of Lemma 1.
+
+use thiserror::Error;
+
+use super::exact::{self, QMat, Q};
+use super::file::{Certificate, Claims, Domain, Lemma1Claims, CONTROLLER};
+use crate::embedding::{box_corners, e0_vertex, e0_vertices, Embedding};
+use crate::model::{Gains, ParamBox};
+
+/// One checked claim.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Check {
+    /// What was checked, e.g. `vertex 3 LMI: A_3ᵀP + PA_3 ⪯ −c3 I`.
+    pub claim: String,
+    /// Whether it holds exactly.
+    pub passed: bool,
+    /// The exact margin or, for a failure, by how much it fails.
+    pub detail: String,
+}
+
+/// The outcome of a verification: every check, in order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct VerifyReport {
+    /// All checks performed.
+    pub checks: Vec<Check>,
+}
+
+impl VerifyReport {
+    /// True when every check passed.
+    pub fn is_valid(&self) -> bool {
+        !self.checks.is_empty() && self.checks.iter().all(|c| c.passed)
+    }
+
+    /// The failed checks.
+    pub fn failures(&self) -> impl Iterator<Item = &Check> {
+        self.checks.iter().filter(|c| !c.passed)
+    }
+
+    /// `claim: detail` of the first failed check.
+    pub fn first_failure(&self) -> Option<String> {
+        self.failures()
+            .next()
+            .map(|c| format!("{}: {}", c.claim, c.detail))
+    }
+
+    fn push(&mut self, claim: impl Into<String>, passed: bool, detail: impl Into<String>) {
+        self.checks.push(Check {
+            claim: claim.into(),
+            passed,
+            detail: detail.into(),
+        });
+    }
+}
+
+/// A certificate whose inputs are malformed (not a failed claim: the question cannot be
+/// asked). The CLI maps this to exit code 2.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum VerifyError {
+    /// An input value breaks a rule of the model.
+    #[error("invalid certificate input: {0}")]
+    Input(String),
+    /// Unknown controller or embedding.
+    #[error("unsupported {what} \"{value}\"")]
+    Unsupported {
+        /// Which field.
+        what: &'static str,
+        /// Its value.
+        value: String,
+    },
+}
+
+fn qf(x: f64, name: &str) -> Result<Q, VerifyError> {
+    exact::q(x).map_err(|_| VerifyError::Input(format!("{name} = {x} is not a finite number")))
+}
+
+/// Checks a certificate. `Err` only for malformed inputs; failed claims are in the report.
+pub fn verify_certificate(cert: &Certificate) -> Result<VerifyReport, VerifyError> {
+    if cert.controller != CONTROLLER {
+        return Err(VerifyError::Unsupported {
+            what: "controller",
+            value: cert.controller.clone(),
+        });
+    }
+    let embedding = match cert.embedding.as_str() {
+        "e0" => Embedding::E0,
+        other => {
+            return Err(VerifyError::Unsupported {
+                what: "embedding",
+                value: other.to_string(),
+            })
+        }
+    };
+    let g = cert.gains;
+    let gains = Gains::new(g.k1, g.k2, g.k3).map_err(|e| VerifyError::Input(e.to_string()))?;
+    let b = cert.param_box;
+    let pbox =
+        ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma).map_err(|e| VerifyError::Input(e.to_string()))?;
+    let mut report = VerifyReport::default();
+    report.push(
+        format!("validity label of embedding {}", embedding.name()),
+        cert.validity == embedding.validity(),
+        format!(
+            "certificate says \"{}\", embedding {} supports \"{}\"",
+            cert.validity,
+            embedding.name(),
+            embedding.validity()
+        ),
+    );
+    match &cert.claims {
+        Claims::Lemma1(c) => verify_lemma1(&gains, &pbox, embedding, c, &mut report)?,
+    }
+    Ok(report)
+}
+
+/// Convenience for the certificate search: verification of a certificate this crate made
+/// (inputs are valid by construction; a malformed one yields a failing report).
+pub fn verify(cert: &Certificate) -> VerifyReport {
+    match verify_certificate(cert) {
+        Ok(r) => r,
+        Err(e) => {
+            let mut r = VerifyReport::default();
+            r.push("well-formed inputs", false, e.to_string());
+            r
+        }
+    }
+}
+
+/// The exact vertex matrices of an embedding for the given inputs.
+fn exact_vertices(embedding: Embedding, gains: &Gains, pbox: &ParamBox) -> Result<Vec<QMat>, VerifyError> {
+    match embedding {
+        Embedding::E0 => {
+            let k1 = qf(gains.k1(), "k1")?;
+            let k2 = qf(gains.k2(), "k2")?;
+            let k3 = qf(gains.k3(), "k3")?;
+            let corners = box_corners(
+                &qf(pbox.mu(), "mu")?,
+                &qf(pbox.m_v(), "m_v")?,
+                &qf(pbox.m_omega(), "m_omega")?,
+                &qf(pbox.m_sigma(), "m_sigma")?,
+            );
+            Ok(corners
+                .iter()
+                .map(|[v, w, s]| {
+                    let a = e0_vertex(&k1, &k2, &k3, v, w, s);
+                    QMat::from_fn(3, 3, |i, j| a[i][j].clone())
+                })
+                .collect())
+        }
+    }
+}
+
+/// Describes a positive-definiteness test of `m` (claim text given); pushes the check.
+fn check_pd(report: &mut VerifyReport, claim: String, m: &QMat) {
+    match exact::check_positive_definite(m) {
+        Ok(exact::Definiteness::PositiveDefinite { min_pivot }) => {
+            report.push(claim, true, format!("smallest LDLᵀ pivot {}", exact::fmt_q(&min_pivot)));
+        }
+        Ok(exact::Definiteness::NotPositiveDefinite { index, pivot }) => {
+            let how = match exact::min_eigenvalue_bracket(m, 60) {
+                Ok(br) => format!(
+                    "; smallest eigenvalue in [{}, {}]",
+                    exact::fmt_q(&br.lo),
+                    exact::fmt_q(&br.hi)
+                ),
+                Err(_) => String::new(),
+            };
+            report.push(
+                claim,
+                false,
+                format!(
+                    "not positive definite: LDLᵀ pivot {} is {}{how}",
+                    index + 1,
+                    exact::fmt_q(&pivot)
+                ),
+            );
+        }
+        Err(e) => report.push(claim, false, e.to_string()),
+    }
+}
+
+/// `lhs ≤ rhs` exactly, reported with the relative gap.
+fn check_le(report: &mut VerifyReport, claim: &str, lhs: &Q, rhs: &Q, strict: bool) {
+    let ok = if strict { lhs < rhs } else { lhs <= rhs };
+    let (l, r) = (exact::to_f64(lhs), exact::to_f64(rhs));
+    let detail = if ok {
+        format!("{} {} {}", exact::fmt_q(lhs), if strict { "<" } else { "≤" }, exact::fmt_q(rhs))
+    } else {
+        let rel = if r != 0.0 { (l - r) / r.abs() } else { f64::INFINITY };
+        format!(
+            "fails: {} > {} (by {:.3e}, relative {:.3e})",
+            exact::fmt_q(lhs),
+            exact::fmt_q(rhs),
+            l - r,
+            rel
+        )
+    };
+    report.push(claim, ok, detail);
+}
+
+fn verify_lemma1(
+    gains: &Gains,
+    pbox: &ParamBox,
+    embedding: Embedding,
+    c: &Lemma1Claims,
+    report: &mut VerifyReport,
+) -> Result<(), VerifyError> {
+    let Domain::Ball(d) = c.domain;
+    if !(d.is_finite() && d > 0.0) {
+        return Err(VerifyError::Input(format!("domain radius {d} violates the rule d > 0")));
+    }
+    if !(c.beta > 0.0 && c.beta < 1.0) {
+        return Err(VerifyError::Input(format!("beta = {} violates the rule 0 < beta < 1", c.beta)));
+    }
+    let qd = qf(d, "domain")?;
+    let beta = qf(c.beta, "beta")?;
+    let c1 = qf(c.c1, "c1")?;
+    let c2 = qf(c.c2, "c2")?;
+    let c3 = qf(c.c3, "c3")?;
+    let c4 = qf(c.c4, "c4")?;
+    let rho = qf(c.rho, "rho")?;
+    let zero = Q::from_integer(0.into());
+    let one = Q::from_integer(1.into());
+    let two = Q::from_integer(2.into());
+
+    // Vertices: listed (f64) vs recomputed.
+    let listed_ok = c.vertices.len() == 8 && {
+        let f = e0_vertices(gains, pbox);
+        f.iter().zip(&c.vertices).all(|(a, l)| {
+            (0..3).all(|i| (0..3).all(|j| a[(i, j)].to_bits() == l[i][j].to_bits()))
+        })
+    };
+    report.push(
+        "listed vertex matrices are those of the stated gains and box",
+        listed_ok,
+        if listed_ok {
+            "8 vertices match".to_string()
+        } else {
+            "the listed vertices differ from the ones recomputed from gains and box".to_string()
+        },
+    );
+
+    // P
+    let mut pq = QMat::zeros(3, 3);
+    for i in 0..3 {
+        for j in 0..3 {
+            pq.set(i, j, qf(c.p[i][j], "p")?);
+        }
+    }
+    let sym = pq.is_symmetric();
+    report.push(
+        "P is symmetric",
+        sym,
+        match pq.first_asymmetry() {
+            None => "exactly".to_string(),
+            Some((i, j)) => format!(
+                "P[{i}][{j}] = {} but P[{j}][{i}] = {}",
+                c.p[i][j], c.p[j][i]
+            ),
+        },
+    );
+    if !sym {
+        return Ok(());
+    }
+    report.push("c1 > 0", c1 > zero, format!("c1 = {}", c.c1));
+    report.push("c3 > 0", c3 > zero, format!("c3 = {}", c.c3));
+    let i3 = QMat::identity(3);
+    check_pd(report, "c1 I ≺ P".into(), &pq.sub(&i3.scale(&c1)).expect("3×3"));
+    check_pd(report, "P ≺ c2 I".into(), &i3.scale(&c2).sub(&pq).expect("3×3"));
+    for (k, a) in exact_vertices(embedding, gains, pbox)?.iter().enumerate() {
+        let lyap = a.transpose().mul(&pq).expect("3×3").add(&pq.mul(a).expect("3×3")).expect("3×3");
+        // −(AᵀP + PA) − c3 I ≻ 0
+        let m = lyap.neg().sub(&i3.scale(&c3)).expect("3×3");
+        check_pd(report, format!("vertex {} LMI: A_{k}ᵀP + PA_{k} ≺ −c3 I", k + 1), &m);
+    }
+
+    // Derived numbers.
+    check_le(report, "c4 ≥ 2 c2", &(&two * &c2), &c4, false);
+    report.push("rho > 0", rho > zero, format!("rho = {}", c.rho));
+    // rho ≤ (c3/c4) sqrt(c1/c2)  ⇔  rho² c4² c2 ≤ c3² c1  (all positive)
+    check_le(
+        report,
+        "rho ≤ (c3/c4)·sqrt(c1/c2)",
+        &(&rho * &rho * &c4 * &c4 * &c2),
+        &(&c3 * &c3 * &c1),
+        false,
+    );
+    let m_v = qf(pbox.m_v(), "m_v")?;
+    let m_sigma = qf(pbox.m_sigma(), "m_sigma")?;
+    let delta_exact = &m_v * &m_sigma;
+    check_le(report, "delta ≥ M_v·M_σ", &delta_exact, &qf(c.delta, "delta")?, false);
+    check_le(
+        report,
+        "delta_max ≤ rho·beta·d",
+        &qf(c.delta_max, "delta_max")?,
+        &(&rho * &beta * &qd),
+        false,
+    );
+    if c.admissible {
+        check_le(
+            report,
+            "admissible: M_v·M_σ < rho·beta·d",
+            &delta_exact,
+            &(&rho * &beta * &qd),
+            true,
+        );
+    }
+    // u_b ≥ δ/(ρβ)  ⇔  δ ≤ u_b ρ β
+    check_le(
+        report,
+        "u_b ≥ M_v·M_σ/(rho·beta)",
+        &delta_exact,
+        &(&qf(c.u_b, "u_b")? * &rho * &beta),
+        false,
+    );
+    // basin ≤ sqrt(c1/c2) d  ⇔  basin² c2 ≤ c1 d²
+    let basin = qf(c.basin_radius, "basin_radius")?;
+    check_le(
+        report,
+        "basin_radius ≤ sqrt(c1/c2)·d",
+        &(&basin * &basin * &c2),
+        &(&c1 * &qd * &qd),
+        false,
+    );
+    // γ ≤ (1 − β) c3 / (2 c2)  ⇔  2 c2 γ ≤ (1 − β) c3
+    check_le(
+        report,
+        "decay_rate ≤ (1 − beta)·c3/(2 c2)",
+        &(&two * &c2 * &qf(c.decay_rate, "decay_rate")?),
+        &((&one - &beta) * &c3),
+        false,
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::certificate::lemma1::{certify, Lemma1Config, Lemma1Outcome};
+
+    fn cert() -> Certificate {
+        let b = ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap();
+        match certify(
+            &Gains::PAPER,
+            &b,
+            &Lemma1Config {
+                record_time: false,
+                ..Lemma1Config::default()
+            },
+        )
+        .unwrap()
+        {
+            Lemma1Outcome::Certified(c) => *c,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    fn claims(c: &mut Certificate) -> &mut Lemma1Claims {
+        match &mut c.claims {
+            Claims::Lemma1(l) => l,
+        }
+    }
+
+    fn failed(c: &Certificate) -> Vec<String> {
+        verify_certificate(c)
+            .unwrap()
+            .failures()
+            .map(|f| f.claim.clone())
+            .collect()
+    }
+
+    #[test]
+    fn exported_certificate_verifies_and_survives_json() {
+        let c = cert();
+        assert!(verify_certificate(&c).unwrap().is_valid());
+        let back = Certificate::from_json(&c.to_json()).unwrap();
+        assert_eq!(back, c);
+        assert!(verify_certificate(&back).unwrap().is_valid());
+    }
+
+    #[test]
+    fn one_changed_entry_of_p_is_rejected() {
+        let mut c = cert();
+        claims(&mut c).p[0][1] *= 1.0 + 1e-12;
+        assert_eq!(failed(&c), vec!["P is symmetric".to_string()]);
+        // a symmetric change of one entry pair by ±1% breaks some inequality in one direction
+        let mut bad = 0;
+        for f in [0.99, 1.01] {
+            let mut c = cert();
+            let l = claims(&mut c);
+            l.p[0][1] *= f;
+            l.p[1][0] = l.p[0][1];
+            bad += usize::from(!failed(&c).is_empty());
+        }
+        assert!(bad >= 1);
+    }
+
+    #[test]
+    fn inflated_c3_fails_a_vertex_lmi() {
+        let mut c = cert();
+        claims(&mut c).c3 *= 1.01;
+        let f = failed(&c);
+        assert!(!f.is_empty());
+        assert!(f.iter().all(|s| s.starts_with("vertex ")), "{f:?}");
+        let r = verify_certificate(&c).unwrap();
+        let first = r.failures().next().unwrap();
+        assert!(first.detail.contains("smallest eigenvalue in ["), "{}", first.detail);
+    }
+
+    #[test]
+    fn widened_box_is_rejected() {
+        let mut c = cert();
+        c.param_box.m_sigma = 0.2;
+        let f = failed(&c);
+        assert!(f.contains(&"listed vertex matrices are those of the stated gains and box".to_string()));
+        assert!(f.contains(&"delta ≥ M_v·M_σ".to_string()), "{f:?}");
+    }
+
+    #[test]
+    fn inflated_derived_numbers_are_rejected() {
+        for (name, edit) in [
+            ("rho ≤ (c3/c4)·sqrt(c1/c2)", (|l: &mut Lemma1Claims| l.rho *= 1.001) as fn(&mut Lemma1Claims)),
+            ("u_b ≥ M_v·M_σ/(rho·beta)", |l| l.u_b *= 0.999),
+            ("basin_radius ≤ sqrt(c1/c2)·d", |l| l.basin_radius *= 1.001),
+            ("decay_rate ≤ (1 − beta)·c3/(2 c2)", |l| l.decay_rate *= 1.001),
+            ("c4 ≥ 2 c2", |l| l.c4 *= 0.999),
+        ] {
+            let mut c = cert();
+            edit(claims(&mut c));
+            assert!(failed(&c).contains(&name.to_string()), "{name}: {:?}", failed(&c));
+        }
+    }
+
+    #[test]
+    fn false_validity_label_is_rejected() {
+        let mut c = cert();
+        c.validity = "nonlinear".into();
+        assert_eq!(failed(&c), vec!["validity label of embedding e0".to_string()]);
+    }
+
+    #[test]
+    fn malformed_inputs_are_errors_not_failures() {
+        let mut c = cert();
+        c.gains.k2 = -1.0;
+        assert!(matches!(verify_certificate(&c), Err(VerifyError::Input(_))));
+        let mut c = cert();
+        c.embedding = "e7".into();
+        assert!(matches!(verify_certificate(&c), Err(VerifyError::Unsupported { .. })));
+        assert!(matches!(
+            Certificate::from_json("{\"schema\": \"slipcert-certificate/9\"}"),
+            Err(super::super::file::FormatError::Schema(_))
+        ));
+        assert!(Certificate::from_json("not json").is_err());
+    }
+}
