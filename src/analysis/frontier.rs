@@ -113,3 +113,57 @@ mod tests {
         assert_eq!((f.certified, f.refuted, f.probes), (None, Some(0.1), 2));
     }
 }
+
+/// The largest `M_σ` in `[0, hi]` for which a Lemma 1 certificate (exactly verified) exists
+/// for the box `pbox` with its `M_σ` replaced, to relative precision `rel_tol`.
+pub fn largest_m_sigma(
+    gains: &crate::model::Gains,
+    pbox: &crate::model::ParamBox,
+    cfg: &crate::certificate::Lemma1Config,
+    hi: f64,
+    rel_tol: f64,
+) -> Result<Frontier, crate::certificate::lemma1::Lemma1Error> {
+    use crate::certificate::Lemma1Outcome;
+    bisect(0.0, hi, rel_tol, |ms| {
+        let b = pbox.with_m_sigma(ms).map_err(|e| {
+            crate::certificate::lemma1::Lemma1Error::OutOfRange {
+                name: "m_sigma",
+                value: ms,
+                rule: match e {
+                    crate::model::ModelError::NotFinite { .. } => "finite",
+                    crate::model::ModelError::OutOfRange { rule, .. } => rule,
+                },
+            }
+        })?;
+        Ok(match crate::certificate::certify(gains, &b, cfg)? {
+            Lemma1Outcome::Certified(_) => Probe::Certified,
+            Lemma1Outcome::NoCertificate(_) => Probe::Refuted,
+            Lemma1Outcome::Inconclusive { .. } => Probe::Inconclusive,
+        })
+    })
+}
+
+#[cfg(test)]
+mod frontier_tests {
+    use super::*;
+    use crate::certificate::Lemma1Config;
+    use crate::model::{Gains, ParamBox};
+
+    /// The paper's full box (μ = 0.1, M_v = 1.0425, M_ω = 0.7) has no E0 CQLF at M_σ = 1;
+    /// the largest M_σ that has one is found by bisection (and printed: `--nocapture`).
+    #[test]
+    fn largest_m_sigma_for_the_paper_box() {
+        let b = ParamBox::new(0.1, 1.0425, 0.7, 1.0).unwrap();
+        let cfg = Lemma1Config {
+            record_time: false,
+            kappa_steps: 6,
+            ..Lemma1Config::default()
+        };
+        let f = largest_m_sigma(&Gains::PAPER, &b, &cfg, 1.0, 1e-3).unwrap();
+        let (c, r) = (f.certified.unwrap(), f.refuted.unwrap());
+        println!("paper box, E0 CQLF: largest M_sigma in [{c:.5}, {r:.5}] ({} probes)", f.probes);
+        assert!(f.inconclusive.is_empty(), "{:?}", f.inconclusive);
+        assert!(c < r && r - c <= 1e-3);
+        assert!(c > 0.0 && r < 1.0);
+    }
+}

@@ -10,10 +10,10 @@ use crate::certificate::lemma1::{certify, Infeasibility, Lemma1Config, Lemma1Out
 use crate::certificate::Certificate;
 use crate::model::{Gains, ParamBox};
 
-/// Arguments of `slipcert certify`. Defaults: the paper's gains and the box of its
-/// reference trajectory (18).
+/// Gains, parameter box and Lemma 1 settings shared by the certificate commands. Defaults:
+/// the paper's gains and the box of its reference trajectory (18).
 #[derive(Debug, Clone, Args)]
-pub struct CertifyArgs {
+pub struct ModelArgs {
     /// Controller gain k1 (> 0).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub k1: f64,
@@ -41,6 +41,14 @@ pub struct CertifyArgs {
     /// Lemma 1's β (0 < β < 1).
     #[arg(long, default_value_t = 0.9, allow_negative_numbers = true)]
     pub beta: f64,
+}
+
+/// Arguments of `slipcert certify`.
+#[derive(Debug, Clone, Args)]
+pub struct CertifyArgs {
+    /// Gains, box, domain and β.
+    #[command(flatten)]
+    pub model: ModelArgs,
     /// Write the certificate (JSON) to this file.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
@@ -52,7 +60,7 @@ pub struct CertifyArgs {
     pub reproducible: bool,
 }
 
-impl CertifyArgs {
+impl ModelArgs {
     /// The validated gains and box.
     pub fn model(&self) -> anyhow::Result<(Gains, ParamBox)> {
         let gains = Gains::new(self.k1, self.k2, self.k3)?;
@@ -60,17 +68,24 @@ impl CertifyArgs {
         let pbox = ParamBox::new(self.mu, mv, self.momega, self.msigma)?;
         Ok((gains, pbox))
     }
+
+    /// The Lemma 1 settings (domain and β; validated by the search).
+    pub fn config(&self) -> Lemma1Config {
+        Lemma1Config {
+            domain: self.domain,
+            beta: self.beta,
+            ..Lemma1Config::default()
+        }
+    }
 }
 
 /// Runs `certify`: exit 0 with a certificate, 1 when none exists (or the search was
 /// inconclusive), `Err` for bad input or I/O.
 pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
-    let (gains, pbox) = args.model()?;
+    let (gains, pbox) = args.model.model()?;
     let cfg = Lemma1Config {
-        domain: args.domain,
-        beta: args.beta,
         record_time: !args.reproducible,
-        ..Lemma1Config::default()
+        ..args.model.config()
     };
     let outcome = certify(&gains, &pbox, &cfg)?;
     match outcome {
@@ -181,6 +196,12 @@ pub fn print_summary(cert: &Certificate) {
         if c.admissible { "yes" } else { "no (Lemma 1 does not apply with this d and beta)" }
     );
     println!("ultimate bound u_b = {:.6e}", c.u_b);
+    if !c.admissible {
+        println!(
+            "  (δ < ρβd needs d > u_b = {:.6e}; for this linearization any such d may be chosen)",
+            c.u_b
+        );
+    }
     println!("basin ‖e(t0)‖ < {:.6e}   decay rate gamma = {:.6e}", c.basin_radius, c.decay_rate);
     println!(
         "solver: {} SDP solves, {} iterations{}",

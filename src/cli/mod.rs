@@ -5,6 +5,7 @@
 //! 2 = bad input or I/O error (one line on stderr naming the value and the rule).
 
 pub mod certify;
+pub mod frontier;
 pub mod io;
 pub mod verify;
 
@@ -28,6 +29,8 @@ pub enum Command {
     Certify(certify::CertifyArgs),
     /// Re-check a certificate file exactly (rational arithmetic).
     Verify(verify::VerifyArgs),
+    /// Largest M_σ with a certificate, by bisection (admissibility frontier).
+    Frontier(frontier::FrontierArgs),
 }
 
 /// Parses the command line, runs the subcommand and maps the outcome to an exit code.
@@ -75,5 +78,6 @@ pub fn run(cli: &Cli) -> anyhow::Result<ExitCode> {
     match &cli.command {
         Command::Certify(a) => certify::run(a),
         Command::Verify(a) => verify::run(a),
+        Command::Frontier(a) => frontier::run(a),
     }
 }

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Regenerates every committed certificate. Run from the repository root:
+#   bash certificates/regenerate.sh
+# The files are byte-identical for the same slipcert version (--reproducible leaves the
+# solve times out); the test suite re-verifies each of them exactly.
+set -euo pipefail
+cargo build --release --quiet
+bin=target/release/slipcert
+if [ -n "${CARGO_TARGET_DIR:-}" ]; then bin="$CARGO_TARGET_DIR/release/slipcert"; fi
+out=certificates
+# Issue 2's reference box: straight-ish driving at up to 0.6 m/s, |σ| ≤ 0.1.
+"$bin" certify --mu 0.1 --mv 0.6 --momega 0.7 --msigma 0.1 --reproducible --out "$out/e0-lemma1-mv0.6-msigma0.1.json" >/dev/null
+# The reference trajectory (18) box at the largest M_σ with an E0 CQLF (bisection: 0.53125 certified, 0.53223 refuted).
+"$bin" certify --msigma 0.53125 --reproducible --out "$out/e0-lemma1-paper-box-msigma0.53125.json" >/dev/null
+# Simulation II's box: reference (18), σ = 0.1.
+"$bin" certify --msigma 0.1 --reproducible --out "$out/e0-lemma1-sim2-box.json" >/dev/null
+# Simulation V's box: straight line at v_ref = 0.3, σ = 0.5.
+"$bin" certify --mu 0.3 --mv 0.3 --momega 0 --msigma 0.5 --reproducible --out "$out/e0-lemma1-sim5-box.json" >/dev/null
+echo "regenerated: $(ls "$out"/*.json | wc -l) certificates"

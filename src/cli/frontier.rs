@@ -1,0 +1,74 @@
+//! `slipcert frontier`: the largest M_σ with a certificate, by bisection.
+
+use std::process::ExitCode;
+
+use clap::Args;
+
+use super::certify::ModelArgs;
+use crate::analysis::frontier::largest_m_sigma;
+
+/// Arguments of `slipcert frontier`.
+#[derive(Debug, Clone, Args)]
+pub struct FrontierArgs {
+    /// Gains and box (its M_σ is the upper end of the search unless --max is given).
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Upper end of the M_σ search interval [default: the box's M_σ].
+    #[arg(long)]
+    pub max: Option<f64>,
+    /// Relative width of the final bracket.
+    #[arg(long, default_value_t = 1e-3)]
+    pub tol: f64,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Exit 0 when some M_σ ≥ 0 has a certificate, 1 when not even M_σ = 0 has one.
+pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
+    let (gains, pbox) = args.model.model()?;
+    let hi = args.max.unwrap_or(pbox.m_sigma());
+    if !(hi.is_finite() && hi > 0.0) {
+        anyhow::bail!("--max {hi} violates the rule max > 0 and finite");
+    }
+    if !(args.tol.is_finite() && args.tol > 0.0 && args.tol < 1.0) {
+        anyhow::bail!("--tol {} violates the rule 0 < tol < 1", args.tol);
+    }
+    let cfg = crate::certificate::Lemma1Config {
+        record_time: false,
+        ..args.model.config()
+    };
+    let f = largest_m_sigma(&gains, &pbox, &cfg, hi, args.tol)?;
+    if args.json {
+        let v = serde_json::json!({
+            "parameter": "m_sigma",
+            "embedding": "e0",
+            "validity": "local",
+            "certified": f.certified,
+            "refuted": f.refuted,
+            "inconclusive": f.inconclusive,
+            "probes": f.probes,
+        });
+        println!("{v}");
+    } else {
+        println!(
+            "E0 common quadratic Lyapunov function (local), box v_ref ∈ [{}, {}], |ω_ref| ≤ {}:",
+            pbox.mu(),
+            pbox.m_v(),
+            pbox.m_omega()
+        );
+        match f.certified {
+            Some(c) => println!("  certified (exactly verified) up to M_σ = {c:.6}"),
+            None => println!("  no certificate even at M_σ = 0"),
+        }
+        match f.refuted {
+            Some(r) => println!("  proven impossible from M_σ = {r:.6} (Clarabel infeasibility certificate)"),
+            None => println!("  no infeasibility proven up to M_σ = {hi}"),
+        }
+        if !f.inconclusive.is_empty() {
+            println!("  solver failures (neither) at M_σ = {:?}", f.inconclusive);
+        }
+        println!("  {} probes", f.probes);
+    }
+    Ok(if f.certified.is_some() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
