@@ -23,6 +23,9 @@ use crate::model::{Gains, ParamBox};
 
 use super::file::{Certificate, Domain, Lemma1Data, SolverInfo};
 
+/// Relative flatness of ρ over the last four κ probes at which the κ search stops.
+pub const KAPPA_FLAT: f64 = 1e-5;
+
 /// Settings of a Lemma 1 search.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Lemma1Config {
@@ -32,7 +35,8 @@ pub struct Lemma1Config {
     pub domain: f64,
     /// Lemma 1's `β ∈ (0, 1)`.
     pub beta: f64,
-    /// Number of golden-section steps on `log κ` (each one SDP solve).
+    /// Largest number of golden-section steps on `log κ` (each one SDP solve); the search
+    /// stops earlier once ρ is flat to [`KAPPA_FLAT`].
     pub kappa_steps: usize,
     /// Whether to record solve times (off for byte-reproducible output).
     pub record_time: bool,
@@ -103,8 +107,9 @@ pub enum Lemma1Outcome {
     },
 }
 
-/// One solve of the fixed-κ quality SDP, reusing a Clarabel problem between κ values.
-struct KappaSdp {
+/// The fixed-κ quality SDP `max c3 s.t. I ⪯ P ⪯ κI, A_jᵀP + PA_j ⪯ −c3 I`, set up once in
+/// Clarabel; each [`KappaSdp::solve`] only replaces the data (κ enters `b`).
+pub struct KappaSdp {
     solver: SdpSolver,
     vertices: Vec<DMatrix<f64>>,
     solves: u32,
@@ -132,7 +137,8 @@ fn kappa_problem(vertices: &[DMatrix<f64>], kappa: f64) -> (LmiProblem, SymVar, 
 }
 
 impl KappaSdp {
-    fn new(vertices: Vec<DMatrix<f64>>, kappa: f64) -> Result<Self, LmiError> {
+    /// Sets up the problem for these vertices at an initial `κ`.
+    pub fn new(vertices: Vec<DMatrix<f64>>, kappa: f64) -> Result<Self, LmiError> {
         let (p, _, _) = kappa_problem(&vertices, kappa);
         Ok(KappaSdp {
             solver: SdpSolver::new(&p.compile()?)?,
@@ -144,7 +150,7 @@ impl KappaSdp {
     }
 
     /// Solves at `κ`; returns the outcome with `P` and `c3`.
-    fn solve(&mut self, kappa: f64) -> Result<(SdpOutcome, DMatrix<f64>, f64), LmiError> {
+    pub fn solve(&mut self, kappa: f64) -> Result<(SdpOutcome, DMatrix<f64>, f64), LmiError> {
         let (p, pv, c3) = kappa_problem(&self.vertices, kappa);
         self.solver.update(&p.compile()?)?;
         let out = self.solver.solve();
@@ -261,19 +267,33 @@ pub fn certify(gains: &Gains, pbox: &ParamBox, cfg: &Lemma1Config) -> Result<Lem
     let mut x2 = lo + g * (hi - lo);
     let mut f1 = eval(x1, &mut best)?;
     let mut f2 = eval(x2, &mut best)?;
+    let mut recent = vec![f1, f2];
     for _ in 2..cfg.kappa_steps {
+        // ρ(κ) is flat once P ⪯ κI stops binding: stop when the last four values agree to
+        // `KAPPA_FLAT` (relative) — more digits of ρ buy nothing, it is certified anyway.
+        if recent.len() >= 4 {
+            let last = &recent[recent.len() - 4..];
+            let (mn, mx) = last
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+            if mn.is_finite() && mx - mn <= KAPPA_FLAT * mx.abs() {
+                break;
+            }
+        }
         if f1 >= f2 {
             hi = x2;
             x2 = x1;
             f2 = f1;
             x1 = hi - g * (hi - lo);
             f1 = eval(x1, &mut best)?;
+            recent.push(f1);
         } else {
             lo = x1;
             x1 = x2;
             f1 = f2;
             x2 = lo + g * (hi - lo);
             f2 = eval(x2, &mut best)?;
+            recent.push(f2);
         }
     }
     solves += ks.solves;

@@ -1,0 +1,77 @@
+//! Timing of the Lemma 1 pipeline for the box μ = 0.1, M_v = 0.6, M_ω = 0.7, M_σ = 0.1:
+//! one SDP solve (data update + solve), the whole search (`certify`: existence SDP, κ
+//! search, back-off, exact self-check), `verify` alone, and the whole `slipcert certify`
+//! process. Run: `cargo run --release --example bench_certify`.
+
+use std::time::Instant;
+
+use nalgebra::DMatrix;
+use slipcert::certificate::lemma1::{certify, vertices, KappaSdp, Lemma1Config, Lemma1Outcome};
+use slipcert::certificate::verify_certificate;
+use slipcert::embedding::Embedding;
+use slipcert::model::{Gains, ParamBox};
+
+fn stats(mut v: Vec<f64>) -> (f64, f64) {
+    v.sort_by(f64::total_cmp);
+    (v[0], v[v.len() / 2])
+}
+
+fn time<T>(n: usize, mut f: impl FnMut() -> T) -> (f64, f64) {
+    let mut out = Vec::with_capacity(n);
+    for _ in 0..n {
+        let t = Instant::now();
+        std::hint::black_box(f());
+        out.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    stats(out)
+}
+
+fn main() {
+    let gains = Gains::PAPER;
+    let pbox = ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap();
+    let cfg = Lemma1Config {
+        record_time: false,
+        ..Lemma1Config::default()
+    };
+    let verts: Vec<DMatrix<f64>> = vertices(Embedding::E0, &gains, &pbox)
+        .iter()
+        .map(|a| DMatrix::from_fn(3, 3, |i, j| a[(i, j)]))
+        .collect();
+    let mut sdp = KappaSdp::new(verts, 50.0).unwrap();
+    let mut k = 0.0f64;
+    let (min, med) = time(200, || {
+        k += 1.0;
+        sdp.solve(40.0 + (k % 20.0)).unwrap()
+    });
+    println!("one SDP solve (fixed-kappa, data update + solve): min {min:.3} ms, median {med:.3} ms");
+
+    let (min, med) = time(50, || certify(&gains, &pbox, &cfg).unwrap());
+    let cert = match certify(&gains, &pbox, &cfg).unwrap() {
+        Lemma1Outcome::Certified(c) => c,
+        other => panic!("{other:?}"),
+    };
+    println!(
+        "whole search (certify: existence + kappa search + back-off + exact self-check, {} SDP solves): min {min:.2} ms, median {med:.2} ms",
+        cert.solver.solves
+    );
+    let base = Lemma1Config { kappa_steps: 2, ..cfg };
+    let (bmin, bmed) = time(50, || certify(&gains, &pbox, &base).unwrap());
+    println!(
+        "  of which kappa search ({} golden-section solves): about {:.2} ms (min), {:.2} ms (median)",
+        cfg.kappa_steps - 2,
+        min - bmin,
+        med - bmed
+    );
+    let (min, med) = time(50, || verify_certificate(&cert).unwrap());
+    println!("verify (exact, {} claims): min {min:.2} ms, median {med:.2} ms", verify_certificate(&cert).unwrap().checks.len());
+
+    let exe = std::env::current_exe().unwrap();
+    let bin = exe.parent().unwrap().parent().unwrap().join("slipcert");
+    if bin.exists() {
+        let args = ["certify", "--mu", "0.1", "--mv", "0.6", "--momega", "0.7", "--msigma", "0.1"];
+        let (min, med) = time(30, || std::process::Command::new(&bin).args(args).output().unwrap());
+        println!("whole `slipcert certify` process: min {min:.1} ms, median {med:.1} ms");
+    } else {
+        println!("(build the binary with `cargo build --release` to time the whole process)");
+    }
+}
