@@ -1,5 +1,8 @@
 //! The DOP853 integrator: workspace, step loop, step-size control and dense output.
 
+// Component loops index several parallel arrays at once, like the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
 use std::ops::ControlFlow;
 
 use super::tableau::{
@@ -268,7 +271,7 @@ impl<const N: usize> Dop853<N> {
                     steps: stats.steps,
                 });
             }
-            if !(0.1 * h.abs() > t.abs() * f64::EPSILON) {
+            if h.is_nan() || 0.1 * h.abs() <= t.abs() * f64::EPSILON {
                 return Err(if nonfinite {
                     OdeError::NonFinite { t }
                 } else {

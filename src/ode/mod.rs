@@ -97,7 +97,7 @@ impl Options {
                 return fail("h_init must be finite and > 0", h);
             }
         }
-        if !(self.h_max > 0.0) {
+        if self.h_max.is_nan() || self.h_max <= 0.0 {
             return fail("h_max must be > 0 (+inf allowed)", self.h_max);
         }
         if self.max_steps == 0 {

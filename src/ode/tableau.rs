@@ -379,6 +379,7 @@ pub(crate) fn coupling_rows() -> [&'static [(usize, f64)]; 15] {
 mod tests {
     //! Order conditions of the tableau, enumerated over all rooted trees (Butcher theory):
     //! a weight vector `w` integrates tree `τ` exactly when `Σ wᵢ Φᵢ(τ) = 1/γ(τ)`.
+    #![allow(clippy::needless_range_loop)] // matrix-vector loops read like the sums
 
     use super::*;
 
@@ -439,7 +440,7 @@ mod tests {
                 }
                 let start = children.last().copied().unwrap_or(0);
                 for (idx, t) in trees.iter().enumerate().skip(start) {
-                    if sum + t.order <= n - 1 {
+                    if sum + t.order < n {
                         let mut next = children.clone();
                         next.push(idx);
                         stack.push((next, sum + t.order));
