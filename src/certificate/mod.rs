@@ -1,1 +1,2 @@
-//! certificate (being written).
+//! Certificates: what they assert, their files, and their exact verification (DESIGN.md §6).
+pub mod exact;
