@@ -485,7 +485,7 @@ mod tests {
 
     #[test]
     fn tiny_negative_eigenvalue_is_caught_exactly() {
-        let eps = q_ratio(1, 100_000_000_000_000); // 1e-14
+        let eps = q_ratio(1, 100_000_000_000_000); // D₄ = ∓1e-14: λ_min ≈ ∓3.8e-16
         let bad = rdrt([q_int(1), q_int(2), q_int(3), -eps.clone()]);
         let good = rdrt([q_int(1), q_int(2), q_int(3), eps.clone()]);
         assert!(!check_positive_definite(&bad).unwrap().holds());
@@ -517,12 +517,31 @@ mod tests {
             to_f64(&g.lo),
             to_f64(&g.hi)
         );
-        // The f64 picture is blurred at this scale; the f64 eigenvalues of the
-        // rounded matrices do not resolve the sign reliably, the exact test does.
+        // At the scale of f64 rounding the f64 pipeline (round the entries, then
+        // Cholesky) gets the exact matrix's verdict wrong; the exact test never
+        // does. D₄ = ±k·10⁻¹⁷ gives λ_min ≈ ±0.38·k·10⁻¹⁸ (exactly bracketed).
         let as_f64 = |m: &QMat| Matrix4::from_row_slice(&m.to_f64_vec());
-        let fb = as_f64(&bad).symmetric_eigen().eigenvalues.min();
-        let fg = as_f64(&good).symmetric_eigen().eigenvalues.min();
-        assert!(fb.abs() < 1e-12 && fg.abs() < 1e-12, "{fb:e} {fg:e}");
+        let mut f64_wrong = 0;
+        for k in [1, 10, 30, 100, 300, 1000, 3000] {
+            for sign in [-1, 1] {
+                let d4 = q_ratio(sign * k, 100_000_000_000_000_000);
+                let m = rdrt([q_int(1), q_int(2), q_int(3), d4]);
+                let exact = check_positive_definite(&m).unwrap().holds();
+                assert_eq!(exact, sign > 0, "k = {k}");
+                let b = min_eigenvalue_bracket(&m, 120).unwrap();
+                assert!(if sign > 0 {
+                    b.lo.is_positive()
+                } else {
+                    b.hi.is_negative()
+                });
+                if f64_cholesky_ok(&as_f64(&m)) != exact {
+                    f64_wrong += 1;
+                }
+            }
+        }
+        // Deterministic IEEE arithmetic: 6 of these 14 f64 verdicts are wrong (e.g.
+        // k = 1, sign −1, declared PD).
+        assert!(f64_wrong >= 3, "{f64_wrong}");
     }
 
     #[test]

@@ -30,9 +30,9 @@
 //! `0 ≤ x ≤` [`TRIG_ARG_MAX`] `= 4` (> π): the inequalities hold for every `x ≥ 0`,
 //! but the accuracy statement is made for this range only.
 
-use super::{pow2, q_int, q_ratio, round_down_dyadic, round_up_dyadic, to_f64, ExactError, Q};
+use super::{q_int, q_ratio, round_down_dyadic, round_up_dyadic, to_f64, ExactError, Q};
 use num_bigint::BigInt;
-use num_traits::{Signed, Zero};
+use num_traits::{One, Signed};
 
 /// Largest argument accepted by the trigonometric bounds (the rule is
 /// `0 ≤ x ≤ TRIG_ARG_MAX`).
@@ -76,32 +76,57 @@ fn check_arg(x: &Q, what: &'static str) -> Result<(), ExactError> {
 /// reached for `x ≤ 4`; any stopping point of the right parity is still sound).
 const MAX_TERMS: u64 = 400;
 
-/// `Σ_{k=0}^{K} (−1)^k t_k` with `t_0 = first ≥ 0` and
-/// `t_{k+1} = t_k x² / ((2k+o+1)(2k+o+2))`, stopped at the first `K` of the parity
-/// asked for (`K` even for an upper bound) whose next term is `≤ 2^−tol_bits · t_0`.
-fn alternating(x: &Q, first: Q, o: u64, upper: bool, tol_bits: u32) -> Q {
-    let x2 = x * x;
-    let tol = &first * pow2(-i64::from(tol_bits));
-    let mut term = first;
-    let mut sum = Q::zero();
+/// Number of terms: the first `K` of the parity asked for (`K` even for an upper
+/// bound) with `t_{K+1} ≤ 2^−(tol_bits+1) · t_0`, where `t_{k+1} = t_k x² / m_k`,
+/// `m_k = (2k+o+1)(2k+o+2)`. Estimated in f64 logarithms: any `K` of the right
+/// parity gives a sound bound, so this choice only affects tightness (and the
+/// estimate errs by far less than the one bit of margin).
+fn terms_needed(x: &Q, o: u64, upper: bool, tol_bits: u32) -> u64 {
+    let log2_y = 2.0 * to_f64(x).log2(); // −∞ for x = 0 (or below f64 range)
+    let target = -f64::from(tol_bits) - 1.0;
+    let mut log2_t = 0.0; // log2(t_k / t_0)
     let mut k: u64 = 0;
     loop {
-        if k.is_multiple_of(2) {
-            sum += &term;
-        } else {
-            sum -= &term;
+        log2_t += log2_y - (((2 * k + o + 1) * (2 * k + o + 2)) as f64).log2();
+        if k.is_multiple_of(2) == upper && (log2_t <= target || k >= MAX_TERMS) {
+            return k;
         }
-        let next = &term * &x2 / Q::from_integer(BigInt::from((2 * k + o + 1) * (2 * k + o + 2)));
-        if k.is_multiple_of(2) == upper && (next <= tol || k >= MAX_TERMS) {
-            return sum;
-        }
-        term = next;
         k += 1;
     }
 }
 
+/// `(a, b)` with `a / b = Σ_{k=0}^{K} (−1)^k y^k / (m_0 ⋯ m_{k−1})`, `y = x²`, `K`
+/// from [`terms_needed`], `b > 0`, evaluated by Horner's rule in integers
+/// (`h_K = 1`, `h_k = 1 − (y/m_k) h_{k+1}`), without gcds. Times the leading term
+/// `t_0` this is the partial sum `Σ_{k≤K} (−1)^k t_k`.
+fn alternating_raw(x: &Q, o: u64, upper: bool, tol_bits: u32) -> (BigInt, BigInt) {
+    let kk = terms_needed(x, o, upper, tol_bits);
+    let u = x.numer() * x.numer();
+    let v = x.denom() * x.denom();
+    let mut a = BigInt::one();
+    let mut b = BigInt::one();
+    for k in (0..kk).rev() {
+        let vmb = &v * BigInt::from((2 * k + o + 1) * (2 * k + o + 2)) * &b;
+        a = &vmb - &u * &a;
+        b = vmb;
+    }
+    (a, b)
+}
+
+/// The partial sum `Σ_{k=0}^{K} (−1)^k t_k`, `t_0 = first`, exactly (see
+/// [`alternating_raw`]): an upper bound of the series' value when `upper`.
+#[cfg(test)]
+fn alternating(x: &Q, first: Q, o: u64, upper: bool, tol_bits: u32) -> Q {
+    let (a, b) = alternating_raw(x, o, upper, tol_bits);
+    Q::new(a, b) * first
+}
+
+/// The partial sum of [`alternating_raw`] times `first ≥ 0`, rounded outward to
+/// [`TRIG_BITS`] bits.
 fn bound(x: &Q, first: Q, o: u64, upper: bool) -> Q {
-    let s = alternating(x, first, o, upper, TRIG_BITS);
+    let (a, b) = alternating_raw(x, o, upper, TRIG_BITS);
+    // Unnormalized on purpose: the directed rounding below needs only b > 0.
+    let s = Q::new_raw(a * first.numer(), b * first.denom());
     if upper {
         round_up_dyadic(&s, TRIG_BITS)
     } else {
@@ -246,9 +271,10 @@ pub fn one_minus_cos_over_x_sup_upper(d: &Q) -> Result<Q, ExactError> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::q;
     use super::super::tests::Rng;
+    use super::super::{pow2, q};
     use super::*;
+    use num_traits::Zero;
 
     /// Exact bracket [lo, hi] of a series at x with error ~2^−200: lo and hi are
     /// partial sums of opposite parity, no rounding.
@@ -257,6 +283,31 @@ mod tests {
             alternating(x, first.clone(), o, false, 200),
             alternating(x, first, o, true, 200),
         )
+    }
+
+    /// Oracle: `Σ_{k=0}^{K} (−1)^k t_k` term by term in rationals, with `t_0 = first ≥ 0` and
+    /// `t_{k+1} = t_k x² / ((2k+o+1)(2k+o+2))`, stopped at the first `K` of the parity
+    /// asked for (`K` even for an upper bound) whose next term is `≤ 2^−tol_bits · t_0`.
+    fn alternating_rational(x: &Q, first: Q, o: u64, upper: bool, tol_bits: u32) -> Q {
+        let x2 = x * x;
+        let tol = &first * pow2(-i64::from(tol_bits));
+        let mut term = first;
+        let mut sum = Q::zero();
+        let mut k: u64 = 0;
+        loop {
+            if k.is_multiple_of(2) {
+                sum += &term;
+            } else {
+                sum -= &term;
+            }
+            let next =
+                &term * &x2 / Q::from_integer(BigInt::from((2 * k + o + 1) * (2 * k + o + 2)));
+            if k.is_multiple_of(2) == upper && (next <= tol || k >= MAX_TERMS) {
+                return sum;
+            }
+            term = next;
+            k += 1;
+        }
     }
 
     fn sample_points() -> Vec<Q> {
@@ -341,6 +392,34 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn horner_sums_equal_term_by_term_sums() {
+        // Same K (the term-by-term oracle stops on the exact criterion, Horner's on
+        // the f64 estimate with one bit of margin), so compare with equal K forced
+        // by a margin-free tolerance where they agree, and bound the gap elsewhere.
+        for x in sample_points() {
+            for (o, first) in [(1, x.clone()), (0, q_int(1)), (2, &x / q_int(2))] {
+                for upper in [false, true] {
+                    let h = alternating(&x, first.clone(), o, upper, 70);
+                    let r = alternating_rational(&x, first.clone(), o, upper, 71);
+                    let r_loose = alternating_rational(&x, first.clone(), o, upper, 69);
+                    // Same side: partial sums of one parity are monotone in K here
+                    // (terms decrease for k ≥ 2 when x ≤ 4), so h lies between.
+                    let (lo, hi) = if upper {
+                        (&r, &r_loose)
+                    } else {
+                        (&r_loose, &r)
+                    };
+                    assert!(*lo <= h && h <= *hi, "x = {x}, o = {o}, upper = {upper}");
+                }
+            }
+        }
+        assert_eq!(
+            alternating(&q_int(1), q_int(1), 1, false, 64),
+            alternating_rational(&q_int(1), q_int(1), 1, false, 64)
+        );
     }
 
     #[test]
