@@ -1,4 +1,5 @@
-//! The certificate file format (JSON, schema `slipcert-certificate/1`).
+//! The certificate file format (JSON, schema `slipcert-certificate/2`; files of
+//! `slipcert-certificate/1`, which held only Lemma 1 certificates, are still read).
 //!
 //! Every number is a plain JSON number written as the shortest decimal that round-trips
 //! to the same f64 (`serde_json` with `float_roundtrip`), so a file read back gives
@@ -13,8 +14,12 @@ use thiserror::Error;
 use crate::embedding::Embedding;
 use crate::model::{Gains, ParamBox};
 
-/// The schema identifier this version writes and reads.
-pub const SCHEMA: &str = "slipcert-certificate/1";
+/// The schema identifier this version writes.
+pub const SCHEMA: &str = "slipcert-certificate/2";
+
+/// Older schemas this version still reads (their certificates are a subset of the current
+/// format: `slipcert-certificate/1` = Lemma 1 certificates on E0).
+pub const READABLE_SCHEMAS: &[&str] = &["slipcert-certificate/1", SCHEMA];
 
 /// Controller identifier: the Fierro–Lewis law (7).
 pub const CONTROLLER: &str = "fierro-lewis";
@@ -51,6 +56,55 @@ pub struct BoxJson {
 pub enum Domain {
     /// The ball `‖e‖ < d`, written `{"ball": d}`.
     Ball(f64),
+    /// The box `|e_i| ≤ d_i`, written `{"box": [d1, d2, d3]}`.
+    Box([f64; 3]),
+    /// The whole error space, written `"unbounded"`: used for results on the linearization
+    /// E0, whose vertex inequalities do not depend on `e`.
+    Unbounded,
+}
+
+/// A level `γ` of `V` that is either a number or unbounded (JSON has no infinity).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Level {
+    /// A finite level.
+    Value(f64),
+    /// No bound: written as the string `"unbounded"`.
+    Unbounded(UnboundedLabel),
+}
+
+/// The string `"unbounded"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum UnboundedLabel {
+    /// `"unbounded"`.
+    #[serde(rename = "unbounded")]
+    Unbounded,
+}
+
+/// The claims of an invariant-ellipsoid certificate (DESIGN.md §4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EllipsoidClaims {
+    /// Where the vertex inequalities hold (`"unbounded"` for E0).
+    pub domain: Domain,
+    /// What was minimized (`norm`, `e1`, `e2`, `e3`); informational.
+    pub objective: String,
+    /// `P` of the ellipsoid `E = {eᵀPe ≤ 1}` (rows), symmetric.
+    pub p: [[f64; 3]; 3],
+    /// Decay rate: `V − 1 ≤ (V(t0) − 1) e^{−α (t − t0)}`.
+    pub alpha: f64,
+    /// `w̄ ≥ M_v M_σ`, the bound on the lateral perturbation `|w| = |v_ref σ|`.
+    pub w_bar: f64,
+    /// Certified ultimate bound on `‖e‖`: `P ⪰ I / radius²`.
+    pub radius: f64,
+    /// Certified ultimate bounds on `|e_i|`: `component_bounds[i]² ≥ (P⁻¹)_ii`.
+    pub component_bounds: [f64; 3],
+    /// Certified basin of attraction `{eᵀPe ≤ basin_gamma}` (`"unbounded"` for E0).
+    pub basin_gamma: Level,
+    /// The vertex matrices (rows), informational: `verify` recomputes them exactly.
+    pub vertices: Vec<[[f64; 3]; 3]>,
+    /// Relative back-off applied at export (informational).
+    pub backoff: f64,
 }
 
 /// Solver bookkeeping (informational; never used by `verify`).
@@ -123,12 +177,14 @@ pub struct Lemma1Claims {
 pub enum Claims {
     /// A Lemma 1 certificate with a common quadratic Lyapunov function.
     Lemma1(Lemma1Claims),
+    /// An invariant attracting ellipsoid.
+    Ellipsoid(EllipsoidClaims),
 }
 
 /// A certificate as written to and read from JSON.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Certificate {
-    /// Always [`SCHEMA`].
+    /// [`SCHEMA`] (or an older readable schema).
     pub schema: String,
     /// The slipcert version that wrote the file.
     pub tool_version: String,
@@ -141,7 +197,7 @@ pub struct Certificate {
     pub param_box: BoxJson,
     /// Embedding name (`"e0"`).
     pub embedding: String,
-    /// `"local"` for E0 (linearization) results.
+    /// `"local"` for E0 (linearization) results, `"nonlinear"` for E1.
     pub validity: String,
     /// The claims.
     #[serde(flatten)]
@@ -200,24 +256,11 @@ impl Certificate {
         d: Lemma1Data,
         solver: SolverInfo,
     ) -> Self {
-        Certificate {
-            schema: SCHEMA.to_string(),
-            tool_version: env!("CARGO_PKG_VERSION").to_string(),
-            controller: CONTROLLER.to_string(),
-            gains: GainsJson {
-                k1: gains.k1(),
-                k2: gains.k2(),
-                k3: gains.k3(),
-            },
-            param_box: BoxJson {
-                mu: pbox.mu(),
-                m_v: pbox.m_v(),
-                m_omega: pbox.m_omega(),
-                m_sigma: pbox.m_sigma(),
-            },
-            embedding: embedding.name().to_string(),
-            validity: embedding.validity().to_string(),
-            claims: Claims::Lemma1(Lemma1Claims {
+        Self::header(
+            gains,
+            pbox,
+            embedding,
+            Claims::Lemma1(Lemma1Claims {
                 domain: d.domain,
                 beta: d.beta,
                 p: d.p,
@@ -240,6 +283,30 @@ impl Certificate {
                 },
             }),
             solver,
+        )
+    }
+
+    /// Common header of a certificate made by this version.
+    pub fn header(gains: &Gains, pbox: &ParamBox, embedding: Embedding, claims: Claims, solver: SolverInfo) -> Self {
+        Certificate {
+            schema: SCHEMA.to_string(),
+            tool_version: env!("CARGO_PKG_VERSION").to_string(),
+            controller: CONTROLLER.to_string(),
+            gains: GainsJson {
+                k1: gains.k1(),
+                k2: gains.k2(),
+                k3: gains.k3(),
+            },
+            param_box: BoxJson {
+                mu: pbox.mu(),
+                m_v: pbox.m_v(),
+                m_omega: pbox.m_omega(),
+                m_sigma: pbox.m_sigma(),
+            },
+            embedding: embedding.name().to_string(),
+            validity: embedding.validity().to_string(),
+            claims,
+            solver,
         }
     }
 
@@ -247,6 +314,23 @@ impl Certificate {
     pub fn lemma1_claims(&self) -> Option<&Lemma1Claims> {
         match &self.claims {
             Claims::Lemma1(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// The ellipsoid claims, if this is an ellipsoid certificate.
+    pub fn ellipsoid_claims(&self) -> Option<&EllipsoidClaims> {
+        match &self.claims {
+            Claims::Ellipsoid(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// `"lemma1"` or `"ellipsoid"`.
+    pub fn method(&self) -> &'static str {
+        match &self.claims {
+            Claims::Lemma1(_) => "lemma1",
+            Claims::Ellipsoid(_) => "ellipsoid",
         }
     }
 
@@ -257,19 +341,75 @@ impl Certificate {
         s
     }
 
-    /// Parses a certificate file. Errors name what is wrong (unreadable JSON, missing or
+    /// Parses one certificate. Errors name what is wrong (unreadable JSON, missing or
     /// mistyped field, unsupported schema).
     pub fn from_json(text: &str) -> Result<Self, FormatError> {
         let v: serde_json::Value =
             serde_json::from_str(text).map_err(|e| FormatError::Json(e.to_string()))?;
-        match v.get("schema").and_then(|s| s.as_str()) {
-            Some(SCHEMA) => {}
-            Some(other) => {
-                return Err(FormatError::Schema(other.to_string()));
+        Self::from_value(v)
+    }
+
+    fn from_value(v: serde_json::Value) -> Result<Self, FormatError> {
+        check_schema(&v)?;
+        serde_json::from_value(v).map_err(|e| FormatError::Json(e.to_string()))
+    }
+}
+
+fn check_schema(v: &serde_json::Value) -> Result<(), FormatError> {
+    match v.get("schema").and_then(|s| s.as_str()) {
+        Some(s) if READABLE_SCHEMAS.contains(&s) => Ok(()),
+        Some(other) => Err(FormatError::Schema(other.to_string())),
+        None => Err(FormatError::Json("missing string field `schema`".into())),
+    }
+}
+
+/// A certificate file: one certificate, or several (`--method both`) written as
+/// `{"schema": …, "certificates": [ … ]}`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CertificateFile {
+    /// The certificates, in file order.
+    pub certificates: Vec<Certificate>,
+}
+
+impl CertificateFile {
+    /// Parses a file holding one certificate or a set.
+    pub fn from_json(text: &str) -> Result<Self, FormatError> {
+        let v: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| FormatError::Json(e.to_string()))?;
+        check_schema(&v)?;
+        match v.get("certificates") {
+            Some(serde_json::Value::Array(list)) => {
+                if list.is_empty() {
+                    return Err(FormatError::Json("empty `certificates` list".into()));
+                }
+                let certificates = list
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| {
+                        Certificate::from_value(c.clone()).map_err(|e| match e {
+                            FormatError::Json(m) => FormatError::Json(format!("certificates[{i}]: {m}")),
+                            other => other,
+                        })
+                    })
+                    .collect::<Result<_, _>>()?;
+                Ok(CertificateFile { certificates })
             }
-            None => return Err(FormatError::Json("missing string field `schema`".into())),
+            Some(_) => Err(FormatError::Json("`certificates` must be a list".into())),
+            None => Ok(CertificateFile {
+                certificates: vec![Certificate::from_value(v)?],
+            }),
         }
-        serde_json::from_str(text).map_err(|e| FormatError::Json(e.to_string()))
+    }
+
+    /// Pretty JSON: the certificate itself when there is one, a set otherwise.
+    pub fn to_json(&self) -> String {
+        if let [one] = self.certificates.as_slice() {
+            return one.to_json();
+        }
+        let v = serde_json::json!({"schema": SCHEMA, "certificates": self.certificates});
+        let mut s = serde_json::to_string_pretty(&v).expect("certificates serialize");
+        s.push('\n');
+        s
     }
 }
 
@@ -280,6 +420,6 @@ pub enum FormatError {
     #[error("malformed certificate: {0}")]
     Json(String),
     /// A schema this version does not read.
-    #[error("unsupported schema \"{0}\" (this slipcert reads \"{SCHEMA}\")")]
+    #[error("unsupported schema \"{0}\" (this slipcert reads slipcert-certificate/1 and /2)")]
     Schema(String),
 }

@@ -7,6 +7,7 @@
 //! * [`exact`] — exact rational arithmetic (LDLᵀ definiteness, sound square roots and
 //!   trigonometric bounds).
 
+pub mod ellipsoid;
 pub mod exact;
 pub mod file;
 pub mod lemma1;

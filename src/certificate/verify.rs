@@ -13,7 +13,7 @@
 use thiserror::Error;
 
 use super::exact::{self, QMat, Q};
-use super::file::{Certificate, Claims, Domain, Lemma1Claims, CONTROLLER};
+use super::file::{Certificate, Claims, Domain, EllipsoidClaims, Lemma1Claims, Level, CONTROLLER};
 use crate::embedding::{box_corners, e0_vertex, e0_vertices, Embedding};
 use crate::model::{Gains, ParamBox};
 
@@ -118,6 +118,7 @@ pub fn verify_certificate(cert: &Certificate) -> Result<VerifyReport, VerifyErro
     );
     match &cert.claims {
         Claims::Lemma1(c) => verify_lemma1(&gains, &pbox, embedding, c, &mut report)?,
+        Claims::Ellipsoid(c) => verify_ellipsoid(&gains, &pbox, embedding, c, &mut report)?,
     }
     Ok(report)
 }
@@ -207,6 +208,117 @@ fn check_le(report: &mut VerifyReport, claim: &str, lhs: &Q, rhs: &Q, strict: bo
     report.push(claim, ok, detail);
 }
 
+/// Compares the listed (informational) vertices with their f64 recomputation.
+fn check_listed_vertices(report: &mut VerifyReport, gains: &Gains, pbox: &ParamBox, listed: &[[[f64; 3]; 3]]) {
+    let f = e0_vertices(gains, pbox);
+    let ok = listed.len() == f.len()
+        && f.iter().zip(listed).all(|(a, l)| {
+            (0..3).all(|i| (0..3).all(|j| a[(i, j)].to_bits() == l[i][j].to_bits()))
+        });
+    report.push(
+        "listed vertex matrices are those of the stated gains and box",
+        ok,
+        if ok {
+            format!("{} vertices match", f.len())
+        } else {
+            "the listed vertices differ from the ones recomputed from gains and box".to_string()
+        },
+    );
+}
+
+/// `P` as an exact matrix; pushes the symmetry check and returns `None` if it fails.
+fn exact_p(report: &mut VerifyReport, p: &[[f64; 3]; 3]) -> Result<Option<QMat>, VerifyError> {
+    let mut pq = QMat::zeros(3, 3);
+    for i in 0..3 {
+        for j in 0..3 {
+            pq.set(i, j, qf(p[i][j], "p")?);
+        }
+    }
+    let sym = pq.is_symmetric();
+    report.push(
+        "P is symmetric",
+        sym,
+        match pq.first_asymmetry() {
+            None => "exactly".to_string(),
+            Some((i, j)) => format!("P[{i}][{j}] = {} but P[{j}][{i}] = {}", p[i][j], p[j][i]),
+        },
+    );
+    Ok(sym.then_some(pq))
+}
+
+fn verify_ellipsoid(
+    gains: &Gains,
+    pbox: &ParamBox,
+    embedding: Embedding,
+    c: &EllipsoidClaims,
+    report: &mut VerifyReport,
+) -> Result<(), VerifyError> {
+    let zero = Q::from_integer(0.into());
+    let one = Q::from_integer(1.into());
+    match (embedding, &c.domain, &c.basin_gamma) {
+        (Embedding::E0, Domain::Unbounded, Level::Unbounded(_)) => {}
+        (Embedding::E0, d, g) => {
+            return Err(VerifyError::Input(format!(
+                "an E0 ellipsoid certificate has domain \"unbounded\" and basin_gamma \"unbounded\", not {d:?} and {g:?}"
+            )))
+        }
+    }
+    check_listed_vertices(report, gains, pbox, &c.vertices);
+    let Some(pq) = exact_p(report, &c.p)? else {
+        return Ok(());
+    };
+    let alpha = qf(c.alpha, "alpha")?;
+    let w_bar = qf(c.w_bar, "w_bar")?;
+    report.push("alpha > 0", alpha > zero, format!("alpha = {}", c.alpha));
+    report.push("w_bar > 0", w_bar > zero, format!("w_bar = {}", c.w_bar));
+    if !(alpha > zero && w_bar > zero) {
+        return Ok(());
+    }
+    let w_exact = &qf(pbox.m_v(), "m_v")? * &qf(pbox.m_sigma(), "m_sigma")?;
+    check_le(report, "w_bar ≥ M_v·M_σ", &w_exact, &w_bar, false);
+    // −M_j = −[[AᵀP + PA + αP, PB], [BᵀP, −α/w̄²]] ≻ 0 at every vertex
+    let corner = -(&alpha / (&w_bar * &w_bar));
+    let pb = QMat::from_fn(3, 1, |i, _| pq.get(i, 1).clone());
+    for (k, a) in exact_vertices(embedding, gains, pbox)?.iter().enumerate() {
+        let x = a
+            .transpose()
+            .mul(&pq)
+            .and_then(|m| m.add(&pq.mul(a)?))
+            .and_then(|m| m.add(&pq.scale(&alpha)))
+            .expect("3×3");
+        let m = QMat::bordered(&x, &pb, &corner).expect("4×4");
+        check_pd(
+            report,
+            format!("vertex {} LMI: [[A_{k}ᵀP + PA_{k} + αP, PB], [BᵀP, −α/w̄²]] ≺ 0", k + 1),
+            &m.neg(),
+        );
+    }
+    // ‖e‖ ≤ radius on E:  P − I/radius² ≻ 0
+    let r = qf(c.radius, "radius")?;
+    report.push("radius > 0", r > zero, format!("radius = {}", c.radius));
+    if r > zero {
+        let inv_r2 = &one / (&r * &r);
+        check_pd(report, "P ≻ I/radius²".into(), &pq.sub(&QMat::identity(3).scale(&inv_r2)).expect("3×3"));
+    }
+    // |e_i| ≤ b_i on E:  b_i² ≥ (P⁻¹)_ii
+    match pq.inverse() {
+        Ok(pinv) => {
+            for i in 0..3 {
+                let b = qf(c.component_bounds[i], "component_bounds")?;
+                check_le(
+                    report,
+                    &format!("component_bounds[{i}]² ≥ (P⁻¹)_{i}{i}"),
+                    pinv.get(i, i),
+                    &(&b * &b),
+                    false,
+                );
+            }
+        }
+        Err(e) => report.push("P is invertible", false, e.to_string()),
+    }
+    Ok(())
+}
+
 fn verify_lemma1(
     gains: &Gains,
     pbox: &ParamBox,
@@ -214,7 +326,13 @@ fn verify_lemma1(
     c: &Lemma1Claims,
     report: &mut VerifyReport,
 ) -> Result<(), VerifyError> {
-    let Domain::Ball(d) = c.domain;
+    let Domain::Ball(d) = c.domain else {
+        return Err(VerifyError::Input(format!(
+            "a Lemma 1 certificate on {} needs a ball domain, not {:?}",
+            embedding.name(),
+            c.domain
+        )));
+    };
     if !(d.is_finite() && d > 0.0) {
         return Err(VerifyError::Input(format!("domain radius {d} violates the rule d > 0")));
     }
@@ -232,45 +350,10 @@ fn verify_lemma1(
     let one = Q::from_integer(1.into());
     let two = Q::from_integer(2.into());
 
-    // Vertices: listed (f64) vs recomputed.
-    let listed_ok = c.vertices.len() == 8 && {
-        let f = e0_vertices(gains, pbox);
-        f.iter().zip(&c.vertices).all(|(a, l)| {
-            (0..3).all(|i| (0..3).all(|j| a[(i, j)].to_bits() == l[i][j].to_bits()))
-        })
-    };
-    report.push(
-        "listed vertex matrices are those of the stated gains and box",
-        listed_ok,
-        if listed_ok {
-            "8 vertices match".to_string()
-        } else {
-            "the listed vertices differ from the ones recomputed from gains and box".to_string()
-        },
-    );
-
-    // P
-    let mut pq = QMat::zeros(3, 3);
-    for i in 0..3 {
-        for j in 0..3 {
-            pq.set(i, j, qf(c.p[i][j], "p")?);
-        }
-    }
-    let sym = pq.is_symmetric();
-    report.push(
-        "P is symmetric",
-        sym,
-        match pq.first_asymmetry() {
-            None => "exactly".to_string(),
-            Some((i, j)) => format!(
-                "P[{i}][{j}] = {} but P[{j}][{i}] = {}",
-                c.p[i][j], c.p[j][i]
-            ),
-        },
-    );
-    if !sym {
+    check_listed_vertices(report, gains, pbox, &c.vertices);
+    let Some(pq) = exact_p(report, &c.p)? else {
         return Ok(());
-    }
+    };
     report.push("c1 > 0", c1 > zero, format!("c1 = {}", c.c1));
     report.push("c3 > 0", c3 > zero, format!("c3 = {}", c.c3));
     let i3 = QMat::identity(3);
@@ -367,6 +450,7 @@ mod tests {
     fn claims(c: &mut Certificate) -> &mut Lemma1Claims {
         match &mut c.claims {
             Claims::Lemma1(l) => l,
+            _ => unreachable!("a Lemma 1 certificate"),
         }
     }
 
@@ -392,16 +476,22 @@ mod tests {
         let mut c = cert();
         claims(&mut c).p[0][1] *= 1.0 + 1e-12;
         assert_eq!(failed(&c), vec!["P is symmetric".to_string()]);
-        // a symmetric change of one entry pair by ±1% breaks some inequality in one direction
-        let mut bad = 0;
-        for f in [0.99, 1.01] {
-            let mut c = cert();
-            let l = claims(&mut c);
-            l.p[0][1] *= f;
-            l.p[1][0] = l.p[0][1];
-            bad += usize::from(!failed(&c).is_empty());
-        }
-        assert!(bad >= 1);
+        // growing the largest diagonal entry by 1% pushes λ_max(P) past c2; shrinking the
+        // smallest by 1% pushes λ_min(P) below c1
+        let c = cert();
+        let diag = |c: &Certificate| {
+            let p = c.lemma1_claims().unwrap().p;
+            [p[0][0], p[1][1], p[2][2]]
+        };
+        let d = diag(&c);
+        let imax = (0..3).max_by(|&a, &b| d[a].total_cmp(&d[b])).unwrap();
+        let imin = (0..3).min_by(|&a, &b| d[a].total_cmp(&d[b])).unwrap();
+        let mut up = c.clone();
+        claims(&mut up).p[imax][imax] *= 1.01;
+        assert!(failed(&up).contains(&"P ≺ c2 I".to_string()), "{:?}", failed(&up));
+        let mut down = c;
+        claims(&mut down).p[imin][imin] *= 0.99;
+        assert!(failed(&down).contains(&"c1 I ≺ P".to_string()), "{:?}", failed(&down));
     }
 
     #[test]

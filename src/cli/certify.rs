@@ -187,8 +187,7 @@ pub fn print_summary(cert: &Certificate) {
         c.c1, c.c2, c.c3, c.c4
     );
     println!("rho = (c3/c4)·sqrt(c1/c2) = {:.6e}", c.rho);
-    let crate::certificate::file::Domain::Ball(d) = c.domain;
-    println!("domain ‖e‖ < d = {d}, beta = {}", c.beta);
+    println!("domain {}, beta = {}", domain_text(&c.domain), c.beta);
     println!(
         "delta = M_v·M_σ = {:.6e}   delta_max = rho·beta·d = {:.6e}   admissible: {}",
         c.delta,
@@ -219,4 +218,14 @@ pub fn print_summary(cert: &Certificate) {
 pub fn read_certificate(path: &std::path::Path) -> anyhow::Result<Certificate> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     Certificate::from_json(&text).with_context(|| format!("{}", path.display()))
+}
+
+/// Human description of a domain.
+pub fn domain_text(d: &crate::certificate::file::Domain) -> String {
+    use crate::certificate::file::Domain;
+    match d {
+        Domain::Ball(r) => format!("‖e‖ < d = {r}"),
+        Domain::Box([a, b, c]) => format!("|e1| ≤ {a}, |e2| ≤ {b}, |e3| ≤ {c}"),
+        Domain::Unbounded => "all e (linearization)".to_string(),
+    }
 }

@@ -210,47 +210,58 @@ impl MatExpr {
         self
     }
 
-    /// Applies `X ↦ X·B` (for `B` of size `n×k`) to every coefficient: an `n×k` block, used
-    /// to assemble off-diagonal blocks with [`MatExpr::block2`].
-    fn map_right(&self, b: &DMatrix<f64>) -> (DMatrix<f64>, BTreeMap<ScalarVar, DMatrix<f64>>) {
-        (
-            &self.constant * b,
-            self.terms.iter().map(|(v, m)| (*v, m * b)).collect(),
-        )
+    /// This expression placed as the diagonal block starting at `(at, at)` of an order-`n`
+    /// zero expression.
+    #[track_caller]
+    pub fn embed(&self, n: usize, at: usize) -> MatExpr {
+        assert!(at + self.n <= n, "block of order {} at {at} does not fit in {n}", self.n);
+        let place = |m: &DMatrix<f64>| {
+            let mut out = DMatrix::zeros(n, n);
+            out.view_mut((at, at), (self.n, self.n)).copy_from(m);
+            out
+        };
+        MatExpr {
+            n,
+            constant: place(&self.constant),
+            terms: self.terms.iter().map(|(v, m)| (*v, place(m))).collect(),
+        }
     }
 
-    /// The symmetric block matrix `[[X, X·B], [BᵀX, Z]]` where `X = self` (order `n`),
-    /// `B` is `n×k` and `Z` has order `k`.
+    /// The order-`(n+k)` expression with `X·B` in rows `0..n`, columns `n..n+k`, its transpose
+    /// below the diagonal and zeros elsewhere (`X = self` of order `n`, `B` of size `n×k`).
+    #[track_caller]
+    pub fn off_diagonal(&self, b: &DMatrix<f64>) -> MatExpr {
+        let (n, k) = (self.n, b.ncols());
+        assert_eq!(b.nrows(), n, "B must have {n} rows");
+        let place = |xb: DMatrix<f64>| {
+            let mut out = DMatrix::zeros(n + k, n + k);
+            out.view_mut((0, n), (n, k)).copy_from(&xb);
+            out.view_mut((n, 0), (k, n)).copy_from(&xb.transpose());
+            out
+        };
+        MatExpr {
+            n: n + k,
+            constant: place(&self.constant * b),
+            terms: self.terms.iter().map(|(v, m)| (*v, place(m * b))).collect(),
+        }
+    }
+
+    /// The symmetric block matrix `[[T, X·B], [BᵀX, Z]]` with `T = top_left` and `X = self`
+    /// (order `n`), `B` of size `n×k` and `Z` of order `k` — the shape of S-procedure LMIs.
+    #[track_caller]
+    pub fn bordered(&self, top_left: &MatExpr, b: &DMatrix<f64>, z: &MatExpr) -> MatExpr {
+        assert_eq!(top_left.n, self.n, "top-left block must have order {}", self.n);
+        let n = self.n + z.n;
+        top_left
+            .embed(n, 0)
+            .plus(&self.off_diagonal(b))
+            .plus(&z.embed(n, self.n))
+    }
+
+    /// `[[X, X·B], [BᵀX, Z]]` with `X = self`: [`MatExpr::bordered`] with `T = X`.
     #[track_caller]
     pub fn block2(&self, b: &DMatrix<f64>, z: &MatExpr) -> MatExpr {
-        let (n, k) = (self.n, z.n);
-        assert_eq!((b.nrows(), b.ncols()), (n, k), "B must be {n}×{k}");
-        let (c_off, t_off) = self.map_right(b);
-        let assemble = |x: Option<&DMatrix<f64>>, off: Option<&DMatrix<f64>>, zz: Option<&DMatrix<f64>>| {
-            let mut m = DMatrix::zeros(n + k, n + k);
-            if let Some(x) = x {
-                m.view_mut((0, 0), (n, n)).copy_from(x);
-            }
-            if let Some(off) = off {
-                m.view_mut((0, n), (n, k)).copy_from(off);
-                m.view_mut((n, 0), (k, n)).copy_from(&off.transpose());
-            }
-            if let Some(zz) = zz {
-                m.view_mut((n, n), (k, k)).copy_from(zz);
-            }
-            m
-        };
-        let mut out = MatExpr::zeros(n + k);
-        out.constant = assemble(Some(&self.constant), Some(&c_off), Some(&z.constant));
-        let vars: std::collections::BTreeSet<ScalarVar> =
-            self.terms.keys().chain(z.terms.keys()).copied().collect();
-        for v in vars {
-            out.terms.insert(
-                v,
-                assemble(self.terms.get(&v), t_off.get(&v), z.terms.get(&v)),
-            );
-        }
-        out
+        self.bordered(self, b, z)
     }
 
     /// Value of the expression at `x`.

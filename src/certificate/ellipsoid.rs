@@ -1,0 +1,456 @@
+//! Invariant attracting ellipsoids (DESIGN.md §4): a far tighter ultimate bound than Lemma 1.
+//!
+//! Find `P ≻ 0`, `α > 0` with, at every vertex `A_j`,
+//!
+//! ```text
+//! M_j = [[A_jᵀP + PA_j + αP,  PB],
+//!        [BᵀP,           −α / w̄²]]  ⪯ 0,        B = (0, 1, 0)ᵀ.
+//! ```
+//!
+//! For `ė = A(t)e + Bw` with `A(t) ∈ conv{A_j}` and `|w| ≤ w̄` this gives
+//! `V̇ ≤ −α (V − w²/w̄²) ≤ −α (V − 1)` for `V = eᵀPe`: the ellipsoid `E = {V ≤ 1}` is
+//! invariant and attracts, `V(t) − 1 ≤ (V(t0) − 1) e^{−α(t − t0)}`. Certified ultimate
+//! bounds: `‖e‖ ≤ r` whenever `P ⪰ I/r²`, and `|e_i| ≤ sqrt((P⁻¹)_ii)`.
+//!
+//! The LMI is bilinear in `(P, α)`: for fixed `α` it is an SDP, and `α` is searched by golden
+//! section on `log α` inside `(0, α_max)`, where `α_max = 2 min_j min_i −Re λ_i(A_j)` (above
+//! it `A_j + (α/2) I` is not Hurwitz and no `P` exists). Objectives: the ball (maximize `s`
+//! with `P ⪰ sI`) or one component (minimize `t` with `[[t, e_iᵀ], [e_i, P]] ⪰ 0`, i.e.
+//! `t ≥ (P⁻¹)_ii`).
+//!
+//! Export backs off so that every inequality holds strictly: with `m > 0`,
+//! `P' = cP`, `α' = (1 − m)α`, `c = (1 − m)/(1 + m)` gives
+//! `M_j(P', α') = c (M_j(P, α) + diag(−mαP, −mα/w̄²)) ≺ 0` whenever `M_j(P, α) ⪯ 0`.
+
+use nalgebra::{DMatrix, Matrix3};
+
+use crate::lmi::{LmiError, LmiProblem, MatExpr, ScalarVar, SdpSolver, SymVar};
+
+/// What the ellipsoid is made small in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Objective {
+    /// The radius of the smallest ball containing `E` (`1/sqrt(λ_min(P))`).
+    Norm,
+    /// The extent `sqrt((P⁻¹)_ii)` of `E` along `e_i` (`i` = 0, 1, 2).
+    Component(usize),
+}
+
+impl Objective {
+    /// `norm`, `e1`, `e2` or `e3`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Objective::Norm => "norm",
+            Objective::Component(0) => "e1",
+            Objective::Component(1) => "e2",
+            Objective::Component(_) => "e3",
+        }
+    }
+
+    /// Parses `norm`, `e1`, `e2`, `e3`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "norm" => Some(Objective::Norm),
+            "e1" => Some(Objective::Component(0)),
+            "e2" => Some(Objective::Component(1)),
+            "e3" => Some(Objective::Component(2)),
+            _ => None,
+        }
+    }
+}
+
+/// An (un-backed-off) solution of the ellipsoid search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EllipsoidSolution {
+    /// `P` of `E = {eᵀPe ≤ 1}`.
+    pub p: Matrix3<f64>,
+    /// Decay rate `α` of `V − 1`.
+    pub alpha: f64,
+    /// Objective value: the certified bound it minimizes (radius or component extent), in f64.
+    pub bound: f64,
+    /// Number of SDP solves.
+    pub solves: u32,
+    /// Interior-point iterations, summed.
+    pub iterations: u32,
+    /// Solver time in seconds, summed.
+    pub solve_time_s: f64,
+}
+
+/// Result of the search over `α`. Outcomes, not errors.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EllipsoidSearch {
+    /// The best ellipsoid found.
+    Found(EllipsoidSolution),
+    /// No `α` in the searched range gave a feasible SDP. This is *not* a proof that no
+    /// invariant ellipsoid exists (α is sampled), and it is never reported as one.
+    NotFound {
+        /// Number of α values tried.
+        tried: u32,
+        /// Clarabel statuses seen (distinct).
+        statuses: Vec<&'static str>,
+    },
+}
+
+/// The fixed-α SDP, set up once; only the data change between α values.
+struct AlphaSdp {
+    solver: Option<SdpSolver>,
+    vertices: Vec<DMatrix<f64>>,
+    w_bar: f64,
+    objective: Objective,
+}
+
+fn alpha_problem(
+    vertices: &[DMatrix<f64>],
+    w_bar: f64,
+    alpha: f64,
+    objective: Objective,
+) -> (LmiProblem, SymVar, ScalarVar) {
+    let mut p = LmiProblem::new();
+    let pv = p.symmetric(3);
+    let s = p.scalar();
+    let pe = MatExpr::sym(&pv);
+    let b = DMatrix::from_column_slice(3, 1, &[0.0, 1.0, 0.0]);
+    let corner = MatExpr::identity(1, -alpha / (w_bar * w_bar));
+    for a in vertices {
+        // [[AᵀP + PA + αP, PB], [BᵀP, −α/w̄²]] ⪯ 0
+        let top = pe.clone().lyapunov(a).plus(&pe.clone().scaled(alpha));
+        p.nsd(pe.bordered(&top, &b, &corner));
+    }
+    match objective {
+        Objective::Norm => {
+            // P ⪰ sI, maximize s
+            p.psd(pe.plus(&MatExpr::scalar_times(s, -DMatrix::identity(3, 3))));
+            p.minimize_term(s, -1.0);
+        }
+        Objective::Component(i) => {
+            // [[t, e_iᵀ], [e_i, P]] ⪰ 0, minimize t
+            let mut ei = DMatrix::zeros(1, 3);
+            ei[(0, i)] = 1.0;
+            let tt = MatExpr::scalar_times(s, DMatrix::identity(1, 1));
+            let mut c = DMatrix::zeros(4, 4);
+            for k in 0..3 {
+                c[(0, k + 1)] = ei[(0, k)];
+                c[(k + 1, 0)] = ei[(0, k)];
+            }
+            let m = MatExpr::constant(c).plus(&tt.embed(4, 0)).plus(&pe.embed(4, 1));
+            p.psd(m);
+            p.minimize_term(s, 1.0);
+        }
+    }
+    (p, pv, s)
+}
+
+impl AlphaSdp {
+    fn solve(&mut self, alpha: f64) -> Result<(crate::lmi::SdpOutcome, Matrix3<f64>, f64), LmiError> {
+        let (p, pv, s) = alpha_problem(&self.vertices, self.w_bar, alpha, self.objective);
+        let c = p.compile()?;
+        match &mut self.solver {
+            Some(sv) => sv.update(&c)?,
+            None => self.solver = Some(SdpSolver::new(&c)?),
+        }
+        let out = self.solver.as_mut().expect("set above").solve();
+        let pm = out.sym_value(&pv);
+        let pm = Matrix3::from_fn(|i, j| 0.5 * (pm[(i, j)] + pm[(j, i)]));
+        let v = out.value(s);
+        Ok((out, pm, v))
+    }
+}
+
+/// `α_max = 2 min_j min_i −Re λ_i(A_j)`: no invariant ellipsoid exists for `α ≥ α_max`.
+pub fn alpha_max(vertices: &[Matrix3<f64>]) -> f64 {
+    vertices
+        .iter()
+        .map(|a| {
+            a.complex_eigenvalues()
+                .iter()
+                .map(|l| -l.re)
+                .fold(f64::INFINITY, f64::min)
+        })
+        .fold(f64::INFINITY, f64::min)
+        * 2.0
+}
+
+/// The certified bound an f64 `P` gives for an objective.
+pub fn bound_of(p: &Matrix3<f64>, objective: Objective) -> f64 {
+    match objective {
+        Objective::Norm => 1.0 / p.symmetric_eigenvalues().min().sqrt(),
+        Objective::Component(i) => p.try_inverse().map_or(f64::INFINITY, |pi| pi[(i, i)].sqrt()),
+    }
+}
+
+/// Searches `α ∈ [α_max·10⁻⁴, α_max)` (golden section on `log α`, `steps` solves at most)
+/// for the smallest ellipsoid in the objective.
+pub fn search(
+    vertices: &[Matrix3<f64>],
+    w_bar: f64,
+    objective: Objective,
+    steps: usize,
+) -> Result<EllipsoidSearch, LmiError> {
+    let amax = alpha_max(vertices);
+    if !(amax.is_finite() && amax > 0.0) {
+        return Ok(EllipsoidSearch::NotFound {
+            tried: 0,
+            statuses: vec!["a vertex matrix is not Hurwitz"],
+        });
+    }
+    let mut sdp = AlphaSdp {
+        solver: None,
+        vertices: vertices
+            .iter()
+            .map(|a| DMatrix::from_fn(3, 3, |i, j| a[(i, j)]))
+            .collect(),
+        w_bar,
+        objective,
+    };
+    let mut best: Option<EllipsoidSolution> = None;
+    let mut statuses: Vec<&'static str> = Vec::new();
+    let (mut solves, mut iterations, mut time) = (0u32, 0u32, 0.0f64);
+    let mut eval = |log_a: f64, best: &mut Option<EllipsoidSolution>| -> Result<f64, LmiError> {
+        let alpha = log_a.exp();
+        let (out, pm, _) = sdp.solve(alpha)?;
+        solves += 1;
+        iterations += out.iterations;
+        time += out.solve_time_s;
+        if !out.status.is_solved() {
+            if !statuses.contains(&out.status.name()) {
+                statuses.push(out.status.name());
+            }
+            return Ok(f64::INFINITY);
+        }
+        let b = bound_of(&pm, objective);
+        if !b.is_finite() {
+            return Ok(f64::INFINITY);
+        }
+        if best.as_ref().is_none_or(|x| b < x.bound) {
+            *best = Some(EllipsoidSolution {
+                p: pm,
+                alpha,
+                bound: b,
+                solves: 0,
+                iterations: 0,
+                solve_time_s: 0.0,
+            });
+        }
+        Ok(b)
+    };
+    // minimize the bound over log α
+    let (mut lo, mut hi) = ((amax * 1e-4).ln(), (amax * (1.0 - 1e-6)).ln());
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let mut x1 = hi - g * (hi - lo);
+    let mut x2 = lo + g * (hi - lo);
+    let mut f1 = eval(x1, &mut best)?;
+    let mut f2 = eval(x2, &mut best)?;
+    for _ in 2..steps {
+        if f1 <= f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - g * (hi - lo);
+            f1 = eval(x1, &mut best)?;
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + g * (hi - lo);
+            f2 = eval(x2, &mut best)?;
+        }
+        if (hi - lo) < 1e-4 {
+            break;
+        }
+    }
+    Ok(match best {
+        Some(mut b) => {
+            b.solves = solves;
+            b.iterations = iterations;
+            b.solve_time_s = time;
+            EllipsoidSearch::Found(b)
+        }
+        None => EllipsoidSearch::NotFound {
+            tried: solves,
+            statuses,
+        },
+    })
+}
+
+/// The backed-off pair `(P', α')` of the module docs for relative margin `m`.
+pub fn back_off(p: &Matrix3<f64>, alpha: f64, m: f64) -> (Matrix3<f64>, f64) {
+    let c = (1.0 - m) / (1.0 + m);
+    (p * c, alpha * (1.0 - m))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// For A = diag(−a1, −a2, −a3), B = e2 and |w| ≤ w̄, the smallest invariant ellipsoid
+    /// has extent w̄/a2 along e2 (α = a2, p2 = a2²/w̄²), which is also the smallest ball
+    /// radius when the other directions are free.
+    #[test]
+    fn diagonal_system_attains_the_closed_form_bound() {
+        let a = Matrix3::from_diagonal(&nalgebra::Vector3::new(-1.5, -2.0, -3.0));
+        let w_bar = 0.3;
+        for obj in [Objective::Norm, Objective::Component(1)] {
+            let sol = match search(&[a], w_bar, obj, 40).unwrap() {
+                EllipsoidSearch::Found(s) => s,
+                other => panic!("{other:?}"),
+            };
+            assert!((sol.bound - w_bar / 2.0).abs() < 1e-4, "{obj:?}: {}", sol.bound);
+            assert!((sol.alpha - 2.0).abs() < 0.05, "{obj:?}: alpha {}", sol.alpha);
+        }
+    }
+
+    #[test]
+    fn alpha_max_is_twice_the_smallest_decay_rate() {
+        let a = Matrix3::new(-1.0, 2.0, 0.0, -2.0, -1.0, 0.0, 0.0, 0.0, -0.25);
+        assert!((alpha_max(&[a]) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn unstable_vertex_gives_not_found() {
+        let a = Matrix3::from_diagonal(&nalgebra::Vector3::new(-1.0, 0.1, -1.0));
+        assert!(matches!(
+            search(&[a], 0.1, Objective::Norm, 10).unwrap(),
+            EllipsoidSearch::NotFound { .. }
+        ));
+    }
+
+    /// The back-off keeps M_j ≺ 0: check numerically on the diagonal example.
+    #[test]
+    fn back_off_makes_the_lmi_strict() {
+        let a = Matrix3::from_diagonal(&nalgebra::Vector3::new(-1.5, -2.0, -3.0));
+        let w_bar = 0.3;
+        let sol = match search(&[a], w_bar, Objective::Norm, 40).unwrap() {
+            EllipsoidSearch::Found(s) => s,
+            other => panic!("{other:?}"),
+        };
+        let (p, al) = back_off(&sol.p, sol.alpha, 1e-4);
+        let x = a.transpose() * p + p * a + p * al;
+        let mut m = nalgebra::Matrix4::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&x);
+        for k in 0..3 {
+            m[(k, 3)] = p[(k, 1)];
+            m[(3, k)] = p[(k, 1)];
+        }
+        m[(3, 3)] = -al / (w_bar * w_bar);
+        assert!(m.symmetric_eigenvalues().max() < 0.0);
+    }
+}
+
+/// Settings of an ellipsoid certificate search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EllipsoidConfig {
+    /// The embedding (E0 here; E1 adds the domain iteration).
+    pub embedding: crate::embedding::Embedding,
+    /// What to minimize.
+    pub objective: Objective,
+    /// Largest number of golden-section steps on `log α`.
+    pub alpha_steps: usize,
+    /// Whether to record solve times (off for byte-reproducible output).
+    pub record_time: bool,
+}
+
+impl Default for EllipsoidConfig {
+    fn default() -> Self {
+        EllipsoidConfig {
+            embedding: crate::embedding::Embedding::E0,
+            objective: Objective::Norm,
+            alpha_steps: 24,
+            record_time: true,
+        }
+    }
+}
+
+/// Result of an ellipsoid certificate search. Outcomes, not errors.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EllipsoidOutcome {
+    /// An exactly verified certificate.
+    Certified(Box<super::Certificate>),
+    /// No α gave a feasible SDP (not a proof that none exists).
+    NotFound {
+        /// Why, in words.
+        reason: String,
+    },
+    /// The solver's answer could not be turned into a verified certificate.
+    Inconclusive {
+        /// What went wrong.
+        reason: String,
+    },
+}
+
+/// Searches an invariant-ellipsoid certificate for the E0 vertices of a box.
+/// `Err` only for inputs the method cannot take (`M_v·M_σ = 0`: no perturbation).
+pub fn certify_ellipsoid(
+    gains: &crate::model::Gains,
+    pbox: &crate::model::ParamBox,
+    cfg: &EllipsoidConfig,
+) -> Result<EllipsoidOutcome, super::lemma1::Lemma1Error> {
+    use super::file::{Claims, Domain, EllipsoidClaims, Level, SolverInfo, UnboundedLabel};
+    if pbox.delta() <= 0.0 {
+        return Err(super::lemma1::Lemma1Error::OutOfRange {
+            name: "m_sigma",
+            value: pbox.m_sigma(),
+            rule: "m_v·m_sigma > 0 for the ellipsoid method (without slip the error converges to 0)",
+        });
+    }
+    let verts = super::lemma1::vertices(cfg.embedding, gains, pbox);
+    let w_bar = pbox.delta() * (1.0 + 4.0 * f64::EPSILON);
+    let sol = match search(&verts, w_bar, cfg.objective, cfg.alpha_steps)? {
+        EllipsoidSearch::Found(s) => s,
+        EllipsoidSearch::NotFound { tried, statuses } => {
+            return Ok(EllipsoidOutcome::NotFound {
+                reason: format!(
+                    "no feasible SDP at {tried} values of alpha in (0, alpha_max) (statuses: {})",
+                    statuses.join(", ")
+                ),
+            })
+        }
+    };
+    let solver = SolverInfo {
+        status: "solved".into(),
+        iterations: sol.iterations,
+        solves: sol.solves,
+        solve_time_s: cfg.record_time.then_some(sol.solve_time_s),
+    };
+    let up = |x: f64| x * (1.0 + 1e-9);
+    let mut m = 1e-7;
+    let mut last = String::new();
+    while m <= 1e-2 {
+        let (p, alpha) = back_off(&sol.p, sol.alpha, m);
+        let radius = up(bound_of(&p, Objective::Norm));
+        let comp = [0, 1, 2].map(|i| up(bound_of(&p, Objective::Component(i))));
+        let claims = EllipsoidClaims {
+            domain: Domain::Unbounded,
+            objective: cfg.objective.name().into(),
+            p: [
+                [p[(0, 0)], p[(0, 1)], p[(0, 2)]],
+                [p[(1, 0)], p[(1, 1)], p[(1, 2)]],
+                [p[(2, 0)], p[(2, 1)], p[(2, 2)]],
+            ],
+            alpha,
+            w_bar,
+            radius,
+            component_bounds: comp,
+            basin_gamma: Level::Unbounded(UnboundedLabel::Unbounded),
+            vertices: verts
+                .iter()
+                .map(|a| {
+                    [
+                        [a[(0, 0)], a[(0, 1)], a[(0, 2)]],
+                        [a[(1, 0)], a[(1, 1)], a[(1, 2)]],
+                        [a[(2, 0)], a[(2, 1)], a[(2, 2)]],
+                    ]
+                })
+                .collect(),
+            backoff: m,
+        };
+        let cert = super::Certificate::header(gains, pbox, cfg.embedding, Claims::Ellipsoid(claims), solver.clone());
+        let report = super::verify::verify(&cert);
+        if report.is_valid() {
+            return Ok(EllipsoidOutcome::Certified(Box::new(cert)));
+        }
+        last = report.first_failure().unwrap_or_default();
+        m *= 10.0;
+    }
+    Ok(EllipsoidOutcome::Inconclusive {
+        reason: format!("no backed-off ellipsoid passed the exact check ({last})"),
+    })
+}
