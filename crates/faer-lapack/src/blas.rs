@@ -491,3 +491,642 @@ pub unsafe extern "C" fn dsyr2k_(
         }
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::*;
+
+    fn ch(c: u8) -> c_char {
+        c as c_char
+    }
+
+    /// `op(X)` as a compact matrix.
+    fn op(x: &Cm, trans: u8) -> Cm {
+        if is_trans(trans.to_ascii_uppercase()) {
+            x.transpose()
+        } else {
+            x.dense()
+        }
+    }
+
+    /// Storage outside the logical part (padding rows) is bitwise unchanged.
+    fn padding_unchanged(before: &Cm, after: &Cm) -> bool {
+        (0..before.cols).all(|j| {
+            (before.rows..before.ld)
+                .all(|i| before.get(i, j).to_bits() == after.get(i, j).to_bits())
+        })
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn gemm(
+        ta: u8,
+        tb: u8,
+        m: i32,
+        n: i32,
+        k: i32,
+        alpha: f64,
+        a: &Cm,
+        b: &Cm,
+        beta: f64,
+        c: &mut Cm,
+    ) {
+        let (lda, ldb, ldc) = (a.ld_i32(), b.ld_i32(), c.ld_i32());
+        unsafe {
+            dgemm_(
+                &ch(ta),
+                &ch(tb),
+                &m,
+                &n,
+                &k,
+                &alpha,
+                a.ptr(),
+                &lda,
+                b.ptr(),
+                &ldb,
+                &beta,
+                c.ptr_mut(),
+                &ldc,
+            )
+        }
+    }
+
+    #[test]
+    fn dgemm_matches_naive_product_for_all_transposes_and_padded_views() {
+        let mut rng = Rng::new(1);
+        let sizes = [
+            (1, 1, 1),
+            (3, 4, 5),
+            (7, 2, 9),
+            (4, 4, 4),
+            (10, 10, 10),
+            (33, 17, 40),
+        ];
+        for &(m, n, k) in &sizes {
+            for ta in [b'N', b'T', b'C', b't'] {
+                for tb in [b'N', b'T', b'c', b'n'] {
+                    for beta in [0.0, 1.0, -0.7] {
+                        let alpha = 2.0 * rng.uniform();
+                        let (ra, ca) = if is_trans(ta.to_ascii_uppercase()) {
+                            (k, m)
+                        } else {
+                            (m, k)
+                        };
+                        let (rb, cb) = if is_trans(tb.to_ascii_uppercase()) {
+                            (n, k)
+                        } else {
+                            (k, n)
+                        };
+                        let a = Cm::random(&mut rng, ra, ca, 2, f64::NAN);
+                        let b = Cm::random(&mut rng, rb, cb, 3, f64::NAN);
+                        let mut c = Cm::random(&mut rng, m, n, 1, f64::NAN);
+                        if beta == 0.0 {
+                            for j in 0..n {
+                                for i in 0..m {
+                                    c.set(i, j, f64::NAN);
+                                }
+                            }
+                        }
+                        let c0 = c.clone();
+                        gemm(
+                            ta, tb, m as i32, n as i32, k as i32, alpha, &a, &b, beta, &mut c,
+                        );
+                        let ab = naive_mul(&op(&a, ta), &op(&b, tb));
+                        let scale = alpha.abs() * k as f64 * a.norm_max() * b.norm_max()
+                            + if beta == 0.0 {
+                                0.0
+                            } else {
+                                beta.abs() * c0.norm_max()
+                            };
+                        let tol = 4.0 * EPS * (k as f64 + 2.0) * scale;
+                        for j in 0..n {
+                            for i in 0..m {
+                                let old = if beta == 0.0 {
+                                    0.0
+                                } else {
+                                    beta * c0.get(i, j)
+                                };
+                                let want = alpha * ab.get(i, j) + old;
+                                let got = c.get(i, j);
+                                assert!(
+                                    (got - want).abs() <= tol,
+                                    "{m}x{n}x{k} {ta}{tb} beta={beta}: C({i},{j}) = {got}, want {want}"
+                                );
+                            }
+                        }
+                        assert!(padding_unchanged(&c0, &c));
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn dgemm_alpha_zero_or_k_zero_scales_c_without_reading_a_b() {
+        let mut rng = Rng::new(2);
+        let a = Cm::new(5, 3, 5, f64::NAN);
+        let b = Cm::new(3, 4, 3, f64::NAN);
+        let c0 = Cm::random(&mut rng, 5, 4, 0, 0.0);
+        let mut c = c0.clone();
+        gemm(b'N', b'N', 5, 4, 3, 0.0, &a, &b, 2.0, &mut c);
+        for j in 0..4 {
+            for i in 0..5 {
+                assert_eq!(c.get(i, j), 2.0 * c0.get(i, j));
+            }
+        }
+        let mut c = c0.clone();
+        gemm(b'N', b'N', 5, 4, 0, 1.5, &a, &b, -1.0, &mut c);
+        for j in 0..4 {
+            for i in 0..5 {
+                assert_eq!(c.get(i, j), -c0.get(i, j));
+            }
+        }
+        let mut c = Cm::new(5, 4, 5, f64::NAN);
+        gemm(b'N', b'N', 5, 4, 3, 0.0, &a, &b, 0.0, &mut c);
+        assert!(c.data.iter().all(|&v| v == 0.0));
+    }
+
+    #[test]
+    fn dgemm_bad_arguments_touch_nothing() {
+        let mut rng = Rng::new(3);
+        let a = Cm::random(&mut rng, 4, 4, 0, 0.0);
+        let b = Cm::random(&mut rng, 4, 4, 0, 0.0);
+        let c0 = Cm::random(&mut rng, 4, 4, 0, 0.0);
+        let cases: [(u8, u8, i32, i32, i32); 5] = [
+            (b'X', b'N', 4, 4, 4),
+            (b'N', b'Q', 4, 4, 4),
+            (b'N', b'N', -1, 4, 4),
+            (b'N', b'N', 4, -2, 4),
+            (b'N', b'N', 4, 4, -3),
+        ];
+        for (ta, tb, m, n, k) in cases {
+            let mut c = c0.clone();
+            gemm(ta, tb, m, n, k, 1.0, &a, &b, 0.0, &mut c);
+            assert!(c.same_bits(&c0), "{ta} {tb} {m} {n} {k}");
+        }
+        // leading dimensions too small: lda < m (A is m × k for 'N'), ldb < k, ldc < m
+        let mut c = c0.clone();
+        gemm(b'N', b'N', 5, 4, 4, 1.0, &a, &b, 0.0, &mut c);
+        assert!(c.same_bits(&c0));
+        let mut c = c0.clone();
+        gemm(b'N', b'N', 4, 4, 5, 1.0, &a, &b, 0.0, &mut c);
+        assert!(c.same_bits(&c0));
+        let mut c = c0.clone();
+        gemm(b'T', b'T', 4, 5, 4, 1.0, &a, &b, 0.0, &mut c);
+        assert!(c.same_bits(&c0));
+    }
+
+    /// A strided vector buffer: logical entries from `vals`, gaps hold `gap`.
+    fn strided(vals: &[f64], inc: i32, gap: f64) -> Vec<f64> {
+        let len = vals.len();
+        let mut buf = vec![
+            gap;
+            if len == 0 {
+                0
+            } else {
+                (len - 1) * inc.unsigned_abs() as usize + 1
+            }
+        ];
+        for (i, &v) in vals.iter().enumerate() {
+            buf[logical(i, len, inc)] = v;
+        }
+        buf
+    }
+
+    /// BLAS position of logical element `i` (negative increments walk backwards).
+    fn logical(i: usize, len: usize, inc: i32) -> usize {
+        let s = inc.unsigned_abs() as usize;
+        if inc > 0 {
+            i * s
+        } else {
+            (len - 1 - i) * s
+        }
+    }
+
+    #[test]
+    fn dgemv_matches_naive_with_strides_both_transposes() {
+        let mut rng = Rng::new(4);
+        for &(m, n) in &[(1, 1), (3, 5), (6, 2), (9, 9)] {
+            for t in [b'N', b'T', b'c'] {
+                for (incx, incy) in [(1, 1), (2, 3), (-1, 1), (-3, -2), (1, -1)] {
+                    for beta in [0.0, 1.0, 0.5] {
+                        let alpha = rng.uniform() * 3.0;
+                        let a = Cm::random(&mut rng, m, n, 2, f64::NAN);
+                        let tr = is_trans(t.to_ascii_uppercase());
+                        let (lenx, leny) = if tr { (m, n) } else { (n, m) };
+                        let xv: Vec<f64> = (0..lenx).map(|_| rng.uniform()).collect();
+                        let yv: Vec<f64> = (0..leny)
+                            .map(|_| if beta == 0.0 { f64::NAN } else { rng.uniform() })
+                            .collect();
+                        let x = strided(&xv, incx, f64::NAN);
+                        let mut y = strided(&yv, incy, 777.0);
+                        let (mi, ni, lda) = (m as i32, n as i32, a.ld_i32());
+                        unsafe {
+                            dgemv_(
+                                &ch(t),
+                                &mi,
+                                &ni,
+                                &alpha,
+                                a.ptr(),
+                                &lda,
+                                x.as_ptr(),
+                                &incx,
+                                &beta,
+                                y.as_mut_ptr(),
+                                &incy,
+                            )
+                        };
+                        let opa = op(&a, t);
+                        for i in 0..leny {
+                            let dot: f64 = (0..lenx).map(|l| opa.get(i, l) * xv[l]).sum();
+                            let old = if beta == 0.0 { 0.0 } else { beta * yv[i] };
+                            let want = alpha * dot + old;
+                            let got = y[logical(i, leny, incy)];
+                            let tol =
+                                4.0 * EPS * (lenx as f64 + 2.0) * (alpha.abs() * lenx as f64 + 1.0);
+                            assert!(
+                                (got - want).abs() <= tol,
+                                "{m}x{n} {t} inc {incx},{incy}: {got} vs {want}"
+                            );
+                        }
+                        let touched: Vec<usize> =
+                            (0..leny).map(|i| logical(i, leny, incy)).collect();
+                        for (p, v) in y.iter().enumerate() {
+                            if !touched.contains(&p) {
+                                assert_eq!(*v, 777.0);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn dgemv_bad_arguments_and_alpha_zero() {
+        let a = Cm::new(3, 3, 3, f64::NAN);
+        let x = [f64::NAN; 3];
+        let y0 = [1.0, 2.0, 3.0];
+        let (three, one, zero, bad_ld) = (3, 1, 0, 2);
+        // alpha = 0, beta = 2: y scaled, A and x (NaN) unread
+        let mut y = y0;
+        unsafe {
+            dgemv_(
+                &ch(b'N'),
+                &three,
+                &three,
+                &0.0,
+                a.ptr(),
+                &three,
+                x.as_ptr(),
+                &one,
+                &2.0,
+                y.as_mut_ptr(),
+                &one,
+            )
+        };
+        assert_eq!(y, [2.0, 4.0, 6.0]);
+        for (t, lda, incx, incy) in [
+            (b'Z', three, one, one),
+            (b'N', bad_ld, one, one),
+            (b'N', three, zero, one),
+            (b'N', three, one, zero),
+        ] {
+            let mut y = y0;
+            unsafe {
+                dgemv_(
+                    &ch(t),
+                    &three,
+                    &three,
+                    &1.0,
+                    a.ptr(),
+                    &lda,
+                    x.as_ptr(),
+                    &incx,
+                    &0.0,
+                    y.as_mut_ptr(),
+                    &incy,
+                )
+            };
+            assert_eq!(y, y0);
+        }
+    }
+
+    /// Symmetric matrix with the `uplo` triangle random and the other triangle NaN.
+    fn half_symmetric(rng: &mut Rng, n: usize, upper: bool, pad: usize) -> (Cm, Cm) {
+        let full = {
+            let r = Cm::random(rng, n, n, 0, 0.0);
+            Cm::from_fn(
+                n,
+                n,
+                0,
+                |i, j| if i <= j { r.get(i, j) } else { r.get(j, i) },
+            )
+        };
+        let mut half = Cm::new(n, n, n + pad, f64::NAN);
+        for j in 0..n {
+            for i in 0..n {
+                if (upper && i <= j) || (!upper && i >= j) {
+                    half.set(i, j, full.get(i, j));
+                }
+            }
+        }
+        (full, half)
+    }
+
+    #[test]
+    fn dsymv_reads_one_triangle_and_matches_naive() {
+        let mut rng = Rng::new(5);
+        for n in [1, 2, 4, 7, 12] {
+            for uplo in [b'U', b'L', b'l'] {
+                for (incx, incy) in [(1, 1), (2, -1), (-2, 3)] {
+                    for beta in [0.0, -1.5] {
+                        let alpha = rng.uniform();
+                        let (full, half) =
+                            half_symmetric(&mut rng, n, uplo.to_ascii_uppercase() == b'U', 2);
+                        let xv: Vec<f64> = (0..n).map(|_| rng.uniform()).collect();
+                        let yv: Vec<f64> = (0..n)
+                            .map(|_| if beta == 0.0 { f64::NAN } else { rng.uniform() })
+                            .collect();
+                        let x = strided(&xv, incx, f64::NAN);
+                        let mut y = strided(&yv, incy, 777.0);
+                        let (ni, lda) = (n as i32, half.ld_i32());
+                        unsafe {
+                            dsymv_(
+                                &ch(uplo),
+                                &ni,
+                                &alpha,
+                                half.ptr(),
+                                &lda,
+                                x.as_ptr(),
+                                &incx,
+                                &beta,
+                                y.as_mut_ptr(),
+                                &incy,
+                            )
+                        };
+                        for i in 0..n {
+                            let dot: f64 = (0..n).map(|l| full.get(i, l) * xv[l]).sum();
+                            let want = alpha * dot + if beta == 0.0 { 0.0 } else { beta * yv[i] };
+                            let got = y[logical(i, n, incy)];
+                            assert!(
+                                (got - want).abs() <= 8.0 * EPS * (n as f64 + 2.0),
+                                "{got} vs {want}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        // bad uplo: y untouched
+        let a = Cm::new(2, 2, 2, 1.0);
+        let x = [1.0, 1.0];
+        let mut y = [5.0, 6.0];
+        unsafe {
+            dsymv_(
+                &ch(b'X'),
+                &2,
+                &1.0,
+                a.ptr(),
+                &2,
+                x.as_ptr(),
+                &1,
+                &0.0,
+                y.as_mut_ptr(),
+                &1,
+            )
+        };
+        assert_eq!(y, [5.0, 6.0]);
+    }
+
+    /// Checks the `uplo` triangle of `c` against `want` and that the rest of the storage
+    /// (other triangle, padding) is bitwise as in `c0`.
+    fn check_triangle(c: &Cm, c0: &Cm, want: &Cm, upper: bool, tol: f64, what: &str) {
+        let n = c.rows;
+        for j in 0..n {
+            for i in 0..c.ld {
+                let in_tri = i < n && if upper { i <= j } else { i >= j };
+                if in_tri {
+                    let (got, w) = (c.get(i, j), want.get(i, j));
+                    assert!(
+                        (got - w).abs() <= tol,
+                        "{what}: C({i},{j}) = {got}, want {w}"
+                    );
+                } else {
+                    assert_eq!(
+                        c.get(i, j).to_bits(),
+                        c0.get(i, j).to_bits(),
+                        "{what}: ({i},{j}) touched"
+                    );
+                }
+            }
+        }
+    }
+
+    /// `C` with the `uplo` triangle random (or NaN when `beta = 0`), the other triangle
+    /// a sentinel, padding NaN.
+    fn tri_c(rng: &mut Rng, n: usize, upper: bool, nan_tri: bool) -> Cm {
+        let mut c = Cm::new(n, n, n + 2, f64::NAN);
+        for j in 0..n {
+            for i in 0..n {
+                let in_tri = if upper { i <= j } else { i >= j };
+                let v = if !in_tri {
+                    555.0
+                } else if nan_tri {
+                    f64::NAN
+                } else {
+                    rng.uniform()
+                };
+                c.set(i, j, v);
+            }
+        }
+        c
+    }
+
+    #[test]
+    fn dsyrk_writes_one_triangle_matching_naive() {
+        let mut rng = Rng::new(6);
+        for &(n, k) in &[(1, 1), (4, 3), (4, 4), (6, 9), (10, 2), (15, 15)] {
+            for uplo in [b'U', b'L'] {
+                for t in [b'N', b'T', b'C'] {
+                    for beta in [0.0, 1.0, 0.3] {
+                        let upper = uplo == b'U';
+                        let alpha = 2.0 * rng.uniform();
+                        let tr = is_trans(t);
+                        let a = if tr {
+                            Cm::random(&mut rng, k, n, 1, f64::NAN)
+                        } else {
+                            Cm::random(&mut rng, n, k, 3, f64::NAN)
+                        };
+                        let mut c = tri_c(&mut rng, n, upper, beta == 0.0);
+                        let c0 = c.clone();
+                        let (ni, ki, lda, ldc) = (n as i32, k as i32, a.ld_i32(), c.ld_i32());
+                        unsafe {
+                            dsyrk_(
+                                &ch(uplo),
+                                &ch(t),
+                                &ni,
+                                &ki,
+                                &alpha,
+                                a.ptr(),
+                                &lda,
+                                &beta,
+                                c.ptr_mut(),
+                                &ldc,
+                            )
+                        };
+                        let opa = op(&a, t);
+                        let aat = naive_mul(&opa, &opa.transpose());
+                        let want = Cm::from_fn(n, n, 0, |i, j| {
+                            alpha * aat.get(i, j)
+                                + if beta == 0.0 {
+                                    0.0
+                                } else {
+                                    beta * c0.get(i, j)
+                                }
+                        });
+                        let tol = 4.0 * EPS * (k as f64 + 2.0) * (alpha.abs() * k as f64 + 1.0);
+                        check_triangle(
+                            &c,
+                            &c0,
+                            &want,
+                            upper,
+                            tol,
+                            &format!("syrk {n}x{k} {uplo} {t} beta={beta}"),
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn dsyrk_alpha_zero_and_bad_arguments() {
+        let a = Cm::new(3, 3, 3, f64::NAN);
+        let mut rng = Rng::new(7);
+        let c0 = tri_c(&mut rng, 3, true, false);
+        let mut c = c0.clone();
+        unsafe {
+            dsyrk_(
+                &ch(b'U'),
+                &ch(b'N'),
+                &3,
+                &3,
+                &0.0,
+                a.ptr(),
+                &3,
+                &0.0,
+                c.ptr_mut(),
+                &c0.ld_i32(),
+            )
+        };
+        check_triangle(&c, &c0, &Cm::new(3, 3, 3, 0.0), true, 0.0, "alpha=0 beta=0");
+        for (u, t, n, lda) in [
+            (b'X', b'N', 3, 3),
+            (b'U', b'Y', 3, 3),
+            (b'U', b'N', -1, 3),
+            (b'U', b'N', 3, 2),
+        ] {
+            let mut c = c0.clone();
+            unsafe {
+                dsyrk_(
+                    &ch(u),
+                    &ch(t),
+                    &n,
+                    &3,
+                    &1.0,
+                    a.ptr(),
+                    &lda,
+                    &0.0,
+                    c.ptr_mut(),
+                    &c0.ld_i32(),
+                )
+            };
+            assert!(c.same_bits(&c0));
+        }
+    }
+
+    #[test]
+    fn dsyr2k_writes_one_triangle_matching_naive() {
+        let mut rng = Rng::new(8);
+        for &(n, k) in &[(1, 1), (3, 2), (4, 4), (7, 5), (12, 3)] {
+            for uplo in [b'U', b'L'] {
+                for t in [b'N', b'T'] {
+                    for beta in [0.0, 1.0, -2.0] {
+                        let upper = uplo == b'U';
+                        let alpha = rng.uniform();
+                        let tr = is_trans(t);
+                        let (r, cc) = if tr { (k, n) } else { (n, k) };
+                        let a = Cm::random(&mut rng, r, cc, 2, f64::NAN);
+                        let b = Cm::random(&mut rng, r, cc, 1, f64::NAN);
+                        let mut c = tri_c(&mut rng, n, upper, beta == 0.0);
+                        let c0 = c.clone();
+                        let (ni, ki, lda, ldb, ldc) =
+                            (n as i32, k as i32, a.ld_i32(), b.ld_i32(), c.ld_i32());
+                        unsafe {
+                            dsyr2k_(
+                                &ch(uplo),
+                                &ch(t),
+                                &ni,
+                                &ki,
+                                &alpha,
+                                a.ptr(),
+                                &lda,
+                                b.ptr(),
+                                &ldb,
+                                &beta,
+                                c.ptr_mut(),
+                                &ldc,
+                            )
+                        };
+                        let (oa, ob) = (op(&a, t), op(&b, t));
+                        let abt = naive_mul(&oa, &ob.transpose());
+                        let want = Cm::from_fn(n, n, 0, |i, j| {
+                            alpha * (abt.get(i, j) + abt.get(j, i))
+                                + if beta == 0.0 {
+                                    0.0
+                                } else {
+                                    beta * c0.get(i, j)
+                                }
+                        });
+                        let tol = 8.0 * EPS * (k as f64 + 2.0) * (alpha.abs() * k as f64 + 2.0);
+                        check_triangle(
+                            &c,
+                            &c0,
+                            &want,
+                            upper,
+                            tol,
+                            &format!("syr2k {n}x{k} {uplo} {t} beta={beta}"),
+                        );
+                    }
+                }
+            }
+        }
+        // Clarabel's own unit example: upper triangle only, C = 2(ABᵀ + BAᵀ) + I
+        let a = Cm::from_fn(3, 2, 0, |i, j| [[1., -5.], [-4., 3.], [2., 6.]][i][j]);
+        let b = Cm::from_fn(3, 2, 0, |i, j| [[4., 5.], [2., -2.], [-3., -2.]][i][j]);
+        let mut c = identity(3);
+        unsafe {
+            dsyr2k_(
+                &ch(b'U'),
+                &ch(b'N'),
+                &3,
+                &2,
+                &2.0,
+                a.ptr(),
+                &3,
+                b.ptr(),
+                &3,
+                &1.0,
+                c.ptr_mut(),
+                &3,
+            )
+        };
+        let want = [[-83., 22., 90.], [0., -55., -4.], [0., 0., -71.]];
+        for i in 0..3 {
+            for j in 0..3 {
+                assert_eq!(c.get(i, j), want[i][j]);
+            }
+        }
+    }
+}
