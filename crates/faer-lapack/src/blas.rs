@@ -493,6 +493,7 @@ pub unsafe extern "C" fn dsyr2k_(
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // index loops read like the matrix formulas
 mod tests {
     use super::*;
     use crate::testutil::*;
@@ -843,7 +844,7 @@ mod tests {
                     for beta in [0.0, -1.5] {
                         let alpha = rng.uniform();
                         let (full, half) =
-                            half_symmetric(&mut rng, n, uplo.to_ascii_uppercase() == b'U', 2);
+                            half_symmetric(&mut rng, n, uplo.eq_ignore_ascii_case(&b'U'), 2);
                         let xv: Vec<f64> = (0..n).map(|_| rng.uniform()).collect();
                         let yv: Vec<f64> = (0..n)
                             .map(|_| if beta == 0.0 { f64::NAN } else { rng.uniform() })

@@ -88,8 +88,9 @@ pub unsafe extern "C" fn dpotrf_(
         ));
         with_scratch(req, |stack| {
             let (mut buf, stack) = stack.make_with(n * n, |_| 0.0f64);
-            // The factorization works in a copy: faer may write the strictly upper part
-            // of its input, and the caller's other triangle must stay untouched.
+            // The factorization works in a copy: faer does not document that it leaves
+            // the strictly upper part of its input alone, and the caller's other
+            // triangle must stay untouched (Clarabel relies on it staying zero).
             for j in 0..n {
                 for i in j..n {
                     buf[i + j * n] = if upper {
@@ -731,6 +732,7 @@ pub unsafe extern "C" fn dgesv_(
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // index loops read like the matrix formulas
 mod tests {
     use super::*;
     use crate::testutil::*;
@@ -813,7 +815,7 @@ mod tests {
         let mut rng = Rng::new(11);
         for n in [1, 2, 3, 4, 5, 8, 10, 17, 40] {
             for uplo in [b'U', b'L', b'u', b'l'] {
-                let upper = uplo.to_ascii_uppercase() == b'U';
+                let upper = uplo.eq_ignore_ascii_case(&b'U');
                 let a = random_spd(&mut rng, n);
                 let mut f = one_triangle(&a, upper, 2);
                 let f0 = f.clone();
@@ -1186,7 +1188,9 @@ mod tests {
         let mut isuppz = [0; 8];
         let (mut work, mut iwork) = ([0.0; 4], [0; 4]);
         let (mut m, mut info) = (0, 0);
-        let cases: [(u8, u8, u8, c_int, c_int, c_int, c_int, c_int, c_int); 10] = [
+        // (jobz, range, uplo, n, lda, ldz, lwork, liwork, expected info)
+        type Case = (u8, u8, u8, c_int, c_int, c_int, c_int, c_int, c_int);
+        let cases: [Case; 10] = [
             (b'X', b'A', b'U', 4, 4, 4, 4, 4, -1),
             (b'N', b'I', b'U', 4, 4, 4, 4, 4, -2),
             (b'N', b'V', b'U', 4, 4, 4, 4, 4, -2),

@@ -1,5 +1,6 @@
 //! Test support: a seeded generator, column-major matrices with padding, naive
 //! reference products and norms. Independent of the code under test (no faer).
+#![allow(clippy::needless_range_loop)] // index loops read like the matrix formulas
 
 /// xorshift64* generator: deterministic, seeded, good enough for test inputs.
 pub struct Rng(u64);

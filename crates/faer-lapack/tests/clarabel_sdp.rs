@@ -4,6 +4,7 @@
 //!
 //! Clarabel's `PSDTriangleConeT(n)` holds `svec(X)`: the upper triangle column by
 //! column, off-diagonal entries scaled by √2, so `⟨C, X⟩ = svec(C)·svec(X)`.
+#![allow(clippy::needless_range_loop)] // index loops read like the matrix formulas
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::*;
