@@ -45,10 +45,10 @@
 //!   `dsyr2k_` and `dpotrf_` never touch the other triangle.
 //! - Always sequential (`Par::Seq`): no threads are spawned, so callers can parallelize
 //!   at a higher level.
-//! - Never unwinds across the C ABI: the routines do not panic on any input, and as a
-//!   second line of defence every body runs under `catch_unwind`; a caught panic (a
-//!   bug here) makes LAPACK routines report [`INTERNAL_ERROR_INFO`] and BLAS routines
-//!   return.
+//! - Never unwinds across the C ABI: the routines validate every size before handing
+//!   it to faer and contain no `unwrap`, and as a second line of defence every body runs
+//!   under `catch_unwind`; a caught panic (a bug here) makes LAPACK routines report
+//!   [`INTERNAL_ERROR_INFO`] and BLAS routines return.
 //! - Deviations from reference LAPACK (each stated on its routine): inputs that LAPACK
 //!   destroys (`A` in `dsyevr_`, `dgesdd_`, `dgesvd_`) are left intact; a failing
 //!   `dpotrf_` leaves `A` unchanged; non-finite input to the eigen/SVD drivers is
