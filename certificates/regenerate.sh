@@ -16,4 +16,8 @@ out=certificates
 "$bin" certify --msigma 0.1 --reproducible --out "$out/e0-lemma1-sim2-box.json" >/dev/null
 # Simulation V's box: straight line at v_ref = 0.3, σ = 0.5.
 "$bin" certify --mu 0.3 --mv 0.3 --momega 0 --msigma 0.5 --reproducible --out "$out/e0-lemma1-sim5-box.json" >/dev/null
+# Straight-line boxes of simulations II (v_ref = 0.6, σ = 0.1) and V (v_ref = 0.3, σ = 0.5):
+# Lemma 1 and the invariant ellipsoid side by side (issue 4: the ellipsoid is ≥ 10× tighter).
+"$bin" certify --mu 0.6 --mv 0.6 --momega 0 --msigma 0.1 --method both --reproducible --out "$out/e0-both-straight-v0.6-msigma0.1.json" >/dev/null
+"$bin" certify --mu 0.3 --mv 0.3 --momega 0 --msigma 0.5 --method both --reproducible --out "$out/e0-both-straight-v0.3-msigma0.5.json" >/dev/null
 echo "regenerated: $(ls "$out"/*.json | wc -l) certificates"

@@ -6,6 +6,8 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Args;
 
+use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome, Objective};
+use crate::certificate::file::CertificateFile;
 use crate::certificate::lemma1::{certify, Infeasibility, Lemma1Config, Lemma1Outcome};
 use crate::certificate::Certificate;
 use crate::model::{Gains, ParamBox};
@@ -49,6 +51,12 @@ pub struct CertifyArgs {
     /// Gains, box, domain and β.
     #[command(flatten)]
     pub model: ModelArgs,
+    /// Which certificate: Lemma 1 (c1…c4, ρ, u_b), the invariant ellipsoid, or both.
+    #[arg(long, value_enum, default_value_t = Method::Lemma1)]
+    pub method: Method,
+    /// What the ellipsoid is made small in: its radius (norm) or one component.
+    #[arg(long, value_enum, default_value_t = ObjectiveArg::Norm)]
+    pub objective: ObjectiveArg,
     /// Write the certificate (JSON) to this file.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
@@ -58,6 +66,41 @@ pub struct CertifyArgs {
     /// Leave solve times out (null) so that the same input gives a byte-identical file.
     #[arg(long)]
     pub reproducible: bool,
+}
+
+/// `--method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Method {
+    /// Lemma 1 with a common quadratic Lyapunov function.
+    Lemma1,
+    /// Smallest invariant attracting ellipsoid.
+    Ellipsoid,
+    /// Both; the output holds both certificates.
+    Both,
+}
+
+/// `--objective`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ObjectiveArg {
+    /// Radius of the smallest ball containing the ellipsoid.
+    Norm,
+    /// Extent along e1.
+    E1,
+    /// Extent along e2.
+    E2,
+    /// Extent along e3.
+    E3,
+}
+
+impl ObjectiveArg {
+    fn objective(self) -> Objective {
+        match self {
+            ObjectiveArg::Norm => Objective::Norm,
+            ObjectiveArg::E1 => Objective::Component(0),
+            ObjectiveArg::E2 => Objective::Component(1),
+            ObjectiveArg::E3 => Objective::Component(2),
+        }
+    }
 }
 
 impl ModelArgs {
@@ -79,50 +122,112 @@ impl ModelArgs {
     }
 }
 
-/// Runs `certify`: exit 0 with a certificate, 1 when none exists (or the search was
-/// inconclusive), `Err` for bad input or I/O.
+/// What one method produced.
+enum Found {
+    Cert(Box<Certificate>),
+    /// `(JSON reason object, human text)`
+    None(serde_json::Value, String),
+}
+
+/// Runs `certify`: exit 0 when every requested method produced a certificate, 1 when one
+/// did not (no certificate exists, none was found, or the search was inconclusive), `Err`
+/// for bad input or I/O.
 pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
     let (gains, pbox) = args.model.model()?;
-    let cfg = Lemma1Config {
-        record_time: !args.reproducible,
-        ..args.model.config()
-    };
-    let outcome = certify(&gains, &pbox, &cfg)?;
-    match outcome {
-        Lemma1Outcome::Certified(cert) => {
-            if let Some(path) = &args.out {
-                super::io::write_atomic(path, cert.to_json().as_bytes())?;
+    let mut found = Vec::new();
+    if matches!(args.method, Method::Lemma1 | Method::Both) {
+        let cfg = Lemma1Config {
+            record_time: !args.reproducible,
+            ..args.model.config()
+        };
+        found.push(match certify(&gains, &pbox, &cfg)? {
+            Lemma1Outcome::Certified(c) => Found::Cert(c),
+            Lemma1Outcome::NoCertificate(ev) => Found::None(
+                no_certificate_json(&ev),
+                format!(
+                    "Lemma 1: no certificate — no common quadratic Lyapunov function exists for the E0 vertices of this box\n{}",
+                    evidence_text(&ev)
+                ),
+            ),
+            Lemma1Outcome::Inconclusive { reason } => Found::None(
+                serde_json::json!({"method": "lemma1", "status": "inconclusive", "reason": reason}),
+                format!("Lemma 1: inconclusive (solver failure, not infeasibility): {reason}"),
+            ),
+        });
+    }
+    if matches!(args.method, Method::Ellipsoid | Method::Both) {
+        let cfg = EllipsoidConfig {
+            objective: args.objective.objective(),
+            record_time: !args.reproducible,
+            ..EllipsoidConfig::default()
+        };
+        found.push(match certify_ellipsoid(&gains, &pbox, &cfg)? {
+            EllipsoidOutcome::Certified(c) => Found::Cert(c),
+            EllipsoidOutcome::NotFound { reason } => Found::None(
+                serde_json::json!({"method": "ellipsoid", "status": "not_found", "reason": reason}),
+                format!("ellipsoid: none found (this is not a proof that none exists): {reason}"),
+            ),
+            EllipsoidOutcome::Inconclusive { reason } => Found::None(
+                serde_json::json!({"method": "ellipsoid", "status": "inconclusive", "reason": reason}),
+                format!("ellipsoid: inconclusive (solver failure): {reason}"),
+            ),
+        });
+    }
+    let certs: Vec<Certificate> = found
+        .iter()
+        .filter_map(|f| match f {
+            Found::Cert(c) => Some((**c).clone()),
+            Found::None(..) => None,
+        })
+        .collect();
+    let all = certs.len() == found.len();
+    let file = CertificateFile { certificates: certs };
+    if let (Some(path), false) = (&args.out, file.certificates.is_empty()) {
+        super::io::write_atomic(path, file.to_json().as_bytes())?;
+    }
+    if args.json {
+        match (found.as_slice(), all) {
+            ([Found::Cert(_)], _) | (_, true) => print!("{}", file.to_json()),
+            ([Found::None(v, _)], _) => println!("{v}"),
+            _ => {
+                let missing: Vec<_> = found
+                    .iter()
+                    .filter_map(|f| match f {
+                        Found::None(v, _) => Some(v.clone()),
+                        Found::Cert(_) => None,
+                    })
+                    .collect();
+                let v = serde_json::json!({
+                    "schema": crate::certificate::file::SCHEMA,
+                    "certificates": file.certificates,
+                    "not_found": missing,
+                });
+                println!("{}", serde_json::to_string_pretty(&v)?);
             }
-            if args.json {
-                print!("{}", cert.to_json());
-            } else {
-                print_summary(&cert);
-                if let Some(path) = &args.out {
-                    println!("certificate written to {}", path.display());
-                }
-            }
-            Ok(ExitCode::SUCCESS)
         }
-        Lemma1Outcome::NoCertificate(ev) => {
-            if args.json {
-                println!("{}", no_certificate_json(&ev));
-            } else {
-                println!("{}", box_line(&gains, &pbox));
-                println!("no certificate: no common quadratic Lyapunov function exists for the E0 vertices of this box");
-                print_evidence(&ev);
+    } else {
+        println!("{}", box_line(&gains, &pbox));
+        for f in &found {
+            println!();
+            match f {
+                Found::Cert(c) => print_certificate(c),
+                Found::None(_, text) => println!("{text}"),
             }
-            Ok(ExitCode::from(1))
         }
-        Lemma1Outcome::Inconclusive { reason } => {
-            if args.json {
-                let v = serde_json::json!({"status": "inconclusive", "reason": reason});
-                println!("{v}");
-            } else {
-                println!("{}", box_line(&gains, &pbox));
-                println!("inconclusive (solver failure, not infeasibility): {reason}");
-            }
-            Ok(ExitCode::from(1))
+        if let (Some(path), false) = (&args.out, file.certificates.is_empty()) {
+            println!();
+            println!("written to {}", path.display());
         }
+    }
+    Ok(if all { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+/// Prints the human summary of any certificate.
+pub fn print_certificate(cert: &Certificate) {
+    if cert.lemma1_claims().is_some() {
+        print_summary(cert);
+    } else {
+        print_ellipsoid(cert);
     }
 }
 
@@ -154,29 +259,64 @@ pub fn no_certificate_json(ev: &Infeasibility) -> serde_json::Value {
     })
 }
 
-fn print_evidence(ev: &Infeasibility) {
+fn evidence_text(ev: &Infeasibility) -> String {
+    format!(
+        "  evidence: Clarabel status {}, Farkas ray Z ⪰ 0 with Σ(A_j Z_j + Z_j A_jᵀ) = Z_0:\n  trace {:.3e}, stationarity residual {:.2e}, smallest eigenvalue {:.2e} (normalized to max |Z| = 1)",
+        ev.status, ev.trace, ev.residual, ev.min_eigenvalue
+    )
+}
+
+/// Prints the human summary of an ellipsoid certificate.
+pub fn print_ellipsoid(cert: &Certificate) {
+    let c = cert.ellipsoid_claims().expect("ellipsoid certificate");
     println!(
-        "  evidence: Clarabel status {}, Farkas ray Z ⪰ 0 with Σ(A_j Z_j + Z_j A_jᵀ) = Z_0:",
-        ev.status
+        "invariant ellipsoid E = {{eᵀPe ≤ 1}}, embedding {} — validity: {}, domain {}",
+        cert.embedding,
+        cert.validity,
+        domain_text(&c.domain)
     );
+    println!("P =");
+    for r in &c.p {
+        println!("  [{:>13.6e} {:>13.6e} {:>13.6e}]", r[0], r[1], r[2]);
+    }
     println!(
-        "  trace {:.3e}, stationarity residual {:.2e}, smallest eigenvalue {:.2e} (normalized to max |Z| = 1)",
-        ev.trace, ev.residual, ev.min_eigenvalue
+        "for |v_ref σ| ≤ w̄ = {:.6e}: V − 1 ≤ (V(t0) − 1)·exp(−α (t − t0)), α = {:.6e}",
+        c.w_bar, c.alpha
     );
+    println!("ultimate bounds (objective {}):", c.objective);
+    println!("  ‖e‖ ≤ {:.6e}", c.radius);
+    println!(
+        "  |e1| ≤ {:.6e}   |e2| ≤ {:.6e}   |e3| ≤ {:.6e}",
+        c.component_bounds[0], c.component_bounds[1], c.component_bounds[2]
+    );
+    match c.basin_gamma {
+        crate::certificate::file::Level::Value(g) => println!("basin of attraction eᵀPe ≤ {g:.6e}"),
+        crate::certificate::file::Level::Unbounded(_) => {
+            println!("basin of attraction: all e (for the linearization)")
+        }
+    }
+    print_solver(cert);
+}
+
+fn print_solver(cert: &Certificate) {
+    println!(
+        "solver: {} SDP solves, {} iterations{}",
+        cert.solver.solves,
+        cert.solver.iterations,
+        cert.solver
+            .solve_time_s
+            .map(|t| format!(", {:.2} ms", t * 1e3))
+            .unwrap_or_default()
+    );
+    println!("exact check: passed (all matrix inequalities and derived numbers)");
 }
 
 /// Prints the human summary of a Lemma 1 certificate.
 pub fn print_summary(cert: &Certificate) {
     let c = cert.lemma1_claims().expect("lemma1 certificate");
-    let g = &cert.gains;
-    let b = &cert.param_box;
     println!(
-        "Lemma 1 certificate, embedding {} — validity: {} (linearization at e = 0)",
+        "Lemma 1 certificate, embedding {} — validity: {}",
         cert.embedding, cert.validity
-    );
-    println!(
-        "gains k1 = {}, k2 = {}, k3 = {};  box v_ref ∈ [{}, {}], |ω_ref| ≤ {}, |σ| ≤ {}",
-        g.k1, g.k2, g.k3, b.mu, b.m_v, b.m_omega, b.m_sigma
     );
     println!("V = eᵀPe with P =");
     for r in &c.p {
@@ -202,22 +342,13 @@ pub fn print_summary(cert: &Certificate) {
         );
     }
     println!("basin ‖e(t0)‖ < {:.6e}   decay rate gamma = {:.6e}", c.basin_radius, c.decay_rate);
-    println!(
-        "solver: {} SDP solves, {} iterations{}",
-        cert.solver.solves,
-        cert.solver.iterations,
-        cert.solver
-            .solve_time_s
-            .map(|t| format!(", {:.2} ms", t * 1e3))
-            .unwrap_or_default()
-    );
-    println!("exact check: passed (all matrix inequalities and derived numbers)");
+    print_solver(cert);
 }
 
-/// Reads a certificate file (shared with `verify`).
-pub fn read_certificate(path: &std::path::Path) -> anyhow::Result<Certificate> {
+/// Reads a certificate file holding one certificate or a set (shared with `verify`).
+pub fn read_certificates(path: &std::path::Path) -> anyhow::Result<CertificateFile> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    Certificate::from_json(&text).with_context(|| format!("{}", path.display()))
+    CertificateFile::from_json(&text).with_context(|| format!("{}", path.display()))
 }
 
 /// Human description of a domain.

@@ -20,26 +20,50 @@ pub struct VerifyArgs {
 /// Exit 0 when every claim holds exactly, 1 when one fails, `Err` (exit 2) when the file is
 /// unreadable, malformed or of another schema.
 pub fn run(args: &VerifyArgs) -> anyhow::Result<ExitCode> {
-    let cert = super::certify::read_certificate(&args.file)?;
-    let report = verify_certificate(&cert).map_err(|e| anyhow::anyhow!("{}: {e}", args.file.display()))?;
+    let file = super::certify::read_certificates(&args.file)?;
+    let mut reports = Vec::new();
+    for (i, cert) in file.certificates.iter().enumerate() {
+        let r = verify_certificate(cert).map_err(|e| {
+            if file.certificates.len() == 1 {
+                anyhow::anyhow!("{}: {e}", args.file.display())
+            } else {
+                anyhow::anyhow!("{}: certificates[{i}]: {e}", args.file.display())
+            }
+        })?;
+        reports.push((cert.method(), cert.embedding.clone(), r));
+    }
+    let valid = reports.iter().all(|(_, _, r)| r.is_valid());
     if args.json {
-        let checks: Vec<_> = report
-            .checks
+        let list: Vec<_> = reports
             .iter()
-            .map(|c| serde_json::json!({"claim": c.claim, "passed": c.passed, "detail": c.detail}))
+            .map(|(m, e, r)| {
+                let checks: Vec<_> = r
+                    .checks
+                    .iter()
+                    .map(|c| serde_json::json!({"claim": c.claim, "passed": c.passed, "detail": c.detail}))
+                    .collect();
+                serde_json::json!({"method": m, "embedding": e, "valid": r.is_valid(), "checks": checks})
+            })
             .collect();
-        let v = serde_json::json!({"file": args.file.display().to_string(), "valid": report.is_valid(), "checks": checks});
+        let v = serde_json::json!({"file": args.file.display().to_string(), "valid": valid, "certificates": list});
         println!("{v}");
     } else {
-        for c in &report.checks {
-            println!("{} {}: {}", if c.passed { "ok  " } else { "FAIL" }, c.claim, c.detail);
+        let (mut total, mut failed) = (0, 0);
+        for (m, e, r) in &reports {
+            if reports.len() > 1 {
+                println!("— {m} certificate ({e})");
+            }
+            for c in &r.checks {
+                println!("{} {}: {}", if c.passed { "ok  " } else { "FAIL" }, c.claim, c.detail);
+            }
+            total += r.checks.len();
+            failed += r.failures().count();
         }
-        let failed = report.failures().count();
         if failed == 0 {
-            println!("{}: valid ({} claims checked exactly)", args.file.display(), report.checks.len());
+            println!("{}: valid ({total} claims checked exactly)", args.file.display());
         } else {
-            println!("{}: INVALID ({failed} of {} claims fail)", args.file.display(), report.checks.len());
+            println!("{}: INVALID ({failed} of {total} claims fail)", args.file.display());
         }
     }
-    Ok(if report.is_valid() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if valid { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }

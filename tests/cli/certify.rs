@@ -63,7 +63,7 @@ fn small_box_certificate_has_the_documented_keys_and_verifies() {
     ] {
         assert!(v.get(key).is_some(), "missing key {key}");
     }
-    assert_eq!(v["schema"], "slipcert-certificate/1");
+    assert_eq!(v["schema"], "slipcert-certificate/2");
     assert_eq!(v["controller"], "fierro-lewis");
     assert_eq!(v["embedding"], "e0");
     assert_eq!(v["validity"], "local");
@@ -209,6 +209,15 @@ fn bad_certify_input_exits_2_with_one_line_and_writes_nothing() {
     assert!(stderr(&o).contains("cannot write /nonexistent-dir-slipcert/c.json"));
     assert!(!out.exists());
     assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0, "nothing half-written");
+}
+
+#[test]
+fn schema_1_files_still_verify() {
+    let f = repo().join("tests/data/schema1-lemma1-e0.json");
+    let text = std::fs::read_to_string(&f).unwrap();
+    assert!(text.contains("\"slipcert-certificate/1\""));
+    let o = run(&["verify", f.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
 }
 
 #[test]
