@@ -26,6 +26,10 @@ use nalgebra::{DMatrix, Matrix3};
 
 use crate::lmi::{LmiError, LmiProblem, MatExpr, ScalarVar, SdpSolver, SymVar};
 
+/// The α search stops when its two interior probes are within this relative distance of
+/// the best bound found.
+pub const BOUND_FLAT: f64 = 1e-3;
+
 /// What the ellipsoid is made small in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Objective {
@@ -177,7 +181,7 @@ pub fn bound_of(p: &Matrix3<f64>, objective: Objective) -> f64 {
     }
 }
 
-/// Searches `α ∈ [α_max·10⁻⁴, α_max)` (golden section on `log α`, `steps` solves at most)
+/// Searches `α ∈ [α_max·10⁻³, α_max)` (golden section on `log α`, `steps` solves at most)
 /// for the smallest ellipsoid in the objective.
 pub fn search(
     vertices: &[Matrix3<f64>],
@@ -233,7 +237,7 @@ pub fn search(
         Ok(b)
     };
     // minimize the bound over log α
-    let (mut lo, mut hi) = ((amax * 1e-4).ln(), (amax * (1.0 - 1e-6)).ln());
+    let (mut lo, mut hi) = ((amax * 1e-3).ln(), (amax * (1.0 - 1e-6)).ln());
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let mut x1 = hi - g * (hi - lo);
     let mut x2 = lo + g * (hi - lo);
@@ -253,7 +257,10 @@ pub fn search(
             x2 = lo + g * (hi - lo);
             f2 = eval(x2, &mut best)?;
         }
-        if (hi - lo) < 1e-4 {
+        // stop once both interior values are within BOUND_FLAT of the best: the bound is
+        // certified whatever α is, so more digits of the optimum buy nothing
+        let b = best.as_ref().map_or(f64::INFINITY, |x| x.bound);
+        if (hi - lo) < 1e-4 || (f1.max(f2) - b) <= BOUND_FLAT * b {
             break;
         }
     }

@@ -149,13 +149,15 @@ fn exact_vertices(embedding: Embedding, gains: &Gains, pbox: &ParamBox) -> Resul
                 &qf(pbox.m_omega(), "m_omega")?,
                 &qf(pbox.m_sigma(), "m_sigma")?,
             );
-            Ok(corners
-                .iter()
-                .map(|[v, w, s]| {
-                    let a = e0_vertex(&k1, &k2, &k3, v, w, s);
-                    QMat::from_fn(3, 3, |i, j| a[i][j].clone())
-                })
-                .collect())
+            Ok(crate::embedding::distinct(
+                corners
+                    .iter()
+                    .map(|[v, w, s]| {
+                        let a = e0_vertex(&k1, &k2, &k3, v, w, s);
+                        QMat::from_fn(3, 3, |i, j| a[i][j].clone())
+                    })
+                    .collect(),
+            ))
         }
     }
 }

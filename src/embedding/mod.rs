@@ -87,16 +87,30 @@ pub fn box_corners<T: Field>(mu: &T, m_v: &T, m_omega: &T, m_sigma: &T) -> Vec<[
     out
 }
 
-/// The 8 E0 vertex matrices of a box, in the order of [`ParamBox::corners`].
+/// The distinct E0 vertex matrices of a box, in the order of [`ParamBox::corners`] with
+/// repeats dropped (a degenerate box such as `μ = M_v`, `M_ω = 0` has only 2 distinct
+/// vertices; each repeat would only cost another LMI block).
 pub fn e0_vertices(gains: &Gains, pbox: &ParamBox) -> Vec<Matrix3<f64>> {
     let (k1, k2, k3) = (gains.k1(), gains.k2(), gains.k3());
-    box_corners(&pbox.mu(), &pbox.m_v(), &pbox.m_omega(), &pbox.m_sigma())
+    let all = box_corners(&pbox.mu(), &pbox.m_v(), &pbox.m_omega(), &pbox.m_sigma())
         .iter()
         .map(|[v, w, s]| {
             let a = e0_vertex(&k1, &k2, &k3, v, w, s);
             Matrix3::from_fn(|i, j| a[i][j])
         })
-        .collect()
+        .collect();
+    distinct(all)
+}
+
+/// Keeps the first occurrence of each value, in order.
+pub fn distinct<T: PartialEq>(items: Vec<T>) -> Vec<T> {
+    let mut out: Vec<T> = Vec::with_capacity(items.len());
+    for x in items {
+        if !out.contains(&x) {
+            out.push(x);
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -109,9 +123,15 @@ mod tests {
         let g = Gains::new(1.0, 22.0, 0.8).unwrap();
         let b = ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap();
         let vs = e0_vertices(&g, &b);
+        assert_eq!(vs.len(), 8);
         for (a, th) in vs.iter().zip(b.corners()) {
             assert_eq!(*a, linearization(&g, &th));
         }
+        // a straight-line box (μ = M_v, M_ω = 0) has two distinct vertices, σ = ∓M_σ
+        let s = ParamBox::new(0.6, 0.6, 0.0, 0.1).unwrap();
+        let vs = e0_vertices(&g, &s);
+        assert_eq!(vs.len(), 2);
+        assert_eq!(vs[0][(1, 0)], -g.k1() * -0.1);
     }
 
     /// A(θ) is affine in θ, so every interior θ gives a matrix in the vertices' convex hull
