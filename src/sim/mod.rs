@@ -16,6 +16,8 @@ pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod slip;
+#[cfg(test)]
+mod table2;
 
 pub use reference::{ReferenceProfile, TableProfile};
 pub use robot::{posture_error, RobotSystem, SlipState};
