@@ -7,6 +7,8 @@
 pub mod certify;
 pub mod frontier;
 pub mod io;
+pub mod paper;
+pub mod simulate;
 pub mod verify;
 
 use std::process::ExitCode;
@@ -31,6 +33,10 @@ pub enum Command {
     Verify(verify::VerifyArgs),
     /// Largest M_σ with a certificate, by bisection (admissibility frontier).
     Frontier(frontier::FrontierArgs),
+    /// Simulate the robot under lateral slip (one of the paper's scenarios or your own setup).
+    Simulate(simulate::SimulateArgs),
+    /// Reproduce the paper: five simulations, Table 2 side by side, all figures, equilibria.
+    Paper(paper::PaperArgs),
 }
 
 /// Parses the command line, runs the subcommand and maps the outcome to an exit code.
@@ -79,5 +85,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<ExitCode> {
         Command::Certify(a) => certify::run(a),
         Command::Verify(a) => verify::run(a),
         Command::Frontier(a) => frontier::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Paper(a) => paper::run(a),
     }
 }

@@ -74,7 +74,7 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
 /// Tick label: plain decimals for moderate magnitudes, scientific otherwise.
 fn tick(v: f64, span: f64) -> String {
     let mag = span.abs();
-    if v == 0.0 {
+    if v == 0.0 || v.abs() < 1e-9 * mag {
         return "0".to_string();
     }
     if !(1e-3..1e5).contains(&mag) {
@@ -100,7 +100,10 @@ fn draw_chart(area: &DrawingArea<SVGBackend<'_>, Shift>, c: &Chart<'_>) -> Resul
         }
     }
     let (x0, x1) = padded(x0, x1);
-    let (y0, y1) = padded(y0, y1);
+    let (y0, mut y1) = padded(y0, y1);
+    // Headroom above the data for the legend box (upper right), 6% of the span per entry.
+    let entries = c.series.iter().filter(|s| !s.label.is_empty()).count();
+    y1 += (y1 - y0) * 0.06 * entries as f64;
     let (xs, ys) = (x1 - x0, y1 - y0);
     let mut chart = ChartBuilder::on(area)
         .caption(c.title, ("sans-serif", 20))

@@ -1,0 +1,323 @@
+//! `slipcert paper`: the paper's five simulations, Table 2 side by side with the paper's values,
+//! all figures, the §8 equilibrium analysis and the certificate analysis.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::Args;
+use rayon::prelude::*;
+
+use super::simulate::{titles, write_file, FigureData};
+use crate::analysis::equilibrium::{straight_line, Equilibrium};
+use crate::plot;
+use crate::sim::scenario::PaperRow;
+use crate::sim::{
+    simulate, ReferenceProfile, Sampling, Scenario, SimConfig, SimResult, SincConvention,
+    SlipProfile, SlipState,
+};
+
+/// Arguments of `slipcert paper`.
+#[derive(Debug, Clone, Args)]
+pub struct PaperArgs {
+    /// Folder for the figures (created if missing).
+    #[arg(long, default_value = "out/paper", value_name = "DIR")]
+    pub out_dir: PathBuf,
+}
+
+/// Output grid of the figures (s).
+const FIGURE_STEP: f64 = 0.1;
+/// Time span (s) of the paper-style x–y figures.
+const XY_ZOOM: f64 = 100.0;
+
+/// One finished paper simulation.
+pub struct PaperRun {
+    /// Which.
+    pub scenario: Scenario,
+    /// Its configuration.
+    pub config: SimConfig,
+    /// Its result.
+    pub result: SimResult,
+}
+
+fn run_all() -> anyhow::Result<(Vec<PaperRun>, SimResult)> {
+    let sampling = Sampling {
+        output_step: Some(FIGURE_STEP),
+        keep_window_samples: true,
+        ..Sampling::default()
+    };
+    // The five scenarios plus scenario I with the other sinc convention.
+    let mut jobs: Vec<(Scenario, SimConfig)> = Scenario::ALL.iter().map(|&s| (s, s.config())).collect();
+    jobs.push((Scenario::I, Scenario::I.config_with_sinc(SincConvention::Unnormalized)));
+    let mut results = jobs
+        .into_par_iter()
+        .map(|(s, c)| {
+            let r = simulate(&c, &sampling).with_context(|| format!("simulation {s}"))?;
+            Ok(PaperRun {
+                scenario: s,
+                config: c,
+                result: r,
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let other = results.pop().map(|r| r.result).context("missing run")?;
+    Ok((results, other))
+}
+
+fn rel_dev(got: f64, want: f64) -> String {
+    format!("{:+.2}%", 100.0 * (got - want) / want.abs())
+}
+
+fn table2(runs: &[PaperRun]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "Table 2: steady-state posture error (simulated here | paper | relative deviation)");
+    let _ = writeln!(s, "  window [770, 800] s sampled every 1 ms; rtol = atol = 1e-12");
+    let _ = writeln!(s, "  {:<4} {:<4} {:>14} {:>12} {:>10}", "sim", "", "simulated", "paper", "deviation");
+    for run in runs {
+        let r = &run.result;
+        let name = run.scenario.name();
+        match run.scenario.paper_table2() {
+            PaperRow::Final(p) => {
+                for i in 0..3 {
+                    let _ = writeln!(
+                        s,
+                        "  {:<4} e{}(800) {:>+14.4e} {:>+12.2e} {:>10}",
+                        if i == 0 { name } else { "" },
+                        i + 1,
+                        r.final_error[i],
+                        p[i],
+                        rel_dev(r.final_error[i], p[i])
+                    );
+                }
+            }
+            PaperRow::Envelope { min, max } => {
+                let Some(w) = r.window else {
+                    let _ = writeln!(s, "  {name:<4} window not reached");
+                    continue;
+                };
+                for i in 0..3 {
+                    for (k, (got, want)) in [("min", (w.min[i], min[i])), ("max", (w.max[i], max[i]))] {
+                        let _ = writeln!(
+                            s,
+                            "  {:<4} e{} {} {:>+14.4e} {:>+12.2e} {:>10}",
+                            if i == 0 && k == "min" { name } else { "" },
+                            i + 1,
+                            k,
+                            got,
+                            want,
+                            rel_dev(got, want)
+                        );
+                    }
+                }
+                let _ = writeln!(
+                    s,
+                    "       oscillatory (limit cycle): the paper's e2, e3 extremes lie inside the simulated envelope: {}",
+                    if (1..3).all(|i| w.min[i] <= min[i] && max[i] <= w.max[i]) { "yes" } else { "NO" }
+                );
+            }
+            PaperRow::SpinsAway => {
+                let _ = writeln!(
+                    s,
+                    "  {:<4} paper: spins away (no row). simulated: {}; e(800) = [{:+.3e}, {:+.3e}, {:+.3e}]",
+                    name,
+                    r.diverged.as_deref().unwrap_or("did NOT diverge"),
+                    r.final_error[0],
+                    r.final_error[1],
+                    r.final_error[2]
+                );
+            }
+        }
+    }
+    s
+}
+
+fn equilibria(runs: &[PaperRun]) -> anyhow::Result<String> {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Section 8: equilibria on the straight part (omega_ref = 0); the scalar equation reduces to tan e3 = sigma"
+    );
+    for run in runs {
+        let Some((v, sigma)) = run.scenario.steady_regime() else { continue };
+        let q: Equilibrium = straight_line(&run.config.gains, v, sigma)?;
+        let ev = q
+            .eigenvalues
+            .iter()
+            .map(|z| {
+                if z.im.abs() > 1e-12 {
+                    format!("{:+.4}{:+.4}i", z.re, z.im)
+                } else {
+                    format!("{:+.4}", z.re)
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        let d = (0..3)
+            .map(|i| (run.result.final_error[i] - q.e[i]).abs())
+            .fold(0.0, f64::max);
+        let _ = writeln!(
+            s,
+            "  {:<4} v_ref={v} sigma={sigma}: e* = [{:+.6e}, {:+.6e}, {:+.6e}], eigenvalues {ev}: {}",
+            run.scenario.name(),
+            q.e[0],
+            q.e[1],
+            q.e[2],
+            q.stability.describe()
+        );
+        let _ = writeln!(
+            s,
+            "       max |e(800) - e*| = {d:.2e}{}",
+            if q.stability.is_stable() { "" } else { " (unstable equilibrium: the simulation does not settle there)" }
+        );
+    }
+    Ok(s)
+}
+
+fn sinc_conventions(normalized: &SimResult, unnormalized: &SimResult) -> String {
+    let PaperRow::Final(p) = Scenario::I.paper_table2() else { return String::new() };
+    let mut s = String::new();
+    let _ = writeln!(s, "Simulation I, both sinc conventions (paper row I: [{:+.2e}, {:+.2e}, {:+.2e}]):", p[0], p[1], p[2]);
+    for (name, r) in [("normalized sin(pi x)/(pi x)", normalized), ("unnormalized sin(x)/x", unnormalized)] {
+        let _ = writeln!(
+            s,
+            "  {:<28} e(800) = [{:+.3e}, {:+.3e}, {:+.3e}], max |e| in window {:.2e}",
+            name,
+            r.final_error[0],
+            r.final_error[1],
+            r.final_error[2],
+            r.window.map_or(f64::NAN, |w| w.max_norm)
+        );
+    }
+    let _ = writeln!(s, "  (both are at the integration-noise level; the figures use the normalized convention)");
+    s
+}
+
+/// The certificate analysis of the Lemma 1 work for the paper's box and for each scenario's own
+/// box, with the predicted ultimate bound next to the simulated steady-state error. Filled in by
+/// the certificate module's owner; prints nothing until then.
+fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
+    let _ = runs;
+    Ok(String::new())
+}
+
+fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<(String, String)>> {
+    let mut files = Vec::new();
+    // Figure 2: reference inputs (18).
+    let r18 = ReferenceProfile::Paper18;
+    let ts: Vec<f64> = (0..=600).map(|k| k as f64 * 0.1).collect();
+    let v: Vec<(f64, f64)> = ts.iter().map(|&t| (t, r18.eval(t).0)).collect();
+    let w: Vec<(f64, f64)> = ts.iter().map(|&t| (t, r18.eval(t).1)).collect();
+    files.push((
+        "fig02_reference_inputs.svg".to_string(),
+        plot::time_series(
+            "Figure 2: reference inputs (18)",
+            "v_ref (m/s), omega_ref (rad/s)",
+            &[("v_ref", &v), ("omega_ref", &w)],
+        )?,
+    ));
+    // Figure 3: the slip of simulation I.
+    let st = SlipState::default();
+    let ts: Vec<f64> = (0..=1500).map(|k| k as f64 * 0.1).collect();
+    let sn = SlipProfile::paper_sinc(SincConvention::Normalized);
+    let su = SlipProfile::paper_sinc(SincConvention::Unnormalized);
+    let a: Vec<(f64, f64)> = ts.iter().map(|&t| (t, sn.eval(t, &st))).collect();
+    let b: Vec<(f64, f64)> = ts.iter().map(|&t| (t, su.eval(t, &st))).collect();
+    files.push((
+        "fig03_slip.svg".to_string(),
+        plot::time_series(
+            "Figure 3: slip of simulation I, -2.8 exp(-0.03 t) sinc(t - 35)",
+            "sigma",
+            &[("normalized sinc (used)", &a), ("unnormalized sinc", &b)],
+        )?,
+    ));
+    let data: Vec<FigureData> = runs.iter().map(|r| FigureData::new(&r.result)).collect();
+    for (k, (run, d)) in runs.iter().zip(&data).enumerate() {
+        let name = format!("Simulation {}", run.scenario.name());
+        let t = titles(&name);
+        let charts = d.charts(&t);
+        let n = k + 1;
+        let (fxy, fth) = match run.scenario {
+            Scenario::V => (13, 0),
+            _ => (4 + 2 * k, 5 + 2 * k),
+        };
+        // The paper's x–y figures: the manoeuvres happen in the first 100 s (then a straight line).
+        let early: Vec<usize> = (0..run.result.samples.len())
+            .filter(|&i| run.result.samples[i].t <= XY_ZOOM)
+            .collect();
+        let robot: Vec<(f64, f64)> = early.iter().map(|&i| d.robot_xy[i]).collect();
+        let reference: Vec<(f64, f64)> = early.iter().map(|&i| d.ref_xy[i]).collect();
+        files.push((
+            format!("fig{fxy:02}_sim{n}_xy.svg"),
+            plot::xy_paths(
+                &format!("{name}: x, y path, t <= {XY_ZOOM} s (robot solid, reference dashed)"),
+                &robot,
+                &reference,
+            )?,
+        ));
+        files.push((format!("sim{n}_xy_full.svg"), plot::render(&charts[0])?));
+        if fth > 0 {
+            files.push((format!("fig{fth:02}_sim{n}_theta.svg"), plot::render(&charts[1])?));
+        } else {
+            files.push((format!("sim{n}_theta.svg"), plot::render(&charts[1])?));
+        }
+        if run.scenario == Scenario::V {
+            files.push((format!("fig14_sim{n}_error.svg"), plot::render(&charts[2])?));
+        } else {
+            files.push((format!("sim{n}_error.svg"), plot::render(&charts[2])?));
+        }
+        files.push((format!("sim{n}_window.svg"), plot::render(&charts[3])?));
+        files.push((format!("sim{n}_panels.svg"), plot::render_grid(&charts, 2)?));
+    }
+    // Figure 12: e1 over the window for I–III.
+    let series: Vec<(&str, &[(f64, f64)])> = ["I", "II", "III"]
+        .iter()
+        .zip(&data)
+        .map(|(n, d)| (*n, d.e_window[0].as_slice()))
+        .collect();
+    files.push((
+        "fig12_e1_window.svg".to_string(),
+        plot::time_series("Figure 12: e1(t) at steady state, simulations I, II, III", "e1 (m)", &series)?,
+    ));
+    Ok(files)
+}
+
+/// Runs `slipcert paper`.
+pub fn run(a: &PaperArgs) -> anyhow::Result<ExitCode> {
+    std::fs::create_dir_all(&a.out_dir)
+        .with_context(|| format!("cannot create folder {}", a.out_dir.display()))?;
+    let (runs, unnormalized) = run_all()?;
+    let files = figure_files(&runs)?;
+    let mut out = String::new();
+    let _ = writeln!(out, "slipcert paper: the five simulations of Burghi, Iossaqui & Camino (Table 1)");
+    let _ = writeln!(out, "  gains k1=1 k2=22 k3=0.8; q_pos(0) = (0.5, -0.75, -pi/6); t_end = 800 s");
+    for run in &runs {
+        let r = &run.result;
+        let _ = writeln!(
+            out,
+            "  {:<4} {} | {}: {} steps, {} RHS evaluations",
+            run.scenario.name(),
+            run.config.reference.describe(),
+            run.config.slip.describe(),
+            r.stats.steps,
+            r.stats.rhs_evaluations
+        );
+    }
+    out.push('\n');
+    out.push_str(&table2(&runs));
+    out.push('\n');
+    out.push_str(&sinc_conventions(&runs[0].result, &unnormalized));
+    out.push('\n');
+    out.push_str(&equilibria(&runs)?);
+    let cert = certificate_section(&runs)?;
+    if !cert.is_empty() {
+        out.push('\n');
+        out.push_str(&cert);
+    }
+    for (name, text) in &files {
+        write_file(&a.out_dir.join(name), text)?;
+    }
+    let _ = writeln!(out, "\nwrote {} figures to {}", files.len(), a.out_dir.display());
+    print!("{out}");
+    Ok(ExitCode::SUCCESS)
+}
