@@ -7,7 +7,11 @@ use std::time::{Duration, Instant};
 
 use slipcert::sim::{simulate, Sampling, Scenario};
 
-fn time_runs(s: Scenario, n: usize, sampling: &Sampling) -> (Duration, Duration, slipcert::sim::SimResult) {
+fn time_runs(
+    s: Scenario,
+    n: usize,
+    sampling: &Sampling,
+) -> (Duration, Duration, slipcert::sim::SimResult) {
     let cfg = s.config();
     let mut times = Vec::with_capacity(n);
     let mut last = None;
@@ -29,7 +33,10 @@ fn main() {
         .max(1);
     let window_only = Sampling::default();
     println!("slipcert simulator benchmark: {n} runs each, rtol = atol = 1e-12, t_end = 800 s");
-    println!("window [770, 800] sampled every {} s", window_only.window_step);
+    println!(
+        "window [770, 800] sampled every {} s",
+        window_only.window_step
+    );
     println!(
         "{:<4} {:>10} {:>10} {:>8} {:>8} {:>10} {:>9}  e(800) / note",
         "sim", "min", "median", "steps", "rejected", "rhs evals", "segments"
@@ -48,7 +55,10 @@ fn main() {
             r.final_error[0],
             r.final_error[1],
             r.final_error[2],
-            r.diverged.as_deref().map(|d| format!("  diverged: {d}")).unwrap_or_default()
+            r.diverged
+                .as_deref()
+                .map(|d| format!("  diverged: {d}"))
+                .unwrap_or_default()
         );
     }
     let with_output = Sampling {

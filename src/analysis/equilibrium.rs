@@ -119,9 +119,17 @@ pub enum EquilibriumError {
 /// The equilibrium of the closed loop on the straight reference `(v_ref, ω_ref = 0)` with
 /// constant slip `σ`, its Jacobian, eigenvalues and stability (module docs). Rules: `v_ref`
 /// finite and `> 0`, `σ` finite.
-pub fn straight_line(gains: &Gains, v_ref: f64, sigma: f64) -> Result<Equilibrium, EquilibriumError> {
+pub fn straight_line(
+    gains: &Gains,
+    v_ref: f64,
+    sigma: f64,
+) -> Result<Equilibrium, EquilibriumError> {
     if !v_ref.is_finite() {
-        return Err(ModelError::NotFinite { name: "v_ref", value: v_ref }.into());
+        return Err(ModelError::NotFinite {
+            name: "v_ref",
+            value: v_ref,
+        }
+        .into());
     }
     if v_ref <= 0.0 {
         return Err(ModelError::OutOfRange {
@@ -132,7 +140,11 @@ pub fn straight_line(gains: &Gains, v_ref: f64, sigma: f64) -> Result<Equilibriu
         .into());
     }
     if !sigma.is_finite() {
-        return Err(ModelError::NotFinite { name: "sigma", value: sigma }.into());
+        return Err(ModelError::NotFinite {
+            name: "sigma",
+            value: sigma,
+        }
+        .into());
     }
     let (k1, k2, k3) = (gains.k1(), gains.k2(), gains.k3());
     let e1_of = |e3: f64| v_ref * (e3.cos() - 1.0) / k1;
@@ -154,7 +166,7 @@ pub fn straight_line(gains: &Gains, v_ref: f64, sigma: f64) -> Result<Equilibriu
         }
         let d = dr(x);
         let mut next = x - fx / d;
-        if !(next > lo && next < hi) || !next.is_finite() {
+        if next <= lo || next >= hi || !next.is_finite() {
             next = 0.5 * (lo + hi);
         }
         let step = (next - x).abs();
@@ -165,7 +177,10 @@ pub fn straight_line(gains: &Gains, v_ref: f64, sigma: f64) -> Result<Equilibriu
         }
     }
     if !converged {
-        return Err(EquilibriumError::NotConverged { e3: x, residual: r(x) });
+        return Err(EquilibriumError::NotConverged {
+            e3: x,
+            residual: r(x),
+        });
     }
     let e = Vector3::new(e1_of(x), -k3 * x / (k2 * v_ref), x);
     let theta = Theta {
@@ -214,9 +229,21 @@ mod tests {
 
     #[test]
     fn root_is_atan_sigma_and_a_true_equilibrium() {
-        for (v, s) in [(0.6, 0.1), (0.6, 0.5), (0.6, 1.0), (0.3, 0.5), (1.2, -2.0), (0.05, 30.0)] {
+        for (v, s) in [
+            (0.6, 0.1),
+            (0.6, 0.5),
+            (0.6, 1.0),
+            (0.3, 0.5),
+            (1.2, -2.0),
+            (0.05, 30.0),
+        ] {
             let q = straight_line(&Gains::PAPER, v, s).unwrap();
-            assert!((q.e[2] - s.atan()).abs() < 1e-14, "v={v} s={s}: {} vs {}", q.e[2], s.atan());
+            assert!(
+                (q.e[2] - s.atan()).abs() < 1e-14,
+                "v={v} s={s}: {} vs {}",
+                q.e[2],
+                s.atan()
+            );
             assert!(q.residual < 1e-14, "residual {}", q.residual);
         }
     }
@@ -248,12 +275,16 @@ mod tests {
         for j in 0..3 {
             let mut d = Vector3::zeros();
             d[j] = h;
-            let col = (error_rhs(&gains, &th, &(e0 + d)) - error_rhs(&gains, &th, &(e0 - d))) / (2.0 * h);
+            let col =
+                (error_rhs(&gains, &th, &(e0 + d)) - error_rhs(&gains, &th, &(e0 - d))) / (2.0 * h);
             for i in 0..3 {
                 assert!((col[i] - jac[(i, j)]).abs() < 1e-8, "entry ({i},{j})");
             }
         }
-        assert_eq!(jacobian(&gains, &th, &Vector3::zeros()), linearization(&gains, &th));
+        assert_eq!(
+            jacobian(&gains, &th, &Vector3::zeros()),
+            linearization(&gains, &th)
+        );
     }
 
     #[test]
@@ -270,7 +301,8 @@ mod tests {
         // Eigenvalues really are eigenvalues: det(J − λI) ≈ 0.
         for q in [&ii, &iii, &iv, &v] {
             for z in q.eigenvalues {
-                let m = q.jacobian.map(|x| Complex::new(x, 0.0)) - nalgebra::Matrix3::identity() * z;
+                let m =
+                    q.jacobian.map(|x| Complex::new(x, 0.0)) - nalgebra::Matrix3::identity() * z;
                 assert!(m.determinant().norm() < 1e-10, "{z}");
             }
         }
@@ -279,7 +311,9 @@ mod tests {
     #[test]
     fn rejects_bad_parameters() {
         assert_eq!(
-            straight_line(&Gains::PAPER, 0.0, 0.1).unwrap_err().to_string(),
+            straight_line(&Gains::PAPER, 0.0, 0.1)
+                .unwrap_err()
+                .to_string(),
             "v_ref = 0 violates the rule v_ref > 0"
         );
         assert!(straight_line(&Gains::PAPER, 0.6, f64::NAN).is_err());

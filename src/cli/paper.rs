@@ -48,8 +48,12 @@ fn run_all() -> anyhow::Result<(Vec<PaperRun>, SimResult)> {
         ..Sampling::default()
     };
     // The five scenarios plus scenario I with the other sinc convention.
-    let mut jobs: Vec<(Scenario, SimConfig)> = Scenario::ALL.iter().map(|&s| (s, s.config())).collect();
-    jobs.push((Scenario::I, Scenario::I.config_with_sinc(SincConvention::Unnormalized)));
+    let mut jobs: Vec<(Scenario, SimConfig)> =
+        Scenario::ALL.iter().map(|&s| (s, s.config())).collect();
+    jobs.push((
+        Scenario::I,
+        Scenario::I.config_with_sinc(SincConvention::Unnormalized),
+    ));
     let mut results = jobs
         .into_par_iter()
         .map(|(s, c)| {
@@ -71,23 +75,33 @@ fn rel_dev(got: f64, want: f64) -> String {
 
 fn table2(runs: &[PaperRun]) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "Table 2: steady-state posture error (simulated here | paper | relative deviation)");
-    let _ = writeln!(s, "  window [770, 800] s sampled every 1 ms; rtol = atol = 1e-12");
-    let _ = writeln!(s, "  {:<4} {:<4} {:>14} {:>12} {:>10}", "sim", "", "simulated", "paper", "deviation");
+    let _ = writeln!(
+        s,
+        "Table 2: steady-state posture error (simulated here | paper | relative deviation)"
+    );
+    let _ = writeln!(
+        s,
+        "  window [770, 800] s sampled every 1 ms; rtol = atol = 1e-12"
+    );
+    let _ = writeln!(
+        s,
+        "  {:<4} {:<4} {:>14} {:>12} {:>10}",
+        "sim", "", "simulated", "paper", "deviation"
+    );
     for run in runs {
         let r = &run.result;
         let name = run.scenario.name();
         match run.scenario.paper_table2() {
             PaperRow::Final(p) => {
-                for i in 0..3 {
+                for (i, (&got, &want)) in r.final_error.iter().zip(&p).enumerate() {
                     let _ = writeln!(
                         s,
                         "  {:<4} e{}(800) {:>+14.4e} {:>+12.2e} {:>10}",
                         if i == 0 { name } else { "" },
                         i + 1,
-                        r.final_error[i],
-                        p[i],
-                        rel_dev(r.final_error[i], p[i])
+                        got,
+                        want,
+                        rel_dev(got, want)
                     );
                 }
             }
@@ -97,7 +111,9 @@ fn table2(runs: &[PaperRun]) -> String {
                     continue;
                 };
                 for i in 0..3 {
-                    for (k, (got, want)) in [("min", (w.min[i], min[i])), ("max", (w.max[i], max[i]))] {
+                    for (k, (got, want)) in
+                        [("min", (w.min[i], min[i])), ("max", (w.max[i], max[i]))]
+                    {
                         let _ = writeln!(
                             s,
                             "  {:<4} e{} {} {:>+14.4e} {:>+12.2e} {:>10}",
@@ -139,7 +155,9 @@ fn equilibria(runs: &[PaperRun]) -> anyhow::Result<String> {
         "Section 8: equilibria on the straight part (omega_ref = 0); the scalar equation reduces to tan e3 = sigma"
     );
     for run in runs {
-        let Some((v, sigma)) = run.scenario.steady_regime() else { continue };
+        let Some((v, sigma)) = run.scenario.steady_regime() else {
+            continue;
+        };
         let q: Equilibrium = straight_line(&run.config.gains, v, sigma)?;
         let ev = q
             .eigenvalues
@@ -168,17 +186,30 @@ fn equilibria(runs: &[PaperRun]) -> anyhow::Result<String> {
         let _ = writeln!(
             s,
             "       max |e(800) - e*| = {d:.2e}{}",
-            if q.stability.is_stable() { "" } else { " (unstable equilibrium: the simulation does not settle there)" }
+            if q.stability.is_stable() {
+                ""
+            } else {
+                " (unstable equilibrium: the simulation does not settle there)"
+            }
         );
     }
     Ok(s)
 }
 
 fn sinc_conventions(normalized: &SimResult, unnormalized: &SimResult) -> String {
-    let PaperRow::Final(p) = Scenario::I.paper_table2() else { return String::new() };
+    let PaperRow::Final(p) = Scenario::I.paper_table2() else {
+        return String::new();
+    };
     let mut s = String::new();
-    let _ = writeln!(s, "Simulation I, both sinc conventions (paper row I: [{:+.2e}, {:+.2e}, {:+.2e}]):", p[0], p[1], p[2]);
-    for (name, r) in [("normalized sin(pi x)/(pi x)", normalized), ("unnormalized sin(x)/x", unnormalized)] {
+    let _ = writeln!(
+        s,
+        "Simulation I, both sinc conventions (paper row I: [{:+.2e}, {:+.2e}, {:+.2e}]):",
+        p[0], p[1], p[2]
+    );
+    for (name, r) in [
+        ("normalized sin(pi x)/(pi x)", normalized),
+        ("unnormalized sin(x)/x", unnormalized),
+    ] {
         let _ = writeln!(
             s,
             "  {:<28} e(800) = [{:+.3e}, {:+.3e}, {:+.3e}], max |e| in window {:.2e}",
@@ -189,7 +220,10 @@ fn sinc_conventions(normalized: &SimResult, unnormalized: &SimResult) -> String 
             r.window.map_or(f64::NAN, |w| w.max_norm)
         );
     }
-    let _ = writeln!(s, "  (both are at the integration-noise level; the figures use the normalized convention)");
+    let _ = writeln!(
+        s,
+        "  (both are at the integration-noise level; the figures use the normalized convention)"
+    );
     s
 }
 
@@ -257,7 +291,10 @@ fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<(String, String)>> {
         ));
         files.push((format!("sim{n}_xy_full.svg"), plot::render(&charts[0])?));
         if fth > 0 {
-            files.push((format!("fig{fth:02}_sim{n}_theta.svg"), plot::render(&charts[1])?));
+            files.push((
+                format!("fig{fth:02}_sim{n}_theta.svg"),
+                plot::render(&charts[1])?,
+            ));
         } else {
             files.push((format!("sim{n}_theta.svg"), plot::render(&charts[1])?));
         }
@@ -277,7 +314,11 @@ fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<(String, String)>> {
         .collect();
     files.push((
         "fig12_e1_window.svg".to_string(),
-        plot::time_series("Figure 12: e1(t) at steady state, simulations I, II, III", "e1 (m)", &series)?,
+        plot::time_series(
+            "Figure 12: e1(t) at steady state, simulations I, II, III",
+            "e1 (m)",
+            &series,
+        )?,
     ));
     Ok(files)
 }
@@ -289,8 +330,14 @@ pub fn run(a: &PaperArgs) -> anyhow::Result<ExitCode> {
     let (runs, unnormalized) = run_all()?;
     let files = figure_files(&runs)?;
     let mut out = String::new();
-    let _ = writeln!(out, "slipcert paper: the five simulations of Burghi, Iossaqui & Camino (Table 1)");
-    let _ = writeln!(out, "  gains k1=1 k2=22 k3=0.8; q_pos(0) = (0.5, -0.75, -pi/6); t_end = 800 s");
+    let _ = writeln!(
+        out,
+        "slipcert paper: the five simulations of Burghi, Iossaqui & Camino (Table 1)"
+    );
+    let _ = writeln!(
+        out,
+        "  gains k1=1 k2=22 k3=0.8; q_pos(0) = (0.5, -0.75, -pi/6); t_end = 800 s"
+    );
     for run in &runs {
         let r = &run.result;
         let _ = writeln!(
@@ -317,7 +364,12 @@ pub fn run(a: &PaperArgs) -> anyhow::Result<ExitCode> {
     for (name, text) in &files {
         write_file(&a.out_dir.join(name), text)?;
     }
-    let _ = writeln!(out, "\nwrote {} figures to {}", files.len(), a.out_dir.display());
+    let _ = writeln!(
+        out,
+        "\nwrote {} figures to {}",
+        files.len(),
+        a.out_dir.display()
+    );
     print!("{out}");
     Ok(ExitCode::SUCCESS)
 }

@@ -35,13 +35,13 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "SPEC")]
     pub slip: Option<String>,
     /// Gain k1 (default 1).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub k1: Option<f64>,
     /// Gain k2 (default 22).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub k2: Option<f64>,
     /// Gain k3 (default 0.8).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub k3: Option<f64>,
     /// Robot initial posture (default 0.5,-0.75,-pi/6).
     #[arg(long, value_name = "X,Y,THETA", allow_hyphen_values = true)]
@@ -59,7 +59,12 @@ pub struct SimulateArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub atol: Option<f64>,
     /// Output grid step (s) of the CSV and the plots.
-    #[arg(long, default_value_t = 0.05, value_name = "DT", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value_t = 0.05,
+        value_name = "DT",
+        allow_hyphen_values = true
+    )]
     pub csv_step: f64,
     /// Print one JSON object instead of the summary.
     #[arg(long)]
@@ -102,7 +107,8 @@ pub fn parse_reference(s: &str) -> anyhow::Result<ReferenceProfile> {
     if let Some(path) = s.strip_prefix("file:") {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read reference file {path}"))?;
-        let tab = TableProfile::parse_csv(&text).with_context(|| format!("reference file {path}"))?;
+        let tab =
+            TableProfile::parse_csv(&text).with_context(|| format!("reference file {path}"))?;
         return Ok(ReferenceProfile::Table(tab));
     }
     bail!("--reference {s:?}: expected paper, const:V,W or file:PATH")
@@ -113,7 +119,9 @@ pub fn parse_slip(s: &str) -> anyhow::Result<SlipProfile> {
     const EXPECTED: &str =
         "expected const:S, sinc[:normalized|unnormalized], sin:A,F[,PHASE] or random:A,DWELL,SEED";
     match s {
-        "sinc" | "sinc:normalized" => return Ok(SlipProfile::paper_sinc(SincConvention::Normalized)),
+        "sinc" | "sinc:normalized" => {
+            return Ok(SlipProfile::paper_sinc(SincConvention::Normalized))
+        }
         "sinc:unnormalized" => return Ok(SlipProfile::paper_sinc(SincConvention::Unnormalized)),
         _ => {}
     }
@@ -141,10 +149,14 @@ pub fn parse_slip(s: &str) -> anyhow::Result<SlipProfile> {
         if parts.len() != 3 {
             bail!("--slip {s:?}: expected random:A,DWELL,SEED");
         }
-        let [amplitude, dwell] = numbers::<2>("--slip", &parts[..2].join(","), "random:A,DWELL,SEED")?;
-        let seed = parts[2]
-            .parse::<u64>()
-            .map_err(|_| anyhow::anyhow!("--slip {s:?}: seed {:?} is not an unsigned integer", parts[2]))?;
+        let [amplitude, dwell] =
+            numbers::<2>("--slip", &parts[..2].join(","), "random:A,DWELL,SEED")?;
+        let seed = parts[2].parse::<u64>().map_err(|_| {
+            anyhow::anyhow!(
+                "--slip {s:?}: seed {:?} is not an unsigned integer",
+                parts[2]
+            )
+        })?;
         return Ok(SlipProfile::RandomPiecewise {
             seed,
             amplitude,
@@ -248,7 +260,12 @@ fn v3(x: &[f64; 3]) -> String {
 pub fn summary(scenario: Option<Scenario>, cfg: &SimConfig, r: &SimResult) -> String {
     let mut s = String::new();
     let name = scenario.map_or("custom".to_string(), |s| format!("simulation {s}"));
-    let _ = writeln!(s, "{name}: reference {}, slip {}", cfg.reference.describe(), cfg.slip.describe());
+    let _ = writeln!(
+        s,
+        "{name}: reference {}, slip {}",
+        cfg.reference.describe(),
+        cfg.slip.describe()
+    );
     let _ = writeln!(
         s,
         "gains k1={} k2={} k3={}, q_pos(0)=({}, {}, {}), t_end={} s, rtol={:e} atol={:e}",
@@ -297,8 +314,21 @@ pub fn samples_csv(r: &SimResult) -> String {
     for p in &r.samples {
         let g = &p.signals;
         let vals = [
-            p.t, p.y[0], p.y[1], p.y[2], p.y[3], p.y[4], p.y[5], g.e[0], g.e[1], g.e[2], g.v_ref,
-            g.omega_ref, g.sigma, g.v_x, g.omega,
+            p.t,
+            p.y[0],
+            p.y[1],
+            p.y[2],
+            p.y[3],
+            p.y[4],
+            p.y[5],
+            g.e[0],
+            g.e[1],
+            g.e[2],
+            g.v_ref,
+            g.omega_ref,
+            g.sigma,
+            g.v_x,
+            g.omega,
         ];
         for (i, v) in vals.iter().enumerate() {
             if i > 0 {
@@ -337,7 +367,12 @@ impl FigureData {
         let e = std::array::from_fn(|i| r.samples.iter().map(|p| (p.t, p.signals.e[i])).collect());
         let stride = r.window_samples.len().div_ceil(3000).max(1);
         let e_window = std::array::from_fn(|i| {
-            let mut v: Vec<(f64, f64)> = r.window_samples.iter().step_by(stride).map(|p| (p.0, p.1[i])).collect();
+            let mut v: Vec<(f64, f64)> = r
+                .window_samples
+                .iter()
+                .step_by(stride)
+                .map(|p| (p.0, p.1[i]))
+                .collect();
             if let Some(last) = r.window_samples.last() {
                 if v.last().map(|q| q.0) != Some(last.0) {
                     v.push((last.0, last.1[i]));
@@ -357,14 +392,30 @@ impl FigureData {
     /// The four charts: x–y, θ(t), e(t), e(t) in the window, with these titles.
     pub fn charts<'a>(&'a self, titles: &'a [String; 4]) -> Vec<plot::Chart<'a>> {
         let xy = plot::xy_chart(&titles[0], &self.robot_xy, &self.ref_xy);
-        let mut th = plot::time_chart(&titles[1], "theta (rad)", &[("robot", &self.theta[0]), ("reference", &self.theta[1])]);
+        let mut th = plot::time_chart(
+            &titles[1],
+            "theta (rad)",
+            &[("robot", &self.theta[0]), ("reference", &self.theta[1])],
+        );
         th.series[1].dashed = true;
         th.series[1].color = 3;
-        let e = plot::time_chart(&titles[2], "error", &[("e1 (m)", &self.e[0]), ("e2 (m)", &self.e[1]), ("e3 (rad)", &self.e[2])]);
+        let e = plot::time_chart(
+            &titles[2],
+            "error",
+            &[
+                ("e1 (m)", &self.e[0]),
+                ("e2 (m)", &self.e[1]),
+                ("e3 (rad)", &self.e[2]),
+            ],
+        );
         let w = plot::time_chart(
             &titles[3],
             "error",
-            &[("e1 (m)", &self.e_window[0]), ("e2 (m)", &self.e_window[1]), ("e3 (rad)", &self.e_window[2])],
+            &[
+                ("e1 (m)", &self.e_window[0]),
+                ("e2 (m)", &self.e_window[1]),
+                ("e3 (rad)", &self.e_window[2]),
+            ],
         );
         vec![xy, th, e, w]
     }
@@ -405,8 +456,12 @@ pub fn run(a: &SimulateArgs) -> anyhow::Result<ExitCode> {
             files.push((p.clone(), plot::render_grid(&charts, 2)?));
         }
         if let Some(dir) = &a.svg_dir {
-            std::fs::create_dir_all(dir).with_context(|| format!("cannot create folder {}", dir.display()))?;
-            for (c, f) in charts.iter().zip(["xy.svg", "theta.svg", "error.svg", "window.svg"]) {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("cannot create folder {}", dir.display()))?;
+            for (c, f) in charts
+                .iter()
+                .zip(["xy.svg", "theta.svg", "error.svg", "window.svg"])
+            {
                 files.push((dir.join(f), plot::render(c)?));
             }
         }
@@ -438,20 +493,43 @@ mod tests {
         assert_eq!(parse_reference("paper").unwrap(), ReferenceProfile::Paper18);
         assert_eq!(
             parse_reference("const:0.3,-0.1").unwrap(),
-            ReferenceProfile::Constant { v: 0.3, omega: -0.1 }
+            ReferenceProfile::Constant {
+                v: 0.3,
+                omega: -0.1
+            }
         );
-        assert!(parse_reference("const:0.3").unwrap_err().to_string().contains("expected const:V,W"));
-        assert!(matches!(parse_slip("sinc").unwrap(), SlipProfile::Sinc { convention: SincConvention::Normalized, .. }));
+        assert!(parse_reference("const:0.3")
+            .unwrap_err()
+            .to_string()
+            .contains("expected const:V,W"));
+        assert!(matches!(
+            parse_slip("sinc").unwrap(),
+            SlipProfile::Sinc {
+                convention: SincConvention::Normalized,
+                ..
+            }
+        ));
         assert!(matches!(
             parse_slip("sinc:unnormalized").unwrap(),
-            SlipProfile::Sinc { convention: SincConvention::Unnormalized, .. }
+            SlipProfile::Sinc {
+                convention: SincConvention::Unnormalized,
+                ..
+            }
         ));
-        assert!(matches!(parse_slip("sin:0.2,0.1").unwrap(), SlipProfile::Sinusoid { phase, .. } if phase == 0.0));
-        assert!(matches!(parse_slip("random:0.2,1.5,7").unwrap(), SlipProfile::RandomPiecewise { seed: 7, .. }));
+        assert!(
+            matches!(parse_slip("sin:0.2,0.1").unwrap(), SlipProfile::Sinusoid { phase, .. } if phase == 0.0)
+        );
+        assert!(matches!(
+            parse_slip("random:0.2,1.5,7").unwrap(),
+            SlipProfile::RandomPiecewise { seed: 7, .. }
+        ));
         assert_eq!(
             parse_slip("wobble").unwrap_err().to_string(),
             "--slip \"wobble\": expected const:S, sinc[:normalized|unnormalized], sin:A,F[,PHASE] or random:A,DWELL,SEED"
         );
-        assert_eq!(parse_slip("const:x").unwrap_err().to_string(), "--slip \"x\": \"x\" is not a number");
+        assert_eq!(
+            parse_slip("const:x").unwrap_err().to_string(),
+            "--slip \"x\": \"x\" is not a number"
+        );
     }
 }

@@ -138,7 +138,9 @@ fn draw_chart(area: &DrawingArea<SVGBackend<'_>, Shift>, c: &Chart<'_>) -> Resul
                 .draw_series(DashedLineSeries::new(pts, 8, 5, style))
                 .map_err(err)?
         } else {
-            chart.draw_series(LineSeries::new(pts, style)).map_err(err)?
+            chart
+                .draw_series(LineSeries::new(pts, style))
+                .map_err(err)?
         };
         if !s.label.is_empty() {
             any_label = true;
@@ -146,9 +148,9 @@ fn draw_chart(area: &DrawingArea<SVGBackend<'_>, Shift>, c: &Chart<'_>) -> Resul
             anno.label(s.label).legend(move |(x, y)| {
                 let pts = vec![(x, y), (x + 24, y)];
                 if dashed {
-                    DynElement::from(DashedPathElement::new(pts, 6, 4, style).into_dyn())
+                    DashedPathElement::new(pts, 6, 4, style).into_dyn()
                 } else {
-                    DynElement::from(PathElement::new(pts, style).into_dyn())
+                    PathElement::new(pts, style).into_dyn()
                 }
             });
         }
@@ -191,12 +193,20 @@ pub fn render_grid(charts: &[Chart<'_>], cols: usize) -> Result<String, PlotErro
 }
 
 /// The paper's x–y figure: robot path solid, reference path dashed, in one chart.
-pub fn xy_paths(title: &str, robot: &[(f64, f64)], reference: &[(f64, f64)]) -> Result<String, PlotError> {
+pub fn xy_paths(
+    title: &str,
+    robot: &[(f64, f64)],
+    reference: &[(f64, f64)],
+) -> Result<String, PlotError> {
     render(&xy_chart(title, robot, reference))
 }
 
 /// The chart of [`xy_paths`] (for [`render_grid`]).
-pub fn xy_chart<'a>(title: &'a str, robot: &'a [(f64, f64)], reference: &'a [(f64, f64)]) -> Chart<'a> {
+pub fn xy_chart<'a>(
+    title: &'a str,
+    robot: &'a [(f64, f64)],
+    reference: &'a [(f64, f64)],
+) -> Chart<'a> {
     Chart {
         title,
         x_label: "x (m)",
@@ -219,7 +229,11 @@ pub fn xy_chart<'a>(title: &'a str, robot: &'a [(f64, f64)], reference: &'a [(f6
 }
 
 /// A chart of several labelled time series `(t, value)`, solid, in palette order.
-pub fn time_chart<'a>(title: &'a str, y_label: &'a str, series: &[(&'a str, &'a [(f64, f64)])]) -> Chart<'a> {
+pub fn time_chart<'a>(
+    title: &'a str,
+    y_label: &'a str,
+    series: &[(&'a str, &'a [(f64, f64)])],
+) -> Chart<'a> {
     Chart {
         title,
         x_label: "t (s)",
@@ -238,7 +252,11 @@ pub fn time_chart<'a>(title: &'a str, y_label: &'a str, series: &[(&'a str, &'a 
 }
 
 /// [`time_chart`] rendered.
-pub fn time_series(title: &str, y_label: &str, series: &[(&str, &[(f64, f64)])]) -> Result<String, PlotError> {
+pub fn time_series(
+    title: &str,
+    y_label: &str,
+    series: &[(&str, &[(f64, f64)])],
+) -> Result<String, PlotError> {
     render(&time_chart(title, y_label, series))
 }
 
@@ -286,15 +304,26 @@ mod tests {
         assert_eq!(a, b);
         assert!(a.starts_with("<svg"));
         let texts = text_elements(&a);
-        for text in ["Simulation II: x, y", "x (m)", "y (m)", "robot", "reference"] {
-            assert!(texts.iter().any(|t| t == text), "missing <text>{text}</text> in {texts:?}");
+        for text in [
+            "Simulation II: x, y",
+            "x (m)",
+            "y (m)",
+            "robot",
+            "reference",
+        ] {
+            assert!(
+                texts.iter().any(|t| t == text),
+                "missing <text>{text}</text> in {texts:?}"
+            );
         }
         assert!(texts.len() >= 10, "tick labels are <text> elements too");
     }
 
     #[test]
     fn polyline_has_every_point() {
-        let pts: Vec<(f64, f64)> = (0..257).map(|i| (i as f64, (i as f64 * 0.1).sin())).collect();
+        let pts: Vec<(f64, f64)> = (0..257)
+            .map(|i| (i as f64, (i as f64 * 0.1).sin()))
+            .collect();
         let mut with_nan = pts.clone();
         with_nan.push((300.0, f64::NAN));
         let svg = time_series("e1", "e1 (m)", &[("I", &with_nan)]).unwrap();
@@ -312,7 +341,10 @@ mod tests {
         let c2 = time_chart("flat", "e1 (m)", &[("II", &flat)]);
         let svg = render_grid(&[c1, c2], 2).unwrap();
         assert!(svg.contains("width=\"1600\"") && svg.contains("height=\"500\""));
-        assert!(svg.contains("e-2"), "scientific tick labels for tiny ranges");
+        assert!(
+            svg.contains("e-2"),
+            "scientific tick labels for tiny ranges"
+        );
         assert_eq!(tick(0.25, 1.0), "0.25");
         assert_eq!(tick(123.0, 800.0), "123");
         assert_eq!(tick(-0.0884, 0.09), "-0.0884");
@@ -325,6 +357,9 @@ mod tests {
         // Solid robot: one polyline of 10 points; dashed reference: many short pieces.
         let counts = polyline_point_counts(&svg);
         assert!(counts.contains(&10));
-        assert!(counts.iter().filter(|&&c| c == 2).count() > 20, "{counts:?}");
+        assert!(
+            counts.iter().filter(|&&c| c == 2).count() > 20,
+            "{counts:?}"
+        );
     }
 }

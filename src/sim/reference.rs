@@ -42,7 +42,12 @@ impl TableProfile {
         Self::with_lines(t, v, w, &lines)
     }
 
-    fn with_lines(t: Vec<f64>, v: Vec<f64>, w: Vec<f64>, lines: &[usize]) -> Result<Self, SimError> {
+    fn with_lines(
+        t: Vec<f64>,
+        v: Vec<f64>,
+        w: Vec<f64>,
+        lines: &[usize],
+    ) -> Result<Self, SimError> {
         if t.len() != v.len() || t.len() != w.len() {
             return Err(SimError::Table {
                 line: 0,
@@ -113,10 +118,7 @@ impl TableProfile {
             if fields.len() != 3 {
                 return Err(SimError::Table {
                     line,
-                    message: format!(
-                        "{} fields; expected 3 (t,v_ref,omega_ref)",
-                        fields.len()
-                    ),
+                    message: format!("{} fields; expected 3 (t,v_ref,omega_ref)", fields.len()),
                 });
             }
             let mut nums = [0.0; 3];
@@ -200,7 +202,9 @@ impl ReferenceProfile {
     pub fn breakpoints(&self, t0: f64, t1: f64) -> Vec<f64> {
         let inside = |b: &&f64| **b > t0 && **b < t1;
         match self {
-            ReferenceProfile::Paper18 => PAPER18_BREAKPOINTS.iter().filter(inside).copied().collect(),
+            ReferenceProfile::Paper18 => {
+                PAPER18_BREAKPOINTS.iter().filter(inside).copied().collect()
+            }
             ReferenceProfile::Constant { .. } => Vec::new(),
             ReferenceProfile::Table(tab) => tab.t.iter().filter(inside).copied().collect(),
         }
@@ -264,7 +268,8 @@ mod tests {
     #[test]
     fn paper18_values_at_sample_points() {
         let r = ReferenceProfile::Paper18;
-        let close = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-15 && (a.1 - b.1).abs() < 1e-15;
+        let close =
+            |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-15 && (a.1 - b.1).abs() < 1e-15;
         assert!(close(r.eval(0.0), (0.1, 0.0)));
         assert!(close(r.eval(2.5), (0.35, 0.0)));
         assert!(close(r.eval(10.0), (0.6, 0.0)));
@@ -273,7 +278,10 @@ mod tests {
         let vpk = 0.1 + 0.3 * PI;
         for (t, s) in [(27.5, -1.0), (32.5, 1.0), (37.5, -1.0), (42.5, 1.0)] {
             let (v, w) = r.eval(t);
-            assert!((v - vpk).abs() < 1e-14 && (w - s * 0.2 * PI).abs() < 1e-14, "t = {t}");
+            assert!(
+                (v - vpk).abs() < 1e-14 && (w - s * 0.2 * PI).abs() < 1e-14,
+                "t = {t}"
+            );
         }
         assert!(close(r.eval(47.5), (0.35, 0.0)));
         assert!(close(r.eval(50.0), (0.6, 0.0)));
@@ -305,7 +313,10 @@ mod tests {
 
     #[test]
     fn table_interpolates_and_holds_ends() {
-        let tab = TableProfile::parse_csv("t,v_ref,omega_ref\n0,0.2,0\n10,0.4,1\n# comment\n\n20,0.4,-1\n").unwrap();
+        let tab = TableProfile::parse_csv(
+            "t,v_ref,omega_ref\n0,0.2,0\n10,0.4,1\n# comment\n\n20,0.4,-1\n",
+        )
+        .unwrap();
         let r = ReferenceProfile::Table(tab);
         assert_eq!(r.eval(5.0), (0.30000000000000004, 0.5));
         assert_eq!(r.eval(15.0), (0.4, 0.0));
@@ -340,17 +351,36 @@ mod tests {
             msg("t,v_ref,omega_ref\n0,0.2,0\n2,0.3,0\n1,0.3,0\n"),
             "reference table line 4: t = 1 is not after the previous t = 2 (times must increase strictly)"
         );
-        assert_eq!(msg("0,0.2,0\n"), "reference table line 0: 1 data rows; at least 2 are needed");
-        assert_eq!(msg(""), "reference table line 0: 0 data rows; at least 2 are needed");
+        assert_eq!(
+            msg("0,0.2,0\n"),
+            "reference table line 0: 1 data rows; at least 2 are needed"
+        );
+        assert_eq!(
+            msg(""),
+            "reference table line 0: 0 data rows; at least 2 are needed"
+        );
     }
 
     #[test]
     fn constant_validation() {
-        assert!(ReferenceProfile::Constant { v: 0.3, omega: 0.0 }.validate().is_ok());
+        assert!(ReferenceProfile::Constant { v: 0.3, omega: 0.0 }
+            .validate()
+            .is_ok());
         assert_eq!(
-            ReferenceProfile::Constant { v: -0.3, omega: 0.0 }.validate().unwrap_err().to_string(),
+            ReferenceProfile::Constant {
+                v: -0.3,
+                omega: 0.0
+            }
+            .validate()
+            .unwrap_err()
+            .to_string(),
             "v_ref = -0.3 violates the rule v_ref > 0"
         );
-        assert!(ReferenceProfile::Constant { v: 0.3, omega: f64::NAN }.validate().is_err());
+        assert!(ReferenceProfile::Constant {
+            v: 0.3,
+            omega: f64::NAN
+        }
+        .validate()
+        .is_err());
     }
 }

@@ -126,7 +126,10 @@ mod tests {
     #[test]
     fn error_at_known_postures() {
         // Robot at the origin facing +x, reference one metre ahead: pure longitudinal error.
-        assert_eq!(posture_error(&[1.0, 0.0, 0.0], &[0.0, 0.0, 0.0]), [1.0, 0.0, 0.0]);
+        assert_eq!(
+            posture_error(&[1.0, 0.0, 0.0], &[0.0, 0.0, 0.0]),
+            [1.0, 0.0, 0.0]
+        );
         // Robot facing +y (θ = π/2), reference at +x: the reference is to its right (e2 < 0).
         let e = posture_error(&[1.0, 0.0, PI / 2.0], &[0.0, 0.0, PI / 2.0]);
         assert!(e[0].abs() < 1e-16 && (e[1] + 1.0).abs() < 1e-16 && e[2] == 0.0);
@@ -144,7 +147,10 @@ mod tests {
     #[test]
     fn six_state_model_reproduces_the_error_dynamics() {
         // d/dt e(q_ref, q_pos) along (2)+(3) must equal f + g of (8)–(10) (model::error_rhs).
-        let reference = ReferenceProfile::Constant { v: 0.7, omega: -0.3 };
+        let reference = ReferenceProfile::Constant {
+            v: 0.7,
+            omega: -0.3,
+        };
         let slip = SlipProfile::Constant(0.4);
         let gains = Gains::new(1.3, 7.0, 0.9).unwrap();
         let mut sys = RobotSystem::new(gains, &reference, &slip);
@@ -169,7 +175,11 @@ mod tests {
         let want = error_rhs(&gains, &th, &Vector3::new(e[0], e[1], e[2]));
         for i in 0..3 {
             let got = (ep[i] - em[i]) / (2.0 * h);
-            assert!((got - want[i]).abs() < 1e-8, "component {i}: {got} vs {}", want[i]);
+            assert!(
+                (got - want[i]).abs() < 1e-8,
+                "component {i}: {got} vs {}",
+                want[i]
+            );
         }
     }
 }

@@ -104,7 +104,13 @@ fn uniform(t0: f64, t1: f64, step: f64) -> impl Iterator<Item = f64> {
     let n = ((t1 - t0) / step * (1.0 + 1e-12)).floor() as u64;
     let last_on_grid = (t0 + n as f64 * step - t1).abs() <= 1e-9 * step;
     (0..=n)
-        .map(move |k| if k == n && last_on_grid { t1 } else { t0 + k as f64 * step })
+        .map(move |k| {
+            if k == n && last_on_grid {
+                t1
+            } else {
+                t0 + k as f64 * step
+            }
+        })
         .chain((!last_on_grid).then_some(t1))
 }
 
@@ -165,7 +171,10 @@ pub fn simulate(cfg: &SimConfig, sampling: &Sampling) -> Result<SimResult, SimEr
     ends.push(t_end);
 
     let mut lists = vec![
-        (uniform(w0, w1, sampling.window_step).collect::<Vec<_>>(), WIN),
+        (
+            uniform(w0, w1, sampling.window_step).collect::<Vec<_>>(),
+            WIN,
+        ),
         (uniform(0.0, t_end, MONITOR_STEP).collect(), MON),
     ];
     if let Some(dt) = sampling.output_step {
@@ -282,7 +291,7 @@ impl Accumulator<'_> {
                     "heading error e3 = {:.3} rad at t = {t:.3} s exceeds {:.3} rad (|e3| <= 4 pi rule)",
                     e[2], self.sampling.max_abs_e3
                 ));
-            } else if !(norm <= self.sampling.max_norm) {
+            } else if norm.is_nan() || norm > self.sampling.max_norm {
                 self.diverged = Some(format!(
                     "|e| = {norm:.3e} at t = {t:.3} s exceeds {:.3e}",
                     self.sampling.max_norm
@@ -291,9 +300,9 @@ impl Accumulator<'_> {
         }
         if flags & WIN != 0 {
             let w = &mut self.win;
-            for i in 0..3 {
-                w.min[i] = w.min[i].min(e[i]);
-                w.max[i] = w.max[i].max(e[i]);
+            for (i, &ei) in e.iter().enumerate() {
+                w.min[i] = w.min[i].min(ei);
+                w.max[i] = w.max[i].max(ei);
             }
             w.max_norm = w.max_norm.max(norm);
             w.count += 1;
@@ -363,7 +372,11 @@ mod tests {
         assert_eq!(r.samples[120].y, r.final_state);
         let w = r.window.unwrap();
         assert_eq!((w.t0, w.t1, w.count), (30.0, 60.0, 3001));
-        assert!(w.max_norm < 1e-2, "no slip: the error decays, max |e| = {}", w.max_norm);
+        assert!(
+            w.max_norm < 1e-2,
+            "no slip: the error decays, max |e| = {}",
+            w.max_norm
+        );
     }
 
     #[test]

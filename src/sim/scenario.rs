@@ -54,9 +54,24 @@ impl SimConfig {
         check_rule("t_end", self.t_end, self.t_end > 0.0, "t_end > 0")?;
         let (w0, w1) = self.resolved_window();
         check_rule("window t0", w0, w0 >= 0.0, "0 <= t0 < t1 <= t_end")?;
-        check_rule("window t1", w1, w1 > w0 && w1 <= self.t_end, "0 <= t0 < t1 <= t_end")?;
-        check_rule("rtol", self.options.rtol, self.options.rtol > 0.0, "rtol > 0")?;
-        check_rule("atol", self.options.atol, self.options.atol > 0.0, "atol > 0")?;
+        check_rule(
+            "window t1",
+            w1,
+            w1 > w0 && w1 <= self.t_end,
+            "0 <= t0 < t1 <= t_end",
+        )?;
+        check_rule(
+            "rtol",
+            self.options.rtol,
+            self.options.rtol > 0.0,
+            "rtol > 0",
+        )?;
+        check_rule(
+            "atol",
+            self.options.atol,
+            self.options.atol > 0.0,
+            "atol > 0",
+        )?;
         self.reference.validate()?;
         self.slip.validate()?;
         Ok(())
@@ -136,7 +151,10 @@ impl Scenario {
     /// As [`Scenario::config`], with the sinc convention of scenario I chosen (ignored by II–V).
     pub fn config_with_sinc(self, convention: SincConvention) -> SimConfig {
         let (reference, slip) = match self {
-            Scenario::I => (ReferenceProfile::Paper18, SlipProfile::paper_sinc(convention)),
+            Scenario::I => (
+                ReferenceProfile::Paper18,
+                SlipProfile::paper_sinc(convention),
+            ),
             Scenario::II => (ReferenceProfile::Paper18, SlipProfile::Constant(0.1)),
             Scenario::III => (ReferenceProfile::Paper18, SlipProfile::Constant(0.5)),
             Scenario::IV => (ReferenceProfile::Paper18, SlipProfile::Constant(1.0)),
@@ -230,9 +248,15 @@ mod tests {
         assert!(c.validate().is_ok());
         c.t_end = 0.0;
         c.window = None;
-        assert_eq!(c.validate().unwrap_err().to_string(), "t_end = 0 violates the rule t_end > 0");
+        assert_eq!(
+            c.validate().unwrap_err().to_string(),
+            "t_end = 0 violates the rule t_end > 0"
+        );
         c.t_end = f64::NAN;
-        assert_eq!(c.validate().unwrap_err().to_string(), "t_end = NaN is not a finite number");
+        assert_eq!(
+            c.validate().unwrap_err().to_string(),
+            "t_end = NaN is not a finite number"
+        );
         let mut c = Scenario::II.config();
         c.window = Some((790.0, 810.0));
         assert_eq!(
@@ -241,7 +265,10 @@ mod tests {
         );
         let mut c = Scenario::II.config();
         c.q0_pos[2] = f64::INFINITY;
-        assert_eq!(c.validate().unwrap_err().to_string(), "theta0 = inf is not a finite number");
+        assert_eq!(
+            c.validate().unwrap_err().to_string(),
+            "theta0 = inf is not a finite number"
+        );
         let mut c = Scenario::II.config();
         c.t_end = 10.0;
         c.window = None;
@@ -254,7 +281,10 @@ mod tests {
         assert_eq!((b.mu(), b.m_omega(), b.m_sigma()), (0.1, 0.2 * PI, 0.1));
         assert!((b.m_v() - (0.1 + 0.3 * PI)).abs() < 1e-14);
         let b = Scenario::V.config().param_box().unwrap().unwrap();
-        assert_eq!((b.mu(), b.m_v(), b.m_omega(), b.m_sigma()), (0.3, 0.3, 0.0, 0.5));
+        assert_eq!(
+            (b.mu(), b.m_v(), b.m_omega(), b.m_sigma()),
+            (0.3, 0.3, 0.0, 0.5)
+        );
         let b = Scenario::I.config().param_box().unwrap().unwrap();
         // Peak of the normalized envelope at t = 35 − 1/π: 2.8 e^{−0.03 (35 − 1/π)}.
         assert!((b.m_sigma() - 2.8 * (-0.03 * (35.0 - 1.0 / PI)).exp()).abs() < 1e-14);

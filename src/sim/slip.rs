@@ -247,7 +247,9 @@ impl SlipProfile {
                 // on, so its maximum over [t0, t1] sits at one of these candidates.
                 let k = convention.scale();
                 let env = |t: f64| {
-                    amplitude.abs() * (-decay * t).exp() * (1.0f64).min(1.0 / (k * (t - center).abs()))
+                    amplitude.abs()
+                        * (-decay * t).exp()
+                        * (1.0f64).min(1.0 / (k * (t - center).abs()))
                 };
                 let cands = [t0, t1, center - 1.0 / k, center + 1.0 / k];
                 Some(
@@ -284,7 +286,12 @@ impl SlipProfile {
                 phase,
             } => {
                 check_finite("sinusoid amplitude", *amplitude)?;
-                check_rule("sinusoid frequency", *frequency, *frequency >= 0.0, "frequency >= 0")?;
+                check_rule(
+                    "sinusoid frequency",
+                    *frequency,
+                    *frequency >= 0.0,
+                    "frequency >= 0",
+                )?;
                 check_finite("sinusoid phase", *phase)?;
             }
             SlipProfile::RandomPiecewise {
@@ -322,7 +329,9 @@ impl SlipProfile {
                 seed,
                 amplitude,
                 dwell,
-            } => format!("random piecewise constant |sigma| <= {amplitude}, dwell {dwell} s, seed {seed}"),
+            } => format!(
+                "random piecewise constant |sigma| <= {amplitude}, dwell {dwell} s, seed {seed}"
+            ),
             SlipProfile::Custom(c) => format!("custom: {}", c.name),
         }
     }
@@ -397,7 +406,10 @@ mod tests {
         assert_eq!(p.breakpoints(0.0, 7.0), vec![2.0, 4.0, 6.0]);
         assert_eq!(p.breakpoints(4.0, 8.0), vec![6.0]);
         // Mean of many pieces is near 0 (the generator is not degenerate).
-        let mean: f64 = (0..10_000).map(|k| p.eval(2.0 * k as f64 + 1.0, &st())).sum::<f64>() / 10_000.0;
+        let mean: f64 = (0..10_000)
+            .map(|k| p.eval(2.0 * k as f64 + 1.0, &st()))
+            .sum::<f64>()
+            / 10_000.0;
         assert!(mean.abs() < 0.01, "mean {mean}");
     }
 
@@ -425,14 +437,21 @@ mod tests {
         assert_eq!(p.breakpoints(0.0, 10.0), vec![1.0, 3.0]);
         assert_eq!(p.abs_bound(0.0, 1.0), Some(0.2));
         assert_eq!(
-            SlipProfile::RandomPiecewise { seed: 1, amplitude: 0.1, dwell: 0.0 }
-                .validate()
-                .unwrap_err()
-                .to_string(),
+            SlipProfile::RandomPiecewise {
+                seed: 1,
+                amplitude: 0.1,
+                dwell: 0.0
+            }
+            .validate()
+            .unwrap_err()
+            .to_string(),
             "random dwell = 0 violates the rule dwell > 0"
         );
         assert_eq!(
-            SlipProfile::Constant(f64::INFINITY).validate().unwrap_err().to_string(),
+            SlipProfile::Constant(f64::INFINITY)
+                .validate()
+                .unwrap_err()
+                .to_string(),
             "sigma = inf is not a finite number"
         );
         assert!(SlipProfile::paper_sinc(SincConvention::Normalized)

@@ -1,3 +1,6 @@
 //! The one integration-test binary: drives the real `slipcert` executable.
 
 mod certify;
+mod common;
+mod paper;
+mod simulate;
