@@ -61,6 +61,16 @@ fn main() {
                 .unwrap_or_default()
         );
     }
+    let coarse = Sampling {
+        window_step: 1e-2,
+        ..Sampling::default()
+    };
+    let (min, med, _) = time_runs(Scenario::II, n, &coarse);
+    println!(
+        "II with the window sampled every 10 ms instead of 1 ms: min {:.3} ms, median {:.3} ms",
+        min.as_secs_f64() * 1e3,
+        med.as_secs_f64() * 1e3
+    );
     let with_output = Sampling {
         output_step: Some(0.05),
         ..Sampling::default()

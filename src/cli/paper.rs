@@ -222,7 +222,11 @@ fn sinc_conventions(normalized: &SimResult, unnormalized: &SimResult) -> String 
     }
     let _ = writeln!(
         s,
-        "  (both are at the integration-noise level; the figures use the normalized convention)"
+        "  both are below 1e-9 and at the level of the 1e-12 tolerance, so row I cannot tell the"
+    );
+    let _ = writeln!(
+        s,
+        "  conventions apart; the table and the figures use the normalized convention"
     );
     s
 }
