@@ -245,3 +245,27 @@ fn unwritable_output_leaves_nothing_behind() {
     assert_bad_input(&o, "cannot write");
     assert_eq!(listing(&d), vec!["taken.csv"]);
 }
+
+#[test]
+fn svg_dir_writes_four_figures() {
+    let d = tmp("sim-svgdir");
+    let out = d.join("figs");
+    let o = run(&[
+        "simulate",
+        "--scenario",
+        "III",
+        "--t-end",
+        "100",
+        "--svg-dir",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", crate::common::stderr(&o));
+    assert_eq!(
+        listing(&out),
+        vec!["error.svg", "theta.svg", "window.svg", "xy.svg"]
+    );
+    let w = std::fs::read_to_string(out.join("window.svg")).unwrap();
+    assert!(
+        w.contains("Simulation III: e(t) in the steady-state window") && w.contains("e3 (rad)")
+    );
+}
