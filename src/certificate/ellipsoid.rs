@@ -173,6 +173,26 @@ pub fn alpha_max(vertices: &[Matrix3<f64>]) -> f64 {
         * 2.0
 }
 
+/// Whether `P ≻ 0` and every vertex LMI holds in f64 up to a relative `1e-7` (a screen for
+/// solver output; the exact check comes at export).
+fn satisfies_f64(p: &Matrix3<f64>, alpha: f64, w_bar: f64, vertices: &[Matrix3<f64>]) -> bool {
+    if p.symmetric_eigenvalues().min() <= 0.0 {
+        return false;
+    }
+    vertices.iter().all(|a| {
+        let x = a.transpose() * p + p * a + p * alpha;
+        let mut m = nalgebra::Matrix4::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&x);
+        for k in 0..3 {
+            m[(k, 3)] = p[(k, 1)];
+            m[(3, k)] = p[(k, 1)];
+        }
+        m[(3, 3)] = -alpha / (w_bar * w_bar);
+        let scale = m.abs().max();
+        m.symmetric_eigenvalues().max() <= 1e-7 * scale
+    })
+}
+
 /// The certified bound an f64 `P` gives for an objective.
 pub fn bound_of(p: &Matrix3<f64>, objective: Objective) -> f64 {
     match objective {
@@ -221,7 +241,12 @@ pub fn search(
             return Ok(f64::INFINITY);
         }
         let b = bound_of(&pm, objective);
-        if !b.is_finite() {
+        if !b.is_finite() || !satisfies_f64(&pm, alpha, w_bar, vertices) {
+            // a "solved" status whose point does not satisfy the LMIs (reduced accuracy
+            // near infeasibility) is no candidate
+            if !statuses.contains(&"solved_but_violated") {
+                statuses.push("solved_but_violated");
+            }
             return Ok(f64::INFINITY);
         }
         if best.as_ref().is_none_or(|x| b < x.bound) {

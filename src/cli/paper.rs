@@ -231,12 +231,197 @@ fn sinc_conventions(normalized: &SimResult, unnormalized: &SimResult) -> String 
     s
 }
 
-/// The certificate analysis of the Lemma 1 work for the paper's box and for each scenario's own
-/// box, with the predicted ultimate bound next to the simulated steady-state error. Filled in by
-/// the certificate module's owner; prints nothing until then.
+/// Certificate results for one box, computed for the paper report.
+struct BoxReport {
+    label: String,
+    pbox: crate::model::ParamBox,
+    lemma1: crate::certificate::Lemma1Outcome,
+    ellipsoid: Option<crate::certificate::ellipsoid::EllipsoidOutcome>,
+}
+
+fn box_report(label: String, pbox: crate::model::ParamBox) -> anyhow::Result<BoxReport> {
+    use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig};
+    use crate::certificate::{certify, Lemma1Config};
+    let gains = crate::model::Gains::PAPER;
+    let lemma1 = certify(
+        &gains,
+        &pbox,
+        &Lemma1Config {
+            record_time: false,
+            ..Lemma1Config::default()
+        },
+    )?;
+    // An invariant ellipsoid gives AᵀP + PA ≺ −αP at every vertex, a CQLF: where Lemma 1's
+    // existence SDP proved there is none, there is no ellipsoid either.
+    let no_cqlf = matches!(lemma1, crate::certificate::Lemma1Outcome::NoCertificate(_));
+    let ellipsoid = if pbox.delta() > 0.0 && !no_cqlf {
+        Some(certify_ellipsoid(
+            &gains,
+            &pbox,
+            &EllipsoidConfig {
+                record_time: false,
+                ..EllipsoidConfig::default()
+            },
+        )?)
+    } else {
+        None
+    };
+    Ok(BoxReport {
+        label,
+        pbox,
+        lemma1,
+        ellipsoid,
+    })
+}
+
+fn lemma1_text(o: &crate::certificate::Lemma1Outcome) -> String {
+    use crate::certificate::Lemma1Outcome as L;
+    match o {
+        L::Certified(c) => {
+            let c = c.lemma1_claims().expect("lemma1");
+            format!("u_b = {:.3e} (rho = {:.3e})", c.u_b, c.rho)
+        }
+        L::NoCertificate(_) => "no CQLF exists (infeasible)".to_string(),
+        L::Inconclusive { .. } => "inconclusive (solver)".to_string(),
+    }
+}
+
+fn ellipsoid_text(o: &Option<crate::certificate::ellipsoid::EllipsoidOutcome>) -> String {
+    use crate::certificate::ellipsoid::EllipsoidOutcome as E;
+    match o {
+        None => "—".to_string(),
+        Some(E::Certified(c)) => {
+            let c = c.ellipsoid_claims().expect("ellipsoid");
+            format!(
+                "‖e‖ ≤ {:.3e}, |e_i| ≤ [{:.2e}, {:.2e}, {:.2e}]",
+                c.radius, c.component_bounds[0], c.component_bounds[1], c.component_bounds[2]
+            )
+        }
+        Some(E::NotFound { .. }) => "none found".to_string(),
+        Some(E::Inconclusive { .. }) => "inconclusive (solver)".to_string(),
+    }
+}
+
+/// The certificate analysis: Lemma 1 for the paper's box (and the largest M_σ that has one),
+/// and for each scenario its whole-run box and its steady-state box (t ≥ 50 s: straight line),
+/// with Lemma 1's u_b and the invariant-ellipsoid bounds next to the simulated steady-state error.
+/// All these certificates are on the linearization E0 and hence *local*.
 fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
-    let _ = runs;
-    Ok(String::new())
+    use crate::model::ParamBox;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Certificates (embedding E0 = linearization at e = 0: every result below is LOCAL, exactly verified)"
+    );
+    let paper = ParamBox::paper();
+    let frontier = crate::analysis::frontier::largest_m_sigma(
+        &crate::model::Gains::PAPER,
+        &paper,
+        &crate::certificate::Lemma1Config {
+            record_time: false,
+            kappa_steps: 6,
+            ..crate::certificate::Lemma1Config::default()
+        },
+        paper.m_sigma(),
+        1e-3,
+    )?;
+    let mut jobs: Vec<(String, ParamBox)> = vec![(
+        format!(
+            "paper box: v_ref ∈ [{}, {:.4}], |ω_ref| ≤ {}, |σ| ≤ {}",
+            paper.mu(),
+            paper.m_v(),
+            paper.m_omega(),
+            paper.m_sigma()
+        ),
+        paper,
+    )];
+    for run in runs {
+        if let Some(b) = run.config.param_box()? {
+            jobs.push((format!("{} whole run", run.scenario.name()), b));
+        }
+        if let Some(b) = steady_box(run)? {
+            if Some(b) != run.config.param_box()? {
+                jobs.push((format!("{} steady (t ≥ 50 s)", run.scenario.name()), b));
+            }
+        }
+    }
+    let reports = jobs
+        .into_par_iter()
+        .map(|(l, b)| box_report(l, b))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let _ = writeln!(s, "  {}: {}", reports[0].label, lemma1_text(&reports[0].lemma1));
+    match (frontier.certified, frontier.refuted) {
+        (Some(c), Some(r)) => {
+            let _ = writeln!(
+                s,
+                "  largest M_σ with a CQLF for the paper box: in [{c:.4}, {r:.4}] (bisection; the paper only says \"sufficiently small\")"
+            );
+        }
+        (c, r) => {
+            let _ = writeln!(s, "  M_σ frontier: certified {c:?}, refuted {r:?}");
+        }
+    }
+    let _ = writeln!(
+        s,
+        "  {:<24} {:<46} {:<34} {}",
+        "box", "v_ref, |ω_ref|, |σ|", "Lemma 1", "invariant ellipsoid"
+    );
+    for r in &reports[1..] {
+        let b = &r.pbox;
+        let _ = writeln!(
+            s,
+            "  {:<24} {:<46} {:<34} {}",
+            r.label,
+            format!(
+                "[{:.3}, {:.4}], {:.3}, {:.3}",
+                b.mu(),
+                b.m_v(),
+                b.m_omega(),
+                b.m_sigma()
+            ),
+            lemma1_text(&r.lemma1),
+            ellipsoid_text(&r.ellipsoid)
+        );
+    }
+    let _ = writeln!(s, "  simulated steady state (window [770, 800] s):");
+    for run in runs {
+        let r = &run.result;
+        match (&r.diverged, r.window) {
+            (Some(why), _) => {
+                let _ = writeln!(s, "    {:<4} diverged ({why})", run.scenario.name());
+            }
+            (None, Some(w)) => {
+                let amp = [0, 1, 2].map(|i| w.min[i].abs().max(w.max[i].abs()));
+                let _ = writeln!(
+                    s,
+                    "    {:<4} max ‖e‖ = {:.3e}, max |e_i| = [{:.2e}, {:.2e}, {:.2e}]",
+                    run.scenario.name(),
+                    w.max_norm,
+                    amp[0],
+                    amp[1],
+                    amp[2]
+                );
+            }
+            (None, None) => {}
+        }
+    }
+    let _ = writeln!(
+        s,
+        "  (no CQLF ⇒ no invariant ellipsoid either: its LMI implies AᵀP + PA ≺ −αP)\n  note: the E0 bounds speak about the linearization; e1 of II and V lies outside their e1 bound because the\n  nonlinear v_ref (cos e3 − 1) term drives e1, which the linearization never does (see `slipcert certify --embedding e1`)."
+    );
+    Ok(s)
+}
+
+/// The box of a scenario's inputs after the last reference breakpoint (t ≥ 50 s for (18)):
+/// constant inputs, so a degenerate box; `None` if the slip is not bounded there.
+fn steady_box(run: &PaperRun) -> anyhow::Result<Option<crate::model::ParamBox>> {
+    let c = &run.config;
+    let t0 = 50.0_f64.min(c.t_end);
+    let (vmin, vmax, wmax) = c.reference.bounds(t0, c.t_end);
+    Ok(match c.slip.abs_bound(t0, c.t_end) {
+        Some(sb) => Some(crate::model::ParamBox::new(vmin, vmax, wmax, sb)?),
+        None => None,
+    })
 }
 
 fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<(String, String)>> {
