@@ -9,11 +9,16 @@
 //!   the images of the 8 corners of Θ. Its conclusions are about the *linearized* system and
 //!   hold for the robot only near `e = 0`: every E0 result is labelled `local`.
 //!
+//! * [`e1`] — exact quasi-LPV factorizations of the nonlinear `f` on a bounded domain of `e`;
+//!   valid for every `e` in that domain (not only near 0).
+//!
 //! The vertex formulas are written once, generically over the number type
 //! ([`Field`]), so that the SDP builder (f64) and the exact verifier (rationals) use the
 //! same algebra.
 
 use std::ops::{Add, Mul, Neg, Sub};
+
+pub mod e1;
 
 use nalgebra::Matrix3;
 
