@@ -99,6 +99,27 @@ impl E1Domain {
         E1Domain::Box([d; 3])
     }
 
+    /// The Euclidean ball `‖e‖ ≤ d` as the ellipsoid `{eᵀe ≤ γ}` with `γ` the smallest f64
+    /// `≥ d²` (so the ellipsoid contains the ball). Tighter than [`E1Domain::ball`] for
+    /// parameters that mix components (`Ω`: `d·sqrt((k2 v)² + k3²)` instead of `(k2 v + k3) d`).
+    ///
+    /// # Errors
+    /// `d` is negative or not finite.
+    pub fn euclidean_ball(d: f64) -> Result<Self, E1Error> {
+        let q = qf("d", d)?;
+        if d < 0.0 {
+            return Err(E1Error::OutOfRange {
+                name: "d",
+                value: d,
+                rule: "d >= 0",
+            });
+        }
+        Ok(E1Domain::Ellipsoid {
+            p: Matrix3::identity(),
+            gamma: to_f64_up(&(&q * &q)),
+        })
+    }
+
     /// Half-widths of the smallest box containing the domain, each rounded up: `d_i` itself
     /// for a box, `sqrt(γ (P⁻¹)_ii)` (computed exactly, rounded up) for an ellipsoid.
     ///

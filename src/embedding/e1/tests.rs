@@ -578,3 +578,29 @@ fn invalid_domains_are_errors_naming_the_rule() {
     // e3 extent sqrt(10) > π
     assert!(err(E1Domain::Ellipsoid { p, gamma: 10.0 }).starts_with("heading extent d3 = 3.162"));
 }
+
+#[test]
+fn euclidean_ball_contains_the_ball_and_is_tighter_than_the_box() {
+    let gains = Gains::PAPER;
+    let b = straight_boxes()[0];
+    for d in [0.01, 0.1, 0.3, 1.0 / 3.0] {
+        let E1Domain::Ellipsoid { p, gamma } = E1Domain::euclidean_ball(d).unwrap() else {
+            panic!()
+        };
+        assert_eq!(p, Matrix3::identity());
+        let dq = exact::q(d).unwrap();
+        assert!(
+            exact::q(gamma).unwrap() >= &dq * &dq && gamma <= d * d * (1.0 + 2.0 * f64::EPSILON)
+        );
+        let dom = E1Domain::euclidean_ball(d).unwrap();
+        let ell = e1_intervals(&gains, &b, &dom, Factorization::Bilinear).unwrap();
+        let bx = e1_intervals(&gains, &b, &E1Domain::ball(d), Factorization::Bilinear).unwrap();
+        let w = d * ((gains.k2() * b.m_v()).powi(2) + gains.k3().powi(2)).sqrt();
+        assert!((ell.omega[1] - w).abs() < 1e-14 && ell.omega[1] < bx.omega[1]);
+        assert!(ell.s[0] <= bx.s[0] && ell.s[0] > bx.s[0] - 1e-15);
+    }
+    assert_eq!(
+        E1Domain::euclidean_ball(-1.0).unwrap_err().to_string(),
+        "d = -1 violates the rule d >= 0"
+    );
+}

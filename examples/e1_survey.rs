@@ -1,0 +1,199 @@
+//! Survey: does a common quadratic Lyapunov function exist on the E1 vertices of the
+//! straight-line boxes, and how large is Lemma 1's admissible `δ = sup_d ρ(d)·d`?
+//!
+//! For each box (gains k1 = 1, k2 = 22, k3 = 0.8), each factorization and each ball radius
+//! `d`, the E1 vertices are built on the ball domain — as the box `|e_i| ≤ d` ("box") and as
+//! the Euclidean ball itself ("ball") — and
+//! 1. the existence SDP `P ⪰ I, A_jᵀP + PA_j ⪯ −I, min t: P ⪯ tI` is solved (as in
+//!    `certificate::lemma1`);
+//! 2. if feasible, `ρ = (c3/c4)·sqrt(c1/c2)` is maximized by golden section on `log κ` with
+//!    [`KappaSdp`] (f64 estimates, not certified).
+//!
+//! `sup_d ρ(d)·d` is taken over a log-spaced grid of radii and compared with `δ = M_v M_σ`:
+//! Lemma 1 on E1 can certify the box (with β close to 1) only if `δ < sup_d ρ(d)·d`.
+//!
+//! Run: `cargo run --release --example e1_survey`.
+
+use nalgebra::{DMatrix, Matrix3};
+use slipcert::certificate::lemma1::KappaSdp;
+use slipcert::embedding::e0_vertices;
+use slipcert::embedding::e1::{e1_intervals, e1_vertices, E1Domain, Factorization};
+use slipcert::lmi::{LmiProblem, MatExpr, SdpSolver, SdpStatus};
+use slipcert::model::{Gains, ParamBox};
+
+/// Existence of a CQLF and the best ρ found.
+enum Answer {
+    Rho(f64),
+    NoCqlf,
+    Inconclusive(&'static str),
+}
+
+fn rho_of(p: &Matrix3<f64>, vertices: &[Matrix3<f64>]) -> f64 {
+    let ev = p.symmetric_eigenvalues();
+    let (c1, c2) = (ev.min(), ev.max());
+    let c3 = vertices
+        .iter()
+        .map(|a| (-(a.transpose() * p + p * a)).symmetric_eigenvalues().min())
+        .fold(f64::INFINITY, f64::min);
+    if c1 > 0.0 && c3 > 0.0 {
+        c3 / (2.0 * c2) * (c1 / c2).sqrt()
+    } else {
+        f64::NEG_INFINITY
+    }
+}
+
+fn to_m3(m: &DMatrix<f64>) -> Matrix3<f64> {
+    let s = Matrix3::from_fn(|i, j| m[(i, j)]);
+    (s + s.transpose()) * 0.5
+}
+
+fn survey(verts: &[Matrix3<f64>]) -> Answer {
+    let dverts: Vec<DMatrix<f64>> = verts
+        .iter()
+        .map(|a| DMatrix::from_fn(3, 3, |i, j| a[(i, j)]))
+        .collect();
+    let mut fp = LmiProblem::new();
+    let pv = fp.symmetric(3);
+    let t = fp.scalar();
+    let pe = MatExpr::sym(&pv);
+    fp.psd(pe.clone().plus(&MatExpr::identity(3, -1.0)));
+    fp.psd(MatExpr::scalar_times(t, DMatrix::identity(3, 3)).plus(&pe.clone().scaled(-1.0)));
+    for a in &dverts {
+        fp.nsd(pe.clone().lyapunov(a).plus(&MatExpr::identity(3, 1.0)));
+    }
+    fp.minimize_term(t, 1.0);
+    let Ok(compiled) = fp.compile() else {
+        return Answer::Inconclusive("compile");
+    };
+    let Ok(mut solver) = SdpSolver::new(&compiled) else {
+        return Answer::Inconclusive("setup");
+    };
+    let feas = solver.solve();
+    let kappa0 = match feas.status {
+        SdpStatus::Solved { .. } => feas.value(t),
+        SdpStatus::PrimalInfeasible { .. } => return Answer::NoCqlf,
+        other => return Answer::Inconclusive(other.name()),
+    };
+    let mut best = rho_of(&to_m3(&feas.sym_value(&pv)), verts);
+    let Ok(mut ks) = KappaSdp::new(dverts, kappa0.max(1.0)) else {
+        return Answer::Rho(best);
+    };
+    let mut eval = |log_k: f64, best: &mut f64| -> f64 {
+        match ks.solve(log_k.exp()) {
+            Ok((out, pm, _)) if out.status.is_solved() => {
+                let r = rho_of(&to_m3(&pm), verts);
+                *best = best.max(r);
+                r
+            }
+            _ => f64::NEG_INFINITY,
+        }
+    };
+    let (mut lo, mut hi) = (0.0f64, kappa0.max(1.0).ln() + 1e3f64.ln());
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let mut x1 = hi - g * (hi - lo);
+    let mut x2 = lo + g * (hi - lo);
+    let mut f1 = eval(x1, &mut best);
+    let mut f2 = eval(x2, &mut best);
+    for _ in 0..22 {
+        if f1 >= f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - g * (hi - lo);
+            f1 = eval(x1, &mut best);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + g * (hi - lo);
+            f2 = eval(x2, &mut best);
+        }
+    }
+    Answer::Rho(best)
+}
+
+fn fmt(a: &Answer, d: f64) -> String {
+    match a {
+        Answer::Rho(r) => format!("{:.2e} ({:.2e})", r, r * d),
+        Answer::NoCqlf => "no CQLF".to_string(),
+        Answer::Inconclusive(why) => format!("? {why}"),
+    }
+}
+
+fn main() {
+    let gains = Gains::new(1.0, 22.0, 0.8).expect("valid gains");
+    let boxes = [
+        ParamBox::new(0.6, 0.6, 0.0, 0.05).expect("box"),
+        ParamBox::new(0.6, 0.6, 0.0, 0.1).expect("box"),
+        ParamBox::new(0.3, 0.3, 0.0, 0.5).expect("box"),
+    ];
+    let radii = [0.02, 0.05, 0.1, 0.2, 0.3, 0.5];
+    // log-spaced radii from 0.005 up to 3.1 (the heading extent must stay below π)
+    let grid: Vec<f64> = (0..=32)
+        .map(|k| 0.005 * (620f64).powf(k as f64 / 32.0))
+        .collect();
+    type DomainOf = fn(f64) -> E1Domain;
+    let kinds: [(&str, DomainOf); 2] = [
+        ("box", E1Domain::ball),
+        ("ball", |d| E1Domain::euclidean_ball(d).expect("d >= 0")),
+    ];
+    for b in &boxes {
+        let e0 = survey(&e0_vertices(&gains, b));
+        println!(
+            "\n=== mu = M_v = {}, M_omega = {}, M_sigma = {}: delta = {:.3}; E0 rho = {} ===",
+            b.m_v(),
+            b.m_omega(),
+            b.m_sigma(),
+            b.delta(),
+            match e0 {
+                Answer::Rho(r) => format!("{r:.3e}"),
+                _ => "none".into(),
+            }
+        );
+        print!("{:<14} {:<5}", "factorization", "dom");
+        for d in radii {
+            print!(" | d={d:<17}");
+        }
+        println!(" | sup_d rho*d (at d), largest grid d with a CQLF, verdict");
+        for fac in Factorization::ALL {
+            for (kname, dom) in kinds {
+                print!("{:<14} {:<5}", fac.name(), kname);
+                for d in radii {
+                    let ans = match e1_intervals(&gains, b, &dom(d), fac) {
+                        Ok(iv) => survey(&e1_vertices(&gains, &iv, fac)),
+                        Err(_) => Answer::Inconclusive("domain"),
+                    };
+                    print!(" | {:<19}", fmt(&ans, d));
+                }
+                let mut sup = (0.0f64, 0.0f64);
+                let mut largest = 0.0f64;
+                for &d in &grid {
+                    if let Ok(iv) = e1_intervals(&gains, b, &dom(d), fac) {
+                        if let Answer::Rho(r) = survey(&e1_vertices(&gains, &iv, fac)) {
+                            largest = largest.max(d);
+                            if r * d > sup.0 {
+                                sup = (r * d, d);
+                            }
+                        }
+                    }
+                }
+                println!(
+                    " | {:.3e} (d={:.3}) CQLF up to d={:.3}  {}",
+                    sup.0,
+                    sup.1,
+                    largest,
+                    if sup.0 > b.delta() {
+                        "delta < sup: certifiable"
+                    } else {
+                        "delta >= sup: not by Lemma 1"
+                    }
+                );
+            }
+        }
+    }
+    println!("\nentries: rho(d) (rho(d)*d); rho are f64 estimates of the best Lemma 1 rho (not certified).");
+    println!(
+        "bound: 0 lies in every domain, so the E1 hull contains the E0 vertices and rho(d) <= rho_E0;\n\
+         with d < pi this gives sup_d rho(d)*d < pi*rho_E0 for every factorization."
+    );
+}
