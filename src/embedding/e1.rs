@@ -506,6 +506,12 @@ impl E1Params<f64> {
 
 /// How `f(θ, e)` is written as `Ã(θ, e) e`. All variants are exact; they differ in which
 /// parameters carry the nonlinearity and hence in the size of the vertex hull.
+///
+/// Measured (`examples/e1_survey.rs`, straight-line boxes, k = (1, 22, 0.8)): a common
+/// quadratic Lyapunov function exists on ball domains up to `d ≈ 0.76` with `Standard` /
+/// `Bilinear` (identical there, `v` being a single point), but only up to `d ≈ 0.05` with
+/// `MovedK3` and `d ≈ 0.12` with `MovedK3Skew`: splitting the turn rate costs far more than
+/// the `k3 d3` it removes from `Ω`. Prefer [`Factorization::Bilinear`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Factorization {
     /// DESIGN.md §2 literally: parameters `(v, Ω, σ, p, q)`, 32 corners,
@@ -521,8 +527,8 @@ pub enum Factorization {
     /// share their turn-rate parameter.
     MovedK3,
     /// The same move in both rows (row 2 also moves `−k3 e3·e1` from column 1 to column 3,
-    /// adding `(k3 e3, 0, −k3 e1)`), which keeps the skew pair `(Ω₁, −Ω₁)`: parameters `(v, σ, Ω₁, r1, r2)`,
-    /// 32 corners, `Ã = [[−k1, Ω₁, r1], [−(Ω₁ + k1σ), 0, r2], [0, −k2 v, −k3]]`.
+    /// adding `(k3 e3, 0, −k3 e1)`), which keeps the skew pair `(Ω₁, −Ω₁)`: parameters
+    /// `(v, σ, Ω₁, r1, r2)`, 32 corners, `Ã = [[−k1, Ω₁, r1], [−(Ω₁ + k1σ), 0, r2], [0, −k2 v, −k3]]`.
     MovedK3Skew,
 }
 
