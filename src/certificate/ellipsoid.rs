@@ -102,6 +102,13 @@ struct AlphaSdp {
     objective: Objective,
 }
 
+/// Options of [`search_with`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SearchOptions {
+    /// Search `α` in `[lo, hi]` (clipped to `(0, α_max)`) instead of `[α_max·10⁻³, α_max)`.
+    pub alpha_range: Option<(f64, f64)>,
+}
+
 fn alpha_problem(
     vertices: &[DMatrix<f64>],
     w_bar: f64,
@@ -112,6 +119,7 @@ fn alpha_problem(
     let pv = p.symmetric(3);
     let s = p.scalar();
     let pe = MatExpr::sym(&pv);
+
     let b = DMatrix::from_column_slice(3, 1, &[0.0, 1.0, 0.0]);
     let corner = MatExpr::identity(1, -alpha / (w_bar * w_bar));
     for a in vertices {
@@ -127,25 +135,30 @@ fn alpha_problem(
         }
         Objective::Component(i) => {
             // [[t, e_iᵀ], [e_i, P]] ⪰ 0, minimize t
-            let mut ei = DMatrix::zeros(1, 3);
-            ei[(0, i)] = 1.0;
             let tt = MatExpr::scalar_times(s, DMatrix::identity(1, 1));
-            let mut c = DMatrix::zeros(4, 4);
-            for k in 0..3 {
-                c[(0, k + 1)] = ei[(0, k)];
-                c[(k + 1, 0)] = ei[(0, k)];
-            }
-            let m = MatExpr::constant(c).plus(&tt.embed(4, 0)).plus(&pe.embed(4, 1));
-            p.psd(m);
+            p.psd(component_lmi(&pe, i, tt));
             p.minimize_term(s, 1.0);
         }
     }
     (p, pv, s)
 }
 
+/// `[[t, e_iᵀ], [e_i, P]]`, which is `⪰ 0` exactly when `(P⁻¹)_ii ≤ t` (for `P ≻ 0`).
+fn component_lmi(pe: &MatExpr, i: usize, t: MatExpr) -> MatExpr {
+    let mut c = DMatrix::zeros(4, 4);
+    c[(0, i + 1)] = 1.0;
+    c[(i + 1, 0)] = 1.0;
+    MatExpr::constant(c).plus(&t.embed(4, 0)).plus(&pe.embed(4, 1))
+}
+
 impl AlphaSdp {
     fn solve(&mut self, alpha: f64) -> Result<(crate::lmi::SdpOutcome, Matrix3<f64>, f64), LmiError> {
-        let (p, pv, s) = alpha_problem(&self.vertices, self.w_bar, alpha, self.objective);
+        let (p, pv, s) = alpha_problem(
+            &self.vertices,
+            self.w_bar,
+            alpha,
+            self.objective,
+        );
         let c = p.compile()?;
         match &mut self.solver {
             Some(sv) => sv.update(&c)?,
@@ -209,6 +222,17 @@ pub fn search(
     objective: Objective,
     steps: usize,
 ) -> Result<EllipsoidSearch, LmiError> {
+    search_with(vertices, w_bar, objective, steps, &SearchOptions::default())
+}
+
+/// [`search`] with an `α` bracket.
+pub fn search_with(
+    vertices: &[Matrix3<f64>],
+    w_bar: f64,
+    objective: Objective,
+    steps: usize,
+    opts: &SearchOptions,
+) -> Result<EllipsoidSearch, LmiError> {
     let amax = alpha_max(vertices);
     if !(amax.is_finite() && amax > 0.0) {
         return Ok(EllipsoidSearch::NotFound {
@@ -262,7 +286,12 @@ pub fn search(
         Ok(b)
     };
     // minimize the bound over log α
-    let (mut lo, mut hi) = ((amax * 1e-3).ln(), (amax * (1.0 - 1e-6)).ln());
+    let top = amax * (1.0 - 1e-6);
+    let (a_lo, a_hi) = match opts.alpha_range {
+        Some((l, h)) => (l.max(amax * 1e-6).min(top), h.min(top)),
+        None => (amax * 1e-3, top),
+    };
+    let (mut lo, mut hi) = (a_lo.ln(), a_hi.ln().max(a_lo.ln()));
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let mut x1 = hi - g * (hi - lo);
     let mut x2 = lo + g * (hi - lo);

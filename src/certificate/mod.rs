@@ -11,6 +11,7 @@ pub mod ellipsoid;
 pub mod exact;
 pub mod file;
 pub mod lemma1;
+pub mod nonlinear;
 pub mod verify;
 
 pub use file::Certificate;

@@ -1,0 +1,390 @@
+//! Certificates for the nonlinear robot: invariant ellipsoids and Lemma 1 on the E1
+//! embedding, whose vertex inequalities hold on a stated domain `D` of the error.
+//!
+//! # Ellipsoids: domain iteration
+//!
+//! An ellipsoid certificate on E1 needs its ellipsoid inside the domain it was built on, so
+//! that trajectories starting in it never leave `D` (where the vertex inequalities hold).
+//! The search keeps that *inside the SDP*: with the domain `D_k = {eᵀP_k e ≤ γ_D}` the
+//! ellipsoid SDP gets the extra LMI `P ⪰ (1 + ε) P_k/γ_D`, i.e. `E ⊆ D_k`. Every feasible
+//! step is therefore a self-consistent certificate, and the iteration
+//! `D_{k+1} = {eᵀP_{k+1} e ≤ γ_D}` only shrinks the domain (tighter parameter ranges, a smaller
+//! ellipsoid) — it cannot diverge. It starts from the E0 ellipsoid, scaled, and stops when the
+//! bound improves by less than 1% or after `max_iterations`. The parameter ranges over the
+//! ellipsoidal domain use support functions, far tighter than the bounding box.
+//!
+//! The certified basin of attraction is the largest level set `{eᵀPe ≤ γ_b}` inside `D`:
+//! `γ_b = γ_D λ_min(P_D^{-1/2} P P_D^{-1/2})` (≥ 1 + ε by construction), backed off.
+
+use nalgebra::Matrix3;
+
+use super::ellipsoid::{bound_of, search, search_with, EllipsoidSearch, EllipsoidSolution, Objective, SearchOptions};
+use crate::embedding::e1::{e1_intervals, e1_vertices, E1Domain, E1Error, E1Intervals, Factorization};
+use crate::embedding::e0_vertices;
+use crate::lmi::LmiError;
+use crate::model::{Gains, ParamBox};
+
+/// Relative room between the ellipsoid's extents and its box, so that the export back-off
+/// (which grows `E` by at most `1e-5` relative) keeps `E` strictly inside `D`.
+pub const CONTAINMENT_MARGIN: f64 = 1e-4;
+
+/// Settings of the E1 ellipsoid search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct E1EllipsoidConfig {
+    /// What to minimize.
+    pub objective: Objective,
+    /// The first box is the E0 ellipsoid's extents (`e1`, `e2` both the larger of the two)
+    /// times this factor (> 1); the growth phase widens it as needed.
+    pub domain_level: f64,
+    /// Largest number of domain iterations.
+    pub max_iterations: usize,
+    /// Golden-section steps on `log α` per iteration.
+    pub alpha_steps: usize,
+    /// The factorization of `f`.
+    pub factorization: Factorization,
+}
+
+impl Default for E1EllipsoidConfig {
+    fn default() -> Self {
+        E1EllipsoidConfig {
+            objective: Objective::Norm,
+            domain_level: 1.05,
+            max_iterations: 8,
+            alpha_steps: 16,
+            factorization: Factorization::Bilinear,
+        }
+    }
+}
+
+/// One step of the domain iteration, for the report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct E1Step {
+    /// 0 for the starting E0 ellipsoid, then 1, 2, …
+    pub iteration: usize,
+    /// Half-widths of the bounding box of the domain of this step.
+    pub domain_box: [f64; 3],
+    /// Range of the commanded turn rate `Ω` over the domain.
+    pub omega: [f64; 2],
+    /// Number of vertices.
+    pub vertices: usize,
+    /// The bound reached (the objective's), or `None` when the SDP had no solution.
+    pub bound: Option<f64>,
+    /// Why this step failed, if it did.
+    pub failure: Option<String>,
+}
+
+/// A self-consistent E1 ellipsoid: the solution, its domain and the intervals it used.
+#[derive(Debug, Clone, PartialEq)]
+pub struct E1Ellipsoid {
+    /// `P`, `α` and the bound (not backed off).
+    pub solution: EllipsoidSolution,
+    /// The domain the vertex inequalities hold on (a box for the first step, then ellipsoids).
+    pub domain: E1Domain,
+    /// The sound parameter intervals over the domain.
+    pub intervals: E1Intervals,
+    /// The vertices built from them.
+    pub vertices: Vec<Matrix3<f64>>,
+}
+
+/// Result of the domain iteration: the best self-consistent ellipsoid (if any) and the trace.
+#[derive(Debug, Clone, PartialEq)]
+pub struct E1Search {
+    /// The best ellipsoid found.
+    pub best: Option<E1Ellipsoid>,
+    /// Every step, in order.
+    pub steps: Vec<E1Step>,
+    /// SDP solves, iterations and solver time, summed.
+    pub solves: u32,
+    /// Interior-point iterations, summed.
+    pub iterations: u32,
+    /// Solver seconds, summed.
+    pub solve_time_s: f64,
+}
+
+/// Errors of the nonlinear searches: bad input, never an outcome.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NonlinearError {
+    /// The LMI layer rejected the problem.
+    #[error(transparent)]
+    Lmi(#[from] LmiError),
+    /// A setting out of range.
+    #[error("{name} = {value} violates the rule {rule}")]
+    OutOfRange {
+        /// Setting.
+        name: &'static str,
+        /// Value.
+        value: f64,
+        /// Rule.
+        rule: &'static str,
+    },
+}
+
+/// Runs the domain iteration of the module docs.
+pub fn e1_ellipsoid(gains: &Gains, pbox: &ParamBox, cfg: &E1EllipsoidConfig) -> Result<E1Search, NonlinearError> {
+    if !(cfg.domain_level.is_finite() && cfg.domain_level > 1.0) {
+        return Err(NonlinearError::OutOfRange {
+            name: "domain_level",
+            value: cfg.domain_level,
+            rule: "domain_level > 1",
+        });
+    }
+    let w_bar = pbox.delta() * (1.0 + 4.0 * f64::EPSILON);
+    let mut out = E1Search {
+        best: None,
+        steps: Vec::new(),
+        solves: 0,
+        iterations: 0,
+        solve_time_s: 0.0,
+    };
+    // start: the E0 ellipsoid
+    let e0 = e0_vertices(gains, pbox);
+    let start = match search(&e0, w_bar, cfg.objective, cfg.alpha_steps)? {
+        EllipsoidSearch::Found(s) => s,
+        EllipsoidSearch::NotFound { statuses, .. } => {
+            out.steps.push(E1Step {
+                iteration: 0,
+                domain_box: [0.0; 3],
+                omega: [0.0; 2],
+                vertices: e0.len(),
+                bound: None,
+                failure: Some(format!(
+                    "no invariant ellipsoid even for the linearization E0 ({})",
+                    statuses.join(", ")
+                )),
+            });
+            return Ok(out);
+        }
+    };
+    out.account(&start);
+    out.steps.push(E1Step {
+        iteration: 0,
+        domain_box: [f64::INFINITY; 3],
+        omega: [-pbox.m_omega(), pbox.m_omega()],
+        vertices: e0.len(),
+        bound: Some(start.bound),
+        failure: None,
+    });
+    let comps = |p: &Matrix3<f64>| [0, 1, 2].map(|i| bound_of(p, Objective::Component(i)));
+    let b0 = comps(&start.p);
+    let r12 = b0[0].max(b0[1]);
+    // 1. grow: d ← max(d, c(d)·(1 + slack)) with c(d) the extents of the best ellipsoid for
+    // the model on the box d. The map d ↦ c(d) is monotone (a larger box has a larger vertex
+    // hull), so from below the iteration increases to the least self-consistent box, if there
+    // is one (c(d) ≤ d: the ellipsoid lies in the box its model holds on); it gives up when
+    // the heading extent would reach π.
+    let mut d = [r12, r12, b0[2]].map(|x| x * cfg.domain_level);
+    let mut alpha = start.alpha;
+    let mut k = 0;
+    let mut best: Option<E1Ellipsoid> = None;
+    for _ in 0..GROW_STEPS {
+        k += 1;
+        let Some(found) = box_step(gains, pbox, cfg, w_bar, d, Some((alpha / 2.0, alpha * 2.0)), k, &mut out)? else {
+            break;
+        };
+        alpha = found.solution.alpha;
+        let c = comps(&found.solution.p);
+        if inside(&c, &d) {
+            best = Some(found);
+            break;
+        }
+        for i in 0..3 {
+            d[i] = d[i].max(c[i] * (1.0 + GROW_SLACK));
+        }
+        if d[2] >= D3_MAX {
+            out.steps.push(E1Step {
+                iteration: k,
+                domain_box: d,
+                omega: [f64::NAN; 2],
+                vertices: 0,
+                bound: None,
+                failure: Some(format!(
+                    "the heading extent the ellipsoid needs grew to {:.3} rad (≥ {D3_MAX}): no self-consistent box below π",
+                    d[2]
+                )),
+            });
+            break;
+        }
+    }
+    let Some(mut best) = best else {
+        if out.steps.last().is_some_and(|s| s.failure.is_none()) {
+            out.steps.push(E1Step {
+                iteration: k,
+                domain_box: d,
+                omega: [f64::NAN; 2],
+                vertices: 0,
+                bound: None,
+                failure: Some(format!("no self-consistent box within {GROW_STEPS} growth steps")),
+            });
+        }
+        return Ok(out);
+    };
+    // 2. shrink: the next box is the current ellipsoid's extents × (1 + slack); a smaller box
+    // has smaller parameter ranges, so its ellipsoid is smaller (kept only if it is again
+    // inside its box and smaller)
+    for _ in 0..cfg.max_iterations {
+        k += 1;
+        let d = comps(&best.solution.p).map(|x| x * (1.0 + SHRINK_SLACK));
+        let a = best.solution.alpha;
+        match box_step(gains, pbox, cfg, w_bar, d, Some((a / 2.0, a * 2.0)), k, &mut out)? {
+            Some(found) if inside(&comps(&found.solution.p), &d) && found.solution.bound < best.solution.bound => {
+                let enough = found.solution.bound > best.solution.bound * 0.99;
+                best = found;
+                if enough {
+                    break;
+                }
+            }
+            _ => break,
+        }
+    }
+    out.best = Some(best);
+    Ok(out)
+}
+
+/// Whether extents `c` lie in the box `d` with room for the export back-off.
+fn inside(c: &[f64; 3], d: &[f64; 3]) -> bool {
+    (0..3).all(|i| c[i] <= d[i] * (1.0 - CONTAINMENT_MARGIN))
+}
+
+/// Largest number of growth steps.
+const GROW_STEPS: usize = 12;
+
+/// Heading extents at or beyond this are not attempted (`sin e3/e3` is sound up to π).
+const D3_MAX: f64 = 3.1;
+
+/// Growth of a box beyond the extents of the ellipsoid that did not fit in it.
+const GROW_SLACK: f64 = 0.1;
+
+/// Slack of the shrinking boxes over the current ellipsoid's extents.
+const SHRINK_SLACK: f64 = 0.02;
+
+/// One E1 ellipsoid SDP for the model on the box `d` (the containment is checked by the caller).
+#[allow(clippy::too_many_arguments)]
+fn box_step(
+    gains: &Gains,
+    pbox: &ParamBox,
+    cfg: &E1EllipsoidConfig,
+    w_bar: f64,
+    d: [f64; 3],
+    alpha_range: Option<(f64, f64)>,
+    k: usize,
+    out: &mut E1Search,
+) -> Result<Option<E1Ellipsoid>, NonlinearError> {
+    let domain = E1Domain::Box(d);
+    let iv = match e1_intervals(gains, pbox, &domain, cfg.factorization) {
+        Ok(iv) => iv,
+        Err(e) => {
+            out.steps.push(E1Step {
+                iteration: k,
+                domain_box: d,
+                omega: [f64::NAN; 2],
+                vertices: 0,
+                bound: None,
+                failure: Some(interval_failure(&e)),
+            });
+            return Ok(None);
+        }
+    };
+    let verts = e1_vertices(gains, &iv, cfg.factorization);
+    let opts = SearchOptions { alpha_range };
+    match search_with(&verts, w_bar, cfg.objective, cfg.alpha_steps, &opts)? {
+        EllipsoidSearch::Found(s) => {
+            out.account(&s);
+            out.steps.push(E1Step {
+                iteration: k,
+                domain_box: d,
+                omega: iv.omega,
+                vertices: verts.len(),
+                bound: Some(s.bound),
+                failure: None,
+            });
+            Ok(Some(E1Ellipsoid {
+                solution: s,
+                domain,
+                intervals: iv,
+                vertices: verts,
+            }))
+        }
+        EllipsoidSearch::NotFound { tried, statuses } => {
+            out.solves += tried;
+            out.steps.push(E1Step {
+                iteration: k,
+                domain_box: d,
+                omega: iv.omega,
+                vertices: verts.len(),
+                bound: None,
+                failure: Some(format!(
+                    "no α in (0, α_max) gave an ellipsoid inside the box ({tried} tried; {})",
+                    statuses.join(", ")
+                )),
+            });
+            Ok(None)
+        }
+    }
+}
+
+impl E1Search {
+    fn account(&mut self, s: &EllipsoidSolution) {
+        self.solves += s.solves;
+        self.iterations += s.iterations;
+        self.solve_time_s += s.solve_time_s;
+    }
+}
+
+fn interval_failure(e: &E1Error) -> String {
+    format!("the parameter ranges over the domain could not be formed: {e}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    #[ignore]
+    fn survey() {
+        for (v, ms) in [(0.6, 0.05), (0.6, 0.1), (0.3, 0.5), (0.6, 0.02)] {
+            for lvl in [1.05] {
+                let b = ParamBox::new(v, v, 0.0, ms).unwrap();
+                let cfg = E1EllipsoidConfig { domain_level: lvl, ..Default::default() };
+                let t = std::time::Instant::now();
+                let r = e1_ellipsoid(&Gains::PAPER, &b, &cfg).unwrap();
+                println!("v={v} ms={ms} level={lvl}: {:?} ms, solves {}", t.elapsed().as_millis(), r.solves);
+                for s in &r.steps {
+                    println!("   {:?}", s);
+                }
+                if let Some(b) = &r.best {
+                    println!("   BEST bound {} domain {:?} alpha {}", b.solution.bound, b.domain, b.solution.alpha);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod survey2 {
+    use super::*;
+    #[test]
+    #[ignore]
+    fn fixed_boxes() {
+        let g = Gains::PAPER;
+        for (v, ms) in [(0.6, 0.05), (0.6, 0.02)] {
+            let b = ParamBox::new(v, v, 0.0, ms).unwrap();
+            for a in [0.02, 0.05, 0.1, 0.2] {
+                for c in [0.05, 0.1, 0.2, 0.4, 0.8] {
+                    for f in [Factorization::Bilinear] {
+                        let dom = E1Domain::Box([a, a, c]);
+                        let iv = e1_intervals(&g, &b, &dom, f).unwrap();
+                        let verts = e1_vertices(&g, &iv, f);
+                        let r = search(&verts, b.delta(), Objective::Norm, 16).unwrap();
+                        match r {
+                            EllipsoidSearch::Found(s) => {
+                                let cb = [0, 1, 2].map(|i| super::super::ellipsoid::bound_of(&s.p, Objective::Component(i)));
+                                println!("v={v} ms={ms} box [{a},{a},{c}] Ω±{:.3}: radius {:.4} comps {:.4?} {}", iv.omega[1], s.bound, cb, if cb[0] <= a && cb[1] <= a && cb[2] <= c { "CONSISTENT" } else { "" });
+                            }
+                            EllipsoidSearch::NotFound { .. } => println!("v={v} ms={ms} box [{a},{a},{c}] Ω±{:.3}: none", iv.omega[1]),
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
