@@ -444,13 +444,16 @@ pub fn certify_ellipsoid(
     pbox: &crate::model::ParamBox,
     cfg: &EllipsoidConfig,
 ) -> Result<EllipsoidOutcome, super::lemma1::Lemma1Error> {
-    use super::file::{Claims, Domain, EllipsoidClaims, Level, SolverInfo, UnboundedLabel};
+    use super::file::{Domain, SolverInfo};
     if pbox.delta() <= 0.0 {
         return Err(super::lemma1::Lemma1Error::OutOfRange {
             name: "m_sigma",
             value: pbox.m_sigma(),
             rule: "m_v·m_sigma > 0 for the ellipsoid method (without slip the error converges to 0)",
         });
+    }
+    if cfg.embedding == crate::embedding::Embedding::E1 {
+        return super::nonlinear::certify_e1_ellipsoid(gains, pbox, cfg);
     }
     let verts = super::lemma1::vertices(cfg.embedding, gains, pbox);
     let w_bar = pbox.delta() * (1.0 + 4.0 * f64::EPSILON);
@@ -471,6 +474,43 @@ pub fn certify_ellipsoid(
         solves: sol.solves,
         solve_time_s: cfg.record_time.then_some(sol.solve_time_s),
     };
+    Ok(export(
+        gains,
+        pbox,
+        cfg,
+        &verts,
+        &sol,
+        w_bar,
+        &Exported {
+            domain: Domain::Unbounded,
+            model: None,
+        },
+        solver,
+    ))
+}
+
+/// What an exported ellipsoid certificate states beside `P`, `α` and the bounds.
+pub(crate) struct Exported {
+    /// The domain (E0: unbounded; E1: the model's box).
+    pub domain: super::file::Domain,
+    /// E1: the model.
+    pub model: Option<super::file::E1Model>,
+}
+
+/// Backs off, assembles and exactly checks an ellipsoid certificate (margin grown until it
+/// passes). E1 basins: the largest `γ_b` with `{eᵀPe ≤ γ_b}` in the box, which must be > 1.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn export(
+    gains: &crate::model::Gains,
+    pbox: &crate::model::ParamBox,
+    cfg: &EllipsoidConfig,
+    verts: &[Matrix3<f64>],
+    sol: &EllipsoidSolution,
+    w_bar: f64,
+    what: &Exported,
+    solver: super::file::SolverInfo,
+) -> EllipsoidOutcome {
+    use super::file::{Claims, Domain, EllipsoidClaims, Level, UnboundedLabel};
     let up = |x: f64| x * (1.0 + 1e-9);
     let mut m = 1e-7;
     let mut last = String::new();
@@ -478,40 +518,52 @@ pub fn certify_ellipsoid(
         let (p, alpha) = back_off(&sol.p, sol.alpha, m);
         let radius = up(bound_of(&p, Objective::Norm));
         let comp = [0, 1, 2].map(|i| up(bound_of(&p, Objective::Component(i))));
+        let basin_gamma = match what.domain {
+            Domain::Box(d) => {
+                let pinv = p.try_inverse().unwrap_or_else(Matrix3::zeros);
+                let g = (0..3)
+                    .map(|i| d[i] * d[i] / pinv[(i, i)])
+                    .fold(f64::INFINITY, f64::min)
+                    * (1.0 - 1e-9);
+                if !(g > 1.0) {
+                    return EllipsoidOutcome::NotFound {
+                        reason: format!("the ellipsoid is not inside its domain (basin level {g:.6} ≤ 1)"),
+                    };
+                }
+                Level::Value(g)
+            }
+            _ => Level::Unbounded(UnboundedLabel::Unbounded),
+        };
         let claims = EllipsoidClaims {
-            domain: Domain::Unbounded,
+            domain: what.domain,
             objective: cfg.objective.name().into(),
-            p: [
-                [p[(0, 0)], p[(0, 1)], p[(0, 2)]],
-                [p[(1, 0)], p[(1, 1)], p[(1, 2)]],
-                [p[(2, 0)], p[(2, 1)], p[(2, 2)]],
-            ],
+            p: rows(&p),
             alpha,
             w_bar,
             radius,
             component_bounds: comp,
-            basin_gamma: Level::Unbounded(UnboundedLabel::Unbounded),
-            vertices: verts
-                .iter()
-                .map(|a| {
-                    [
-                        [a[(0, 0)], a[(0, 1)], a[(0, 2)]],
-                        [a[(1, 0)], a[(1, 1)], a[(1, 2)]],
-                        [a[(2, 0)], a[(2, 1)], a[(2, 2)]],
-                    ]
-                })
-                .collect(),
+            basin_gamma,
+            vertices: verts.iter().map(rows).collect(),
             backoff: m,
+            model: what.model.clone(),
         };
         let cert = super::Certificate::header(gains, pbox, cfg.embedding, Claims::Ellipsoid(claims), solver.clone());
         let report = super::verify::verify(&cert);
         if report.is_valid() {
-            return Ok(EllipsoidOutcome::Certified(Box::new(cert)));
+            return EllipsoidOutcome::Certified(Box::new(cert));
         }
         last = report.first_failure().unwrap_or_default();
         m *= 10.0;
     }
-    Ok(EllipsoidOutcome::Inconclusive {
+    EllipsoidOutcome::Inconclusive {
         reason: format!("no backed-off ellipsoid passed the exact check ({last})"),
-    })
+    }
+}
+
+fn rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+    [
+        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
+        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
+        [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
+    ]
 }

@@ -105,6 +105,60 @@ pub struct EllipsoidClaims {
     pub vertices: Vec<[[f64; 3]; 3]>,
     /// Relative back-off applied at export (informational).
     pub backoff: f64,
+    /// E1 only: the factorization of `f` and the parameter intervals over `domain`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<E1Model>,
+}
+
+/// The E1 model a certificate was built on: the factorization and the sound parameter
+/// intervals over the certificate's domain (each re-derived exactly by `verify`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct E1Model {
+    /// `"bilinear"`, `"standard"`, `"moved-k3"` or `"moved-k3-skew"`.
+    pub factorization: String,
+    /// `[lo, hi]` per parameter the factorization uses (`v`, `omega`, `sigma`, `s`, `c`, …).
+    pub intervals: std::collections::BTreeMap<String, [f64; 2]>,
+}
+
+impl E1Model {
+    /// The model of a factorization and its intervals (only the used parameters are kept).
+    pub fn new(f: crate::embedding::e1::Factorization, iv: &crate::embedding::e1::E1Intervals) -> Self {
+        E1Model {
+            factorization: f.name().to_string(),
+            intervals: f
+                .params()
+                .iter()
+                .map(|p| (p.name().to_string(), *iv.get(*p)))
+                .collect(),
+        }
+    }
+
+    /// The factorization and intervals, or why they are malformed.
+    pub fn parse(
+        &self,
+    ) -> Result<(crate::embedding::e1::Factorization, crate::embedding::e1::E1Intervals), String> {
+        use crate::embedding::e1::{E1Intervals, Factorization};
+        let f = Factorization::ALL
+            .into_iter()
+            .find(|f| f.name() == self.factorization)
+            .ok_or_else(|| format!("unknown factorization \"{}\"", self.factorization))?;
+        let mut iv = E1Intervals::default();
+        for p in f.params() {
+            let v = self
+                .intervals
+                .get(p.name())
+                .ok_or_else(|| format!("missing interval \"{}\"", p.name()))?;
+            if !(v[0].is_finite() && v[1].is_finite() && v[0] <= v[1]) {
+                return Err(format!("interval \"{}\" = {v:?} violates lo <= hi, finite", p.name()));
+            }
+            *iv.get_mut(*p) = *v;
+        }
+        if let Some(k) = self.intervals.keys().find(|k| !f.params().iter().any(|p| p.name() == k.as_str())) {
+            return Err(format!("interval \"{k}\" is not a parameter of factorization {}", f.name()));
+        }
+        Ok((f, iv))
+    }
 }
 
 /// Solver bookkeeping (informational; never used by `verify`).
@@ -169,6 +223,9 @@ pub struct Lemma1Claims {
     pub vertices: Vec<[[f64; 3]; 3]>,
     /// Informational margins.
     pub margins: Margins,
+    /// E1 only: the factorization of `f` and the parameter intervals over `domain`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<E1Model>,
 }
 
 /// What was certified, tagged by `"method"`.
@@ -245,6 +302,8 @@ pub struct Lemma1Data {
     pub p_eigenvalue_margins: [f64; 2],
     /// See [`Margins::lmi`].
     pub lmi_margins: Vec<f64>,
+    /// See [`Lemma1Claims::model`].
+    pub model: Option<E1Model>,
 }
 
 impl Certificate {
@@ -281,6 +340,7 @@ impl Certificate {
                     p_eigenvalues: d.p_eigenvalue_margins,
                     lmi: d.lmi_margins,
                 },
+                model: d.model,
             }),
             solver,
         )

@@ -40,6 +40,9 @@ pub struct Lemma1Config {
     pub kappa_steps: usize,
     /// Whether to record solve times (off for byte-reproducible output).
     pub record_time: bool,
+    /// E1 only: the box `|e_i| ≤ d_i` the model is built on (default: `d_i = domain`);
+    /// Lemma 1's ball is then `‖e‖ < min d_i`.
+    pub e1_box: Option<[f64; 3]>,
 }
 
 impl Default for Lemma1Config {
@@ -50,6 +53,7 @@ impl Default for Lemma1Config {
             beta: 0.9,
             kappa_steps: 14,
             record_time: true,
+            e1_box: None,
         }
     }
 }
@@ -70,6 +74,9 @@ pub enum Lemma1Error {
     /// The LMI layer rejected the problem (non-finite data, for example).
     #[error(transparent)]
     Lmi(#[from] LmiError),
+    /// The E1 domain breaks a rule (e.g. a heading extent of π or more).
+    #[error("domain: {0}")]
+    Domain(String),
 }
 
 /// Evidence that no common quadratic Lyapunov function exists: Clarabel's certificate of
@@ -185,10 +192,50 @@ fn to_m3(m: &DMatrix<f64>) -> Matrix3<f64> {
     (s + s.transpose()) * 0.5
 }
 
-/// The vertex matrices of `embedding` for this box.
+/// The vertex matrices of the linearization E0 for this box (no domain needed).
 pub fn vertices(embedding: Embedding, gains: &Gains, pbox: &ParamBox) -> Vec<Matrix3<f64>> {
     match embedding {
         Embedding::E0 => e0_vertices(gains, pbox),
+        Embedding::E1 => {
+            unreachable!("E1 vertices depend on a domain: use vertex_model")
+        }
+    }
+}
+
+/// The vertices a Lemma 1 search uses, the domain they hold on and (E1) the model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VertexModel {
+    /// The vertex matrices.
+    pub vertices: Vec<Matrix3<f64>>,
+    /// The domain of the certificate: E0 the ball `‖e‖ < d`, E1 the box of the model.
+    pub domain: Domain,
+    /// Lemma 1's ball radius `d` (E1: the largest ball in the box, `min d_i`).
+    pub radius: f64,
+    /// E1: the factorization and the parameter intervals.
+    pub model: Option<super::file::E1Model>,
+}
+
+/// Builds the [`VertexModel`] of a search.
+pub fn vertex_model(gains: &Gains, pbox: &ParamBox, cfg: &Lemma1Config) -> Result<VertexModel, Lemma1Error> {
+    match cfg.embedding {
+        Embedding::E0 => Ok(VertexModel {
+            vertices: e0_vertices(gains, pbox),
+            domain: Domain::Ball(cfg.domain),
+            radius: cfg.domain,
+            model: None,
+        }),
+        Embedding::E1 => {
+            use crate::embedding::e1::{e1_intervals, e1_vertices, E1Domain, Factorization};
+            let b = cfg.e1_box.unwrap_or([cfg.domain; 3]);
+            let f = Factorization::Bilinear;
+            let iv = e1_intervals(gains, pbox, &E1Domain::Box(b), f).map_err(|e| Lemma1Error::Domain(e.to_string()))?;
+            Ok(VertexModel {
+                vertices: e1_vertices(gains, &iv, f),
+                domain: Domain::Box(b),
+                radius: b[0].min(b[1]).min(b[2]),
+                model: Some(super::file::E1Model::new(f, &iv)),
+            })
+        }
     }
 }
 
@@ -208,7 +255,17 @@ pub fn certify(gains: &Gains, pbox: &ParamBox, cfg: &Lemma1Config) -> Result<Lem
             rule: "0 < beta < 1",
         });
     }
-    let verts = vertices(cfg.embedding, gains, pbox);
+    if let Some(b) = cfg.e1_box {
+        if let Some(x) = b.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+            return Err(Lemma1Error::OutOfRange {
+                name: "domain",
+                value: *x,
+                rule: "every d_i > 0 and finite",
+            });
+        }
+    }
+    let vm = vertex_model(gains, pbox, cfg)?;
+    let verts = vm.vertices.clone();
     let dverts: Vec<DMatrix<f64>> = verts
         .iter()
         .map(|a| DMatrix::from_fn(3, 3, |i, j| a[(i, j)]))
@@ -311,7 +368,7 @@ pub fn certify(gains: &Gains, pbox: &ParamBox, cfg: &Lemma1Config) -> Result<Lem
     let mut margin = 1e-9;
     let mut last_failure = String::new();
     while margin <= 1e-3 {
-        match export(gains, pbox, cfg, &verts, &p, margin, &solver_info) {
+        match export(gains, pbox, cfg, &vm, &p, margin, &solver_info) {
             Some(cert) => {
                 let report = super::verify::verify(&cert);
                 if report.is_valid() {
@@ -337,11 +394,12 @@ fn export(
     gains: &Gains,
     pbox: &ParamBox,
     cfg: &Lemma1Config,
-    verts: &[Matrix3<f64>],
+    vm: &VertexModel,
     p: &Matrix3<f64>,
     margin: f64,
     solver: &SolverInfo,
 ) -> Option<Certificate> {
+    let verts = &vm.vertices;
     let (_, l1, l2, l3) = rho_of(p, verts);
     if !(l1 > 0.0 && l3 > 0.0) {
         return None;
@@ -354,7 +412,7 @@ fn export(
     let up = |x: f64| x * (1.0 + 8.0 * f64::EPSILON);
     let rho = down(c3 / c4 * (c1 / c2).sqrt());
     let delta = up(pbox.delta());
-    let d = cfg.domain;
+    let d = vm.radius;
     let beta = cfg.beta;
     let delta_max = down(rho * beta * d);
     let u_b = up(delta / (rho * beta));
@@ -369,7 +427,7 @@ fn export(
         pbox,
         cfg.embedding,
         Lemma1Data {
-            domain: Domain::Ball(d),
+            domain: vm.domain,
             beta,
             p: rows(p),
             c1,
@@ -387,6 +445,7 @@ fn export(
             backoff: margin,
             p_eigenvalue_margins: [l1 - c1, c2 - l2],
             lmi_margins,
+            model: vm.model.clone(),
         },
         solver.clone(),
     ))

@@ -334,6 +334,137 @@ fn interval_failure(e: &E1Error) -> String {
     format!("the parameter ranges over the domain could not be formed: {e}")
 }
 
+/// An E1 (nonlinear) invariant-ellipsoid certificate: the domain iteration, then export.
+/// `NotFound` carries where the search failed, step by step.
+pub fn certify_e1_ellipsoid(
+    gains: &Gains,
+    pbox: &ParamBox,
+    cfg: &super::ellipsoid::EllipsoidConfig,
+) -> Result<super::ellipsoid::EllipsoidOutcome, super::lemma1::Lemma1Error> {
+    use super::ellipsoid::{export, EllipsoidOutcome, Exported};
+    use super::file::{Domain, E1Model, SolverInfo};
+    let e1cfg = E1EllipsoidConfig {
+        objective: cfg.objective,
+        alpha_steps: cfg.alpha_steps.min(16),
+        ..E1EllipsoidConfig::default()
+    };
+    let res = e1_ellipsoid(gains, pbox, &e1cfg).map_err(|e| super::lemma1::Lemma1Error::Domain(e.to_string()))?;
+    let Some(best) = &res.best else {
+        return Ok(EllipsoidOutcome::NotFound {
+            reason: trace_text(&res.steps),
+        });
+    };
+    let E1Domain::Box(d) = best.domain else {
+        unreachable!("the iteration uses box domains")
+    };
+    let solver = SolverInfo {
+        status: "solved".into(),
+        iterations: res.iterations,
+        solves: res.solves,
+        solve_time_s: cfg.record_time.then_some(res.solve_time_s),
+    };
+    Ok(export(
+        gains,
+        pbox,
+        cfg,
+        &best.vertices,
+        &best.solution,
+        pbox.delta() * (1.0 + 4.0 * f64::EPSILON),
+        &Exported {
+            domain: Domain::Box(d),
+            model: Some(E1Model::new(e1cfg.factorization, &best.intervals)),
+        },
+        solver,
+    ))
+}
+
+/// Lemma 1 on E1 without a given domain: the radius `d` maximizing `ρ(d)·d` (the admissible
+/// `δ` of the box is `sup_d ρ(d)·d` as β → 1), found by golden section on `log d` over
+/// `[10⁻³, 3]`. Returns the certificate at the best radius found (whose `delta_max` is
+/// `ρ(d) β d`) and that radius, or the outcome at the last probe when none was certified.
+pub fn lemma1_e1_best_radius(
+    gains: &Gains,
+    pbox: &ParamBox,
+    cfg: &super::Lemma1Config,
+    steps: usize,
+) -> Result<(super::Lemma1Outcome, Option<f64>), super::lemma1::Lemma1Error> {
+    use super::Lemma1Outcome;
+    let mut best: Option<(f64, f64, Lemma1Outcome)> = None;
+    let mut last = None;
+    let mut eval = |log_d: f64| -> Result<f64, super::lemma1::Lemma1Error> {
+        let d = log_d.exp();
+        let c = super::Lemma1Config {
+            embedding: crate::embedding::Embedding::E1,
+            domain: d,
+            e1_box: None,
+            ..*cfg
+        };
+        let out = super::certify(gains, pbox, &c)?;
+        let score = match &out {
+            Lemma1Outcome::Certified(cert) => cert.lemma1_claims().map_or(0.0, |l| l.rho * d),
+            _ => 0.0,
+        };
+        if score > 0.0 && best.as_ref().is_none_or(|b| score > b.0) {
+            best = Some((score, d, out));
+        } else {
+            last = Some(out);
+        }
+        Ok(score)
+    };
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut lo, mut hi) = (1e-3f64.ln(), 3.0f64.ln());
+    let mut x1 = hi - g * (hi - lo);
+    let mut x2 = lo + g * (hi - lo);
+    let mut f1 = eval(x1)?;
+    let mut f2 = eval(x2)?;
+    for _ in 2..steps {
+        if f1 >= f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - g * (hi - lo);
+            f1 = eval(x1)?;
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + g * (hi - lo);
+            f2 = eval(x2)?;
+        }
+    }
+    Ok(match best {
+        Some((_, d, out)) => (out, Some(d)),
+        None => (
+            last.unwrap_or(Lemma1Outcome::Inconclusive {
+                reason: "no radius probed".into(),
+            }),
+            None,
+        ),
+    })
+}
+
+/// The step-by-step account of a failed (or successful) domain iteration.
+pub fn trace_text(steps: &[E1Step]) -> String {
+    let mut s = String::from("E1 domain iteration:");
+    for st in steps {
+        let dom = if st.iteration == 0 {
+            "E0 (linearization)".to_string()
+        } else {
+            format!(
+                "box |e| ≤ [{:.3e}, {:.3e}, {:.3e}], Ω ∈ ±{:.3}, {} vertices",
+                st.domain_box[0], st.domain_box[1], st.domain_box[2], st.omega[1], st.vertices
+            )
+        };
+        let res = match (&st.bound, &st.failure) {
+            (_, Some(f)) => format!("FAILED: {f}"),
+            (Some(b), None) => format!("ellipsoid bound {b:.4e}"),
+            (None, None) => "—".into(),
+        };
+        s.push_str(&format!("\n  step {}: {dom}: {res}", st.iteration));
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -13,7 +13,8 @@
 use thiserror::Error;
 
 use super::exact::{self, QMat, Q};
-use super::file::{Certificate, Claims, Domain, EllipsoidClaims, Lemma1Claims, Level, CONTROLLER};
+use super::file::{Certificate, Claims, Domain, E1Model, EllipsoidClaims, Lemma1Claims, Level, CONTROLLER};
+use crate::embedding::e1::{check_intervals_exact, e1_vertices, e1_vertices_exact, E1Domain};
 use crate::embedding::{box_corners, e0_vertex, e0_vertices, Embedding};
 use crate::model::{Gains, ParamBox};
 
@@ -93,6 +94,7 @@ pub fn verify_certificate(cert: &Certificate) -> Result<VerifyReport, VerifyErro
     }
     let embedding = match cert.embedding.as_str() {
         "e0" => Embedding::E0,
+        "e1" => Embedding::E1,
         other => {
             return Err(VerifyError::Unsupported {
                 what: "embedding",
@@ -136,10 +138,26 @@ pub fn verify(cert: &Certificate) -> VerifyReport {
     }
 }
 
-/// The exact vertex matrices of an embedding for the given inputs.
-fn exact_vertices(embedding: Embedding, gains: &Gains, pbox: &ParamBox) -> Result<Vec<QMat>, VerifyError> {
-    match embedding {
-        Embedding::E0 => {
+/// The vertex sets a certificate's inequalities are checked at: exact (for the LMIs) and
+/// f64 (to compare with the listed ones).
+struct Vertices {
+    exact: Vec<QMat>,
+    f64: Vec<nalgebra::Matrix3<f64>>,
+}
+
+/// The vertices of the certificate's model. For E1 this first checks, exactly, that the
+/// stated parameter intervals contain the parameters' ranges over the stated box domain
+/// (pushing one check per interval end); the vertices are then those of the stated intervals.
+fn model_vertices(
+    embedding: Embedding,
+    gains: &Gains,
+    pbox: &ParamBox,
+    domain: &Domain,
+    model: Option<&E1Model>,
+    report: &mut VerifyReport,
+) -> Result<Vertices, VerifyError> {
+    match (embedding, model) {
+        (Embedding::E0, None) => {
             let k1 = qf(gains.k1(), "k1")?;
             let k2 = qf(gains.k2(), "k2")?;
             let k3 = qf(gains.k3(), "k3")?;
@@ -149,15 +167,41 @@ fn exact_vertices(embedding: Embedding, gains: &Gains, pbox: &ParamBox) -> Resul
                 &qf(pbox.m_omega(), "m_omega")?,
                 &qf(pbox.m_sigma(), "m_sigma")?,
             );
-            Ok(crate::embedding::distinct(
-                corners
-                    .iter()
-                    .map(|[v, w, s]| {
-                        let a = e0_vertex(&k1, &k2, &k3, v, w, s);
-                        QMat::from_fn(3, 3, |i, j| a[i][j].clone())
-                    })
-                    .collect(),
-            ))
+            Ok(Vertices {
+                exact: crate::embedding::distinct(
+                    corners
+                        .iter()
+                        .map(|[v, w, s]| {
+                            let a = e0_vertex(&k1, &k2, &k3, v, w, s);
+                            QMat::from_fn(3, 3, |i, j| a[i][j].clone())
+                        })
+                        .collect(),
+                ),
+                f64: e0_vertices(gains, pbox),
+            })
+        }
+        (Embedding::E0, Some(_)) => Err(VerifyError::Input("an E0 certificate has no E1 model".into())),
+        (Embedding::E1, None) => Err(VerifyError::Input(
+            "an E1 certificate needs its model (factorization and intervals)".into(),
+        )),
+        (Embedding::E1, Some(m)) => {
+            let (f, iv) = m.parse().map_err(VerifyError::Input)?;
+            let dom = match domain {
+                Domain::Box(d) => E1Domain::Box(*d),
+                other => {
+                    return Err(VerifyError::Input(format!(
+                        "an E1 certificate's domain is a box, not {other:?}"
+                    )))
+                }
+            };
+            for c in check_intervals_exact(gains, pbox, &dom, &iv, f) {
+                report.push(c.claim, c.passed, c.detail);
+            }
+            let exact = e1_vertices_exact(gains, &iv, f).map_err(|e| VerifyError::Input(e.to_string()))?;
+            Ok(Vertices {
+                exact,
+                f64: e1_vertices(gains, &iv, f),
+            })
         }
     }
 }
@@ -211,8 +255,7 @@ fn check_le(report: &mut VerifyReport, claim: &str, lhs: &Q, rhs: &Q, strict: bo
 }
 
 /// Compares the listed (informational) vertices with their f64 recomputation.
-fn check_listed_vertices(report: &mut VerifyReport, gains: &Gains, pbox: &ParamBox, listed: &[[[f64; 3]; 3]]) {
-    let f = e0_vertices(gains, pbox);
+fn check_listed_vertices(report: &mut VerifyReport, f: &[nalgebra::Matrix3<f64>], listed: &[[[f64; 3]; 3]]) {
     let ok = listed.len() == f.len()
         && f.iter().zip(listed).all(|(a, l)| {
             (0..3).all(|i| (0..3).all(|j| a[(i, j)].to_bits() == l[i][j].to_bits()))
@@ -257,15 +300,22 @@ fn verify_ellipsoid(
 ) -> Result<(), VerifyError> {
     let zero = Q::from_integer(0.into());
     let one = Q::from_integer(1.into());
-    match (embedding, &c.domain, &c.basin_gamma) {
-        (Embedding::E0, Domain::Unbounded, Level::Unbounded(_)) => {}
+    let basin = match (embedding, &c.domain, &c.basin_gamma) {
+        (Embedding::E0, Domain::Unbounded, Level::Unbounded(_)) => None,
         (Embedding::E0, d, g) => {
             return Err(VerifyError::Input(format!(
                 "an E0 ellipsoid certificate has domain \"unbounded\" and basin_gamma \"unbounded\", not {d:?} and {g:?}"
             )))
         }
-    }
-    check_listed_vertices(report, gains, pbox, &c.vertices);
+        (Embedding::E1, Domain::Box(d), Level::Value(g)) => Some((*d, *g)),
+        (Embedding::E1, d, g) => {
+            return Err(VerifyError::Input(format!(
+                "an E1 ellipsoid certificate has a box domain and a numeric basin_gamma, not {d:?} and {g:?}"
+            )))
+        }
+    };
+    let verts = model_vertices(embedding, gains, pbox, &c.domain, c.model.as_ref(), report)?;
+    check_listed_vertices(report, &verts.f64, &c.vertices);
     let Some(pq) = exact_p(report, &c.p)? else {
         return Ok(());
     };
@@ -281,7 +331,7 @@ fn verify_ellipsoid(
     // −M_j = −[[AᵀP + PA + αP, PB], [BᵀP, −α/w̄²]] ≻ 0 at every vertex
     let corner = -(&alpha / (&w_bar * &w_bar));
     let pb = QMat::from_fn(3, 1, |i, _| pq.get(i, 1).clone());
-    for (k, a) in exact_vertices(embedding, gains, pbox)?.iter().enumerate() {
+    for (k, a) in verts.exact.iter().enumerate() {
         let x = a
             .transpose()
             .mul(&pq)
@@ -305,6 +355,22 @@ fn verify_ellipsoid(
     // |e_i| ≤ b_i on E:  b_i² ≥ (P⁻¹)_ii
     match pq.inverse() {
         Ok(pinv) => {
+            if let Some((d, g)) = basin {
+                // the basin {V ≤ γ_b} (which contains E: γ_b ≥ 1) lies in the box domain:
+                // γ_b (P⁻¹)_ii ≤ d_i², so trajectories from it never leave the model's domain
+                let qg = qf(g, "basin_gamma")?;
+                check_le(report, "basin_gamma ≥ 1 (E inside the basin)", &one, &qg, false);
+                for i in 0..3 {
+                    let di = qf(d[i], "domain")?;
+                    check_le(
+                        report,
+                        &format!("basin inside the domain: basin_gamma·(P⁻¹)_{i}{i} ≤ d_{i}²"),
+                        &(&qg * pinv.get(i, i)),
+                        &(&di * &di),
+                        false,
+                    );
+                }
+            }
             for i in 0..3 {
                 let b = qf(c.component_bounds[i], "component_bounds")?;
                 check_le(
@@ -328,12 +394,16 @@ fn verify_lemma1(
     c: &Lemma1Claims,
     report: &mut VerifyReport,
 ) -> Result<(), VerifyError> {
-    let Domain::Ball(d) = c.domain else {
-        return Err(VerifyError::Input(format!(
-            "a Lemma 1 certificate on {} needs a ball domain, not {:?}",
-            embedding.name(),
-            c.domain
-        )));
+    let d = match (embedding, c.domain) {
+        (Embedding::E0, Domain::Ball(d)) => d,
+        (Embedding::E1, Domain::Box(b)) => b[0].min(b[1]).min(b[2]),
+        (e, other) => {
+            return Err(VerifyError::Input(format!(
+                "a Lemma 1 certificate on {} needs a {} domain, not {other:?}",
+                e.name(),
+                if e == Embedding::E0 { "ball" } else { "box" }
+            )))
+        }
     };
     if !(d.is_finite() && d > 0.0) {
         return Err(VerifyError::Input(format!("domain radius {d} violates the rule d > 0")));
@@ -352,7 +422,8 @@ fn verify_lemma1(
     let one = Q::from_integer(1.into());
     let two = Q::from_integer(2.into());
 
-    check_listed_vertices(report, gains, pbox, &c.vertices);
+    let verts = model_vertices(embedding, gains, pbox, &c.domain, c.model.as_ref(), report)?;
+    check_listed_vertices(report, &verts.f64, &c.vertices);
     let Some(pq) = exact_p(report, &c.p)? else {
         return Ok(());
     };
@@ -361,7 +432,7 @@ fn verify_lemma1(
     let i3 = QMat::identity(3);
     check_pd(report, "c1 I ≺ P".into(), &pq.sub(&i3.scale(&c1)).expect("3×3"));
     check_pd(report, "P ≺ c2 I".into(), &i3.scale(&c2).sub(&pq).expect("3×3"));
-    for (k, a) in exact_vertices(embedding, gains, pbox)?.iter().enumerate() {
+    for (k, a) in verts.exact.iter().enumerate() {
         let lyap = a.transpose().mul(&pq).expect("3×3").add(&pq.mul(a).expect("3×3")).expect("3×3");
         // −(AᵀP + PA) − c3 I ≻ 0
         let m = lyap.neg().sub(&i3.scale(&c3)).expect("3×3");

@@ -37,9 +37,14 @@ pub struct ModelArgs {
     /// Bound M_σ of |σ| (≥ 0).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub msigma: f64,
-    /// Radius d of Lemma 1's domain ‖e‖ < d (> 0).
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-    pub domain: f64,
+    /// Lemma 1's domain: a radius d (‖e‖ < d) or, for --embedding e1, a box d1,d2,d3
+    /// [default: 1 for e0; for e1 the radius maximizing ρ(d)·d is searched].
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_domain)]
+    pub domain: Option<DomainArg>,
+    /// Which model of the error dynamics: e0 (linearization: results are local) or e1
+    /// (the nonlinear robot on a stated domain).
+    #[arg(long, value_enum, default_value_t = EmbeddingArg::E0)]
+    pub embedding: EmbeddingArg,
     /// Lemma 1's β (0 < β < 1).
     #[arg(long, default_value_t = 0.9, allow_negative_numbers = true)]
     pub beta: f64,
@@ -66,6 +71,51 @@ pub struct CertifyArgs {
     /// Leave solve times out (null) so that the same input gives a byte-identical file.
     #[arg(long)]
     pub reproducible: bool,
+}
+
+/// `--domain`: a radius or a box.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DomainArg {
+    /// `‖e‖ < d`.
+    Radius(f64),
+    /// `|e_i| ≤ d_i`.
+    Box([f64; 3]),
+}
+
+fn parse_domain(s: &str) -> Result<DomainArg, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let num = |t: &str| -> Result<f64, String> {
+        let x: f64 = t.parse().map_err(|_| format!("'{t}' is not a number"))?;
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            Err(format!("{x} violates the rule domain > 0 and finite"))
+        }
+    };
+    match parts.as_slice() {
+        [d] => Ok(DomainArg::Radius(num(d)?)),
+        [a, b, c] => Ok(DomainArg::Box([num(a)?, num(b)?, num(c)?])),
+        _ => Err("expected a radius d or a box d1,d2,d3".into()),
+    }
+}
+
+/// `--embedding`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum EmbeddingArg {
+    /// Linearization at e = 0 (local).
+    E0,
+    /// Exact quasi-LPV factorization on a domain (nonlinear).
+    E1,
+}
+
+impl EmbeddingArg {
+    /// The library's embedding.
+    pub fn embedding(self) -> crate::embedding::Embedding {
+        match self {
+            EmbeddingArg::E0 => crate::embedding::Embedding::E0,
+            EmbeddingArg::E1 => crate::embedding::Embedding::E1,
+        }
+    }
 }
 
 /// `--method`.
@@ -112,13 +162,27 @@ impl ModelArgs {
         Ok((gains, pbox))
     }
 
-    /// The Lemma 1 settings (domain and β; validated by the search).
-    pub fn config(&self) -> Lemma1Config {
-        Lemma1Config {
-            domain: self.domain,
+    /// The Lemma 1 settings (domain and β; validated by the search). `None` for the domain
+    /// means "search it" (E1 only).
+    pub fn config(&self) -> anyhow::Result<Lemma1Config> {
+        let embedding = self.embedding.embedding();
+        let (domain, e1_box) = match (self.embedding, self.domain) {
+            (EmbeddingArg::E0, None) => (1.0, None),
+            (EmbeddingArg::E0, Some(DomainArg::Radius(d))) => (d, None),
+            (EmbeddingArg::E0, Some(DomainArg::Box(_))) => {
+                anyhow::bail!("--domain d1,d2,d3 needs --embedding e1 (E0 Lemma 1 takes a radius)")
+            }
+            (EmbeddingArg::E1, None) => (f64::NAN, None),
+            (EmbeddingArg::E1, Some(DomainArg::Radius(d))) => (d, None),
+            (EmbeddingArg::E1, Some(DomainArg::Box(b))) => (b[0].min(b[1]).min(b[2]), Some(b)),
+        };
+        Ok(Lemma1Config {
+            embedding,
+            domain,
             beta: self.beta,
+            e1_box,
             ..Lemma1Config::default()
-        }
+        })
     }
 }
 
@@ -138,14 +202,25 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
     if matches!(args.method, Method::Lemma1 | Method::Both) {
         let cfg = Lemma1Config {
             record_time: !args.reproducible,
-            ..args.model.config()
+            ..args.model.config()?
         };
-        found.push(match certify(&gains, &pbox, &cfg)? {
+        let outcome = if cfg.domain.is_nan() {
+            let (o, d) = crate::certificate::nonlinear::lemma1_e1_best_radius(&gains, &pbox, &cfg, 16)?;
+            if let Some(d) = d {
+                if !args.json {
+                    eprintln!("note: Lemma 1 on E1: radius d = {d:.4e} maximizes ρ(d)·d (golden section over [1e-3, 3])");
+                }
+            }
+            o
+        } else {
+            certify(&gains, &pbox, &cfg)?
+        };
+        found.push(match outcome {
             Lemma1Outcome::Certified(c) => Found::Cert(c),
             Lemma1Outcome::NoCertificate(ev) => Found::None(
                 no_certificate_json(&ev),
                 format!(
-                    "Lemma 1: no certificate — no common quadratic Lyapunov function exists for the E0 vertices of this box\n{}",
+                    "Lemma 1: no certificate — no common quadratic Lyapunov function exists for the vertices of this box\n{}",
                     evidence_text(&ev)
                 ),
             ),
@@ -156,7 +231,11 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
         });
     }
     if matches!(args.method, Method::Ellipsoid | Method::Both) {
+        if args.model.embedding == EmbeddingArg::E1 && args.model.domain.is_some() {
+            anyhow::bail!("--domain applies to Lemma 1; the E1 ellipsoid search finds its own domain");
+        }
         let cfg = EllipsoidConfig {
+            embedding: args.model.embedding.embedding(),
             objective: args.objective.objective(),
             record_time: !args.reproducible,
             ..EllipsoidConfig::default()
@@ -165,7 +244,7 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
             EllipsoidOutcome::Certified(c) => Found::Cert(c),
             EllipsoidOutcome::NotFound { reason } => Found::None(
                 serde_json::json!({"method": "ellipsoid", "status": "not_found", "reason": reason}),
-                format!("ellipsoid: none found (this is not a proof that none exists): {reason}"),
+                format!("ellipsoid: none found (this is not a proof that none exists):\n{reason}"),
             ),
             EllipsoidOutcome::Inconclusive { reason } => Found::None(
                 serde_json::json!({"method": "ellipsoid", "status": "inconclusive", "reason": reason}),

@@ -36,7 +36,7 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
     }
     let cfg = crate::certificate::Lemma1Config {
         record_time: false,
-        ..args.model.config()
+        ..args.model.config()?
     };
     let f = largest_m_sigma(&gains, &pbox, &cfg, hi, args.tol)?;
     if args.json {

@@ -49,20 +49,35 @@ impl Field for num_rational::BigRational {
 pub enum Embedding {
     /// Linearization at `e = 0` (the paper's (15)); results are local.
     E0,
+    /// The exact quasi-LPV factorization on a stated domain of `e` ([`e1`]); results hold
+    /// for the nonlinear robot on that domain.
+    E1,
 }
 
 impl Embedding {
+    /// Parses `e0` / `e1`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "e0" => Some(Embedding::E0),
+            "e1" => Some(Embedding::E1),
+            _ => None,
+        }
+    }
+
     /// Name used on the command line and in JSON (`"e0"`).
     pub fn name(&self) -> &'static str {
         match self {
             Embedding::E0 => "e0",
+            Embedding::E1 => "e1",
         }
     }
 
-    /// The validity label results of this embedding carry (`"local"` for E0).
+    /// The validity label results of this embedding carry (`"local"` for E0, `"nonlinear"`
+    /// for E1).
     pub fn validity(&self) -> &'static str {
         match self {
             Embedding::E0 => "local",
+            Embedding::E1 => "nonlinear",
         }
     }
 }
