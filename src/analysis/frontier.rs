@@ -13,6 +13,9 @@ pub enum Probe {
     Certified,
     /// Clarabel proved that no certificate of this kind exists.
     Refuted,
+    /// The search found none, which is not a proof that none exists (ellipsoids: α and the
+    /// domain are searched, not optimized globally).
+    NotFound,
     /// The solver failed; neither was established.
     Inconclusive,
 }
@@ -24,6 +27,8 @@ pub struct Frontier {
     pub certified: Option<f64>,
     /// Smallest value proven to have none (`None`: not even the upper end).
     pub refuted: Option<f64>,
+    /// Smallest value at which the search found none without a proof.
+    pub not_found: Option<f64>,
     /// Values at which the solver failed (skipped).
     pub inconclusive: Vec<f64>,
     /// Number of probes made.
@@ -42,6 +47,7 @@ pub fn bisect<E>(
     let mut out = Frontier {
         certified: None,
         refuted: None,
+        not_found: None,
         inconclusive: Vec::new(),
         probes: 0,
     };
@@ -53,7 +59,11 @@ pub fn bisect<E>(
                 true
             }
             Probe::Refuted => {
-                out.refuted = Some(x);
+                out.refuted = Some(out.refuted.map_or(x, |r| r.min(x)));
+                false
+            }
+            Probe::NotFound => {
+                out.not_found = Some(out.not_found.map_or(x, |r| r.min(x)));
                 false
             }
             Probe::Inconclusive => {
@@ -143,6 +153,31 @@ pub fn largest_m_sigma(
     })
 }
 
+/// The largest `M_σ` in `[0, hi]` for which an invariant-ellipsoid certificate (exactly
+/// verified) is found for the box with its `M_σ` replaced (E1: nonlinear). Failures of the
+/// search are [`Probe::NotFound`], never refutations.
+pub fn largest_m_sigma_ellipsoid(
+    gains: &crate::model::Gains,
+    pbox: &crate::model::ParamBox,
+    cfg: &crate::certificate::ellipsoid::EllipsoidConfig,
+    hi: f64,
+    rel_tol: f64,
+) -> Result<Frontier, crate::certificate::lemma1::Lemma1Error> {
+    use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidOutcome};
+    bisect(hi * 1e-3, hi, rel_tol, |ms| {
+        let b = pbox.with_m_sigma(ms).map_err(|_| crate::certificate::lemma1::Lemma1Error::OutOfRange {
+            name: "m_sigma",
+            value: ms,
+            rule: "m_sigma >= 0 and finite",
+        })?;
+        Ok(match certify_ellipsoid(gains, &b, cfg)? {
+            EllipsoidOutcome::Certified(_) => Probe::Certified,
+            EllipsoidOutcome::NotFound { .. } => Probe::NotFound,
+            EllipsoidOutcome::Inconclusive { .. } => Probe::Inconclusive,
+        })
+    })
+}
+
 #[cfg(test)]
 mod frontier_tests {
     use super::*;
@@ -165,5 +200,40 @@ mod frontier_tests {
         assert!(f.inconclusive.is_empty(), "{:?}", f.inconclusive);
         assert!(c < r && r - c <= 1e-3);
         assert!(c > 0.0 && r < 1.0);
+    }
+}
+
+#[cfg(test)]
+mod nonlinear_frontier_tests {
+    use super::*;
+    use crate::certificate::ellipsoid::EllipsoidConfig;
+    use crate::embedding::Embedding;
+    use crate::model::{Gains, ParamBox};
+
+    /// Issue 4: the largest M_σ with a nonlinear (E1 ellipsoid) certificate for the straight
+    /// lines at 0.6 and 0.3 m/s and for the reference (18) box, by bisection (printed with
+    /// `--nocapture`). Each bracket is a certified value below a value where the search failed.
+    #[test]
+    fn largest_m_sigma_with_a_nonlinear_certificate() {
+        let cfg = EllipsoidConfig {
+            embedding: Embedding::E1,
+            record_time: false,
+            ..EllipsoidConfig::default()
+        };
+        for (name, b, hi) in [
+            ("straight v_ref = 0.6", ParamBox::new(0.6, 0.6, 0.0, 0.1).unwrap(), 0.2),
+            ("straight v_ref = 0.3", ParamBox::new(0.3, 0.3, 0.0, 0.5).unwrap(), 0.5),
+            ("reference (18) box", ParamBox::paper(), 0.01),
+        ] {
+            let f = largest_m_sigma_ellipsoid(&Gains::PAPER, &b, &cfg, hi, 0.02).unwrap();
+            println!(
+                "{name}: nonlinear certificate up to M_sigma = {:?}, search fails from {:?} ({} probes)",
+                f.certified, f.not_found, f.probes
+            );
+            let c = f.certified.expect("some M_sigma is certified");
+            let nf = f.not_found.expect("the search fails somewhere below hi");
+            assert!(c < nf && nf - c <= 0.02 * hi + 1e-12, "{name}: {f:?}");
+            assert!(f.inconclusive.is_empty(), "{name}: {f:?}");
+        }
     }
 }

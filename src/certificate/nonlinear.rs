@@ -519,3 +519,183 @@ mod survey2 {
         }
     }
 }
+
+#[cfg(test)]
+mod issue4_tests {
+    use super::*;
+    use crate::analysis::equilibrium::straight_line;
+    use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
+    use crate::certificate::lemma1::{certify, Lemma1Config, Lemma1Outcome};
+    use crate::certificate::verify::verify;
+    use crate::embedding::Embedding;
+
+    fn cfg(embedding: Embedding) -> EllipsoidConfig {
+        EllipsoidConfig {
+            embedding,
+            record_time: false,
+            ..EllipsoidConfig::default()
+        }
+    }
+
+    fn ellipsoid(b: &ParamBox, e: Embedding) -> EllipsoidOutcome {
+        certify_ellipsoid(&Gains::PAPER, b, &cfg(e)).unwrap()
+    }
+
+    fn straight(v: f64, ms: f64) -> ParamBox {
+        ParamBox::new(v, v, 0.0, ms).unwrap()
+    }
+
+    #[test]
+    fn straight_box_at_0_05_has_a_verified_nonlinear_certificate() {
+        let b = straight(0.6, 0.05);
+        let EllipsoidOutcome::Certified(c) = ellipsoid(&b, Embedding::E1) else {
+            panic!("expected a certificate")
+        };
+        assert_eq!(c.validity, "nonlinear");
+        assert_eq!(c.embedding, "e1");
+        assert!(verify(&c).is_valid());
+        let back = crate::certificate::Certificate::from_json(&c.to_json()).unwrap();
+        assert!(verify(&back).is_valid());
+        let e = c.ellipsoid_claims().unwrap();
+        assert!(matches!(e.basin_gamma, crate::certificate::file::Level::Value(g) if g > 1.0));
+        // a tampered interval end is caught by the exact re-derivation
+        let mut bad = (*c).clone();
+        if let crate::certificate::file::Claims::Ellipsoid(x) = &mut bad.claims {
+            let m = x.model.as_mut().unwrap();
+            m.intervals.get_mut("omega").unwrap()[1] *= 0.9;
+        }
+        let r = verify(&bad);
+        assert!(r.failures().any(|f| f.claim.contains("omega")), "{:?}", r.first_failure());
+    }
+
+    #[test]
+    fn boxes_of_simulations_2_and_5_say_where_the_search_failed() {
+        for b in [straight(0.6, 0.1), straight(0.3, 0.5)] {
+            match ellipsoid(&b, Embedding::E1) {
+                EllipsoidOutcome::NotFound { reason } => {
+                    assert!(reason.contains("step 1: box"), "{reason}");
+                    assert!(reason.contains("FAILED: the heading extent"), "{reason}");
+                }
+                other => panic!("{b:?}: {other:?}"),
+            }
+        }
+    }
+
+    /// The worked example of why E0 results are local: the Table 2 steady states of II and V
+    /// (the §8 equilibria) have e2 and e3 inside the E0 componentwise bounds of their
+    /// straight boxes, but e1 outside — the linearization never drives e1 on a straight line,
+    /// the nonlinear v_ref (cos e3 − 1) term does.
+    #[test]
+    fn table2_steady_states_against_e0_componentwise_bounds() {
+        for (v, s) in [(0.6, 0.1), (0.3, 0.5)] {
+            let eq = straight_line(&Gains::PAPER, v, s).unwrap().e;
+            let EllipsoidOutcome::Certified(c) = ellipsoid(&straight(v, s), Embedding::E0) else {
+                panic!()
+            };
+            let cb = c.ellipsoid_claims().unwrap().component_bounds;
+            assert!(eq[1].abs() < cb[1] && eq[2].abs() < cb[2], "v={v}: {eq:?} vs {cb:?}");
+            assert!(eq[0].abs() > cb[0], "v={v}: e1 = {} inside {}", eq[0], cb[0]);
+        }
+        // where an E1 certificate exists, its bounds contain all three components
+        let (v, s) = (0.6, 0.05);
+        let eq = straight_line(&Gains::PAPER, v, s).unwrap().e;
+        let EllipsoidOutcome::Certified(c) = ellipsoid(&straight(v, s), Embedding::E1) else {
+            panic!()
+        };
+        let cb = c.ellipsoid_claims().unwrap().component_bounds;
+        assert!((0..3).all(|i| eq[i].abs() < cb[i]), "{eq:?} vs {cb:?}");
+    }
+
+    /// Issue 4: on the straight boxes of II and V the E0 ellipsoid bound on ‖e‖ is at least
+    /// 10× tighter than Lemma 1's u_b.
+    #[test]
+    fn ellipsoid_is_ten_times_tighter_than_lemma1() {
+        for (v, s) in [(0.6, 0.1), (0.3, 0.5)] {
+            let b = straight(v, s);
+            let Lemma1Outcome::Certified(l) = certify(
+                &Gains::PAPER,
+                &b,
+                &Lemma1Config {
+                    record_time: false,
+                    ..Lemma1Config::default()
+                },
+            )
+            .unwrap() else {
+                panic!()
+            };
+            let EllipsoidOutcome::Certified(e) = ellipsoid(&b, Embedding::E0) else {
+                panic!()
+            };
+            let ratio = l.lemma1_claims().unwrap().u_b / e.ellipsoid_claims().unwrap().radius;
+            println!("v_ref = {v}, M_sigma = {s}: Lemma 1 u_b / ellipsoid radius = {ratio:.1}");
+            assert!(ratio >= 10.0, "{ratio}");
+        }
+    }
+
+    /// A nonlinear certificate is a claim about the real robot: simulate it from the basin
+    /// boundary under admissible slip (constant at the bound, and a resonant square wave) and
+    /// check V(t) ≤ 1 + (V(0) − 1)e^{−αt} at every sample.
+    #[test]
+    fn simulated_trajectories_from_the_basin_respect_the_certificate() {
+        use crate::sim::{simulate, ReferenceProfile, Sampling, SimConfig, SlipProfile};
+        let b = straight(0.6, 0.05);
+        let EllipsoidOutcome::Certified(c) = ellipsoid(&b, Embedding::E1) else {
+            panic!()
+        };
+        let e = c.ellipsoid_claims().unwrap();
+        let crate::certificate::file::Level::Value(gb) = e.basin_gamma else {
+            panic!()
+        };
+        let p = Matrix3::from_fn(|i, j| e.p[i][j]);
+        let v = |x: &nalgebra::Vector3<f64>| (x.transpose() * p * x)[0];
+        // initial errors on the basin boundary along the three axes and a diagonal
+        let dirs = [
+            nalgebra::Vector3::new(1.0, 0.0, 0.0),
+            nalgebra::Vector3::new(0.0, 1.0, 0.0),
+            nalgebra::Vector3::new(0.0, 0.0, -1.0),
+            nalgebra::Vector3::new(0.3, -0.5, 1.0),
+        ];
+        for (k, dir) in dirs.iter().enumerate() {
+            let e0 = dir * ((gb * 0.999) / v(dir)).sqrt();
+            // reference at the origin heading 0: e = R(θ)(q_ref − q) with θ = −e3
+            let th = -e0[2];
+            let (c, s) = (th.cos(), th.sin());
+            let q0 = [-(c * e0[0] - s * e0[1]), -(s * e0[0] + c * e0[1]), th];
+            for slip in [
+                SlipProfile::Constant(0.05),
+                SlipProfile::Constant(-0.05),
+                SlipProfile::Sinusoid {
+                    amplitude: 0.05,
+                    frequency: 2.6 / (2.0 * std::f64::consts::PI),
+                    phase: 0.0,
+                },
+            ] {
+                let cfgs = SimConfig {
+                    gains: Gains::PAPER,
+                    reference: ReferenceProfile::Constant { v: 0.6, omega: 0.0 },
+                    slip,
+                    q0_pos: q0,
+                    q0_ref: [0.0; 3],
+                    t_end: 60.0,
+                    options: crate::ode::Options::default(),
+                    window: Some((0.0, 60.0)),
+                };
+                let r = simulate(
+                    &cfgs,
+                    &Sampling {
+                        output_step: Some(0.01),
+                        ..Sampling::default()
+                    },
+                )
+                .unwrap();
+                let v0 = v(&nalgebra::Vector3::from(r.samples[0].signals.e));
+                assert!((v0 - gb * 0.999).abs() < 1e-9 * gb, "start {v0} vs {gb}");
+                for smp in &r.samples {
+                    let vt = v(&nalgebra::Vector3::from(smp.signals.e));
+                    let allowed = 1.0 + (v0 - 1.0).max(0.0) * (-e.alpha * smp.t).exp();
+                    assert!(vt <= allowed + 1e-9, "dir {k}: V({}) = {vt} > {allowed}", smp.t);
+                }
+            }
+        }
+    }
+}
