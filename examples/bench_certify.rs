@@ -1,7 +1,11 @@
-//! Timing of the Lemma 1 pipeline for the box μ = 0.1, M_v = 0.6, M_ω = 0.7, M_σ = 0.1:
-//! one SDP solve (data update + solve), the whole search (`certify`: existence SDP, κ
-//! search, back-off, exact self-check), `verify` alone, and the whole `slipcert certify`
-//! process. Run: `cargo run --release --example bench_certify`.
+//! Timing of the certificate pipelines.
+//!
+//! Lemma 1 for the box μ = 0.1, M_v = 0.6, M_ω = 0.7, M_σ = 0.1: one SDP solve (data update
+//! + solve), the whole search (`certify`: existence SDP, κ search, back-off, exact
+//! self-check), `verify` alone, and the whole `slipcert certify` process. Then the invariant
+//! ellipsoid on E0 (straight box of simulation II) and on E1 (straight box v_ref = 0.6,
+//! M_σ = 0.05: domain iteration and α searches included, plus export and exact check).
+//! Run: `cargo run --release --example bench_certify`.
 
 use std::time::Instant;
 
@@ -57,13 +61,31 @@ fn main() {
     let base = Lemma1Config { kappa_steps: 2, ..cfg };
     let (bmin, bmed) = time(50, || certify(&gains, &pbox, &base).unwrap());
     println!(
-        "  of which kappa search ({} golden-section solves): about {:.2} ms (min), {:.2} ms (median)",
+        "  of which the kappa search beyond its first two probes (at most {} more solves; it stops when rho is flat): about {:.2} ms (min), {:.2} ms (median)",
         cfg.kappa_steps - 2,
         min - bmin,
         med - bmed
     );
     let (min, med) = time(50, || verify_certificate(&cert).unwrap());
     println!("verify (exact, {} claims): min {min:.2} ms, median {med:.2} ms", verify_certificate(&cert).unwrap().checks.len());
+
+    use slipcert::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
+    for (name, emb, ms) in [("E0", Embedding::E0, 0.1), ("E1", Embedding::E1, 0.05)] {
+        let b = ParamBox::new(0.6, 0.6, 0.0, ms).unwrap();
+        let ec = EllipsoidConfig {
+            embedding: emb,
+            record_time: false,
+            ..EllipsoidConfig::default()
+        };
+        let (min, med) = time(10, || certify_ellipsoid(&gains, &b, &ec).unwrap());
+        let solves = match certify_ellipsoid(&gains, &b, &ec).unwrap() {
+            EllipsoidOutcome::Certified(c) => c.solver.solves,
+            other => panic!("{other:?}"),
+        };
+        println!(
+            "{name} ellipsoid certificate, straight box v_ref = 0.6, M_sigma = {ms} ({solves} SDP solves incl. alpha searches, export, exact check): min {min:.1} ms, median {med:.1} ms"
+        );
+    }
 
     let exe = std::env::current_exe().unwrap();
     let bin = exe.parent().unwrap().parent().unwrap().join("slipcert");
