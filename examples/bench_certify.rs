@@ -1,7 +1,7 @@
 //! Timing of the certificate pipelines.
 //!
 //! Lemma 1 for the box μ = 0.1, M_v = 0.6, M_ω = 0.7, M_σ = 0.1: one SDP solve (data update
-//! + solve), the whole search (`certify`: existence SDP, κ search, back-off, exact
+//! and solve), the whole search (`certify`: existence SDP, κ search, back-off, exact
 //! self-check), `verify` alone, and the whole `slipcert certify` process. Then the invariant
 //! ellipsoid on E0 (straight box of simulation II) and on E1 (straight box v_ref = 0.6,
 //! M_σ = 0.05: domain iteration and α searches included, plus export and exact check).
@@ -47,7 +47,9 @@ fn main() {
         k += 1.0;
         sdp.solve(40.0 + (k % 20.0)).unwrap()
     });
-    println!("one SDP solve (fixed-kappa, data update + solve): min {min:.3} ms, median {med:.3} ms");
+    println!(
+        "one SDP solve (fixed-kappa, data update + solve): min {min:.3} ms, median {med:.3} ms"
+    );
 
     let (min, med) = time(50, || certify(&gains, &pbox, &cfg).unwrap());
     let cert = match certify(&gains, &pbox, &cfg).unwrap() {
@@ -58,7 +60,10 @@ fn main() {
         "whole search (certify: existence + kappa search + back-off + exact self-check, {} SDP solves): min {min:.2} ms, median {med:.2} ms",
         cert.solver.solves
     );
-    let base = Lemma1Config { kappa_steps: 2, ..cfg };
+    let base = Lemma1Config {
+        kappa_steps: 2,
+        ..cfg
+    };
     let (bmin, bmed) = time(50, || certify(&gains, &pbox, &base).unwrap());
     println!(
         "  of which the kappa search beyond its first two probes (at most {} more solves; it stops when rho is flat): about {:.2} ms (min), {:.2} ms (median)",
@@ -67,7 +72,10 @@ fn main() {
         med - bmed
     );
     let (min, med) = time(50, || verify_certificate(&cert).unwrap());
-    println!("verify (exact, {} claims): min {min:.2} ms, median {med:.2} ms", verify_certificate(&cert).unwrap().checks.len());
+    println!(
+        "verify (exact, {} claims): min {min:.2} ms, median {med:.2} ms",
+        verify_certificate(&cert).unwrap().checks.len()
+    );
 
     use slipcert::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
     for (name, emb, ms) in [("E0", Embedding::E0, 0.1), ("E1", Embedding::E1, 0.05)] {
@@ -90,8 +98,15 @@ fn main() {
     let exe = std::env::current_exe().unwrap();
     let bin = exe.parent().unwrap().parent().unwrap().join("slipcert");
     if bin.exists() {
-        let args = ["certify", "--mu", "0.1", "--mv", "0.6", "--momega", "0.7", "--msigma", "0.1"];
-        let (min, med) = time(30, || std::process::Command::new(&bin).args(args).output().unwrap());
+        let args = [
+            "certify", "--mu", "0.1", "--mv", "0.6", "--momega", "0.7", "--msigma", "0.1",
+        ];
+        let (min, med) = time(30, || {
+            std::process::Command::new(&bin)
+                .args(args)
+                .output()
+                .unwrap()
+        });
         println!("whole `slipcert certify` process: min {min:.1} ms, median {med:.1} ms");
     } else {
         println!("(build the binary with `cargo build --release` to time the whole process)");

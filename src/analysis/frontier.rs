@@ -97,7 +97,11 @@ mod tests {
     #[test]
     fn brackets_a_threshold() {
         let f = bisect(0.0, 1.0, 1e-6, |x| {
-            Ok::<_, ()>(if x <= 0.3 { Probe::Certified } else { Probe::Refuted })
+            Ok::<_, ()>(if x <= 0.3 {
+                Probe::Certified
+            } else {
+                Probe::Refuted
+            })
         })
         .unwrap();
         let (c, r) = (f.certified.unwrap(), f.refuted.unwrap());
@@ -107,7 +111,11 @@ mod tests {
     #[test]
     fn inconclusive_is_listed_not_refuted() {
         let f = bisect(0.0, 1.0, 1e-3, |x| {
-            Ok::<_, ()>(if x <= 0.5 { Probe::Certified } else { Probe::Inconclusive })
+            Ok::<_, ()>(if x <= 0.5 {
+                Probe::Certified
+            } else {
+                Probe::Inconclusive
+            })
         })
         .unwrap();
         assert_eq!(f.refuted, None);
@@ -165,10 +173,12 @@ pub fn largest_m_sigma_ellipsoid(
 ) -> Result<Frontier, crate::certificate::lemma1::Lemma1Error> {
     use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidOutcome};
     bisect(hi * 1e-3, hi, rel_tol, |ms| {
-        let b = pbox.with_m_sigma(ms).map_err(|_| crate::certificate::lemma1::Lemma1Error::OutOfRange {
-            name: "m_sigma",
-            value: ms,
-            rule: "m_sigma >= 0 and finite",
+        let b = pbox.with_m_sigma(ms).map_err(|_| {
+            crate::certificate::lemma1::Lemma1Error::OutOfRange {
+                name: "m_sigma",
+                value: ms,
+                rule: "m_sigma >= 0 and finite",
+            }
         })?;
         Ok(match certify_ellipsoid(gains, &b, cfg)? {
             EllipsoidOutcome::Certified(_) => Probe::Certified,
@@ -196,7 +206,10 @@ mod frontier_tests {
         };
         let f = largest_m_sigma(&Gains::PAPER, &b, &cfg, 1.0, 1e-3).unwrap();
         let (c, r) = (f.certified.unwrap(), f.refuted.unwrap());
-        println!("paper box, E0 CQLF: largest M_sigma in [{c:.5}, {r:.5}] ({} probes)", f.probes);
+        println!(
+            "paper box, E0 CQLF: largest M_sigma in [{c:.5}, {r:.5}] ({} probes)",
+            f.probes
+        );
         assert!(f.inconclusive.is_empty(), "{:?}", f.inconclusive);
         assert!(c < r && r - c <= 1e-3);
         assert!(c > 0.0 && r < 1.0);
@@ -221,8 +234,16 @@ mod nonlinear_frontier_tests {
             ..EllipsoidConfig::default()
         };
         for (name, b, hi) in [
-            ("straight v_ref = 0.6", ParamBox::new(0.6, 0.6, 0.0, 0.1).unwrap(), 0.2),
-            ("straight v_ref = 0.3", ParamBox::new(0.3, 0.3, 0.0, 0.5).unwrap(), 0.5),
+            (
+                "straight v_ref = 0.6",
+                ParamBox::new(0.6, 0.6, 0.0, 0.1).unwrap(),
+                0.2,
+            ),
+            (
+                "straight v_ref = 0.3",
+                ParamBox::new(0.3, 0.3, 0.0, 0.5).unwrap(),
+                0.5,
+            ),
             ("reference (18) box", ParamBox::paper(), 0.01),
         ] {
             let f = largest_m_sigma_ellipsoid(&Gains::PAPER, &b, &cfg, hi, 0.02).unwrap();

@@ -148,17 +148,17 @@ fn component_lmi(pe: &MatExpr, i: usize, t: MatExpr) -> MatExpr {
     let mut c = DMatrix::zeros(4, 4);
     c[(0, i + 1)] = 1.0;
     c[(i + 1, 0)] = 1.0;
-    MatExpr::constant(c).plus(&t.embed(4, 0)).plus(&pe.embed(4, 1))
+    MatExpr::constant(c)
+        .plus(&t.embed(4, 0))
+        .plus(&pe.embed(4, 1))
 }
 
 impl AlphaSdp {
-    fn solve(&mut self, alpha: f64) -> Result<(crate::lmi::SdpOutcome, Matrix3<f64>, f64), LmiError> {
-        let (p, pv, s) = alpha_problem(
-            &self.vertices,
-            self.w_bar,
-            alpha,
-            self.objective,
-        );
+    fn solve(
+        &mut self,
+        alpha: f64,
+    ) -> Result<(crate::lmi::SdpOutcome, Matrix3<f64>, f64), LmiError> {
+        let (p, pv, s) = alpha_problem(&self.vertices, self.w_bar, alpha, self.objective);
         let c = p.compile()?;
         match &mut self.solver {
             Some(sv) => sv.update(&c)?,
@@ -210,7 +210,9 @@ fn satisfies_f64(p: &Matrix3<f64>, alpha: f64, w_bar: f64, vertices: &[Matrix3<f
 pub fn bound_of(p: &Matrix3<f64>, objective: Objective) -> f64 {
     match objective {
         Objective::Norm => 1.0 / p.symmetric_eigenvalues().min().sqrt(),
-        Objective::Component(i) => p.try_inverse().map_or(f64::INFINITY, |pi| pi[(i, i)].sqrt()),
+        Objective::Component(i) => p
+            .try_inverse()
+            .map_or(f64::INFINITY, |pi| pi[(i, i)].sqrt()),
     }
 }
 
@@ -354,8 +356,16 @@ mod tests {
                 EllipsoidSearch::Found(s) => s,
                 other => panic!("{other:?}"),
             };
-            assert!((sol.bound - w_bar / 2.0).abs() < 1e-4, "{obj:?}: {}", sol.bound);
-            assert!((sol.alpha - 2.0).abs() < 0.05, "{obj:?}: alpha {}", sol.alpha);
+            assert!(
+                (sol.bound - w_bar / 2.0).abs() < 1e-4,
+                "{obj:?}: {}",
+                sol.bound
+            );
+            assert!(
+                (sol.alpha - 2.0).abs() < 0.05,
+                "{obj:?}: alpha {}",
+                sol.alpha
+            );
         }
     }
 
@@ -449,7 +459,8 @@ pub fn certify_ellipsoid(
         return Err(super::lemma1::Lemma1Error::OutOfRange {
             name: "m_sigma",
             value: pbox.m_sigma(),
-            rule: "m_v·m_sigma > 0 for the ellipsoid method (without slip the error converges to 0)",
+            rule:
+                "m_v·m_sigma > 0 for the ellipsoid method (without slip the error converges to 0)",
         });
     }
     if cfg.embedding == crate::embedding::Embedding::E1 {
@@ -525,9 +536,11 @@ pub(crate) fn export(
                     .map(|i| d[i] * d[i] / pinv[(i, i)])
                     .fold(f64::INFINITY, f64::min)
                     * (1.0 - 1e-9);
-                if !(g > 1.0) {
+                if g.is_nan() || g <= 1.0 {
                     return EllipsoidOutcome::NotFound {
-                        reason: format!("the ellipsoid is not inside its domain (basin level {g:.6} ≤ 1)"),
+                        reason: format!(
+                            "the ellipsoid is not inside its domain (basin level {g:.6} ≤ 1)"
+                        ),
                     };
                 }
                 Level::Value(g)
@@ -547,7 +560,13 @@ pub(crate) fn export(
             backoff: m,
             model: what.model.clone(),
         };
-        let cert = super::Certificate::header(gains, pbox, cfg.embedding, Claims::Ellipsoid(claims), solver.clone());
+        let cert = super::Certificate::header(
+            gains,
+            pbox,
+            cfg.embedding,
+            Claims::Ellipsoid(claims),
+            solver.clone(),
+        );
         let report = super::verify::verify(&cert);
         if report.is_valid() {
             return EllipsoidOutcome::Certified(Box::new(cert));

@@ -123,7 +123,10 @@ pub struct E1Model {
 
 impl E1Model {
     /// The model of a factorization and its intervals (only the used parameters are kept).
-    pub fn new(f: crate::embedding::e1::Factorization, iv: &crate::embedding::e1::E1Intervals) -> Self {
+    pub fn new(
+        f: crate::embedding::e1::Factorization,
+        iv: &crate::embedding::e1::E1Intervals,
+    ) -> Self {
         E1Model {
             factorization: f.name().to_string(),
             intervals: f
@@ -137,7 +140,13 @@ impl E1Model {
     /// The factorization and intervals, or why they are malformed.
     pub fn parse(
         &self,
-    ) -> Result<(crate::embedding::e1::Factorization, crate::embedding::e1::E1Intervals), String> {
+    ) -> Result<
+        (
+            crate::embedding::e1::Factorization,
+            crate::embedding::e1::E1Intervals,
+        ),
+        String,
+    > {
         use crate::embedding::e1::{E1Intervals, Factorization};
         let f = Factorization::ALL
             .into_iter()
@@ -150,12 +159,22 @@ impl E1Model {
                 .get(p.name())
                 .ok_or_else(|| format!("missing interval \"{}\"", p.name()))?;
             if !(v[0].is_finite() && v[1].is_finite() && v[0] <= v[1]) {
-                return Err(format!("interval \"{}\" = {v:?} violates lo <= hi, finite", p.name()));
+                return Err(format!(
+                    "interval \"{}\" = {v:?} violates lo <= hi, finite",
+                    p.name()
+                ));
             }
             *iv.get_mut(*p) = *v;
         }
-        if let Some(k) = self.intervals.keys().find(|k| !f.params().iter().any(|p| p.name() == k.as_str())) {
-            return Err(format!("interval \"{k}\" is not a parameter of factorization {}", f.name()));
+        if let Some(k) = self
+            .intervals
+            .keys()
+            .find(|k| !f.params().iter().any(|p| p.name() == k.as_str()))
+        {
+            return Err(format!(
+                "interval \"{k}\" is not a parameter of factorization {}",
+                f.name()
+            ));
         }
         Ok((f, iv))
     }
@@ -347,7 +366,13 @@ impl Certificate {
     }
 
     /// Common header of a certificate made by this version.
-    pub fn header(gains: &Gains, pbox: &ParamBox, embedding: Embedding, claims: Claims, solver: SolverInfo) -> Self {
+    pub fn header(
+        gains: &Gains,
+        pbox: &ParamBox,
+        embedding: Embedding,
+        claims: Claims,
+        solver: SolverInfo,
+    ) -> Self {
         Certificate {
             schema: SCHEMA.to_string(),
             tool_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -447,7 +472,9 @@ impl CertificateFile {
                     .enumerate()
                     .map(|(i, c)| {
                         Certificate::from_value(c.clone()).map_err(|e| match e {
-                            FormatError::Json(m) => FormatError::Json(format!("certificates[{i}]: {m}")),
+                            FormatError::Json(m) => {
+                                FormatError::Json(format!("certificates[{i}]: {m}"))
+                            }
                             other => other,
                         })
                     })

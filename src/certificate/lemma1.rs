@@ -125,7 +125,10 @@ pub struct KappaSdp {
 }
 
 /// `max c3 s.t. I ⪯ P ⪯ κI, A_jᵀP + PA_j + c3 I ⪯ 0`.
-fn kappa_problem(vertices: &[DMatrix<f64>], kappa: f64) -> (LmiProblem, SymVar, crate::lmi::ScalarVar) {
+fn kappa_problem(
+    vertices: &[DMatrix<f64>],
+    kappa: f64,
+) -> (LmiProblem, SymVar, crate::lmi::ScalarVar) {
     let mut p = LmiProblem::new();
     let pv = p.symmetric(3);
     let c3 = p.scalar();
@@ -216,7 +219,11 @@ pub struct VertexModel {
 }
 
 /// Builds the [`VertexModel`] of a search.
-pub fn vertex_model(gains: &Gains, pbox: &ParamBox, cfg: &Lemma1Config) -> Result<VertexModel, Lemma1Error> {
+pub fn vertex_model(
+    gains: &Gains,
+    pbox: &ParamBox,
+    cfg: &Lemma1Config,
+) -> Result<VertexModel, Lemma1Error> {
     match cfg.embedding {
         Embedding::E0 => Ok(VertexModel {
             vertices: e0_vertices(gains, pbox),
@@ -228,7 +235,8 @@ pub fn vertex_model(gains: &Gains, pbox: &ParamBox, cfg: &Lemma1Config) -> Resul
             use crate::embedding::e1::{e1_intervals, e1_vertices, E1Domain, Factorization};
             let b = cfg.e1_box.unwrap_or([cfg.domain; 3]);
             let f = Factorization::Bilinear;
-            let iv = e1_intervals(gains, pbox, &E1Domain::Box(b), f).map_err(|e| Lemma1Error::Domain(e.to_string()))?;
+            let iv = e1_intervals(gains, pbox, &E1Domain::Box(b), f)
+                .map_err(|e| Lemma1Error::Domain(e.to_string()))?;
             Ok(VertexModel {
                 vertices: e1_vertices(gains, &iv, f),
                 domain: Domain::Box(b),
@@ -240,7 +248,11 @@ pub fn vertex_model(gains: &Gains, pbox: &ParamBox, cfg: &Lemma1Config) -> Resul
 }
 
 /// Runs the Lemma 1 search for a box (see the module docs for the three stages).
-pub fn certify(gains: &Gains, pbox: &ParamBox, cfg: &Lemma1Config) -> Result<Lemma1Outcome, Lemma1Error> {
+pub fn certify(
+    gains: &Gains,
+    pbox: &ParamBox,
+    cfg: &Lemma1Config,
+) -> Result<Lemma1Outcome, Lemma1Error> {
     if !(cfg.domain.is_finite() && cfg.domain > 0.0) {
         return Err(Lemma1Error::OutOfRange {
             name: "domain",
@@ -332,7 +344,9 @@ pub fn certify(gains: &Gains, pbox: &ParamBox, cfg: &Lemma1Config) -> Result<Lem
             let last = &recent[recent.len() - 4..];
             let (mn, mx) = last
                 .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
             if mn.is_finite() && mx - mn <= KAPPA_FLAT * mx.abs() {
                 break;
             }
@@ -460,11 +474,17 @@ fn rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
 }
 
 /// Summarizes Clarabel's infeasibility ray for the existence problem.
-fn infeasibility_evidence(problem: &LmiProblem, out: &SdpOutcome, verts: &[DMatrix<f64>]) -> Infeasibility {
+fn infeasibility_evidence(
+    problem: &LmiProblem,
+    out: &SdpOutcome,
+    verts: &[DMatrix<f64>],
+) -> Infeasibility {
     // constraint order: [P − I ⪰ 0, tI − P ⪰ 0, −(AᵀP+PA) − I ⪰ 0 …]
     let z0 = out.dual_block(problem, 0);
     let zt = out.dual_block(problem, 1);
-    let zj: Vec<DMatrix<f64>> = (0..verts.len()).map(|k| out.dual_block(problem, k + 2)).collect();
+    let zj: Vec<DMatrix<f64>> = (0..verts.len())
+        .map(|k| out.dual_block(problem, k + 2))
+        .collect();
     let scale = zj
         .iter()
         .chain([&z0, &zt])
@@ -595,6 +615,9 @@ mod tests {
             },
         )
         .unwrap_err();
-        assert_eq!(e.to_string(), "domain = -1 violates the rule domain > 0 and finite");
+        assert_eq!(
+            e.to_string(),
+            "domain = -1 violates the rule domain > 0 and finite"
+        );
     }
 }

@@ -18,9 +18,13 @@
 
 use nalgebra::Matrix3;
 
-use super::ellipsoid::{bound_of, search, search_with, EllipsoidSearch, EllipsoidSolution, Objective, SearchOptions};
-use crate::embedding::e1::{e1_intervals, e1_vertices, E1Domain, E1Error, E1Intervals, Factorization};
+use super::ellipsoid::{
+    bound_of, search, search_with, EllipsoidSearch, EllipsoidSolution, Objective, SearchOptions,
+};
 use crate::embedding::e0_vertices;
+use crate::embedding::e1::{
+    e1_intervals, e1_vertices, E1Domain, E1Error, E1Intervals, Factorization,
+};
 use crate::lmi::LmiError;
 use crate::model::{Gains, ParamBox};
 
@@ -120,7 +124,11 @@ pub enum NonlinearError {
 }
 
 /// Runs the domain iteration of the module docs.
-pub fn e1_ellipsoid(gains: &Gains, pbox: &ParamBox, cfg: &E1EllipsoidConfig) -> Result<E1Search, NonlinearError> {
+pub fn e1_ellipsoid(
+    gains: &Gains,
+    pbox: &ParamBox,
+    cfg: &E1EllipsoidConfig,
+) -> Result<E1Search, NonlinearError> {
     if !(cfg.domain_level.is_finite() && cfg.domain_level > 1.0) {
         return Err(NonlinearError::OutOfRange {
             name: "domain_level",
@@ -178,7 +186,17 @@ pub fn e1_ellipsoid(gains: &Gains, pbox: &ParamBox, cfg: &E1EllipsoidConfig) -> 
     let mut best: Option<E1Ellipsoid> = None;
     for _ in 0..GROW_STEPS {
         k += 1;
-        let Some(found) = box_step(gains, pbox, cfg, w_bar, d, Some((alpha / 2.0, alpha * 2.0)), k, &mut out)? else {
+        let Some(found) = box_step(
+            gains,
+            pbox,
+            cfg,
+            w_bar,
+            d,
+            Some((alpha / 2.0, alpha * 2.0)),
+            k,
+            &mut out,
+        )?
+        else {
             break;
         };
         alpha = found.solution.alpha;
@@ -213,7 +231,9 @@ pub fn e1_ellipsoid(gains: &Gains, pbox: &ParamBox, cfg: &E1EllipsoidConfig) -> 
                 omega: [f64::NAN; 2],
                 vertices: 0,
                 bound: None,
-                failure: Some(format!("no self-consistent box within {GROW_STEPS} growth steps")),
+                failure: Some(format!(
+                    "no self-consistent box within {GROW_STEPS} growth steps"
+                )),
             });
         }
         return Ok(out);
@@ -225,8 +245,20 @@ pub fn e1_ellipsoid(gains: &Gains, pbox: &ParamBox, cfg: &E1EllipsoidConfig) -> 
         k += 1;
         let d = comps(&best.solution.p).map(|x| x * (1.0 + SHRINK_SLACK));
         let a = best.solution.alpha;
-        match box_step(gains, pbox, cfg, w_bar, d, Some((a / 2.0, a * 2.0)), k, &mut out)? {
-            Some(found) if inside(&comps(&found.solution.p), &d) && found.solution.bound < best.solution.bound => {
+        match box_step(
+            gains,
+            pbox,
+            cfg,
+            w_bar,
+            d,
+            Some((a / 2.0, a * 2.0)),
+            k,
+            &mut out,
+        )? {
+            Some(found)
+                if inside(&comps(&found.solution.p), &d)
+                    && found.solution.bound < best.solution.bound =>
+            {
                 let enough = found.solution.bound > best.solution.bound * 0.99;
                 best = found;
                 if enough {
@@ -348,7 +380,8 @@ pub fn certify_e1_ellipsoid(
         alpha_steps: cfg.alpha_steps.min(16),
         ..E1EllipsoidConfig::default()
     };
-    let res = e1_ellipsoid(gains, pbox, &e1cfg).map_err(|e| super::lemma1::Lemma1Error::Domain(e.to_string()))?;
+    let res = e1_ellipsoid(gains, pbox, &e1cfg)
+        .map_err(|e| super::lemma1::Lemma1Error::Domain(e.to_string()))?;
     let Some(best) = &res.best else {
         return Ok(EllipsoidOutcome::NotFound {
             reason: trace_text(&res.steps),
@@ -466,61 +499,6 @@ pub fn trace_text(steps: &[E1Step]) -> String {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    #[ignore]
-    fn survey() {
-        for (v, ms) in [(0.6, 0.05), (0.6, 0.1), (0.3, 0.5), (0.6, 0.02)] {
-            for lvl in [1.05] {
-                let b = ParamBox::new(v, v, 0.0, ms).unwrap();
-                let cfg = E1EllipsoidConfig { domain_level: lvl, ..Default::default() };
-                let t = std::time::Instant::now();
-                let r = e1_ellipsoid(&Gains::PAPER, &b, &cfg).unwrap();
-                println!("v={v} ms={ms} level={lvl}: {:?} ms, solves {}", t.elapsed().as_millis(), r.solves);
-                for s in &r.steps {
-                    println!("   {:?}", s);
-                }
-                if let Some(b) = &r.best {
-                    println!("   BEST bound {} domain {:?} alpha {}", b.solution.bound, b.domain, b.solution.alpha);
-                }
-            }
-        }
-    }
-}
-
-#[cfg(test)]
-mod survey2 {
-    use super::*;
-    #[test]
-    #[ignore]
-    fn fixed_boxes() {
-        let g = Gains::PAPER;
-        for (v, ms) in [(0.6, 0.05), (0.6, 0.02)] {
-            let b = ParamBox::new(v, v, 0.0, ms).unwrap();
-            for a in [0.02, 0.05, 0.1, 0.2] {
-                for c in [0.05, 0.1, 0.2, 0.4, 0.8] {
-                    for f in [Factorization::Bilinear] {
-                        let dom = E1Domain::Box([a, a, c]);
-                        let iv = e1_intervals(&g, &b, &dom, f).unwrap();
-                        let verts = e1_vertices(&g, &iv, f);
-                        let r = search(&verts, b.delta(), Objective::Norm, 16).unwrap();
-                        match r {
-                            EllipsoidSearch::Found(s) => {
-                                let cb = [0, 1, 2].map(|i| super::super::ellipsoid::bound_of(&s.p, Objective::Component(i)));
-                                println!("v={v} ms={ms} box [{a},{a},{c}] Ω±{:.3}: radius {:.4} comps {:.4?} {}", iv.omega[1], s.bound, cb, if cb[0] <= a && cb[1] <= a && cb[2] <= c { "CONSISTENT" } else { "" });
-                            }
-                            EllipsoidSearch::NotFound { .. } => println!("v={v} ms={ms} box [{a},{a},{c}] Ω±{:.3}: none", iv.omega[1]),
-                        }
-                    }
-                }
-            }
-        }
-    }
-}
-
-#[cfg(test)]
 mod issue4_tests {
     use super::*;
     use crate::analysis::equilibrium::straight_line;
@@ -565,7 +543,11 @@ mod issue4_tests {
             m.intervals.get_mut("omega").unwrap()[1] *= 0.9;
         }
         let r = verify(&bad);
-        assert!(r.failures().any(|f| f.claim.contains("omega")), "{:?}", r.first_failure());
+        assert!(
+            r.failures().any(|f| f.claim.contains("omega")),
+            "{:?}",
+            r.first_failure()
+        );
     }
 
     #[test]
@@ -593,8 +575,16 @@ mod issue4_tests {
                 panic!()
             };
             let cb = c.ellipsoid_claims().unwrap().component_bounds;
-            assert!(eq[1].abs() < cb[1] && eq[2].abs() < cb[2], "v={v}: {eq:?} vs {cb:?}");
-            assert!(eq[0].abs() > cb[0], "v={v}: e1 = {} inside {}", eq[0], cb[0]);
+            assert!(
+                eq[1].abs() < cb[1] && eq[2].abs() < cb[2],
+                "v={v}: {eq:?} vs {cb:?}"
+            );
+            assert!(
+                eq[0].abs() > cb[0],
+                "v={v}: e1 = {} inside {}",
+                eq[0],
+                cb[0]
+            );
         }
         // where an E1 certificate exists, its bounds contain all three components
         let (v, s) = (0.6, 0.05);
@@ -693,7 +683,11 @@ mod issue4_tests {
                 for smp in &r.samples {
                     let vt = v(&nalgebra::Vector3::from(smp.signals.e));
                     let allowed = 1.0 + (v0 - 1.0).max(0.0) * (-e.alpha * smp.t).exp();
-                    assert!(vt <= allowed + 1e-9, "dir {k}: V({}) = {vt} > {allowed}", smp.t);
+                    assert!(
+                        vt <= allowed + 1e-9,
+                        "dir {k}: V({}) = {vt} > {allowed}",
+                        smp.t
+                    );
                 }
             }
         }

@@ -13,7 +13,9 @@
 use thiserror::Error;
 
 use super::exact::{self, QMat, Q};
-use super::file::{Certificate, Claims, Domain, E1Model, EllipsoidClaims, Lemma1Claims, Level, CONTROLLER};
+use super::file::{
+    Certificate, Claims, Domain, E1Model, EllipsoidClaims, Lemma1Claims, Level, CONTROLLER,
+};
 use crate::embedding::e1::{check_intervals_exact, e1_vertices, e1_vertices_exact, E1Domain};
 use crate::embedding::{box_corners, e0_vertex, e0_vertices, Embedding};
 use crate::model::{Gains, ParamBox};
@@ -105,8 +107,8 @@ pub fn verify_certificate(cert: &Certificate) -> Result<VerifyReport, VerifyErro
     let g = cert.gains;
     let gains = Gains::new(g.k1, g.k2, g.k3).map_err(|e| VerifyError::Input(e.to_string()))?;
     let b = cert.param_box;
-    let pbox =
-        ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma).map_err(|e| VerifyError::Input(e.to_string()))?;
+    let pbox = ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma)
+        .map_err(|e| VerifyError::Input(e.to_string()))?;
     let mut report = VerifyReport::default();
     report.push(
         format!("validity label of embedding {}", embedding.name()),
@@ -180,7 +182,9 @@ fn model_vertices(
                 f64: e0_vertices(gains, pbox),
             })
         }
-        (Embedding::E0, Some(_)) => Err(VerifyError::Input("an E0 certificate has no E1 model".into())),
+        (Embedding::E0, Some(_)) => Err(VerifyError::Input(
+            "an E0 certificate has no E1 model".into(),
+        )),
         (Embedding::E1, None) => Err(VerifyError::Input(
             "an E1 certificate needs its model (factorization and intervals)".into(),
         )),
@@ -197,7 +201,8 @@ fn model_vertices(
             for c in check_intervals_exact(gains, pbox, &dom, &iv, f) {
                 report.push(c.claim, c.passed, c.detail);
             }
-            let exact = e1_vertices_exact(gains, &iv, f).map_err(|e| VerifyError::Input(e.to_string()))?;
+            let exact =
+                e1_vertices_exact(gains, &iv, f).map_err(|e| VerifyError::Input(e.to_string()))?;
             Ok(Vertices {
                 exact,
                 f64: e1_vertices(gains, &iv, f),
@@ -210,7 +215,11 @@ fn model_vertices(
 fn check_pd(report: &mut VerifyReport, claim: String, m: &QMat) {
     match exact::check_positive_definite(m) {
         Ok(exact::Definiteness::PositiveDefinite { min_pivot }) => {
-            report.push(claim, true, format!("smallest LDLᵀ pivot {}", exact::fmt_q(&min_pivot)));
+            report.push(
+                claim,
+                true,
+                format!("smallest LDLᵀ pivot {}", exact::fmt_q(&min_pivot)),
+            );
         }
         Ok(exact::Definiteness::NotPositiveDefinite { index, pivot }) => {
             let how = match exact::min_eigenvalue_bracket(m, 60) {
@@ -240,9 +249,18 @@ fn check_le(report: &mut VerifyReport, claim: &str, lhs: &Q, rhs: &Q, strict: bo
     let ok = if strict { lhs < rhs } else { lhs <= rhs };
     let (l, r) = (exact::to_f64(lhs), exact::to_f64(rhs));
     let detail = if ok {
-        format!("{} {} {}", exact::fmt_q(lhs), if strict { "<" } else { "≤" }, exact::fmt_q(rhs))
+        format!(
+            "{} {} {}",
+            exact::fmt_q(lhs),
+            if strict { "<" } else { "≤" },
+            exact::fmt_q(rhs)
+        )
     } else {
-        let rel = if r != 0.0 { (l - r) / r.abs() } else { f64::INFINITY };
+        let rel = if r != 0.0 {
+            (l - r) / r.abs()
+        } else {
+            f64::INFINITY
+        };
         format!(
             "fails: {} > {} (by {:.3e}, relative {:.3e})",
             exact::fmt_q(lhs),
@@ -255,11 +273,15 @@ fn check_le(report: &mut VerifyReport, claim: &str, lhs: &Q, rhs: &Q, strict: bo
 }
 
 /// Compares the listed (informational) vertices with their f64 recomputation.
-fn check_listed_vertices(report: &mut VerifyReport, f: &[nalgebra::Matrix3<f64>], listed: &[[[f64; 3]; 3]]) {
+fn check_listed_vertices(
+    report: &mut VerifyReport,
+    f: &[nalgebra::Matrix3<f64>],
+    listed: &[[[f64; 3]; 3]],
+) {
     let ok = listed.len() == f.len()
-        && f.iter().zip(listed).all(|(a, l)| {
-            (0..3).all(|i| (0..3).all(|j| a[(i, j)].to_bits() == l[i][j].to_bits()))
-        });
+        && f.iter()
+            .zip(listed)
+            .all(|(a, l)| (0..3).all(|i| (0..3).all(|j| a[(i, j)].to_bits() == l[i][j].to_bits())));
     report.push(
         "listed vertex matrices are those of the stated gains and box",
         ok,
@@ -274,9 +296,9 @@ fn check_listed_vertices(report: &mut VerifyReport, f: &[nalgebra::Matrix3<f64>]
 /// `P` as an exact matrix; pushes the symmetry check and returns `None` if it fails.
 fn exact_p(report: &mut VerifyReport, p: &[[f64; 3]; 3]) -> Result<Option<QMat>, VerifyError> {
     let mut pq = QMat::zeros(3, 3);
-    for i in 0..3 {
-        for j in 0..3 {
-            pq.set(i, j, qf(p[i][j], "p")?);
+    for (i, row) in p.iter().enumerate() {
+        for (j, x) in row.iter().enumerate() {
+            pq.set(i, j, qf(*x, "p")?);
         }
     }
     let sym = pq.is_symmetric();
@@ -341,7 +363,10 @@ fn verify_ellipsoid(
         let m = QMat::bordered(&x, &pb, &corner).expect("4×4");
         check_pd(
             report,
-            format!("vertex {} LMI: [[A_{k}ᵀP + PA_{k} + αP, PB], [BᵀP, −α/w̄²]] ≺ 0", k + 1),
+            format!(
+                "vertex {} LMI: [[A_{k}ᵀP + PA_{k} + αP, PB], [BᵀP, −α/w̄²]] ≺ 0",
+                k + 1
+            ),
             &m.neg(),
         );
     }
@@ -350,7 +375,11 @@ fn verify_ellipsoid(
     report.push("radius > 0", r > zero, format!("radius = {}", c.radius));
     if r > zero {
         let inv_r2 = &one / (&r * &r);
-        check_pd(report, "P ≻ I/radius²".into(), &pq.sub(&QMat::identity(3).scale(&inv_r2)).expect("3×3"));
+        check_pd(
+            report,
+            "P ≻ I/radius²".into(),
+            &pq.sub(&QMat::identity(3).scale(&inv_r2)).expect("3×3"),
+        );
     }
     // |e_i| ≤ b_i on E:  b_i² ≥ (P⁻¹)_ii
     match pq.inverse() {
@@ -359,9 +388,15 @@ fn verify_ellipsoid(
                 // the basin {V ≤ γ_b} (which contains E: γ_b ≥ 1) lies in the box domain:
                 // γ_b (P⁻¹)_ii ≤ d_i², so trajectories from it never leave the model's domain
                 let qg = qf(g, "basin_gamma")?;
-                check_le(report, "basin_gamma ≥ 1 (E inside the basin)", &one, &qg, false);
-                for i in 0..3 {
-                    let di = qf(d[i], "domain")?;
+                check_le(
+                    report,
+                    "basin_gamma ≥ 1 (E inside the basin)",
+                    &one,
+                    &qg,
+                    false,
+                );
+                for (i, di) in d.iter().enumerate() {
+                    let di = qf(*di, "domain")?;
                     check_le(
                         report,
                         &format!("basin inside the domain: basin_gamma·(P⁻¹)_{i}{i} ≤ d_{i}²"),
@@ -406,10 +441,15 @@ fn verify_lemma1(
         }
     };
     if !(d.is_finite() && d > 0.0) {
-        return Err(VerifyError::Input(format!("domain radius {d} violates the rule d > 0")));
+        return Err(VerifyError::Input(format!(
+            "domain radius {d} violates the rule d > 0"
+        )));
     }
     if !(c.beta > 0.0 && c.beta < 1.0) {
-        return Err(VerifyError::Input(format!("beta = {} violates the rule 0 < beta < 1", c.beta)));
+        return Err(VerifyError::Input(format!(
+            "beta = {} violates the rule 0 < beta < 1",
+            c.beta
+        )));
     }
     let qd = qf(d, "domain")?;
     let beta = qf(c.beta, "beta")?;
@@ -430,13 +470,30 @@ fn verify_lemma1(
     report.push("c1 > 0", c1 > zero, format!("c1 = {}", c.c1));
     report.push("c3 > 0", c3 > zero, format!("c3 = {}", c.c3));
     let i3 = QMat::identity(3);
-    check_pd(report, "c1 I ≺ P".into(), &pq.sub(&i3.scale(&c1)).expect("3×3"));
-    check_pd(report, "P ≺ c2 I".into(), &i3.scale(&c2).sub(&pq).expect("3×3"));
+    check_pd(
+        report,
+        "c1 I ≺ P".into(),
+        &pq.sub(&i3.scale(&c1)).expect("3×3"),
+    );
+    check_pd(
+        report,
+        "P ≺ c2 I".into(),
+        &i3.scale(&c2).sub(&pq).expect("3×3"),
+    );
     for (k, a) in verts.exact.iter().enumerate() {
-        let lyap = a.transpose().mul(&pq).expect("3×3").add(&pq.mul(a).expect("3×3")).expect("3×3");
+        let lyap = a
+            .transpose()
+            .mul(&pq)
+            .expect("3×3")
+            .add(&pq.mul(a).expect("3×3"))
+            .expect("3×3");
         // −(AᵀP + PA) − c3 I ≻ 0
         let m = lyap.neg().sub(&i3.scale(&c3)).expect("3×3");
-        check_pd(report, format!("vertex {} LMI: A_{k}ᵀP + PA_{k} ≺ −c3 I", k + 1), &m);
+        check_pd(
+            report,
+            format!("vertex {} LMI: A_{k}ᵀP + PA_{k} ≺ −c3 I", k + 1),
+            &m,
+        );
     }
 
     // Derived numbers.
@@ -453,7 +510,13 @@ fn verify_lemma1(
     let m_v = qf(pbox.m_v(), "m_v")?;
     let m_sigma = qf(pbox.m_sigma(), "m_sigma")?;
     let delta_exact = &m_v * &m_sigma;
-    check_le(report, "delta ≥ M_v·M_σ", &delta_exact, &qf(c.delta, "delta")?, false);
+    check_le(
+        report,
+        "delta ≥ M_v·M_σ",
+        &delta_exact,
+        &qf(c.delta, "delta")?,
+        false,
+    );
     check_le(
         report,
         "delta_max ≤ rho·beta·d",
@@ -561,10 +624,18 @@ mod tests {
         let imin = (0..3).min_by(|&a, &b| d[a].total_cmp(&d[b])).unwrap();
         let mut up = c.clone();
         claims(&mut up).p[imax][imax] *= 1.01;
-        assert!(failed(&up).contains(&"P ≺ c2 I".to_string()), "{:?}", failed(&up));
+        assert!(
+            failed(&up).contains(&"P ≺ c2 I".to_string()),
+            "{:?}",
+            failed(&up)
+        );
         let mut down = c;
         claims(&mut down).p[imin][imin] *= 0.99;
-        assert!(failed(&down).contains(&"c1 I ≺ P".to_string()), "{:?}", failed(&down));
+        assert!(
+            failed(&down).contains(&"c1 I ≺ P".to_string()),
+            "{:?}",
+            failed(&down)
+        );
     }
 
     #[test]
@@ -576,7 +647,11 @@ mod tests {
         assert!(f.iter().all(|s| s.starts_with("vertex ")), "{f:?}");
         let r = verify_certificate(&c).unwrap();
         let first = r.failures().next().unwrap();
-        assert!(first.detail.contains("smallest eigenvalue in ["), "{}", first.detail);
+        assert!(
+            first.detail.contains("smallest eigenvalue in ["),
+            "{}",
+            first.detail
+        );
     }
 
     #[test]
@@ -584,22 +659,35 @@ mod tests {
         let mut c = cert();
         c.param_box.m_sigma = 0.2;
         let f = failed(&c);
-        assert!(f.contains(&"listed vertex matrices are those of the stated gains and box".to_string()));
+        assert!(
+            f.contains(&"listed vertex matrices are those of the stated gains and box".to_string())
+        );
         assert!(f.contains(&"delta ≥ M_v·M_σ".to_string()), "{f:?}");
     }
 
     #[test]
     fn inflated_derived_numbers_are_rejected() {
         for (name, edit) in [
-            ("rho ≤ (c3/c4)·sqrt(c1/c2)", (|l: &mut Lemma1Claims| l.rho *= 1.001) as fn(&mut Lemma1Claims)),
+            (
+                "rho ≤ (c3/c4)·sqrt(c1/c2)",
+                (|l: &mut Lemma1Claims| l.rho *= 1.001) as fn(&mut Lemma1Claims),
+            ),
             ("u_b ≥ M_v·M_σ/(rho·beta)", |l| l.u_b *= 0.999),
-            ("basin_radius ≤ sqrt(c1/c2)·d", |l| l.basin_radius *= 1.001),
-            ("decay_rate ≤ (1 − beta)·c3/(2 c2)", |l| l.decay_rate *= 1.001),
+            ("basin_radius ≤ sqrt(c1/c2)·d", |l| {
+                l.basin_radius *= 1.001
+            }),
+            ("decay_rate ≤ (1 − beta)·c3/(2 c2)", |l| {
+                l.decay_rate *= 1.001
+            }),
             ("c4 ≥ 2 c2", |l| l.c4 *= 0.999),
         ] {
             let mut c = cert();
             edit(claims(&mut c));
-            assert!(failed(&c).contains(&name.to_string()), "{name}: {:?}", failed(&c));
+            assert!(
+                failed(&c).contains(&name.to_string()),
+                "{name}: {:?}",
+                failed(&c)
+            );
         }
     }
 
@@ -607,7 +695,10 @@ mod tests {
     fn false_validity_label_is_rejected() {
         let mut c = cert();
         c.validity = "nonlinear".into();
-        assert_eq!(failed(&c), vec!["validity label of embedding e0".to_string()]);
+        assert_eq!(
+            failed(&c),
+            vec!["validity label of embedding e0".to_string()]
+        );
     }
 
     #[test]
@@ -617,7 +708,10 @@ mod tests {
         assert!(matches!(verify_certificate(&c), Err(VerifyError::Input(_))));
         let mut c = cert();
         c.embedding = "e7".into();
-        assert!(matches!(verify_certificate(&c), Err(VerifyError::Unsupported { .. })));
+        assert!(matches!(
+            verify_certificate(&c),
+            Err(VerifyError::Unsupported { .. })
+        ));
         assert!(matches!(
             Certificate::from_json("{\"schema\": \"slipcert-certificate/9\"}"),
             Err(super::super::file::FormatError::Schema(_))

@@ -6,7 +6,9 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Args;
 
-use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome, Objective};
+use crate::certificate::ellipsoid::{
+    certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome, Objective,
+};
 use crate::certificate::file::CertificateFile;
 use crate::certificate::lemma1::{certify, Infeasibility, Lemma1Config, Lemma1Outcome};
 use crate::certificate::Certificate;
@@ -205,7 +207,8 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
             ..args.model.config()?
         };
         let outcome = if cfg.domain.is_nan() {
-            let (o, d) = crate::certificate::nonlinear::lemma1_e1_best_radius(&gains, &pbox, &cfg, 16)?;
+            let (o, d) =
+                crate::certificate::nonlinear::lemma1_e1_best_radius(&gains, &pbox, &cfg, 16)?;
             if let Some(d) = d {
                 if !args.json {
                     eprintln!("note: Lemma 1 on E1: radius d = {d:.4e} maximizes ρ(d)·d (golden section over [1e-3, 3])");
@@ -232,7 +235,9 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
     }
     if matches!(args.method, Method::Ellipsoid | Method::Both) {
         if args.model.embedding == EmbeddingArg::E1 && args.model.domain.is_some() {
-            anyhow::bail!("--domain applies to Lemma 1; the E1 ellipsoid search finds its own domain");
+            anyhow::bail!(
+                "--domain applies to Lemma 1; the E1 ellipsoid search finds its own domain"
+            );
         }
         let cfg = EllipsoidConfig {
             embedding: args.model.embedding.embedding(),
@@ -260,7 +265,9 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
         })
         .collect();
     let all = certs.len() == found.len();
-    let file = CertificateFile { certificates: certs };
+    let file = CertificateFile {
+        certificates: certs,
+    };
     if let (Some(path), false) = (&args.out, file.certificates.is_empty()) {
         super::io::write_atomic(path, file.to_json().as_bytes())?;
     }
@@ -298,7 +305,11 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
             println!("written to {}", path.display());
         }
     }
-    Ok(if all { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if all {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }
 
 /// Prints the human summary of any certificate.
@@ -411,7 +422,11 @@ pub fn print_summary(cert: &Certificate) {
         "delta = M_v·M_σ = {:.6e}   delta_max = rho·beta·d = {:.6e}   admissible: {}",
         c.delta,
         c.delta_max,
-        if c.admissible { "yes" } else { "no (Lemma 1 does not apply with this d and beta)" }
+        if c.admissible {
+            "yes"
+        } else {
+            "no (Lemma 1 does not apply with this d and beta)"
+        }
     );
     println!("ultimate bound u_b = {:.6e}", c.u_b);
     if !c.admissible {
@@ -420,13 +435,17 @@ pub fn print_summary(cert: &Certificate) {
             c.u_b
         );
     }
-    println!("basin ‖e(t0)‖ < {:.6e}   decay rate gamma = {:.6e}", c.basin_radius, c.decay_rate);
+    println!(
+        "basin ‖e(t0)‖ < {:.6e}   decay rate gamma = {:.6e}",
+        c.basin_radius, c.decay_rate
+    );
     print_solver(cert);
 }
 
 /// Reads a certificate file holding one certificate or a set (shared with `verify`).
 pub fn read_certificates(path: &std::path::Path) -> anyhow::Result<CertificateFile> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     CertificateFile::from_json(&text).with_context(|| format!("{}", path.display()))
 }
 

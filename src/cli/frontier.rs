@@ -98,8 +98,12 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
             None => println!("  no certificate even at M_σ = 0"),
         }
         match f.refuted {
-            Some(r) => println!("  proven impossible from M_σ = {r:.6} (Clarabel infeasibility certificate)"),
-            None if args.method == FrontierMethod::Lemma1 => println!("  no infeasibility proven up to M_σ = {hi}"),
+            Some(r) => println!(
+                "  proven impossible from M_σ = {r:.6} (Clarabel infeasibility certificate)"
+            ),
+            None if args.method == FrontierMethod::Lemma1 => {
+                println!("  no infeasibility proven up to M_σ = {hi}")
+            }
             None => {}
         }
         if let Some(n) = f.not_found {
@@ -110,5 +114,9 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
         }
         println!("  {} probes", f.probes);
     }
-    Ok(if f.certified.is_some() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if f.certified.is_some() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }

@@ -349,7 +349,12 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
         .into_par_iter()
         .map(|(l, b)| box_report(l, b))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let _ = writeln!(s, "  {}: {}", reports[0].label, lemma1_text(&reports[0].lemma1));
+    let _ = writeln!(
+        s,
+        "  {}: {}",
+        reports[0].label,
+        lemma1_text(&reports[0].lemma1)
+    );
     match (frontier.certified, frontier.refuted) {
         (Some(c), Some(r)) => {
             let _ = writeln!(
@@ -363,8 +368,8 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
     }
     let _ = writeln!(
         s,
-        "  {:<24} {:<46} {:<34} {}",
-        "box", "v_ref, |ω_ref|, |σ|", "Lemma 1", "invariant ellipsoid"
+        "  {:<24} {:<46} {:<34} invariant ellipsoid",
+        "box", "v_ref, |ω_ref|, |σ|", "Lemma 1"
     );
     for r in &reports[1..] {
         let b = &r.pbox;

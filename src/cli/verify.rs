@@ -54,16 +54,31 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<ExitCode> {
                 println!("— {m} certificate ({e})");
             }
             for c in &r.checks {
-                println!("{} {}: {}", if c.passed { "ok  " } else { "FAIL" }, c.claim, c.detail);
+                println!(
+                    "{} {}: {}",
+                    if c.passed { "ok  " } else { "FAIL" },
+                    c.claim,
+                    c.detail
+                );
             }
             total += r.checks.len();
             failed += r.failures().count();
         }
         if failed == 0 {
-            println!("{}: valid ({total} claims checked exactly)", args.file.display());
+            println!(
+                "{}: valid ({total} claims checked exactly)",
+                args.file.display()
+            );
         } else {
-            println!("{}: INVALID ({failed} of {total} claims fail)", args.file.display());
+            println!(
+                "{}: INVALID ({failed} of {total} claims fail)",
+                args.file.display()
+            );
         }
     }
-    Ok(if valid { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    Ok(if valid {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }

@@ -97,7 +97,11 @@ impl SymVar {
     /// Scalar variable holding entry `(i, j)` (= entry `(j, i)`).
     #[track_caller]
     pub fn entry(&self, i: usize, j: usize) -> ScalarVar {
-        assert!(i < self.n && j < self.n, "entry ({i}, {j}) of an order-{} matrix", self.n);
+        assert!(
+            i < self.n && j < self.n,
+            "entry ({i}, {j}) of an order-{} matrix",
+            self.n
+        );
         let (i, j) = if i <= j { (i, j) } else { (j, i) };
         ScalarVar(self.offset + upper_index(self.n, i, j))
     }
@@ -201,7 +205,12 @@ impl MatExpr {
     /// Applies the linear map `X ↦ AᵀX + XA` to every coefficient (a Lyapunov operator).
     #[track_caller]
     pub fn lyapunov(mut self, a: &DMatrix<f64>) -> Self {
-        assert_eq!((a.nrows(), a.ncols()), (self.n, self.n), "A must be {0}×{0}", self.n);
+        assert_eq!(
+            (a.nrows(), a.ncols()),
+            (self.n, self.n),
+            "A must be {0}×{0}",
+            self.n
+        );
         let f = |m: &DMatrix<f64>| a.transpose() * m + m * a;
         self.constant = f(&self.constant);
         for m in self.terms.values_mut() {
@@ -214,7 +223,11 @@ impl MatExpr {
     /// zero expression.
     #[track_caller]
     pub fn embed(&self, n: usize, at: usize) -> MatExpr {
-        assert!(at + self.n <= n, "block of order {} at {at} does not fit in {n}", self.n);
+        assert!(
+            at + self.n <= n,
+            "block of order {} at {at} does not fit in {n}",
+            self.n
+        );
         let place = |m: &DMatrix<f64>| {
             let mut out = DMatrix::zeros(n, n);
             out.view_mut((at, at), (self.n, self.n)).copy_from(m);
@@ -250,7 +263,11 @@ impl MatExpr {
     /// (order `n`), `B` of size `n×k` and `Z` of order `k` — the shape of S-procedure LMIs.
     #[track_caller]
     pub fn bordered(&self, top_left: &MatExpr, b: &DMatrix<f64>, z: &MatExpr) -> MatExpr {
-        assert_eq!(top_left.n, self.n, "top-left block must have order {}", self.n);
+        assert_eq!(
+            top_left.n, self.n,
+            "top-left block must have order {}",
+            self.n
+        );
         let n = self.n + z.n;
         top_left
             .embed(n, 0)
@@ -778,15 +795,19 @@ mod tests {
             let c = r.sym(n);
             let mut p = LmiProblem::new();
             let t = p.scalar();
-            p.psd(MatExpr::constant(c.clone()).plus(&MatExpr::scalar_times(
-                t,
-                -DMatrix::identity(n, n),
-            )));
+            p.psd(
+                MatExpr::constant(c.clone())
+                    .plus(&MatExpr::scalar_times(t, -DMatrix::identity(n, n))),
+            );
             p.minimize_term(t, -1.0);
             let out = solve(&p).unwrap();
             assert!(out.status.is_solved(), "n = {n}: {:?}", out.status);
             let lmin = c.symmetric_eigenvalues().min();
-            assert!((out.value(t) - lmin).abs() < 1e-7, "n = {n}: {} vs {lmin}", out.value(t));
+            assert!(
+                (out.value(t) - lmin).abs() < 1e-7,
+                "n = {n}: {} vs {lmin}",
+                out.value(t)
+            );
         }
     }
 
@@ -798,7 +819,9 @@ mod tests {
         let q = DMatrix::from_row_slice(3, 3, &[2.0, 0.3, 0.0, 0.3, 1.0, 0.1, 0.0, 0.1, 0.5]);
         let mut p = LmiProblem::new();
         let x = p.symmetric(3);
-        let lyap = MatExpr::sym(&x).lyapunov(&a).plus(&MatExpr::constant(q.clone()));
+        let lyap = MatExpr::sym(&x)
+            .lyapunov(&a)
+            .plus(&MatExpr::constant(q.clone()));
         p.nsd(lyap);
         for i in 0..3 {
             p.minimize_term(x.entry(i, i), 1.0);
@@ -812,7 +835,10 @@ mod tests {
         let vx = k.lu().solve(&vq).unwrap();
         let xl = DMatrix::from_column_slice(3, 3, vx.as_slice());
         let xs = out.sym_value(&x);
-        assert!((&xs - &xl).abs().max() < 1e-5 * xl.abs().max(), "{xs} vs {xl}");
+        assert!(
+            (&xs - &xl).abs().max() < 1e-5 * xl.abs().max(),
+            "{xs} vs {xl}"
+        );
         assert!((out.objective - xl.trace()).abs() < 1e-6 * xl.trace());
     }
 
@@ -824,18 +850,33 @@ mod tests {
         let mut p = LmiProblem::new();
         let t = p.scalar();
         p.psd(MatExpr::constant(c).plus(&MatExpr::scalar_times(t, -DMatrix::identity(3, 3))));
-        p.psd(MatExpr::scalar_times(t, DMatrix::identity(1, 1)).plus(&MatExpr::identity(1, -(lmin + 1.0))));
+        p.psd(
+            MatExpr::scalar_times(t, DMatrix::identity(1, 1))
+                .plus(&MatExpr::identity(1, -(lmin + 1.0))),
+        );
         let out = solve(&p).unwrap();
-        assert!(matches!(out.status, SdpStatus::PrimalInfeasible { .. }), "{:?}", out.status);
+        assert!(
+            matches!(out.status, SdpStatus::PrimalInfeasible { .. }),
+            "{:?}",
+            out.status
+        );
 
         // an unstable A has no X ⪰ I with AᵀX + XA ⪯ −I
         let a = DMatrix::from_row_slice(3, 3, &[0.1, 1.0, 0.0, -1.0, 0.1, 0.0, 0.0, 0.0, -1.0]);
         let mut p = LmiProblem::new();
         let x = p.symmetric(3);
         p.psd(MatExpr::sym(&x).plus(&MatExpr::identity(3, -1.0)));
-        p.nsd(MatExpr::sym(&x).lyapunov(&a).plus(&MatExpr::identity(3, 1.0)));
+        p.nsd(
+            MatExpr::sym(&x)
+                .lyapunov(&a)
+                .plus(&MatExpr::identity(3, 1.0)),
+        );
         let out = solve(&p).unwrap();
-        assert!(matches!(out.status, SdpStatus::PrimalInfeasible { .. }), "{:?}", out.status);
+        assert!(
+            matches!(out.status, SdpStatus::PrimalInfeasible { .. }),
+            "{:?}",
+            out.status
+        );
     }
 
     #[test]
@@ -859,10 +900,10 @@ mod tests {
                 + DMatrix::identity(3, 3) * shift;
             let mut p = LmiProblem::new();
             let t = p.scalar();
-            p.psd(MatExpr::constant(c.clone()).plus(&MatExpr::scalar_times(
-                t,
-                -DMatrix::identity(3, 3),
-            )));
+            p.psd(
+                MatExpr::constant(c.clone())
+                    .plus(&MatExpr::scalar_times(t, -DMatrix::identity(3, 3))),
+            );
             p.minimize_term(t, -1.0);
             (p, t, c.symmetric_eigenvalues().min())
         };
@@ -878,18 +919,34 @@ mod tests {
         let mut p2 = LmiProblem::new();
         let t2 = p2.scalar();
         p2.psd(MatExpr::scalar_times(t2, DMatrix::identity(2, 2)));
-        assert!(matches!(s.update(&p2.compile().unwrap()), Err(LmiError::StructureChanged(_))));
+        assert!(matches!(
+            s.update(&p2.compile().unwrap()),
+            Err(LmiError::StructureChanged(_))
+        ));
     }
 
     #[test]
     fn non_symmetric_and_non_finite_data_are_errors() {
         let mut p = LmiProblem::new();
         let t = p.scalar();
-        p.psd(MatExpr::scalar_times(t, DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 0.0, 1.0])));
-        assert!(matches!(p.compile(), Err(LmiError::NotSymmetric { constraint: 0, row: 0, col: 1 })));
+        p.psd(MatExpr::scalar_times(
+            t,
+            DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 0.0, 1.0]),
+        ));
+        assert!(matches!(
+            p.compile(),
+            Err(LmiError::NotSymmetric {
+                constraint: 0,
+                row: 0,
+                col: 1
+            })
+        ));
         let mut p = LmiProblem::new();
         let t = p.scalar();
-        p.psd(MatExpr::scalar_times(t, DMatrix::from_element(1, 1, f64::NAN)));
+        p.psd(MatExpr::scalar_times(
+            t,
+            DMatrix::from_element(1, 1, f64::NAN),
+        ));
         assert!(matches!(p.compile(), Err(LmiError::NotFinite { .. })));
     }
 }

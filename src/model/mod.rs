@@ -310,7 +310,21 @@ mod tests {
         let c = b.corners();
         assert_eq!(c.len(), 8);
         assert!(c.iter().all(|t| b.contains(t)));
-        assert_eq!(c[0], Theta { v_ref: 0.1, omega_ref: -0.7, sigma: -0.1 });
-        assert_eq!(c[7], Theta { v_ref: 0.6, omega_ref: 0.7, sigma: 0.1 });
+        assert_eq!(
+            c[0],
+            Theta {
+                v_ref: 0.1,
+                omega_ref: -0.7,
+                sigma: -0.1
+            }
+        );
+        assert_eq!(
+            c[7],
+            Theta {
+                v_ref: 0.6,
+                omega_ref: 0.7,
+                sigma: 0.1
+            }
+        );
     }
 }

@@ -35,7 +35,9 @@ fn repo() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-const SMALL_BOX: &[&str] = &["--mu", "0.1", "--mv", "0.6", "--momega", "0.7", "--msigma", "0.1"];
+const SMALL_BOX: &[&str] = &[
+    "--mu", "0.1", "--mv", "0.6", "--momega", "0.7", "--msigma", "0.1",
+];
 
 #[test]
 fn paper_box_has_no_certificate_exit_1_with_evidence() {
@@ -57,9 +59,30 @@ fn small_box_certificate_has_the_documented_keys_and_verifies() {
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     for key in [
-        "schema", "tool_version", "controller", "gains", "box", "embedding", "validity", "domain", "beta", "p",
-        "c1", "c2", "c3", "c4", "rho", "delta", "delta_max", "admissible", "u_b", "basin_radius",
-        "decay_rate", "vertices", "margins", "solver",
+        "schema",
+        "tool_version",
+        "controller",
+        "gains",
+        "box",
+        "embedding",
+        "validity",
+        "domain",
+        "beta",
+        "p",
+        "c1",
+        "c2",
+        "c3",
+        "c4",
+        "rho",
+        "delta",
+        "delta_max",
+        "admissible",
+        "u_b",
+        "basin_radius",
+        "decay_rate",
+        "vertices",
+        "margins",
+        "solver",
     ] {
         assert!(v.get(key).is_some(), "missing key {key}");
     }
@@ -74,7 +97,8 @@ fn small_box_certificate_has_the_documented_keys_and_verifies() {
         assert!(v["solver"].get(k).is_some(), "solver.{k}");
     }
     // the file and stdout hold the same certificate
-    let file: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
     assert_eq!(file, v);
     let o = run(&["verify", f.to_str().unwrap()]);
     assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
@@ -94,8 +118,14 @@ fn reproducible_output_is_byte_identical() {
 }
 
 /// Edits one value of a certificate file through serde_json and returns the new path.
-fn edited(src: &Path, dir: &Path, name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> PathBuf {
-    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(src).unwrap()).unwrap();
+fn edited(
+    src: &Path,
+    dir: &Path,
+    name: &str,
+    edit: impl FnOnce(&mut serde_json::Value),
+) -> PathBuf {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(src).unwrap()).unwrap();
     edit(&mut v);
     let p = dir.join(name);
     std::fs::write(&p, serde_json::to_string_pretty(&v).unwrap()).unwrap();
@@ -130,7 +160,14 @@ fn verify_rejects_tampered_certificates_with_exit_1() {
     ];
     for (path, what) in cases {
         let o = run(&["verify", path.to_str().unwrap()]);
-        assert_eq!(code(&o), 1, "{}: {}{}", path.display(), stdout(&o), stderr(&o));
+        assert_eq!(
+            code(&o),
+            1,
+            "{}: {}{}",
+            path.display(),
+            stdout(&o),
+            stderr(&o)
+        );
         let out = stdout(&o);
         assert!(out.contains("FAIL") && out.contains(what), "{what}: {out}");
         assert!(out.contains("INVALID"));
@@ -143,7 +180,9 @@ fn verify_malformed_files_exit_2_with_one_line() {
     let src = repo().join("certificates/e0-lemma1-mv0.6-msigma0.1.json");
     let garbage = d.join("garbage.json");
     std::fs::write(&garbage, "{ not json").unwrap();
-    let schema = edited(&src, &d, "schema.json", |v| v["schema"] = "slipcert-certificate/99".into());
+    let schema = edited(&src, &d, "schema.json", |v| {
+        v["schema"] = "slipcert-certificate/99".into()
+    });
     let missing = edited(&src, &d, "missing.json", |v| {
         v.as_object_mut().unwrap().remove("c3");
     });
@@ -186,12 +225,30 @@ fn bad_certify_input_exits_2_with_one_line_and_writes_nothing() {
     let out = d.join("never.json");
     let o_s = out.to_str().unwrap();
     let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["certify", "--k1", "0"], "k1 = 0 violates the rule k1 > 0"),
-        (vec!["certify", "--k3", "nan"], "k3 = NaN is not a finite number"),
-        (vec!["certify", "--mu", "0.7", "--mv", "0.6"], "0 < mu <= m_v"),
-        (vec!["certify", "--msigma", "-0.1"], "m_sigma = -0.1 violates the rule m_sigma >= 0"),
-        (vec!["certify", "--momega", "inf"], "m_omega = inf is not a finite number"),
-        (vec!["certify", "--beta", "1.5", "--out", o_s], "beta = 1.5 violates the rule 0 < beta < 1"),
+        (
+            vec!["certify", "--k1", "0"],
+            "k1 = 0 violates the rule k1 > 0",
+        ),
+        (
+            vec!["certify", "--k3", "nan"],
+            "k3 = NaN is not a finite number",
+        ),
+        (
+            vec!["certify", "--mu", "0.7", "--mv", "0.6"],
+            "0 < mu <= m_v",
+        ),
+        (
+            vec!["certify", "--msigma", "-0.1"],
+            "m_sigma = -0.1 violates the rule m_sigma >= 0",
+        ),
+        (
+            vec!["certify", "--momega", "inf"],
+            "m_omega = inf is not a finite number",
+        ),
+        (
+            vec!["certify", "--beta", "1.5", "--out", o_s],
+            "beta = 1.5 violates the rule 0 < beta < 1",
+        ),
         (vec!["certify", "--frobnicate"], "--frobnicate"),
         (vec!["certify", "--k2", "lots"], "invalid value 'lots'"),
     ];
@@ -208,7 +265,11 @@ fn bad_certify_input_exits_2_with_one_line_and_writes_nothing() {
     assert_eq!(code(&o), 2);
     assert!(stderr(&o).contains("cannot write /nonexistent-dir-slipcert/c.json"));
     assert!(!out.exists());
-    assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0, "nothing half-written");
+    assert_eq!(
+        std::fs::read_dir(&d).unwrap().count(),
+        0,
+        "nothing half-written"
+    );
 }
 
 #[test]
