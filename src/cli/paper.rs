@@ -237,9 +237,10 @@ struct BoxReport {
     pbox: crate::model::ParamBox,
     lemma1: crate::certificate::Lemma1Outcome,
     ellipsoid: Option<crate::certificate::ellipsoid::EllipsoidOutcome>,
+    nonlinear: Option<crate::certificate::ellipsoid::EllipsoidOutcome>,
 }
 
-fn box_report(label: String, pbox: crate::model::ParamBox) -> anyhow::Result<BoxReport> {
+fn box_report(label: String, pbox: crate::model::ParamBox, with_e1: bool) -> anyhow::Result<BoxReport> {
     use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig};
     use crate::certificate::{certify, Lemma1Config};
     let gains = crate::model::Gains::PAPER;
@@ -266,11 +267,30 @@ fn box_report(label: String, pbox: crate::model::ParamBox) -> anyhow::Result<Box
     } else {
         None
     };
+    // the nonlinear (E1) ellipsoid needs an E0 one to start from
+    let has_e0 = matches!(
+        ellipsoid,
+        Some(crate::certificate::ellipsoid::EllipsoidOutcome::Certified(_))
+    );
+    let nonlinear = if has_e0 && with_e1 {
+        Some(certify_ellipsoid(
+            &gains,
+            &pbox,
+            &EllipsoidConfig {
+                embedding: crate::embedding::Embedding::E1,
+                record_time: false,
+                ..EllipsoidConfig::default()
+            },
+        )?)
+    } else {
+        None
+    };
     Ok(BoxReport {
         label,
         pbox,
         lemma1,
         ellipsoid,
+        nonlinear,
     })
 }
 
@@ -290,6 +310,9 @@ fn ellipsoid_text(o: &Option<crate::certificate::ellipsoid::EllipsoidOutcome>) -
     use crate::certificate::ellipsoid::EllipsoidOutcome as E;
     match o {
         None => "—".to_string(),
+        Some(E::NotFound { reason }) if reason.contains("FAILED: the heading extent") => {
+            "none: no self-consistent domain below |e3| < π".to_string()
+        }
         Some(E::Certified(c)) => {
             let c = c.ellipsoid_claims().expect("ellipsoid");
             format!(
@@ -311,21 +334,10 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "Certificates (embedding E0 = linearization at e = 0: every result below is LOCAL, exactly verified)"
+        "Certificates (all exactly verified). Lemma 1 and the first ellipsoid are on E0 = the linearization at e = 0:\n  LOCAL results. The last column is the E1 ellipsoid: it holds for the nonlinear robot (from its basin)."
     );
     let paper = ParamBox::paper();
-    let frontier = crate::analysis::frontier::largest_m_sigma(
-        &crate::model::Gains::PAPER,
-        &paper,
-        &crate::certificate::Lemma1Config {
-            record_time: false,
-            kappa_steps: 6,
-            ..crate::certificate::Lemma1Config::default()
-        },
-        paper.m_sigma(),
-        1e-3,
-    )?;
-    let mut jobs: Vec<(String, ParamBox)> = vec![(
+    let mut jobs: Vec<(String, ParamBox, bool)> = vec![(
         format!(
             "paper box: v_ref ∈ [{}, {:.4}], |ω_ref| ≤ {}, |σ| ≤ {}",
             paper.mu(),
@@ -334,21 +346,44 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
             paper.m_sigma()
         ),
         paper,
+        false,
     )];
     for run in runs {
-        if let Some(b) = run.config.param_box()? {
-            jobs.push((format!("{} whole run", run.scenario.name()), b));
+        let whole = run.config.param_box()?;
+        let steady = steady_box(run)?;
+        if let Some(b) = whole {
+            // the E1 column only for the straight-line boxes (the (18) box has a nonlinear
+            // certificate only below M_σ ≈ 0.003: see the frontier)
+            let straight = b.mu() == b.m_v() && b.m_omega() == 0.0;
+            jobs.push((format!("{} whole run", run.scenario.name()), b, straight));
         }
-        if let Some(b) = steady_box(run)? {
-            if Some(b) != run.config.param_box()? {
-                jobs.push((format!("{} steady (t ≥ 50 s)", run.scenario.name()), b));
+        if let Some(b) = steady {
+            if steady != whole {
+                jobs.push((format!("{} steady (t ≥ 50 s)", run.scenario.name()), b, true));
             }
         }
     }
-    let reports = jobs
-        .into_par_iter()
-        .map(|(l, b)| box_report(l, b))
-        .collect::<anyhow::Result<Vec<_>>>()?;
+    let (frontier, reports) = rayon::join(
+        || {
+            crate::analysis::frontier::largest_m_sigma(
+                &crate::model::Gains::PAPER,
+                &paper,
+                &crate::certificate::Lemma1Config {
+                    record_time: false,
+                    kappa_steps: 6,
+                    ..crate::certificate::Lemma1Config::default()
+                },
+                paper.m_sigma(),
+                1e-3,
+            )
+        },
+        || {
+            jobs.into_par_iter()
+                .map(|(l, b, e1)| box_report(l, b, e1))
+                .collect::<anyhow::Result<Vec<_>>>()
+        },
+    );
+    let (frontier, reports) = (frontier?, reports?);
     let _ = writeln!(
         s,
         "  {}: {}",
@@ -368,7 +403,7 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
     }
     let _ = writeln!(
         s,
-        "  {:<24} {:<46} {:<34} invariant ellipsoid",
+        "  {:<24} {:<46} {:<34} invariant ellipsoid (E0, local) | nonlinear ellipsoid (E1)",
         "box", "v_ref, |ω_ref|, |σ|", "Lemma 1"
     );
     for r in &reports[1..] {
@@ -385,7 +420,7 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
                 b.m_sigma()
             ),
             lemma1_text(&r.lemma1),
-            ellipsoid_text(&r.ellipsoid)
+            format!("{} | {}", ellipsoid_text(&r.ellipsoid), ellipsoid_text(&r.nonlinear))
         );
     }
     let _ = writeln!(s, "  simulated steady state (window [770, 800] s):");
@@ -412,7 +447,7 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
     }
     let _ = writeln!(
         s,
-        "  (no CQLF ⇒ no invariant ellipsoid either: its LMI implies AᵀP + PA ≺ −αP)\n  note: the E0 bounds speak about the linearization; e1 of II and V lies outside their e1 bound because the\n  nonlinear v_ref (cos e3 − 1) term drives e1, which the linearization never does (see `slipcert certify --embedding e1`)."
+        "  (no CQLF ⇒ no invariant ellipsoid either: its LMI implies AᵀP + PA ≺ −αP)\n  note: the E0 bounds speak about the linearization; e1 of II and V lies outside their e1 bound because the\n  nonlinear v_ref (cos e3 − 1) term drives e1, which the linearization never does. Nonlinear certificates exist\n  for the straight lines up to M_σ ≈ 0.056 (0.6 m/s) and 0.149 (0.3 m/s): `slipcert frontier --embedding e1 --method ellipsoid`."
     );
     Ok(s)
 }
