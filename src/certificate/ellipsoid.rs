@@ -521,7 +521,7 @@ pub(crate) fn export(
     what: &Exported,
     solver: super::file::SolverInfo,
 ) -> EllipsoidOutcome {
-    use super::file::{Claims, Domain, EllipsoidClaims, Level, UnboundedLabel};
+    use super::file::{rows, Claims, Domain, EllipsoidClaims, Level, UnboundedLabel};
     let up = |x: f64| x * (1.0 + 1e-9);
     let mut m = 1e-7;
     let mut last = String::new();
@@ -577,12 +577,4 @@ pub(crate) fn export(
     EllipsoidOutcome::Inconclusive {
         reason: format!("no backed-off ellipsoid passed the exact check ({last})"),
     }
-}
-
-fn rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
-    [
-        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
-        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
-        [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
-    ]
 }

@@ -282,90 +282,17 @@ pub struct Certificate {
     pub solver: SolverInfo,
 }
 
-/// Inputs of [`Certificate::lemma1`]: the claims without the informational margin struct.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Lemma1Data {
-    /// See [`Lemma1Claims::domain`].
-    pub domain: Domain,
-    /// See [`Lemma1Claims::beta`].
-    pub beta: f64,
-    /// See [`Lemma1Claims::p`].
-    pub p: [[f64; 3]; 3],
-    /// See [`Lemma1Claims::c1`].
-    pub c1: f64,
-    /// See [`Lemma1Claims::c2`].
-    pub c2: f64,
-    /// See [`Lemma1Claims::c3`].
-    pub c3: f64,
-    /// See [`Lemma1Claims::c4`].
-    pub c4: f64,
-    /// See [`Lemma1Claims::rho`].
-    pub rho: f64,
-    /// See [`Lemma1Claims::delta`].
-    pub delta: f64,
-    /// See [`Lemma1Claims::delta_max`].
-    pub delta_max: f64,
-    /// See [`Lemma1Claims::admissible`].
-    pub admissible: bool,
-    /// See [`Lemma1Claims::u_b`].
-    pub u_b: f64,
-    /// See [`Lemma1Claims::basin_radius`].
-    pub basin_radius: f64,
-    /// See [`Lemma1Claims::decay_rate`].
-    pub decay_rate: f64,
-    /// See [`Lemma1Claims::vertices`].
-    pub vertices: Vec<[[f64; 3]; 3]>,
-    /// See [`Margins::backoff`].
-    pub backoff: f64,
-    /// See [`Margins::p_eigenvalues`].
-    pub p_eigenvalue_margins: [f64; 2],
-    /// See [`Margins::lmi`].
-    pub lmi_margins: Vec<f64>,
-    /// See [`Lemma1Claims::model`].
-    pub model: Option<E1Model>,
+/// The rows of a 3×3 matrix, as stored in certificates.
+pub fn rows(m: &nalgebra::Matrix3<f64>) -> [[f64; 3]; 3] {
+    [
+        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
+        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
+        [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
+    ]
 }
 
 impl Certificate {
-    /// Assembles a Lemma 1 certificate.
-    pub fn lemma1(
-        gains: &Gains,
-        pbox: &ParamBox,
-        embedding: Embedding,
-        d: Lemma1Data,
-        solver: SolverInfo,
-    ) -> Self {
-        Self::header(
-            gains,
-            pbox,
-            embedding,
-            Claims::Lemma1(Lemma1Claims {
-                domain: d.domain,
-                beta: d.beta,
-                p: d.p,
-                c1: d.c1,
-                c2: d.c2,
-                c3: d.c3,
-                c4: d.c4,
-                rho: d.rho,
-                delta: d.delta,
-                delta_max: d.delta_max,
-                admissible: d.admissible,
-                u_b: d.u_b,
-                basin_radius: d.basin_radius,
-                decay_rate: d.decay_rate,
-                vertices: d.vertices,
-                margins: Margins {
-                    backoff: d.backoff,
-                    p_eigenvalues: d.p_eigenvalue_margins,
-                    lmi: d.lmi_margins,
-                },
-                model: d.model,
-            }),
-            solver,
-        )
-    }
-
-    /// Common header of a certificate made by this version.
+    /// Common header of a certificate made by this version, around its claims.
     pub fn header(
         gains: &Gains,
         pbox: &ParamBox,

@@ -21,7 +21,7 @@ use crate::embedding::{e0_vertices, Embedding};
 use crate::lmi::{LmiError, LmiProblem, MatExpr, SdpOutcome, SdpSolver, SdpStatus, SymVar};
 use crate::model::{Gains, ParamBox};
 
-use super::file::{Certificate, Domain, Lemma1Data, SolverInfo};
+use super::file::{rows, Certificate, Claims, Domain, Lemma1Claims, Margins, SolverInfo};
 
 /// Relative flatness of ρ over the last four κ probes at which the κ search stops.
 pub const KAPPA_FLAT: f64 = 1e-5;
@@ -436,11 +436,11 @@ fn export(
         .iter()
         .map(|a| (-(a.transpose() * p + p * a)).symmetric_eigenvalues().min() - c3)
         .collect();
-    Some(Certificate::lemma1(
+    Some(Certificate::header(
         gains,
         pbox,
         cfg.embedding,
-        Lemma1Data {
+        Claims::Lemma1(Lemma1Claims {
             domain: vm.domain,
             beta,
             p: rows(p),
@@ -451,26 +451,20 @@ fn export(
             rho,
             delta,
             delta_max,
-            admissible: pbox.delta() < delta_max,
+            admissible: delta < delta_max,
             u_b,
             basin_radius,
             decay_rate,
             vertices: verts.iter().map(rows).collect(),
-            backoff: margin,
-            p_eigenvalue_margins: [l1 - c1, c2 - l2],
-            lmi_margins,
+            margins: Margins {
+                backoff: margin,
+                p_eigenvalues: [l1 - c1, c2 - l2],
+                lmi: lmi_margins,
+            },
             model: vm.model.clone(),
-        },
+        }),
         solver.clone(),
     ))
-}
-
-fn rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
-    [
-        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
-        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
-        [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
-    ]
 }
 
 /// Summarizes Clarabel's infeasibility ray for the existence problem.

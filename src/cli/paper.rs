@@ -240,7 +240,11 @@ struct BoxReport {
     nonlinear: Option<crate::certificate::ellipsoid::EllipsoidOutcome>,
 }
 
-fn box_report(label: String, pbox: crate::model::ParamBox, with_e1: bool) -> anyhow::Result<BoxReport> {
+fn box_report(
+    label: String,
+    pbox: crate::model::ParamBox,
+    with_e1: bool,
+) -> anyhow::Result<BoxReport> {
     use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig};
     use crate::certificate::{certify, Lemma1Config};
     let gains = crate::model::Gains::PAPER;
@@ -270,7 +274,9 @@ fn box_report(label: String, pbox: crate::model::ParamBox, with_e1: bool) -> any
     // the nonlinear (E1) ellipsoid needs an E0 one to start from
     let has_e0 = matches!(
         ellipsoid,
-        Some(crate::certificate::ellipsoid::EllipsoidOutcome::Certified(_))
+        Some(crate::certificate::ellipsoid::EllipsoidOutcome::Certified(
+            _
+        ))
     );
     let nonlinear = if has_e0 && with_e1 {
         Some(certify_ellipsoid(
@@ -359,7 +365,11 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
         }
         if let Some(b) = steady {
             if steady != whole {
-                jobs.push((format!("{} steady (t ≥ 50 s)", run.scenario.name()), b, true));
+                jobs.push((
+                    format!("{} steady (t ≥ 50 s)", run.scenario.name()),
+                    b,
+                    true,
+                ));
             }
         }
     }
@@ -420,7 +430,11 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
                 b.m_sigma()
             ),
             lemma1_text(&r.lemma1),
-            format!("{} | {}", ellipsoid_text(&r.ellipsoid), ellipsoid_text(&r.nonlinear))
+            format!(
+                "{} | {}",
+                ellipsoid_text(&r.ellipsoid),
+                ellipsoid_text(&r.nonlinear)
+            )
         );
     }
     let _ = writeln!(s, "  simulated steady state (window [770, 800] s):");
