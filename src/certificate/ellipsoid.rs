@@ -293,33 +293,19 @@ pub fn search_with(
         Some((l, h)) => (l.max(amax * 1e-6).min(top), h.min(top)),
         None => (amax * 1e-3, top),
     };
-    let (mut lo, mut hi) = (a_lo.ln(), a_hi.ln().max(a_lo.ln()));
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let mut x1 = hi - g * (hi - lo);
-    let mut x2 = lo + g * (hi - lo);
-    let mut f1 = eval(x1, &mut best)?;
-    let mut f2 = eval(x2, &mut best)?;
-    for _ in 2..steps {
-        if f1 <= f2 {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - g * (hi - lo);
-            f1 = eval(x1, &mut best)?;
-        } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + g * (hi - lo);
-            f2 = eval(x2, &mut best)?;
-        }
-        // stop once both interior values are within BOUND_FLAT of the best: the bound is
-        // certified whatever α is, so more digits of the optimum buy nothing
-        let b = best.as_ref().map_or(f64::INFINITY, |x| x.bound);
-        if (hi - lo) < 1e-4 || (f1.max(f2) - b) <= BOUND_FLAT * b {
-            break;
-        }
-    }
+    // minimize the bound over log α (maximize its negative); stop once both interior values
+    // are within BOUND_FLAT of the best: the bound is certified whatever α is, so more digits
+    // of the optimum buy nothing
+    super::golden::maximize(
+        (a_lo.ln(), a_hi.ln().max(a_lo.ln())),
+        steps,
+        |log_a| eval(log_a, &mut best).map(|b| -b),
+        |p| {
+            let b = p.values.iter().fold(f64::NEG_INFINITY, |a, &x| a.max(x));
+            let worst = p.interior.0.min(p.interior.1);
+            (p.bracket.1 - p.bracket.0) < 1e-4 || (b - worst) <= BOUND_FLAT * (-b)
+        },
+    )?;
     Ok(match best {
         Some(mut b) => {
             b.solves = solves;

@@ -330,43 +330,22 @@ pub fn certify(
         }
         Ok(rho)
     };
-    let (mut lo, mut hi) = (0.0f64, kappa0.max(1.0).ln() + 1e3f64.ln());
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let mut x1 = hi - g * (hi - lo);
-    let mut x2 = lo + g * (hi - lo);
-    let mut f1 = eval(x1, &mut best)?;
-    let mut f2 = eval(x2, &mut best)?;
-    let mut recent = vec![f1, f2];
-    for _ in 2..cfg.kappa_steps {
-        // ρ(κ) is flat once P ⪯ κI stops binding: stop when the last four values agree to
-        // `KAPPA_FLAT` (relative) — more digits of ρ buy nothing, it is certified anyway.
-        if recent.len() >= 4 {
-            let last = &recent[recent.len() - 4..];
+    // ρ(κ) is flat once P ⪯ κI stops binding: stop when the last four values agree to
+    // `KAPPA_FLAT` (relative) — more digits of ρ buy nothing, it is certified anyway.
+    super::golden::maximize(
+        (0.0, kappa0.max(1.0).ln() + 1e3f64.ln()),
+        cfg.kappa_steps,
+        |log_k| eval(log_k, &mut best),
+        |p| {
+            let last = &p.values[p.values.len().saturating_sub(4)..];
             let (mn, mx) = last
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
                     (a.min(x), b.max(x))
                 });
-            if mn.is_finite() && mx - mn <= KAPPA_FLAT * mx.abs() {
-                break;
-            }
-        }
-        if f1 >= f2 {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - g * (hi - lo);
-            f1 = eval(x1, &mut best)?;
-            recent.push(f1);
-        } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + g * (hi - lo);
-            f2 = eval(x2, &mut best)?;
-            recent.push(f2);
-        }
-    }
+            last.len() == 4 && mn.is_finite() && mx - mn <= KAPPA_FLAT * mx.abs()
+        },
+    )?;
     solves += ks.solves;
     iterations += ks.iterations;
     time_s += ks.time_s;

@@ -10,6 +10,7 @@
 pub mod ellipsoid;
 pub mod exact;
 pub mod file;
+pub mod golden;
 pub mod lemma1;
 pub mod nonlinear;
 pub mod verify;

@@ -444,27 +444,7 @@ pub fn lemma1_e1_best_radius(
         }
         Ok(score)
     };
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut lo, mut hi) = (1e-3f64.ln(), 3.0f64.ln());
-    let mut x1 = hi - g * (hi - lo);
-    let mut x2 = lo + g * (hi - lo);
-    let mut f1 = eval(x1)?;
-    let mut f2 = eval(x2)?;
-    for _ in 2..steps {
-        if f1 >= f2 {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - g * (hi - lo);
-            f1 = eval(x1)?;
-        } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + g * (hi - lo);
-            f2 = eval(x2)?;
-        }
-    }
+    super::golden::maximize((1e-3f64.ln(), 3.0f64.ln()), steps, &mut eval, |_| false)?;
     Ok(match best {
         Some((_, d, out)) => (out, Some(d)),
         None => (
