@@ -673,3 +673,38 @@ mod issue4_tests {
         }
     }
 }
+
+#[cfg(test)]
+mod lemma1_e1_tests {
+    use super::*;
+    use crate::certificate::verify::verify;
+    use crate::certificate::{Lemma1Config, Lemma1Outcome};
+
+    /// Lemma 1 on E1: a verified nonlinear certificate; with the radius maximizing ρ(d)·d it
+    /// admits a small slip (δ = 6e-4 < sup ρ(d) d ≈ 2.4e-3) but, as the E0 bound
+    /// sup ρ(d)d < π ρ_E0 predicts, not the 0.05 of the ellipsoid example.
+    #[test]
+    fn lemma1_on_e1_certifies_small_slip_only() {
+        let cfg = Lemma1Config {
+            record_time: false,
+            ..Lemma1Config::default()
+        };
+        let small = ParamBox::new(0.6, 0.6, 0.0, 0.001).unwrap();
+        let (out, d) = lemma1_e1_best_radius(&Gains::PAPER, &small, &cfg, 14).unwrap();
+        let Lemma1Outcome::Certified(c) = out else {
+            panic!("{out:?}")
+        };
+        let d = d.unwrap();
+        assert_eq!(c.validity, "nonlinear");
+        assert!(verify(&c).is_valid(), "{:?}", verify(&c).first_failure());
+        let l = c.lemma1_claims().unwrap();
+        assert!(l.admissible, "rho d = {} vs delta {}", l.rho * d, l.delta);
+        assert!(l.rho * d > 1e-3 && l.rho * d < 0.03, "{}", l.rho * d);
+        // the ρ(d)·d of the E1 model never reaches δ = M_v·M_σ = 0.03
+        let big = ParamBox::new(0.6, 0.6, 0.0, 0.05).unwrap();
+        let (out, _) = lemma1_e1_best_radius(&Gains::PAPER, &big, &cfg, 14).unwrap();
+        if let Lemma1Outcome::Certified(c) = out {
+            assert!(!c.lemma1_claims().unwrap().admissible);
+        }
+    }
+}
