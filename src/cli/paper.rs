@@ -420,7 +420,7 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
         let b = &r.pbox;
         let _ = writeln!(
             s,
-            "  {:<24} {:<46} {:<34} {}",
+            "  {:<24} {:<46} {:<34} {} | {}",
             r.label,
             format!(
                 "[{:.3}, {:.4}], {:.3}, {:.3}",
@@ -430,11 +430,8 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
                 b.m_sigma()
             ),
             lemma1_text(&r.lemma1),
-            format!(
-                "{} | {}",
-                ellipsoid_text(&r.ellipsoid),
-                ellipsoid_text(&r.nonlinear)
-            )
+            ellipsoid_text(&r.ellipsoid),
+            ellipsoid_text(&r.nonlinear)
         );
     }
     let _ = writeln!(s, "  simulated steady state (window [770, 800] s):");
