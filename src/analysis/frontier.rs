@@ -87,7 +87,11 @@ mod tests {
     #[test]
     fn brackets_a_threshold() {
         let f = bisect(0.0, 1.0, 1e-6, |x| {
-            Ok::<_, ()>(if x <= 0.3 { Probe::Certified } else { Probe::Refuted })
+            Ok::<_, ()>(if x <= 0.3 {
+                Probe::Certified
+            } else {
+                Probe::Refuted
+            })
         })
         .unwrap();
         let (c, r) = (f.certified.unwrap(), f.refuted.unwrap());
@@ -97,7 +101,11 @@ mod tests {
     #[test]
     fn inconclusive_is_listed_not_refuted() {
         let f = bisect(0.0, 1.0, 1e-3, |x| {
-            Ok::<_, ()>(if x <= 0.5 { Probe::Certified } else { Probe::Inconclusive })
+            Ok::<_, ()>(if x <= 0.5 {
+                Probe::Certified
+            } else {
+                Probe::Inconclusive
+            })
         })
         .unwrap();
         assert_eq!(f.refuted, None);
@@ -161,7 +169,10 @@ mod frontier_tests {
         };
         let f = largest_m_sigma(&Gains::PAPER, &b, &cfg, 1.0, 1e-3).unwrap();
         let (c, r) = (f.certified.unwrap(), f.refuted.unwrap());
-        println!("paper box, E0 CQLF: largest M_sigma in [{c:.5}, {r:.5}] ({} probes)", f.probes);
+        println!(
+            "paper box, E0 CQLF: largest M_sigma in [{c:.5}, {r:.5}] ({} probes)",
+            f.probes
+        );
         assert!(f.inconclusive.is_empty(), "{:?}", f.inconclusive);
         assert!(c < r && r - c <= 1e-3);
         assert!(c > 0.0 && r < 1.0);

@@ -2,6 +2,8 @@
 //!
 //! - [`equilibrium`]: equilibria on a straight reference with constant slip, their Jacobian,
 //!   eigenvalues and stability (DESIGN.md §8).
+//! - [`falsify`]: adversarial simulations that try to break a certificate's bounds.
 
 pub mod equilibrium;
+pub mod falsify;
 pub mod frontier;

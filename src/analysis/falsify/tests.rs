@@ -1,0 +1,408 @@
+use super::*;
+use crate::analysis::equilibrium::straight_line;
+use crate::certificate::file::CertificateFile;
+use crate::model::{error_rhs, Theta};
+
+const STRAIGHT_06: &str =
+    include_str!("../../../certificates/e0-both-straight-v0.6-msigma0.1.json");
+
+/// The E0 ellipsoid guarantee of the straight box v_ref = 0.6, M_σ = 0.1.
+fn ellipsoid_06() -> Guarantee {
+    let f = CertificateFile::from_json(STRAIGHT_06).unwrap();
+    f.certificates
+        .iter()
+        .find(|c| c.method() == "ellipsoid")
+        .unwrap()
+        .guarantee()
+}
+
+fn lemma1_06() -> Guarantee {
+    let f = CertificateFile::from_json(STRAIGHT_06).unwrap();
+    f.certificates
+        .iter()
+        .find(|c| c.method() == "lemma1")
+        .unwrap()
+        .guarantee()
+}
+
+fn quick(trials: usize, t_end: f64) -> FalsifyConfig {
+    FalsifyConfig {
+        trials,
+        t_end,
+        late_window: 10.0,
+        ..FalsifyConfig::default()
+    }
+}
+
+fn no_progress() {}
+
+#[test]
+fn postures_invert_the_error_map() {
+    for k in 0..200u64 {
+        let e = [
+            3.0 * (unit(7, 3 * k) - 0.5),
+            3.0 * (unit(7, 3 * k + 1) - 0.5),
+            12.0 * (unit(7, 3 * k + 2) - 0.5),
+        ];
+        let (q_ref, q_pos) = postures_for_error(&e);
+        assert_eq!(q_ref, [0.0; 3]);
+        let back = posture_error(&q_ref, &q_pos);
+        for i in 0..3 {
+            assert!(
+                (back[i] - e[i]).abs() <= 1e-15 * (1.0 + e[i].abs()),
+                "{e:?} -> {back:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn worst_sigma_maximizes_the_growth_of_v() {
+    let g = ellipsoid_06();
+    let p = Matrix3::from_fn(|i, j| g.p[i][j]);
+    let gains = Gains::PAPER;
+    let m = 0.3;
+    let mut decisive = 0;
+    for k in 0..500u64 {
+        let e = Vector3::new(
+            0.4 * (unit(11, 4 * k) - 0.5),
+            0.6 * (unit(11, 4 * k + 1) - 0.5),
+            2.0 * (unit(11, 4 * k + 2) - 0.5),
+        );
+        let v_ref = 0.1 + unit(11, 4 * k + 3);
+        let vdot = |sigma: f64| {
+            let th = Theta {
+                v_ref,
+                omega_ref: 0.2,
+                sigma,
+            };
+            2.0 * e.dot(&(p * error_rhs(&gains, &th, &e)))
+        };
+        let qe2 = (p * e)[1];
+        let s = worst_sigma(qe2, v_ref + gains.k1() * e[0], m);
+        assert!(s == m || s == -m);
+        // Brute force over the two bounds (V̇ is affine in σ, so they are the extremes).
+        let best = vdot(m).max(vdot(-m));
+        assert!(vdot(s) >= best - 1e-9 * best.abs().max(1.0), "e = {e:?}");
+        // The slope the rule uses agrees with a finite difference in σ.
+        let fd = (vdot(1e-3) - vdot(-1e-3)) / 2e-3;
+        let slope = -2.0 * qe2 * (v_ref + gains.k1() * e[0]);
+        assert!(
+            (fd - slope).abs() <= 1e-7 * slope.abs().max(1.0),
+            "{fd} vs {slope}"
+        );
+        if (vdot(m) - vdot(-m)).abs() > 1e-6 {
+            decisive += 1;
+        }
+    }
+    assert!(
+        decisive > 400,
+        "the sign matters in most samples: {decisive}"
+    );
+}
+
+#[test]
+fn initial_errors_lie_in_the_basin() {
+    let gains = Gains::PAPER;
+    let cfg = quick(90, 1.0);
+    // Everywhere (E0 ellipsoid): inside {V ≤ scale²}, boundary points on it.
+    let g = ellipsoid_06();
+    let prep = Prepared::new(&g).unwrap();
+    let ts = trials(&gains, &g, &cfg).unwrap();
+    let s2 = cfg.everywhere_scale * cfg.everywhere_scale;
+    for t in &ts {
+        let v = prep.v(&Vector3::from(t.e0));
+        assert!(v <= s2, "{t:?}: V = {v}");
+        match t.start {
+            Start::Zero => assert_eq!(t.e0, [0.0; 3]),
+            Start::Boundary => assert!(v > s2 * (1.0 - 1e-8), "V = {v}"),
+            Start::Interior => assert!(v > 0.0),
+        }
+    }
+    // Level(γ): inside {V ≤ γ}.
+    let mut lv = g.clone();
+    lv.basin = Basin::Level(0.7);
+    let ts = trials(&gains, &lv, &cfg).unwrap();
+    for t in &ts {
+        let v = prep.v(&Vector3::from(t.e0));
+        assert!(v <= 0.7);
+        if t.start == Start::Boundary {
+            assert!(v > 0.7 * (1.0 - 1e-8));
+        }
+    }
+    // Ball(r) (Lemma 1): ‖e0‖ < r.
+    let l1 = lemma1_06();
+    let Basin::Ball(r) = l1.basin else {
+        panic!("Lemma 1 has a ball basin")
+    };
+    let ts = trials(&gains, &l1, &cfg).unwrap();
+    let mut interior = 0;
+    for t in &ts {
+        let n = Vector3::from(t.e0).norm();
+        assert!(n < r);
+        if t.start == Start::Interior {
+            interior += 1;
+            assert!(n > 0.0);
+        }
+    }
+    assert_eq!(interior, 30);
+}
+
+#[test]
+fn adversaries_stay_admissible() {
+    let gains = Gains::PAPER;
+    let g = ellipsoid_06();
+    let prep = Prepared::new(&g).unwrap();
+    let cfg = quick(40, 1.0);
+    let ts = trials(&gains, &g, &cfg).unwrap();
+    for t in &ts {
+        let mut time = 0.0;
+        for k in 0..200u64 {
+            let e = [
+                0.1 * (unit(3, 3 * k) - 0.5),
+                0.3 * (unit(3, 3 * k + 1) - 0.5),
+                unit(3, 3 * k + 2) - 0.5,
+            ];
+            let (s, next) = slip_at(&t.adversary, &prep, &gains, &cfg, time, &e, 0.6);
+            assert!(s.abs() <= 0.1, "{:?}: sigma = {s}", t.adversary);
+            assert!(next > time, "{:?}: next {next} <= t {time}", t.adversary);
+            if let Adversary::BangBang { freq, phase } = t.adversary {
+                // Constant sign on the piece, equal to the sine's sign inside it.
+                for frac in [0.01, 0.5, 0.99] {
+                    let x = (freq * (time + frac * (next - time)) + phase).sin();
+                    assert!(x * s > 0.0, "bang-bang sign");
+                }
+            }
+            time = if next.is_finite() { next } else { time + 0.37 };
+        }
+    }
+    // The kinds are all present among the first ten trials.
+    let kinds: Vec<String> = ts[..10].iter().map(|t| t.adversary.kind()).collect();
+    for k in [
+        "worst-case(cert-V)",
+        "worst-case(energy)",
+        "bang-bang",
+        "constant",
+    ] {
+        assert!(kinds.iter().any(|x| x == k), "{k} missing from {kinds:?}");
+    }
+}
+
+#[test]
+fn constant_slip_settles_on_the_section_8_equilibrium() {
+    // The whole pipeline (re-centering, segments, dense checks) against DESIGN.md §8.
+    let gains = Gains::PAPER;
+    let g = ellipsoid_06();
+    let cfg = quick(1, 60.0);
+    let trial = Trial {
+        index: 0,
+        adversary: Adversary::Constant { sigma: 0.1 },
+        reference: ReferencePlan::Constant {
+            v_ref: 0.6,
+            omega_ref: 0.0,
+        },
+        e0: [0.05, -0.02, 0.3],
+        start: Start::Interior,
+    };
+    let r = run_one(&gains, &g, &cfg, &trial).unwrap();
+    let eq = straight_line(&gains, 0.6, 0.1).unwrap();
+    assert!(r.stopped.is_none());
+    assert_eq!(r.t_reached, 60.0);
+    assert!(r.segments >= 12, "segments of at most 5 s: {}", r.segments);
+    for i in 0..3 {
+        assert!(
+            (r.late_max_abs[i] - eq.e[i].abs()).abs() < 1e-6,
+            "component {i}: {} vs {}",
+            r.late_max_abs[i],
+            eq.e[i]
+        );
+    }
+    assert!((r.late_max_norm - eq.e.norm()).abs() < 1e-6);
+    // e1 = v (cos e3 − 1) ≈ −3e−3 exceeds the local E0 bound 2.71e−3: a local excursion.
+    assert!(r
+        .excursions
+        .iter()
+        .any(|x| x.claim == Claim::ComponentBound(0)));
+}
+
+#[test]
+fn integration_error_is_within_the_check_tolerance() {
+    // rtol = atol = 1e−9 against 1e−12 over the full 200 s (resonant bang-bang, random slip):
+    // the states at t_end differ by far less than state_tol, so the checks' slack is honest.
+    let gains = Gains::PAPER;
+    let g = ellipsoid_06();
+    let cfg = quick(10, 200.0);
+    let mut fine = cfg;
+    fine.options.rtol = 1e-12;
+    fine.options.atol = 1e-12;
+    let ts = trials(&gains, &g, &cfg).unwrap();
+    // Open-loop adversaries only: the state-feedback ones pick σ from the computed state, so
+    // two tolerances realize different (equally admissible) σ sequences.
+    for t in ts.iter().filter(|t| {
+        matches!(
+            t.adversary,
+            Adversary::BangBang { .. } | Adversary::RandomPiecewise { .. }
+        )
+    }) {
+        let a = run_one(&gains, &g, &cfg, t).unwrap();
+        let b = run_one(&gains, &g, &fine, t).unwrap();
+        assert_eq!(a.t_reached, cfg.t_end);
+        for i in 0..3 {
+            let d = (a.final_error[i] - b.final_error[i]).abs();
+            assert!(
+                d < 0.1 * cfg.state_tol,
+                "{}: e{} at t_end differs by {d:e}",
+                t.adversary.describe(),
+                i + 1
+            );
+        }
+    }
+}
+
+#[test]
+fn same_seed_same_report_other_seed_other_trials() {
+    let gains = Gains::PAPER;
+    let g = ellipsoid_06();
+    let cfg = quick(12, 20.0);
+    let a = falsify(&gains, &g, &cfg, &no_progress).unwrap();
+    let b = falsify(&gains, &g, &cfg, &no_progress).unwrap();
+    assert_eq!(a, b);
+    let mut other = cfg;
+    other.seed = 1;
+    let c = trials(&gains, &g, &other).unwrap();
+    let d = trials(&gains, &g, &cfg).unwrap();
+    assert_ne!(c, d);
+    assert_eq!(a.trials.len(), 12);
+    assert!(a.trials.iter().enumerate().all(|(i, r)| r.trial.index == i));
+}
+
+#[test]
+fn progress_is_called_once_per_trial() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let count = AtomicUsize::new(0);
+    let tick = || {
+        count.fetch_add(1, Ordering::Relaxed);
+    };
+    falsify(&Gains::PAPER, &ellipsoid_06(), &quick(7, 2.0), &tick).unwrap();
+    assert_eq!(count.load(Ordering::Relaxed), 7);
+}
+
+#[test]
+fn a_wrong_nonlinear_certificate_is_caught() {
+    // The ellipsoid shrunk 10× in radius (P × 100, bounds / 10), claimed for the nonlinear
+    // robot: the resonant adversaries drive V far above 1.
+    let gains = Gains::PAPER;
+    let mut g = ellipsoid_06();
+    for row in g.p.iter_mut() {
+        for x in row.iter_mut() {
+            *x *= 100.0;
+        }
+    }
+    g.norm_bound = g.norm_bound.map(|r| r / 10.0);
+    g.component_bounds = g.component_bounds.map(|c| c.map(|x| x / 10.0));
+    g.validity = "nonlinear".into();
+    let rep = falsify(&gains, &g, &quick(10, 30.0), &no_progress).unwrap();
+    assert_eq!(rep.verdict, Verdict::Broken);
+    let att = rep
+        .worst_excursions
+        .iter()
+        .find(|(_, x)| x.claim == Claim::Attraction)
+        .expect("attraction broken");
+    assert!(att.1.ratio() > 10.0, "V / bound = {}", att.1.ratio());
+    let norm = rep
+        .worst_excursions
+        .iter()
+        .find(|(_, x)| x.claim == Claim::NormBound)
+        .expect("norm bound broken");
+    assert!(norm.1.value > norm.1.bound);
+    assert!(rep.norm_ratio.unwrap() < 1.0);
+}
+
+#[test]
+fn a_wrong_radius_alone_is_caught() {
+    // Same P, only the stated radius 10× too small: ‖e‖ ≤ radius·√V fails.
+    let mut g = ellipsoid_06();
+    g.norm_bound = g.norm_bound.map(|r| r / 10.0);
+    g.validity = "nonlinear".into();
+    let rep = falsify(&Gains::PAPER, &g, &quick(4, 10.0), &no_progress).unwrap();
+    assert_eq!(rep.verdict, Verdict::Broken);
+    assert!(rep
+        .worst_excursions
+        .iter()
+        .any(|(_, x)| x.claim == Claim::NormBound));
+}
+
+#[test]
+fn local_certificate_excursions_are_not_failures() {
+    let rep = falsify(
+        &Gains::PAPER,
+        &ellipsoid_06(),
+        &quick(10, 30.0),
+        &no_progress,
+    )
+    .unwrap();
+    assert!(!rep.binding);
+    // The nonlinear e1 = v (cos e3 − 1) leaves the E0 e1 bound: reported, not broken.
+    assert_eq!(rep.verdict, Verdict::LocalExcursions);
+    // The found late ‖e‖ stays below the E0 radius on this box.
+    let r = rep.norm_ratio.unwrap();
+    assert!(r > 1.0, "ratio {r}");
+}
+
+#[test]
+fn lemma1_without_ultimate_bound_claims_nothing() {
+    let g = lemma1_06();
+    assert_eq!(g.norm_bound, None);
+    let rep = falsify(&Gains::PAPER, &g, &quick(6, 10.0), &no_progress).unwrap();
+    assert_eq!(rep.verdict, Verdict::Held);
+    assert!(rep.norm_ratio.is_none());
+    assert!(rep.found_norm.is_some());
+}
+
+#[test]
+fn lemma1_bound_violation_is_caught() {
+    // A Lemma 1 "nonlinear" claim with an ultimate bound far too small.
+    let mut g = lemma1_06();
+    g.norm_bound = Some(1e-4);
+    g.validity = "nonlinear".into();
+    let rep = falsify(&Gains::PAPER, &g, &quick(10, 20.0), &no_progress).unwrap();
+    assert_eq!(rep.verdict, Verdict::Broken);
+}
+
+#[test]
+fn bad_configuration_and_guarantee_are_rejected() {
+    let gains = Gains::PAPER;
+    let g = ellipsoid_06();
+    let e = falsify(&gains, &g, &quick(0, 1.0), &no_progress).unwrap_err();
+    assert_eq!(e.to_string(), "trials = 0 violates the rule trials >= 1");
+    let e = falsify(&gains, &g, &quick(1, f64::NAN), &no_progress).unwrap_err();
+    assert_eq!(e.to_string(), "t_end = NaN violates the rule t_end > 0");
+    let e = falsify(&gains, &g, &quick(1, -1.0), &no_progress).unwrap_err();
+    assert_eq!(e.to_string(), "t_end = -1 violates the rule t_end > 0");
+    let mut bad = g.clone();
+    bad.p[0][0] = -1.0;
+    let e = falsify(&gains, &bad, &quick(1, 1.0), &no_progress).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "unusable guarantee: P is not positive definite"
+    );
+    let mut bad = g.clone();
+    bad.p[0][1] = 5.0;
+    let e = falsify(&gains, &bad, &quick(1, 1.0), &no_progress).unwrap_err();
+    assert_eq!(e.to_string(), "unusable guarantee: P is not symmetric");
+    let mut bad = g;
+    bad.alpha = Some(0.0);
+    let e = falsify(&gains, &bad, &quick(1, 1.0), &no_progress).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "unusable guarantee: alpha = 0 must be finite and > 0"
+    );
+}
+
+#[test]
+fn resonance_of_the_straight_box() {
+    // Straight line: ë3 + k3 ė3 + k2 v² e3 = …, ω_d = √(k2 v² − k3²/4).
+    let w = resonance(&Gains::PAPER, 0.6, 0.0);
+    let want = (22.0 * 0.36 - 0.16f64).sqrt();
+    assert!((w - want).abs() < 1e-12, "{w} vs {want}");
+}
