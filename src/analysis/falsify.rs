@@ -15,7 +15,7 @@
 //!   on a fixed grid of period [`FalsifyConfig::dt_hold`] (zero-order hold, decided from the
 //!   state at each hold instant); every hold interval is a fresh integrator call.
 //! - **periodic bang-bang** ([`Adversary::BangBang`]): `σ = M_σ sign(sin(ω t + φ))`, ω spread
-//!   over `[0.8, 1.25]·ω_res` with `ω_res` the oscillation frequency of the linearization at
+//!   over `[FREQ_LO, FREQ_HI]·ω_res` with `ω_res` the oscillation frequency of the linearization at
 //!   the trial's reference point ([`resonance`]).
 //! - **seeded random piecewise-constant slip** ([`Adversary::RandomPiecewise`]) with dwell
 //!   times around the resonance half-period.
@@ -684,7 +684,7 @@ impl Prepared {
 
 /// Builds the trial list of a run (deterministic in `cfg`). Trial `i` uses adversary kind
 /// `i mod 10` (worst case for the certificate's V, for the oscillator energy and for ‖e‖;
-/// four bang-bang trials with frequencies spread over `[0.8, 1.25]·ω_res` by a golden-ratio
+/// four bang-bang trials with frequencies spread over `[FREQ_LO, FREQ_HI]·ω_res` by a golden-ratio
 /// sequence; two random piecewise; one constant `±M_σ`) and start `i mod 3` (zero, basin
 /// boundary, interior).
 pub fn trials(
@@ -736,7 +736,7 @@ fn make_trials(gains: &Gains, prep: &Prepared, cfg: &FalsifyConfig) -> Vec<Trial
                     let u = (0.5 + bang as f64 * golden).fract();
                     bang += 1;
                     Adversary::BangBang {
-                        freq: w_res * 0.8 * (1.25f64 / 0.8).powf(u),
+                        freq: w_res * FREQ_LO * (FREQ_HI / FREQ_LO).powf(u),
                         phase: 2.0 * PI * unit(seed, 1),
                     }
                 }
@@ -965,6 +965,13 @@ fn summarize(
     }
 }
 
+/// Lowest bang-bang frequency, relative to the linearization's `ω_res`. Below 0.8 because
+/// large oscillations soften the loop (`sin e3 / e3 < 1`): on the straight box v_ref = 0.3,
+/// M_σ = 0.5 the worst frequency is about 0.8·ω_res.
+pub const FREQ_LO: f64 = 0.6;
+/// Highest bang-bang frequency, relative to `ω_res`.
+pub const FREQ_HI: f64 = 1.3;
+
 /// Divergence rule: `‖e‖` beyond this stops a trial.
 const DIVERGED_NORM: f64 = 1e3;
 /// Longest integration segment (s) between re-centerings of the postures.
@@ -1094,8 +1101,8 @@ impl<'a> Checker<'a> {
                 self.late_max_norm = norm;
                 self.late_max_norm_t = t;
             }
-            for i in 0..3 {
-                self.late_max_abs[i] = self.late_max_abs[i].max(e[i].abs());
+            for (m, x) in self.late_max_abs.iter_mut().zip(e) {
+                *m = m.max(x.abs());
             }
             self.late_max_v = self.late_max_v.max(v);
         }
@@ -1111,12 +1118,19 @@ impl<'a> Checker<'a> {
     }
 }
 
+/// The index `k ≥ 0` of the piece `[k·dwell, (k+1)·dwell)` that a segment starting at `t`
+/// integrates: `t` a hair below a piece boundary (the boundary computed as `k·dwell` and
+/// divided back) counts as on it, so no zero-length segment is ever formed.
+fn piece(t: f64, dwell: f64) -> f64 {
+    (t / dwell + 1e-9).floor().max(0.0)
+}
+
 /// The reference inputs at time `t` and the end of their constant piece.
 fn reference_at(plan: &ReferencePlan, b: &ParamBox, t: f64) -> (f64, f64, f64) {
     match *plan {
         ReferencePlan::Constant { v_ref, omega_ref } => (v_ref, omega_ref, f64::INFINITY),
         ReferencePlan::RandomPiecewise { seed, dwell } => {
-            let k = (t / dwell).floor().max(0.0) as u64;
+            let k = piece(t, dwell) as u64;
             let pick = |lo: f64, hi: f64, j: u64| {
                 let u = unit(seed, 4 * k + j);
                 if u < 0.25 {
@@ -1148,7 +1162,7 @@ fn slip_at(
     let m = prep.m_sigma;
     match *adv {
         Adversary::WorstCase { target } => {
-            let k = (t / cfg.dt_hold + 1e-9).floor() + 1.0;
+            let k = piece(t, cfg.dt_hold) + 1.0;
             let next = k * cfg.dt_hold;
             let ev = Vector3::new(e[0], e[1], e[2]);
             let qe2 = match target {
@@ -1178,7 +1192,7 @@ fn slip_at(
             dwell,
             extreme,
         } => {
-            let k = (t / dwell + 1e-9).floor().max(0.0);
+            let k = piece(t, dwell);
             let u = unit(seed, k as u64);
             let s = if extreme {
                 if u >= 0.5 {
@@ -1215,6 +1229,11 @@ fn run_trial(
         let mut t1 = ref_next.min(slip_next).min(t + MAX_SEGMENT);
         if t1 >= t_end || t_end - t1 <= 1e-9 * t_end {
             t1 = t_end;
+        }
+        if t1 <= t {
+            // Cannot happen with the piece rule above; stop rather than loop.
+            chk.stop = Some(format!("internal: empty segment at t = {t}"));
+            break;
         }
         let reference = ReferenceProfile::Constant {
             v: v_ref,

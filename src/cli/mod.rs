@@ -5,6 +5,7 @@
 //! 2 = bad input or I/O error (one line on stderr naming the value and the rule).
 
 pub mod certify;
+pub mod falsify;
 pub mod frontier;
 pub mod io;
 pub mod paper;
@@ -35,6 +36,8 @@ pub enum Command {
     Frontier(frontier::FrontierArgs),
     /// Simulate the robot under lateral slip (one of the paper's scenarios or your own setup).
     Simulate(simulate::SimulateArgs),
+    /// Try hard to break a certificate with adversarial slip (trusts the file: does not verify).
+    Falsify(falsify::FalsifyArgs),
     /// Reproduce the paper: five simulations, Table 2 side by side, all figures, equilibria.
     Paper(paper::PaperArgs),
 }
@@ -87,5 +90,6 @@ pub fn run(cli: &Cli) -> anyhow::Result<ExitCode> {
         Command::Frontier(a) => frontier::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Paper(a) => paper::run(a),
+        Command::Falsify(a) => falsify::run(a),
     }
 }

@@ -2,5 +2,6 @@
 
 mod certify;
 mod common;
+mod falsify;
 mod paper;
 mod simulate;

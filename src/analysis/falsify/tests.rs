@@ -406,3 +406,31 @@ fn resonance_of_the_straight_box() {
     let want = (22.0 * 0.36 - 0.16f64).sqrt();
     assert!((w - want).abs() < 1e-12, "{w} vs {want}");
 }
+
+#[test]
+fn varying_references_stay_in_the_box_and_every_trial_reaches_t_end() {
+    // Regression: a piece boundary recomputed from t as floor(t/dwell) once formed an empty
+    // segment and stopped most trials.
+    let text = include_str!("../../../certificates/e0-lemma1-sim2-box.json");
+    let g = CertificateFile::from_json(text).unwrap().certificates[0].guarantee();
+    let prep = Prepared::new(&g).unwrap();
+    let mut cfg = quick(20, 200.0);
+    cfg.vary_reference = true;
+    let ts = trials(&Gains::PAPER, &g, &cfg).unwrap();
+    for t in &ts {
+        let mut time = 0.0;
+        while time < 200.0 {
+            let (v, w, next) = reference_at(&t.reference, &prep.pbox, time);
+            assert!(prep.pbox.contains(&Theta {
+                v_ref: v,
+                omega_ref: w,
+                sigma: 0.0
+            }));
+            assert!(next > time);
+            time = next;
+        }
+    }
+    let rep = falsify(&Gains::PAPER, &g, &cfg, &no_progress).unwrap();
+    assert!(rep.stopped.is_empty(), "stopped: {:?}", rep.stopped);
+    assert!(rep.trials.iter().all(|r| r.t_reached == 200.0));
+}
