@@ -70,10 +70,13 @@ use crate::ode::{Dop853, OdeError, Options, Stats};
 use crate::sim::slip::splitmix64;
 use crate::sim::{posture_error, ReferenceProfile, RobotSystem, SlipProfile};
 
+/// Largest number of trials of one run (every trial's result is kept in memory).
+pub const MAX_TRIALS: usize = 1_000_000;
+
 /// Settings of a falsification run. [`FalsifyConfig::validate`] states the rules.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FalsifyConfig {
-    /// Number of trajectories, `≥ 1`.
+    /// Number of trajectories, `1 ≤ trials ≤` [`MAX_TRIALS`].
     pub trials: usize,
     /// Length of each simulation (s), finite and `> 0`.
     pub t_end: f64,
@@ -157,15 +160,15 @@ fn rule(name: &'static str, value: f64, ok: bool, rule: &'static str) -> Result<
 }
 
 impl FalsifyConfig {
-    /// Checks: `trials ≥ 1`; `t_end`, `late_window`, `dt_hold`, `check_step`,
+    /// Checks: `1 ≤ trials ≤ MAX_TRIALS`; `t_end`, `late_window`, `dt_hold`, `check_step`,
     /// `everywhere_scale` finite and `> 0`; `rel_tol`, `state_tol` finite and `≥ 0`; the
     /// integrator options valid.
     pub fn validate(&self) -> Result<(), FalsifyError> {
         rule(
             "trials",
             self.trials as f64,
-            self.trials >= 1,
-            "trials >= 1",
+            (1..=MAX_TRIALS).contains(&self.trials),
+            "1 <= trials <= 1000000",
         )?;
         rule("t_end", self.t_end, self.t_end > 0.0, "t_end > 0")?;
         rule(

@@ -3,6 +3,16 @@
 //! Exit 0 when no trajectory left a binding certified bound (excursions from the bounds of a
 //! `local` certificate are reported but allowed), 1 when a trajectory left a bound of a
 //! `nonlinear` certificate (which trial, when, by how much), 2 for bad input.
+//!
+//! `--json` prints one object: `file`, `note`, `config` (trials, t_end, late_window, seed,
+//! vary_reference, dt_hold, check_step, rtol, atol, rel_tol, state_tol, everywhere_scale),
+//! `pass`, and `certificates`, one per certificate in file order, each with `method`,
+//! `validity`, `embedding`, `binding`, `box`, `certified` (`norm_bound`, `component_bounds`,
+//! `alpha`, `basin`), `resonance_rad_s`, `late_window`, `found` (`norm` and `components`:
+//! `value`, `trial`, `adversary`), `ratios` (`norm`, `components`: certified / found),
+//! `by_adversary`, `excursions` (worst per claim: `claim`, `trial`, `adversary`, `reference`,
+//! `e0`, `t`, `value`, `bound`, `excess`, `ratio`, `e`, `allowed`), `stopped`, `verdict`
+//! (`held`, `local-excursions`, `broken`) and `pass`. Numbers that are not finite are `null`.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -124,7 +134,7 @@ fn excursion_json(trial: usize, x: &Excursion, rep: &FalsifyReport) -> Value {
     })
 }
 
-/// The JSON object of one certificate's falsification (keys documented in the README).
+/// The JSON object of one certificate's falsification (keys in the module documentation).
 pub fn report_json(cert: &Certificate, g: &Guarantee, rep: &FalsifyReport) -> Value {
     let by_kind: Vec<Value> = rep
         .by_kind
@@ -393,9 +403,9 @@ pub fn run(a: &FalsifyArgs) -> anyhow::Result<ExitCode> {
             ProgressBar::hidden()
         } else {
             let bar = ProgressBar::new(cfg.trials as u64);
-            if let Ok(style) = ProgressStyle::with_template(
-                "{prefix} [{bar:40}] {pos}/{len} trajectories, {elapsed} elapsed, eta {eta}",
-            ) {
+            if let Ok(style) =
+                ProgressStyle::with_template("{prefix} [{wide_bar}] {pos}/{len} eta {eta}")
+            {
                 bar.set_style(style.progress_chars("=> "));
             }
             bar.set_prefix(format!("{} {}/{count}", g.method, i + 1));

@@ -147,7 +147,11 @@ fn bad_inputs_exit_2_with_one_line() {
     let c = cert(STRAIGHT_06);
     assert_bad_input(
         &run(&["falsify", "--cert", &c, "--trials", "0"]),
-        "trials = 0 violates the rule trials >= 1",
+        "trials = 0 violates the rule 1 <= trials <= 1000000",
+    );
+    assert_bad_input(
+        &run(&["falsify", "--cert", &c, "--trials", "2000000"]),
+        "trials = 2000000 violates the rule 1 <= trials <= 1000000",
     );
     assert_bad_input(
         &run(&["falsify", "--cert", &c, "--t-end", "0"]),

@@ -374,7 +374,10 @@ fn bad_configuration_and_guarantee_are_rejected() {
     let gains = Gains::PAPER;
     let g = ellipsoid_06();
     let e = falsify(&gains, &g, &quick(0, 1.0), &no_progress).unwrap_err();
-    assert_eq!(e.to_string(), "trials = 0 violates the rule trials >= 1");
+    assert_eq!(
+        e.to_string(),
+        "trials = 0 violates the rule 1 <= trials <= 1000000"
+    );
     let e = falsify(&gains, &g, &quick(1, f64::NAN), &no_progress).unwrap_err();
     assert_eq!(e.to_string(), "t_end = NaN violates the rule t_end > 0");
     let e = falsify(&gains, &g, &quick(1, -1.0), &no_progress).unwrap_err();
