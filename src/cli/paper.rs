@@ -238,6 +238,19 @@ struct BoxReport {
     lemma1: crate::certificate::Lemma1Outcome,
     ellipsoid: Option<crate::certificate::ellipsoid::EllipsoidOutcome>,
     nonlinear: Option<crate::certificate::ellipsoid::EllipsoidOutcome>,
+    /// Falsification of the ellipsoid certificates (E0, then E1 when found).
+    falsified: Vec<(&'static str, crate::analysis::falsify::FalsifyReport)>,
+}
+
+/// Falsification settings for the paper report: fewer, shorter trials than `slipcert
+/// falsify`'s defaults (the whole report stays under a second).
+fn paper_falsify_config() -> crate::analysis::falsify::FalsifyConfig {
+    crate::analysis::falsify::FalsifyConfig {
+        trials: 16,
+        t_end: 100.0,
+        late_window: 40.0,
+        ..Default::default()
+    }
 }
 
 fn box_report(
@@ -291,12 +304,27 @@ fn box_report(
     } else {
         None
     };
+    let mut falsified = Vec::new();
+    if with_e1 {
+        for (name, o) in [("E0", &ellipsoid), ("E1", &nonlinear)] {
+            if let Some(crate::certificate::ellipsoid::EllipsoidOutcome::Certified(c)) = o {
+                let rep = crate::analysis::falsify::falsify(
+                    &gains,
+                    &c.guarantee(),
+                    &paper_falsify_config(),
+                    &|| {},
+                )?;
+                falsified.push((name, rep));
+            }
+        }
+    }
     Ok(BoxReport {
         label,
         pbox,
         lemma1,
         ellipsoid,
         nonlinear,
+        falsified,
     })
 }
 
@@ -433,6 +461,31 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
             ellipsoid_text(&r.ellipsoid),
             ellipsoid_text(&r.nonlinear)
         );
+    }
+    let _ = writeln!(
+        s,
+        "  falsification of the ellipsoid certificates ({} admissible adversarial trials of {} s per box: worst-case,\n  resonant bang-bang, random and constant slip; largest ‖e‖ in the last {} s, certified/found):",
+        paper_falsify_config().trials,
+        paper_falsify_config().t_end,
+        paper_falsify_config().late_window
+    );
+    for r in &reports[1..] {
+        for (name, rep) in &r.falsified {
+            let found = rep.found_norm.as_ref().map_or(f64::NAN, |f| f.value);
+            let verdict = match rep.verdict {
+                crate::analysis::falsify::Verdict::Held => "held",
+                crate::analysis::falsify::Verdict::LocalExcursions => {
+                    "left a LOCAL bound (allowed: validity local)"
+                }
+                crate::analysis::falsify::Verdict::Broken => "BROKEN (a bug somewhere)",
+            };
+            let _ = writeln!(
+                s,
+                "    {:<24} {name}: found ‖e‖ = {found:.3e}, ratio {:.2}; {verdict}",
+                r.label,
+                rep.norm_ratio.unwrap_or(f64::NAN)
+            );
+        }
     }
     let _ = writeln!(s, "  simulated steady state (window [770, 800] s):");
     for run in runs {
