@@ -20,4 +20,7 @@ out=certificates
 # Lemma 1 and the invariant ellipsoid side by side (issue 4: the ellipsoid is ≥ 10× tighter).
 "$bin" certify --mu 0.6 --mv 0.6 --momega 0 --msigma 0.1 --method both --reproducible --out "$out/e0-both-straight-v0.6-msigma0.1.json" >/dev/null
 "$bin" certify --mu 0.3 --mv 0.3 --momega 0 --msigma 0.5 --method both --reproducible --out "$out/e0-both-straight-v0.3-msigma0.5.json" >/dev/null
+# A certificate for the nonlinear robot (E1): straight line at 0.6 m/s, |σ| ≤ 0.05 (Lemma 1 on E1 at
+# the radius maximizing ρ(d)·d, and the self-consistent invariant ellipsoid).
+"$bin" certify --mu 0.6 --mv 0.6 --momega 0 --msigma 0.05 --embedding e1 --method both --reproducible --out "$out/e1-both-straight-v0.6-msigma0.05.json" >/dev/null 2>&1
 echo "regenerated: $(ls "$out"/*.json | wc -l) certificates"

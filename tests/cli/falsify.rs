@@ -203,3 +203,28 @@ fn help_says_falsify_does_not_verify() {
         "{s}"
     );
 }
+
+/// Issue 4: trajectories of the real (nonlinear) robot from the certified basin of the committed
+/// E1 certificate, under admissible adversarial slip, stay inside every certified bound.
+#[test]
+fn nonlinear_certificate_holds_under_adversarial_slip() {
+    let o = run(&[
+        "falsify",
+        "--cert",
+        &cert("e1-both-straight-v0.6-msigma0.05.json"),
+        "--trials",
+        "40",
+        "--t-end",
+        "100",
+        "--json",
+    ]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+    let v = json_of(&o);
+    assert_eq!(v["pass"], Value::from(true), "{v}");
+    let certs = v["certificates"].as_array().unwrap();
+    assert_eq!(certs.len(), 2);
+    for c in certs {
+        assert_eq!(c["validity"], "nonlinear", "{c}");
+        assert_eq!(c["verdict"], "held", "{c}");
+    }
+}
