@@ -1,7 +1,70 @@
 //! # slipcert
 //!
-//! Computable robustness certificates for a differential-drive robot tracking a
-//! trajectory under lateral wheel slip. (Crate-level mathematics: being written.)
+//! Computable robustness certificates for a differential-drive robot tracking a trajectory
+//! while its wheels slip sideways, after Burghi, Iossaqui & Camino, *Stability analysis of
+//! perturbed nonlinear systems applied to the tracking control of a wheeled mobile robot under
+//! lateral slip*. The paper proves uniform ultimate boundedness qualitatively; this crate
+//! computes the numbers, and checks them exactly.
+//!
+//! ## The system ([`model`])
+//!
+//! The posture error in the robot frame `e = (e1, e2, e3)` (eq. (5)) under the Fierro–Lewis
+//! law `v_x = v_ref + k1 e1`, `ω = ω_ref + k2 v_ref e2 + k3 e3` obeys `ė = f(θ, e) + g(θ)`:
+//!
+//! ```text
+//! f1 = −k1 e1 + e2 (ω_ref + k2 v_ref e2 + k3 e3) + v_ref (cos e3 − 1)
+//! f2 = −e1 (ω_ref + k2 v_ref e2 + k3 e3 + k1 σ) + v_ref sin e3
+//! f3 = −k2 v_ref e2 − k3 e3
+//! g  = (0, −v_ref σ, 0),    ‖g‖ ≤ δ := M_v M_σ
+//! ```
+//!
+//! with the scheduling parameters `θ = (v_ref, ω_ref, σ)` anywhere in the box
+//! `Θ = [μ, M_v] × [−M_ω, M_ω] × [−M_σ, M_σ]`, varying arbitrarily fast.
+//!
+//! ## Polytopic models ([`embedding`])
+//!
+//! * **E0**: the linearization `A(θ) = ∂f/∂e(θ, 0)` (eq. (15)), affine in `θ`; its vertices are
+//!   the images of the corners of Θ. Results on E0 are about the linearized system and are
+//!   labelled `local`.
+//! * **E1**: the exact factorization `f(θ, e) = Ã(θ, e) e` on a box domain `|e_i| ≤ d_i`, with
+//!   the commanded turn rate `Ω`, `sin e3/e3` and `(cos e3 − 1)/e3` bounded soundly over the
+//!   domain; `Ã ∈ conv{A_j}` for every `e` in the domain and every `θ ∈ Θ`. Results hold for the
+//!   nonlinear robot on the domain and are labelled `nonlinear`.
+//!
+//! ## Certificates ([`certificate`])
+//!
+//! With `V = eᵀPe`, every vertex inequality below is an LMI solved by Clarabel ([`lmi`]).
+//!
+//! * **Lemma 1** (Khalil, Lemma 9.2): `c1 I ⪯ P ⪯ c2 I`, `A_jᵀP + PA_j ⪯ −c3 I`, `c4 = 2 c2`,
+//!   `ρ = (c3/c4)·sqrt(c1/c2)`. If `δ < ρβd` (`0 < β < 1`, domain `‖e‖ < d`), then from
+//!   `‖e(t0)‖ < sqrt(c1/c2)·d` the error decays at rate `γ = (1 − β)c3/(2c2)` until it is
+//!   ultimately bounded by `u_b = δ/(ρβ)`. ρ is maximized over the condition number `κ` of `P`.
+//! * **Invariant ellipsoid**: `[[A_jᵀP + PA_j + αP, PB], [BᵀP, −α/w̄²]] ⪯ 0` with `B = (0,1,0)ᵀ`,
+//!   `w̄ = M_v M_σ`, gives `V̇ ≤ −α(V − 1)`: `E = {V ≤ 1}` is invariant and attracting, with the
+//!   ultimate bounds `‖e‖ ≤ r` (`P ⪰ I/r²`) and `|e_i| ≤ sqrt((P⁻¹)_ii)`. On E1 the ellipsoid lies
+//!   in the box its model holds on, and the largest level set `{V ≤ γ_b}` in the box is the
+//!   certified basin.
+//!
+//! Export backs every constant off so that all inequalities hold strictly, and
+//! [`certificate::verify`] re-derives every claim from the certificate's own inputs in exact
+//! rational arithmetic ([`certificate::exact`]): the vertex matrices, the sound interval ends
+//! of E1 (rational bounds for the transcendental functions, in the sound direction), each
+//! matrix inequality by an exact LDLᵀ, each derived number by exact comparison. It never calls
+//! the SDP solver or a floating-point eigen-solver. A certificate speaks about the f64 values it
+//! stores (the box typed as `0.6` is the f64 nearest 0.6).
+//!
+//! Outcomes are values, not errors: [`certificate::Lemma1Outcome`] distinguishes a verified
+//! certificate, Clarabel's proof that none exists, and solver trouble (never reported as
+//! infeasibility); `Err` is for invalid input.
+//!
+//! ## Simulation and analysis
+//!
+//! [`ode`] is an allocation-free DOP853 with dense output; [`sim`] integrates the six-state
+//! robot and reference (eqs. (2), (3)) segment by segment between input breakpoints and
+//! reproduces the paper's scenarios I–V; [`analysis`] holds the admissibility frontiers
+//! (bisection on `M_σ`), the straight-line equilibria of §8 and the falsifier that attacks a
+//! certificate with admissible adversarial slip; [`plot`] draws SVG figures. [`cli`] is the only
+//! module that knows the command line.
 #![warn(missing_docs)]
 
 // The BLAS/LAPACK symbols Clarabel's PSD cone calls come from this crate; naming it

@@ -2,7 +2,11 @@
 //! are checked exactly.
 //!
 //! * [`lemma1`] — the Lemma 1 search (existence SDP, κ search, back-off, self-check);
-//! * [`file`] — the JSON format (`slipcert-certificate/1`);
+//! * [`ellipsoid`] — invariant attracting ellipsoids (α search, back-off, self-check);
+//! * [`nonlinear`] — the E1 searches: self-consistent domains for ellipsoids, Lemma 1's best
+//!   radius;
+//! * [`golden`] — the golden-section search they share;
+//! * [`file`](mod@file) — the JSON format (`slipcert-certificate/2`, reads `/1`);
 //! * [`verify`] — the exact re-check used by `slipcert verify` and by every export;
 //! * [`exact`] — exact rational arithmetic (LDLᵀ definiteness, sound square roots and
 //!   trigonometric bounds).

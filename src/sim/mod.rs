@@ -4,7 +4,7 @@
 //! with lateral slip (2), `ẋ = v_x (cos θ − σ sin θ)`, `ẏ = v_x (sin θ + σ cos θ)`, `θ̇ = ω`,
 //! driven by the Fierro–Lewis law (7) on the error (5) (`e3 = θ_ref − θ`, *not* wrapped).
 //!
-//! - [`reference`]: the reference inputs `(v_ref, ω_ref)(t)` — the paper's (18), constant, a table.
+//! - [`reference`](mod@reference): the reference inputs `(v_ref, ω_ref)(t)` — the paper's (18), constant, a table.
 //! - [`slip`]: the slip `σ(t)` — constant, the paper's sinc, sinusoid, seeded random, custom closure.
 //! - [`robot`]: the right-hand side and the error map.
 //! - [`scenario`]: the paper's simulations I–V (Table 1) and the validated [`SimConfig`].
