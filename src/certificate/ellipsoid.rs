@@ -403,6 +403,8 @@ pub struct EllipsoidConfig {
     pub alpha_steps: usize,
     /// Whether to record solve times (off for byte-reproducible output).
     pub record_time: bool,
+    /// E1 only: the factorization of `f`.
+    pub factorization: crate::embedding::e1::Factorization,
 }
 
 impl Default for EllipsoidConfig {
@@ -412,6 +414,7 @@ impl Default for EllipsoidConfig {
             objective: Objective::Norm,
             alpha_steps: 24,
             record_time: true,
+            factorization: crate::embedding::e1::Factorization::Bilinear,
         }
     }
 }

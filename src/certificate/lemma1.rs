@@ -43,6 +43,8 @@ pub struct Lemma1Config {
     /// E1 only: the box `|e_i| ≤ d_i` the model is built on (default: `d_i = domain`);
     /// Lemma 1's ball is then `‖e‖ < min d_i`.
     pub e1_box: Option<[f64; 3]>,
+    /// E1 only: the factorization of `f`.
+    pub factorization: crate::embedding::e1::Factorization,
 }
 
 impl Default for Lemma1Config {
@@ -54,6 +56,7 @@ impl Default for Lemma1Config {
             kappa_steps: 14,
             record_time: true,
             e1_box: None,
+            factorization: crate::embedding::e1::Factorization::Bilinear,
         }
     }
 }
@@ -232,9 +235,9 @@ pub fn vertex_model(
             model: None,
         }),
         Embedding::E1 => {
-            use crate::embedding::e1::{e1_intervals, e1_vertices, E1Domain, Factorization};
+            use crate::embedding::e1::{e1_intervals, e1_vertices, E1Domain};
             let b = cfg.e1_box.unwrap_or([cfg.domain; 3]);
-            let f = Factorization::Bilinear;
+            let f = cfg.factorization;
             let iv = e1_intervals(gains, pbox, &E1Domain::Box(b), f)
                 .map_err(|e| Lemma1Error::Domain(e.to_string()))?;
             Ok(VertexModel {

@@ -378,6 +378,7 @@ pub fn certify_e1_ellipsoid(
     let e1cfg = E1EllipsoidConfig {
         objective: cfg.objective,
         alpha_steps: cfg.alpha_steps.min(16),
+        factorization: cfg.factorization,
         ..E1EllipsoidConfig::default()
     };
     let res = e1_ellipsoid(gains, pbox, &e1cfg)

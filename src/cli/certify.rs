@@ -47,6 +47,10 @@ pub struct ModelArgs {
     /// (the nonlinear robot on a stated domain).
     #[arg(long, value_enum, default_value_t = EmbeddingArg::E0)]
     pub embedding: EmbeddingArg,
+    /// E1 only: how f is written as Ã(θ, e)e (bilinear is the tightest measured; the others
+    /// are kept for comparison).
+    #[arg(long, value_enum, default_value_t = FactorizationArg::Bilinear)]
+    pub factorization: FactorizationArg,
     /// Lemma 1's β (0 < β < 1).
     #[arg(long, default_value_t = 0.9, allow_negative_numbers = true)]
     pub beta: f64,
@@ -120,6 +124,32 @@ impl EmbeddingArg {
     }
 }
 
+/// `--factorization`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FactorizationArg {
+    /// `v·sin e3/e3`, `v·(cos e3 − 1)/e3` kept as products (default).
+    Bilinear,
+    /// DESIGN.md's `p = v s`, `q = v c` as independent parameters.
+    Standard,
+    /// `k3 e3·e2` of f1 moved to column 3.
+    MovedK3,
+    /// The same move in both rows (skew turn-rate pair kept).
+    MovedK3Skew,
+}
+
+impl FactorizationArg {
+    /// The library's factorization.
+    pub fn factorization(self) -> crate::embedding::e1::Factorization {
+        use crate::embedding::e1::Factorization as F;
+        match self {
+            FactorizationArg::Bilinear => F::Bilinear,
+            FactorizationArg::Standard => F::Standard,
+            FactorizationArg::MovedK3 => F::MovedK3,
+            FactorizationArg::MovedK3Skew => F::MovedK3Skew,
+        }
+    }
+}
+
 /// `--method`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Method {
@@ -183,6 +213,7 @@ impl ModelArgs {
             domain,
             beta: self.beta,
             e1_box,
+            factorization: self.factorization.factorization(),
             ..Lemma1Config::default()
         })
     }
@@ -243,6 +274,7 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
             embedding: args.model.embedding.embedding(),
             objective: args.objective.objective(),
             record_time: !args.reproducible,
+            factorization: args.model.factorization.factorization(),
             ..EllipsoidConfig::default()
         };
         found.push(match certify_ellipsoid(&gains, &pbox, &cfg)? {

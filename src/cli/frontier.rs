@@ -62,6 +62,7 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
             let cfg = crate::certificate::ellipsoid::EllipsoidConfig {
                 embedding: args.model.embedding.embedding(),
                 record_time: false,
+                factorization: args.model.factorization.factorization(),
                 ..Default::default()
             };
             largest_m_sigma_ellipsoid(&gains, &pbox, &cfg, hi, args.tol)?
