@@ -4,21 +4,19 @@
 //! For each box (gains k1 = 1, k2 = 22, k3 = 0.8), each factorization and each ball radius
 //! `d`, the E1 vertices are built on the ball domain — as the box `|e_i| ≤ d` ("box") and as
 //! the Euclidean ball itself ("ball") — and
-//! 1. the existence SDP `P ⪰ I, A_jᵀP + PA_j ⪯ −I, min t: P ⪯ tI` is solved (as in
-//!    `certificate::lemma1`);
-//! 2. if feasible, `ρ = (c3/c4)·sqrt(c1/c2)` is maximized by golden section on `log κ` with
-//!    [`KappaSdp`] (f64 estimates, not certified).
+//! the first two stages of the Lemma 1 search ([`best_rho`]: the existence SDP, then the
+//! golden-section κ search for the largest `ρ = (c3/c4)·sqrt(c1/c2)`) run on its vertices
+//! (f64 estimates: not backed off, not verified).
 //!
 //! `sup_d ρ(d)·d` is taken over a log-spaced grid of radii and compared with `δ = M_v M_σ`:
 //! Lemma 1 on E1 can certify the box (with β close to 1) only if `δ < sup_d ρ(d)·d`.
 //!
 //! Run: `cargo run --release --example e1_survey`.
 
-use nalgebra::{DMatrix, Matrix3};
-use slipcert::certificate::lemma1::KappaSdp;
+use nalgebra::Matrix3;
+use slipcert::certificate::lemma1::{best_rho, RhoSearch};
 use slipcert::embedding::e0_vertices;
 use slipcert::embedding::e1::{e1_intervals, e1_vertices, E1Domain, Factorization};
-use slipcert::lmi::{LmiProblem, MatExpr, SdpSolver, SdpStatus};
 use slipcert::model::{Gains, ParamBox};
 
 /// Existence of a CQLF and the best ρ found.
@@ -28,88 +26,13 @@ enum Answer {
     Inconclusive(&'static str),
 }
 
-fn rho_of(p: &Matrix3<f64>, vertices: &[Matrix3<f64>]) -> f64 {
-    let ev = p.symmetric_eigenvalues();
-    let (c1, c2) = (ev.min(), ev.max());
-    let c3 = vertices
-        .iter()
-        .map(|a| (-(a.transpose() * p + p * a)).symmetric_eigenvalues().min())
-        .fold(f64::INFINITY, f64::min);
-    if c1 > 0.0 && c3 > 0.0 {
-        c3 / (2.0 * c2) * (c1 / c2).sqrt()
-    } else {
-        f64::NEG_INFINITY
-    }
-}
-
-fn to_m3(m: &DMatrix<f64>) -> Matrix3<f64> {
-    let s = Matrix3::from_fn(|i, j| m[(i, j)]);
-    (s + s.transpose()) * 0.5
-}
-
 fn survey(verts: &[Matrix3<f64>]) -> Answer {
-    let dverts: Vec<DMatrix<f64>> = verts
-        .iter()
-        .map(|a| DMatrix::from_fn(3, 3, |i, j| a[(i, j)]))
-        .collect();
-    let mut fp = LmiProblem::new();
-    let pv = fp.symmetric(3);
-    let t = fp.scalar();
-    let pe = MatExpr::sym(&pv);
-    fp.psd(pe.clone().plus(&MatExpr::identity(3, -1.0)));
-    fp.psd(MatExpr::scalar_times(t, DMatrix::identity(3, 3)).plus(&pe.clone().scaled(-1.0)));
-    for a in &dverts {
-        fp.nsd(pe.clone().lyapunov(a).plus(&MatExpr::identity(3, 1.0)));
+    match best_rho(verts, 24) {
+        Ok(RhoSearch::Found { rho, .. }) => Answer::Rho(rho),
+        Ok(RhoSearch::NoCqlf(_)) => Answer::NoCqlf,
+        Ok(RhoSearch::Trouble(_)) => Answer::Inconclusive("solver"),
+        Err(_) => Answer::Inconclusive("setup"),
     }
-    fp.minimize_term(t, 1.0);
-    let Ok(compiled) = fp.compile() else {
-        return Answer::Inconclusive("compile");
-    };
-    let Ok(mut solver) = SdpSolver::new(&compiled) else {
-        return Answer::Inconclusive("setup");
-    };
-    let feas = solver.solve();
-    let kappa0 = match feas.status {
-        SdpStatus::Solved { .. } => feas.value(t),
-        SdpStatus::PrimalInfeasible { .. } => return Answer::NoCqlf,
-        other => return Answer::Inconclusive(other.name()),
-    };
-    let mut best = rho_of(&to_m3(&feas.sym_value(&pv)), verts);
-    let Ok(mut ks) = KappaSdp::new(dverts, kappa0.max(1.0)) else {
-        return Answer::Rho(best);
-    };
-    let mut eval = |log_k: f64, best: &mut f64| -> f64 {
-        match ks.solve(log_k.exp()) {
-            Ok((out, pm, _)) if out.status.is_solved() => {
-                let r = rho_of(&to_m3(&pm), verts);
-                *best = best.max(r);
-                r
-            }
-            _ => f64::NEG_INFINITY,
-        }
-    };
-    let (mut lo, mut hi) = (0.0f64, kappa0.max(1.0).ln() + 1e3f64.ln());
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let mut x1 = hi - g * (hi - lo);
-    let mut x2 = lo + g * (hi - lo);
-    let mut f1 = eval(x1, &mut best);
-    let mut f2 = eval(x2, &mut best);
-    for _ in 0..22 {
-        if f1 >= f2 {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - g * (hi - lo);
-            f1 = eval(x1, &mut best);
-        } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + g * (hi - lo);
-            f2 = eval(x2, &mut best);
-        }
-    }
-    Answer::Rho(best)
 }
 
 fn fmt(a: &Answer, d: f64) -> String {

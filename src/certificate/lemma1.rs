@@ -250,6 +250,105 @@ pub fn vertex_model(
     }
 }
 
+/// The result of stages 1 and 2 (existence, then the κ search) on a vertex list, in f64.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RhoSearch {
+    /// A CQLF; the `P` with the largest ρ found (not yet backed off or verified).
+    Found {
+        /// The best `P`.
+        p: Matrix3<f64>,
+        /// Its ρ (f64 estimate).
+        rho: f64,
+        /// SDP solves.
+        solves: u32,
+        /// Interior-point iterations, summed.
+        iterations: u32,
+        /// Solver seconds, summed.
+        solve_time_s: f64,
+    },
+    /// Clarabel proved that no CQLF exists.
+    NoCqlf(Infeasibility),
+    /// The existence SDP ended without an answer.
+    Trouble(String),
+}
+
+/// Stages 1 and 2 of the module docs for any vertex list: the existence SDP, then the
+/// golden-section κ search (at most `kappa_steps` solves) for the largest ρ.
+pub fn best_rho(verts: &[Matrix3<f64>], kappa_steps: usize) -> Result<RhoSearch, LmiError> {
+    let dverts: Vec<DMatrix<f64>> = verts
+        .iter()
+        .map(|a| DMatrix::from_fn(3, 3, |i, j| a[(i, j)]))
+        .collect();
+    // 1. existence
+    let mut fp = LmiProblem::new();
+    let pv = fp.symmetric(3);
+    let t = fp.scalar();
+    let pe = MatExpr::sym(&pv);
+    fp.psd(pe.clone().plus(&MatExpr::identity(3, -1.0)));
+    fp.psd(MatExpr::scalar_times(t, DMatrix::identity(3, 3)).plus(&pe.clone().scaled(-1.0)));
+    for a in &dverts {
+        fp.nsd(pe.clone().lyapunov(a).plus(&MatExpr::identity(3, 1.0)));
+    }
+    fp.minimize_term(t, 1.0);
+    let compiled = fp.compile()?;
+    let mut solver = SdpSolver::new(&compiled)?;
+    let feas = solver.solve();
+    let kappa0 = match feas.status {
+        SdpStatus::Solved { .. } => feas.value(t),
+        SdpStatus::PrimalInfeasible { .. } => {
+            return Ok(RhoSearch::NoCqlf(infeasibility_evidence(
+                &fp, &feas, &dverts,
+            )))
+        }
+        other => {
+            return Ok(RhoSearch::Trouble(format!(
+                "existence SDP ended with Clarabel status {}",
+                other.name()
+            )))
+        }
+    };
+    let p_feas = to_m3(&feas.sym_value(&pv));
+
+    // 2. quality: golden section on log κ over [0, log κ0 + ln 1e3]
+    let mut best = (rho_of(&p_feas, verts).0, p_feas);
+    let mut ks = KappaSdp::new(dverts, kappa0.max(1.0))?;
+    let mut eval = |log_k: f64, best: &mut (f64, Matrix3<f64>)| -> Result<f64, LmiError> {
+        let (out, pm, _c3) = ks.solve(log_k.exp())?;
+        if !out.status.is_solved() {
+            return Ok(f64::NEG_INFINITY);
+        }
+        let pm = to_m3(&pm);
+        let (rho, ..) = rho_of(&pm, verts);
+        if rho > best.0 {
+            *best = (rho, pm);
+        }
+        Ok(rho)
+    };
+    // ρ(κ) is flat once P ⪯ κI stops binding: stop when the last four values agree to
+    // `KAPPA_FLAT` (relative) — more digits of ρ buy nothing, it is certified anyway.
+    super::golden::maximize(
+        (0.0, kappa0.max(1.0).ln() + 1e3f64.ln()),
+        kappa_steps,
+        |log_k| eval(log_k, &mut best),
+        |p| {
+            let last = &p.values[p.values.len().saturating_sub(4)..];
+            let (mn, mx) = last
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
+            last.len() == 4 && mn.is_finite() && mx - mn <= KAPPA_FLAT * mx.abs()
+        },
+    )?;
+    Ok(RhoSearch::Found {
+        p: best.1,
+        rho: best.0,
+        solves: 1 + ks.solves,
+        iterations: feas.iterations + ks.iterations,
+        solve_time_s: feas.solve_time_s + ks.time_s,
+    })
+}
+
 /// Runs the Lemma 1 search for a box (see the module docs for the three stages).
 pub fn certify(
     gains: &Gains,
@@ -280,78 +379,17 @@ pub fn certify(
         }
     }
     let vm = vertex_model(gains, pbox, cfg)?;
-    let verts = vm.vertices.clone();
-    let dverts: Vec<DMatrix<f64>> = verts
-        .iter()
-        .map(|a| DMatrix::from_fn(3, 3, |i, j| a[(i, j)]))
-        .collect();
-
-    // 1. existence
-    let mut fp = LmiProblem::new();
-    let pv = fp.symmetric(3);
-    let t = fp.scalar();
-    let pe = MatExpr::sym(&pv);
-    fp.psd(pe.clone().plus(&MatExpr::identity(3, -1.0)));
-    fp.psd(MatExpr::scalar_times(t, DMatrix::identity(3, 3)).plus(&pe.clone().scaled(-1.0)));
-    for a in &dverts {
-        fp.nsd(pe.clone().lyapunov(a).plus(&MatExpr::identity(3, 1.0)));
-    }
-    fp.minimize_term(t, 1.0);
-    let compiled = fp.compile()?;
-    let mut solver = SdpSolver::new(&compiled)?;
-    let feas = solver.solve();
-    let mut iterations = feas.iterations;
-    let mut time_s = feas.solve_time_s;
-    let mut solves = 1u32;
-    let kappa0 = match feas.status {
-        SdpStatus::Solved { .. } => feas.value(t),
-        SdpStatus::PrimalInfeasible { .. } => {
-            return Ok(Lemma1Outcome::NoCertificate(infeasibility_evidence(
-                &fp, &feas, &dverts,
-            )));
-        }
-        other => {
-            return Ok(Lemma1Outcome::Inconclusive {
-                reason: format!("existence SDP ended with Clarabel status {}", other.name()),
-            })
-        }
+    let (p, solves, iterations, time_s) = match best_rho(&vm.vertices, cfg.kappa_steps)? {
+        RhoSearch::Found {
+            p,
+            solves,
+            iterations,
+            solve_time_s,
+            ..
+        } => (p, solves, iterations, solve_time_s),
+        RhoSearch::NoCqlf(ev) => return Ok(Lemma1Outcome::NoCertificate(ev)),
+        RhoSearch::Trouble(reason) => return Ok(Lemma1Outcome::Inconclusive { reason }),
     };
-    let p_feas = to_m3(&feas.sym_value(&pv));
-
-    // 2. quality: golden section on log κ over [0, log κ0 + ln 1e3]
-    let mut best = (rho_of(&p_feas, &verts).0, p_feas);
-    let mut ks = KappaSdp::new(dverts.clone(), kappa0.max(1.0))?;
-    let mut eval = |log_k: f64, best: &mut (f64, Matrix3<f64>)| -> Result<f64, LmiError> {
-        let (out, pm, _c3) = ks.solve(log_k.exp())?;
-        if !out.status.is_solved() {
-            return Ok(f64::NEG_INFINITY);
-        }
-        let pm = to_m3(&pm);
-        let (rho, ..) = rho_of(&pm, &verts);
-        if rho > best.0 {
-            *best = (rho, pm);
-        }
-        Ok(rho)
-    };
-    // ρ(κ) is flat once P ⪯ κI stops binding: stop when the last four values agree to
-    // `KAPPA_FLAT` (relative) — more digits of ρ buy nothing, it is certified anyway.
-    super::golden::maximize(
-        (0.0, kappa0.max(1.0).ln() + 1e3f64.ln()),
-        cfg.kappa_steps,
-        |log_k| eval(log_k, &mut best),
-        |p| {
-            let last = &p.values[p.values.len().saturating_sub(4)..];
-            let (mn, mx) = last
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                    (a.min(x), b.max(x))
-                });
-            last.len() == 4 && mn.is_finite() && mx - mn <= KAPPA_FLAT * mx.abs()
-        },
-    )?;
-    solves += ks.solves;
-    iterations += ks.iterations;
-    time_s += ks.time_s;
 
     // 3. export with back-off, checked exactly
     let solver_info = SolverInfo {
@@ -360,7 +398,6 @@ pub fn certify(
         solves,
         solve_time_s: if cfg.record_time { Some(time_s) } else { None },
     };
-    let p = best.1;
     let mut margin = 1e-9;
     let mut last_failure = String::new();
     while margin <= 1e-3 {
