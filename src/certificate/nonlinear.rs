@@ -77,6 +77,20 @@ pub struct E1Step {
     pub failure: Option<String>,
 }
 
+impl E1Step {
+    /// A step that failed before any SDP could be set up on its box.
+    fn failed(iteration: usize, domain_box: [f64; 3], why: String) -> Self {
+        E1Step {
+            iteration,
+            domain_box,
+            omega: [f64::NAN; 2],
+            vertices: 0,
+            bound: None,
+            failure: Some(why),
+        }
+    }
+}
+
 /// A self-consistent E1 ellipsoid: the solution, its domain and the intervals it used.
 #[derive(Debug, Clone, PartialEq)]
 pub struct E1Ellipsoid {
@@ -209,32 +223,20 @@ pub fn e1_ellipsoid(
             d[i] = d[i].max(c[i] * (1.0 + GROW_SLACK));
         }
         if d[2] >= D3_MAX {
-            out.steps.push(E1Step {
-                iteration: k,
-                domain_box: d,
-                omega: [f64::NAN; 2],
-                vertices: 0,
-                bound: None,
-                failure: Some(format!(
+            out.steps.push(E1Step::failed(k, d, format!(
                     "the heading extent the ellipsoid needs grew to {:.3} rad (≥ {D3_MAX}): no self-consistent box below π",
                     d[2]
-                )),
-            });
+                )));
             break;
         }
     }
     let Some(mut best) = best else {
         if out.steps.last().is_some_and(|s| s.failure.is_none()) {
-            out.steps.push(E1Step {
-                iteration: k,
-                domain_box: d,
-                omega: [f64::NAN; 2],
-                vertices: 0,
-                bound: None,
-                failure: Some(format!(
-                    "no self-consistent box within {GROW_STEPS} growth steps"
-                )),
-            });
+            out.steps.push(E1Step::failed(
+                k,
+                d,
+                format!("no self-consistent box within {GROW_STEPS} growth steps"),
+            ));
         }
         return Ok(out);
     };
@@ -305,14 +307,7 @@ fn box_step(
     let iv = match e1_intervals(gains, pbox, &domain, cfg.factorization) {
         Ok(iv) => iv,
         Err(e) => {
-            out.steps.push(E1Step {
-                iteration: k,
-                domain_box: d,
-                omega: [f64::NAN; 2],
-                vertices: 0,
-                bound: None,
-                failure: Some(interval_failure(&e)),
-            });
+            out.steps.push(E1Step::failed(k, d, interval_failure(&e)));
             return Ok(None);
         }
     };
