@@ -63,8 +63,8 @@
 //! robot and reference (eqs. (2), (3)) segment by segment between input breakpoints and
 //! reproduces the paper's scenarios I–V; [`analysis`] holds the admissibility frontiers
 //! (bisection on `M_σ`), the straight-line equilibria of §8 and the falsifier that attacks a
-//! certificate with admissible adversarial slip; [`plot`] draws SVG figures. [`cli`] is the only
-//! module that knows the command line.
+//! certificate with admissible adversarial slip; `plot` (feature `plot`) draws SVG figures. The command line lives in the
+//! binary (`src/main.rs`, feature `cli`): the library knows no clap, stdout or exit codes.
 #![warn(missing_docs)]
 
 // The BLAS/LAPACK symbols Clarabel's PSD cone calls come from this crate; naming it
@@ -73,10 +73,10 @@ use faer_lapack as _;
 
 pub mod analysis;
 pub mod certificate;
-pub mod cli;
 pub mod embedding;
 pub mod lmi;
 pub mod model;
 pub mod ode;
+#[cfg(feature = "plot")]
 pub mod plot;
 pub mod sim;

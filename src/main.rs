@@ -1,3 +1,7 @@
+//! The `slipcert` command line: the binary owns the CLI; the library knows nothing of it.
+
+mod cli;
+
 fn main() -> std::process::ExitCode {
-    slipcert::cli::main()
+    cli::main()
 }

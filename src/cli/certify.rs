@@ -6,13 +6,13 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Args;
 
-use crate::certificate::ellipsoid::{
+use slipcert::certificate::ellipsoid::{
     certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome, Objective,
 };
-use crate::certificate::file::CertificateFile;
-use crate::certificate::lemma1::{certify, Infeasibility, Lemma1Config, Lemma1Outcome};
-use crate::certificate::Certificate;
-use crate::model::{Gains, ParamBox};
+use slipcert::certificate::file::CertificateFile;
+use slipcert::certificate::lemma1::{certify, Infeasibility, Lemma1Config, Lemma1Outcome};
+use slipcert::certificate::Certificate;
+use slipcert::model::{Gains, ParamBox};
 
 /// Gains, parameter box and Lemma 1 settings shared by the certificate commands. Defaults:
 /// the paper's gains and the box of its reference trajectory (18).
@@ -116,10 +116,10 @@ pub enum EmbeddingArg {
 
 impl EmbeddingArg {
     /// The library's embedding.
-    pub fn embedding(self) -> crate::embedding::Embedding {
+    pub fn embedding(self) -> slipcert::embedding::Embedding {
         match self {
-            EmbeddingArg::E0 => crate::embedding::Embedding::E0,
-            EmbeddingArg::E1 => crate::embedding::Embedding::E1,
+            EmbeddingArg::E0 => slipcert::embedding::Embedding::E0,
+            EmbeddingArg::E1 => slipcert::embedding::Embedding::E1,
         }
     }
 }
@@ -139,8 +139,8 @@ pub enum FactorizationArg {
 
 impl FactorizationArg {
     /// The library's factorization.
-    pub fn factorization(self) -> crate::embedding::e1::Factorization {
-        use crate::embedding::e1::Factorization as F;
+    pub fn factorization(self) -> slipcert::embedding::e1::Factorization {
+        use slipcert::embedding::e1::Factorization as F;
         match self {
             FactorizationArg::Bilinear => F::Bilinear,
             FactorizationArg::Standard => F::Standard,
@@ -239,7 +239,7 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
         };
         let outcome = if cfg.domain.is_nan() {
             let (o, d) =
-                crate::certificate::nonlinear::lemma1_e1_best_radius(&gains, &pbox, &cfg, 16)?;
+                slipcert::certificate::nonlinear::lemma1_e1_best_radius(&gains, &pbox, &cfg, 16)?;
             if let Some(d) = d {
                 if !args.json {
                     eprintln!("note: Lemma 1 on E1: radius d = {d:.4e} maximizes ρ(d)·d (golden section over [1e-3, 3])");
@@ -316,7 +316,7 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
                     })
                     .collect();
                 let v = serde_json::json!({
-                    "schema": crate::certificate::file::SCHEMA,
+                    "schema": slipcert::certificate::file::SCHEMA,
                     "certificates": file.certificates,
                     "not_found": missing,
                 });
@@ -412,8 +412,10 @@ pub fn print_ellipsoid(cert: &Certificate) {
         c.component_bounds[0], c.component_bounds[1], c.component_bounds[2]
     );
     match c.basin_gamma {
-        crate::certificate::file::Level::Value(g) => println!("basin of attraction eᵀPe ≤ {g:.6e}"),
-        crate::certificate::file::Level::Unbounded(_) => {
+        slipcert::certificate::file::Level::Value(g) => {
+            println!("basin of attraction eᵀPe ≤ {g:.6e}")
+        }
+        slipcert::certificate::file::Level::Unbounded(_) => {
             println!("basin of attraction: all e (for the linearization)")
         }
     }
@@ -482,8 +484,8 @@ pub fn read_certificates(path: &std::path::Path) -> anyhow::Result<CertificateFi
 }
 
 /// Human description of a domain.
-pub fn domain_text(d: &crate::certificate::file::Domain) -> String {
-    use crate::certificate::file::Domain;
+pub fn domain_text(d: &slipcert::certificate::file::Domain) -> String {
+    use slipcert::certificate::file::Domain;
     match d {
         Domain::Ball(r) => format!("‖e‖ < d = {r}"),
         Domain::Box([a, b, c]) => format!("|e1| ≤ {a}, |e2| ≤ {b}, |e3| ≤ {c}"),

@@ -23,11 +23,11 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{json, Value};
 
-use crate::analysis::falsify::{
+use slipcert::analysis::falsify::{
     falsify, Claim, Excursion, FalsifyConfig, FalsifyReport, Found, ReferencePlan, Verdict,
 };
-use crate::certificate::file::{Basin, Certificate, Guarantee};
-use crate::model::Gains;
+use slipcert::certificate::file::{Basin, Certificate, Guarantee};
+use slipcert::model::Gains;
 
 /// Arguments of `slipcert falsify`.
 #[derive(Debug, Clone, Args)]

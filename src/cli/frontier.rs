@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use clap::Args;
 
 use super::certify::ModelArgs;
-use crate::analysis::frontier::{largest_m_sigma, largest_m_sigma_ellipsoid};
+use slipcert::analysis::frontier::{largest_m_sigma, largest_m_sigma_ellipsoid};
 
 /// Arguments of `slipcert frontier`.
 #[derive(Debug, Clone, Args)]
@@ -49,7 +49,7 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
     }
     let f = match args.method {
         FrontierMethod::Lemma1 => {
-            let cfg = crate::certificate::Lemma1Config {
+            let cfg = slipcert::certificate::Lemma1Config {
                 record_time: false,
                 ..args.model.config()?
             };
@@ -59,7 +59,7 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
             largest_m_sigma(&gains, &pbox, &cfg, hi, args.tol)?
         }
         FrontierMethod::Ellipsoid => {
-            let cfg = crate::certificate::ellipsoid::EllipsoidConfig {
+            let cfg = slipcert::certificate::ellipsoid::EllipsoidConfig {
                 embedding: args.model.embedding.embedding(),
                 record_time: false,
                 factorization: args.model.factorization.factorization(),

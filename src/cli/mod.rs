@@ -4,13 +4,13 @@
 //! 1 = the answer is no (no certificate exists, a claim fails, a bound was broken),
 //! 2 = bad input or I/O error (one line on stderr naming the value and the rule).
 
-pub mod certify;
-pub mod falsify;
-pub mod frontier;
-pub mod io;
-pub mod paper;
-pub mod simulate;
-pub mod verify;
+mod certify;
+mod falsify;
+mod frontier;
+mod io;
+mod paper;
+mod simulate;
+mod verify;
 
 use std::process::ExitCode;
 

@@ -10,10 +10,10 @@ use clap::Args;
 use rayon::prelude::*;
 
 use super::simulate::{titles, write_file, FigureData};
-use crate::analysis::equilibrium::{straight_line, Equilibrium};
-use crate::plot;
-use crate::sim::scenario::PaperRow;
-use crate::sim::{
+use slipcert::analysis::equilibrium::{straight_line, Equilibrium};
+use slipcert::plot;
+use slipcert::sim::scenario::PaperRow;
+use slipcert::sim::{
     simulate, ReferenceProfile, Sampling, Scenario, SimConfig, SimResult, SincConvention,
     SlipProfile, SlipState,
 };
@@ -234,18 +234,18 @@ fn sinc_conventions(normalized: &SimResult, unnormalized: &SimResult) -> String 
 /// Certificate results for one box, computed for the paper report.
 struct BoxReport {
     label: String,
-    pbox: crate::model::ParamBox,
-    lemma1: crate::certificate::Lemma1Outcome,
-    ellipsoid: Option<crate::certificate::ellipsoid::EllipsoidOutcome>,
-    nonlinear: Option<crate::certificate::ellipsoid::EllipsoidOutcome>,
+    pbox: slipcert::model::ParamBox,
+    lemma1: slipcert::certificate::Lemma1Outcome,
+    ellipsoid: Option<slipcert::certificate::ellipsoid::EllipsoidOutcome>,
+    nonlinear: Option<slipcert::certificate::ellipsoid::EllipsoidOutcome>,
     /// Falsification of the ellipsoid certificates (E0, then E1 when found).
-    falsified: Vec<(&'static str, crate::analysis::falsify::FalsifyReport)>,
+    falsified: Vec<(&'static str, slipcert::analysis::falsify::FalsifyReport)>,
 }
 
 /// Falsification settings for the paper report: fewer, shorter trials than `slipcert
 /// falsify`'s defaults (the whole report stays under a second).
-fn paper_falsify_config() -> crate::analysis::falsify::FalsifyConfig {
-    crate::analysis::falsify::FalsifyConfig {
+fn paper_falsify_config() -> slipcert::analysis::falsify::FalsifyConfig {
+    slipcert::analysis::falsify::FalsifyConfig {
         trials: 16,
         t_end: 100.0,
         late_window: 40.0,
@@ -255,12 +255,12 @@ fn paper_falsify_config() -> crate::analysis::falsify::FalsifyConfig {
 
 fn box_report(
     label: String,
-    pbox: crate::model::ParamBox,
+    pbox: slipcert::model::ParamBox,
     with_e1: bool,
 ) -> anyhow::Result<BoxReport> {
-    use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig};
-    use crate::certificate::{certify, Lemma1Config};
-    let gains = crate::model::Gains::PAPER;
+    use slipcert::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig};
+    use slipcert::certificate::{certify, Lemma1Config};
+    let gains = slipcert::model::Gains::PAPER;
     let lemma1 = certify(
         &gains,
         &pbox,
@@ -271,7 +271,10 @@ fn box_report(
     )?;
     // An invariant ellipsoid gives AᵀP + PA ≺ −αP at every vertex, a CQLF: where Lemma 1's
     // existence SDP proved there is none, there is no ellipsoid either.
-    let no_cqlf = matches!(lemma1, crate::certificate::Lemma1Outcome::NoCertificate(_));
+    let no_cqlf = matches!(
+        lemma1,
+        slipcert::certificate::Lemma1Outcome::NoCertificate(_)
+    );
     let ellipsoid = if pbox.delta() > 0.0 && !no_cqlf {
         Some(certify_ellipsoid(
             &gains,
@@ -287,16 +290,14 @@ fn box_report(
     // the nonlinear (E1) ellipsoid needs an E0 one to start from
     let has_e0 = matches!(
         ellipsoid,
-        Some(crate::certificate::ellipsoid::EllipsoidOutcome::Certified(
-            _
-        ))
+        Some(slipcert::certificate::ellipsoid::EllipsoidOutcome::Certified(_))
     );
     let nonlinear = if has_e0 && with_e1 {
         Some(certify_ellipsoid(
             &gains,
             &pbox,
             &EllipsoidConfig {
-                embedding: crate::embedding::Embedding::E1,
+                embedding: slipcert::embedding::Embedding::E1,
                 record_time: false,
                 ..EllipsoidConfig::default()
             },
@@ -307,8 +308,8 @@ fn box_report(
     let mut falsified = Vec::new();
     if with_e1 {
         for (name, o) in [("E0", &ellipsoid), ("E1", &nonlinear)] {
-            if let Some(crate::certificate::ellipsoid::EllipsoidOutcome::Certified(c)) = o {
-                let rep = crate::analysis::falsify::falsify(
+            if let Some(slipcert::certificate::ellipsoid::EllipsoidOutcome::Certified(c)) = o {
+                let rep = slipcert::analysis::falsify::falsify(
                     &gains,
                     &c.guarantee(),
                     &paper_falsify_config(),
@@ -328,8 +329,8 @@ fn box_report(
     })
 }
 
-fn lemma1_text(o: &crate::certificate::Lemma1Outcome) -> String {
-    use crate::certificate::Lemma1Outcome as L;
+fn lemma1_text(o: &slipcert::certificate::Lemma1Outcome) -> String {
+    use slipcert::certificate::Lemma1Outcome as L;
     match o {
         L::Certified(c) => {
             let c = c.lemma1_claims().expect("lemma1");
@@ -340,8 +341,8 @@ fn lemma1_text(o: &crate::certificate::Lemma1Outcome) -> String {
     }
 }
 
-fn ellipsoid_text(o: &Option<crate::certificate::ellipsoid::EllipsoidOutcome>) -> String {
-    use crate::certificate::ellipsoid::EllipsoidOutcome as E;
+fn ellipsoid_text(o: &Option<slipcert::certificate::ellipsoid::EllipsoidOutcome>) -> String {
+    use slipcert::certificate::ellipsoid::EllipsoidOutcome as E;
     match o {
         None => "—".to_string(),
         Some(E::NotFound { reason }) if reason.contains("FAILED: the heading extent") => {
@@ -364,7 +365,7 @@ fn ellipsoid_text(o: &Option<crate::certificate::ellipsoid::EllipsoidOutcome>) -
 /// with Lemma 1's u_b and the invariant-ellipsoid bounds next to the simulated steady-state error.
 /// All these certificates are on the linearization E0 and hence *local*.
 fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
-    use crate::model::ParamBox;
+    use slipcert::model::ParamBox;
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -403,13 +404,13 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
     }
     let (frontier, reports) = rayon::join(
         || {
-            crate::analysis::frontier::largest_m_sigma(
-                &crate::model::Gains::PAPER,
+            slipcert::analysis::frontier::largest_m_sigma(
+                &slipcert::model::Gains::PAPER,
                 &paper,
-                &crate::certificate::Lemma1Config {
+                &slipcert::certificate::Lemma1Config {
                     record_time: false,
                     kappa_steps: 6,
-                    ..crate::certificate::Lemma1Config::default()
+                    ..slipcert::certificate::Lemma1Config::default()
                 },
                 paper.m_sigma(),
                 1e-3,
@@ -473,11 +474,11 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
         for (name, rep) in &r.falsified {
             let found = rep.found_norm.as_ref().map_or(f64::NAN, |f| f.value);
             let verdict = match rep.verdict {
-                crate::analysis::falsify::Verdict::Held => "held",
-                crate::analysis::falsify::Verdict::LocalExcursions => {
+                slipcert::analysis::falsify::Verdict::Held => "held",
+                slipcert::analysis::falsify::Verdict::LocalExcursions => {
                     "left a LOCAL bound (allowed: validity local)"
                 }
-                crate::analysis::falsify::Verdict::Broken => "BROKEN (a bug somewhere)",
+                slipcert::analysis::falsify::Verdict::Broken => "BROKEN (a bug somewhere)",
             };
             let _ = writeln!(
                 s,
@@ -518,12 +519,12 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
 
 /// The box of a scenario's inputs after the last reference breakpoint (t ≥ 50 s for (18)):
 /// constant inputs, so a degenerate box; `None` if the slip is not bounded there.
-fn steady_box(run: &PaperRun) -> anyhow::Result<Option<crate::model::ParamBox>> {
+fn steady_box(run: &PaperRun) -> anyhow::Result<Option<slipcert::model::ParamBox>> {
     let c = &run.config;
     let t0 = 50.0_f64.min(c.t_end);
     let (vmin, vmax, wmax) = c.reference.bounds(t0, c.t_end);
     Ok(match c.slip.abs_bound(t0, c.t_end) {
-        Some(sb) => Some(crate::model::ParamBox::new(vmin, vmax, wmax, sb)?),
+        Some(sb) => Some(slipcert::model::ParamBox::new(vmin, vmax, wmax, sb)?),
         None => None,
     })
 }

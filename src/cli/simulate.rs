@@ -12,9 +12,9 @@ use clap::Args;
 use serde_json::{json, Value};
 
 use super::io::write_atomic;
-use crate::model::Gains;
-use crate::plot;
-use crate::sim::{
+use slipcert::model::Gains;
+use slipcert::plot;
+use slipcert::sim::{
     simulate, ReferenceProfile, Sampling, Scenario, SimConfig, SimResult, SincConvention,
     SlipProfile, TableProfile,
 };

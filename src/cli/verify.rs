@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 
-use crate::certificate::verify_certificate;
+use slipcert::certificate::verify_certificate;
 
 /// Arguments of `slipcert verify`.
 #[derive(Debug, Clone, Args)]
