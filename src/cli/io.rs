@@ -1,20 +1,59 @@
-//! File output that never leaves a half-written file behind.
+//! File output that never leaves a half-written file behind, and never replaces what is not a
+//! regular file.
+//!
+//! * A path that does not exist, or names a regular file, is written atomically: into a
+//!   temporary file in the same folder, then renamed over the path.
+//! * A symbolic link is followed: its target is written by the same rules, and the link stays.
+//! * An existing device, FIFO or socket is written through (opened for writing, never created,
+//!   truncated or renamed over): `--out /dev/stdout` works and `--out /dev/full` fails with the
+//!   device's error instead of being replaced by a regular file.
+//! * A folder is refused.
 
 use std::io::Write;
 use std::path::Path;
 
-use anyhow::Context;
+use anyhow::{bail, Context};
 
-/// Writes `bytes` to `path` atomically: into a temporary file in the same folder, then renamed over
-/// `path`. On any failure the temporary file is removed and `path` is untouched.
+/// Writes `bytes` to `path` by the rules of the module docs. On any failure nothing at `path` has
+/// changed (for a device or FIFO: nothing beyond what the device accepted) and no temporary file
+/// is left.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let fail = || format!("cannot write {}", path.display());
+    let is_link = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink());
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => bail!("cannot write {}: it is a folder", path.display()),
+        Ok(m) if !m.is_file() => {
+            // device, FIFO, socket (also behind a link such as /dev/stdout): write through
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .with_context(fail)?;
+            f.write_all(bytes)
+                .and_then(|_| f.flush())
+                .with_context(fail)
+        }
+        Ok(_) if is_link => {
+            let real = std::fs::canonicalize(path).with_context(fail)?;
+            replace_regular(&real, bytes).with_context(fail)
+        }
+        Err(_) if is_link => bail!(
+            "cannot write {}: it is a symbolic link to a missing file",
+            path.display()
+        ),
+        _ => replace_regular(path, bytes).with_context(fail),
+    }
+}
+
+/// Temporary file in the same folder, then `rename` over `path`; the temporary file is removed on
+/// failure.
+fn replace_regular(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
     let name = path
         .file_name()
-        .with_context(|| format!("cannot write {}: not a file path", path.display()))?;
+        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file path"))?;
     let tmp = dir.join(format!(
         ".{}.tmp.{}",
         name.to_string_lossy(),
@@ -26,11 +65,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
         f.sync_all()?;
         std::fs::rename(&tmp, path)
     })();
-    if let Err(e) = result {
+    if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
-        return Err(e).with_context(|| format!("cannot write {}", path.display()));
     }
-    Ok(())
+    result
 }
 
 #[cfg(test)]
@@ -55,5 +93,59 @@ mod tests {
         let p = Path::new("/nonexistent-slipcert-dir/x.json");
         let e = write_atomic(p, b"x").unwrap_err();
         assert!(e.to_string().contains("/nonexistent-slipcert-dir/x.json"));
+    }
+
+    fn scratch(name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("slipcert-io-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn a_symlink_is_written_through_and_stays_a_link() {
+        let dir = scratch("link");
+        let target = dir.join("real.json");
+        std::fs::write(&target, b"old").unwrap();
+        let link = dir.join("link.json");
+        std::os::unix::fs::symlink("real.json", &link).unwrap();
+        write_atomic(&link, b"new").unwrap();
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(std::fs::read(&target).unwrap(), b"new");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_fifo_is_written_through_not_replaced() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = scratch("fifo");
+        let fifo = dir.join("pipe");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if !made.is_ok_and(|s| s.success()) {
+            return; // no mkfifo on this machine: nothing to test
+        }
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || std::fs::read(fifo).unwrap())
+        };
+        write_atomic(&fifo, b"through").unwrap();
+        assert_eq!(reader.join().unwrap(), b"through");
+        assert!(std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_folder_is_refused() {
+        let dir = scratch("dir");
+        let e = write_atomic(&dir, b"x").unwrap_err();
+        assert!(e.to_string().contains("it is a folder"), "{e}");
+        assert!(dir.is_dir());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
