@@ -3,7 +3,10 @@
 //! - [`equilibrium`]: equilibria on a straight reference with constant slip, their Jacobian,
 //!   eigenvalues and stability (DESIGN.md §8).
 //! - [`falsify`]: adversarial simulations that try to break a certificate's bounds.
+//! - [`paper`]: the paper's reproduction (simulations, Table 2, equilibria, certificates) as a
+//!   serializable report.
 
 pub mod equilibrium;
 pub mod falsify;
 pub mod frontier;
+pub mod paper;
