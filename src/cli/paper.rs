@@ -1,5 +1,8 @@
-//! `slipcert paper`: the paper's five simulations, Table 2 side by side with the paper's values,
-//! all figures, the §8 equilibrium analysis and the certificate analysis.
+//! `slipcert paper`: prints the report of [`slipcert::analysis::paper`] (text, or JSON with
+//! `--json`) and writes the figures, `report.json`, `table2.csv`, the certificates found and
+//! `report.html` (tables and every figure on one page) to the output folder.
+
+mod html;
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -7,23 +10,26 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::Args;
-use rayon::prelude::*;
 
-use super::simulate::{titles, write_file, FigureData};
-use slipcert::analysis::equilibrium::{straight_line, Equilibrium};
-use slipcert::plot;
-use slipcert::sim::scenario::PaperRow;
-use slipcert::sim::{
-    simulate, ReferenceProfile, Sampling, Scenario, SimConfig, SimResult, SincConvention,
-    SlipProfile, SlipState,
+use super::io::write_atomic;
+use super::simulate::{titles, FigureData};
+use slipcert::analysis::paper::{
+    reproduce, EllipsoidResult, Lemma1Result, NotFoundCause, PaperConfig, PaperReport, PaperRun,
+    PaperValues, Table2Row,
 };
+use slipcert::plot;
+use slipcert::sim::{ReferenceProfile, Sampling, Scenario, SincConvention, SlipProfile, SlipState};
 
 /// Arguments of `slipcert paper`.
 #[derive(Debug, Clone, Args)]
 pub struct PaperArgs {
-    /// Folder for the figures (created if missing).
+    /// Folder for the figures, report.json, table2.csv, the certificates and report.html
+    /// (created if missing).
     #[arg(long, default_value = "out/paper", value_name = "DIR")]
     pub out_dir: PathBuf,
+    /// Print the report as one JSON object (the content of report.json) instead of the text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Output grid of the figures (s).
@@ -31,49 +37,61 @@ const FIGURE_STEP: f64 = 0.1;
 /// Time span (s) of the paper-style x–y figures.
 const XY_ZOOM: f64 = 100.0;
 
-/// One finished paper simulation.
-pub struct PaperRun {
-    /// Which.
-    pub scenario: Scenario,
-    /// Its configuration.
-    pub config: SimConfig,
-    /// Its result.
-    pub result: SimResult,
+/// The report as JSON.
+pub const REPORT_JSON: &str = "report.json";
+/// Table 2 as CSV.
+pub const TABLE2_CSV: &str = "table2.csv";
+/// The page.
+pub const REPORT_HTML: &str = "report.html";
+
+/// One rendered figure.
+pub struct Figure {
+    /// File name.
+    pub file: String,
+    /// Its title (the page's caption).
+    pub caption: String,
+    /// The SVG.
+    pub svg: String,
 }
 
-fn run_all() -> anyhow::Result<(Vec<PaperRun>, SimResult)> {
-    let sampling = Sampling {
-        output_step: Some(FIGURE_STEP),
-        keep_window_samples: true,
-        ..Sampling::default()
-    };
-    // The five scenarios plus scenario I with the other sinc convention.
-    let mut jobs: Vec<(Scenario, SimConfig)> =
-        Scenario::ALL.iter().map(|&s| (s, s.config())).collect();
-    jobs.push((
-        Scenario::I,
-        Scenario::I.config_with_sinc(SincConvention::Unnormalized),
-    ));
-    let mut results = jobs
-        .into_par_iter()
-        .map(|(s, c)| {
-            let r = simulate(&c, &sampling).with_context(|| format!("simulation {s}"))?;
-            Ok(PaperRun {
-                scenario: s,
-                config: c,
-                result: r,
-            })
-        })
-        .collect::<anyhow::Result<Vec<_>>>()?;
-    let other = results.pop().map(|r| r.result).context("missing run")?;
-    Ok((results, other))
+fn rel_dev(dev: f64) -> String {
+    format!("{:+.2}%", 100.0 * dev)
 }
 
-fn rel_dev(got: f64, want: f64) -> String {
-    format!("{:+.2}%", 100.0 * (got - want) / want.abs())
+fn scenarios_text(rep: &PaperReport) -> String {
+    let mut s = String::new();
+    let g = &rep.gains;
+    let q = &rep.q0_pos;
+    let _ = writeln!(
+        s,
+        "slipcert paper: the five simulations of Burghi, Iossaqui & Camino (Table 1)"
+    );
+    let _ = writeln!(
+        s,
+        "  gains k1={} k2={} k3={}; q_pos(0) = ({}, {}, {}); t_end = {} s",
+        g.k1,
+        g.k2,
+        g.k3,
+        q[0],
+        q[1],
+        if (q[2] + std::f64::consts::FRAC_PI_6).abs() < 1e-15 {
+            "-pi/6".to_string()
+        } else {
+            q[2].to_string()
+        },
+        rep.t_end
+    );
+    for sc in &rep.scenarios {
+        let _ = writeln!(
+            s,
+            "  {:<4} {} | {}: {} steps, {} RHS evaluations",
+            sc.name, sc.reference, sc.slip, sc.steps, sc.rhs_evaluations
+        );
+    }
+    s
 }
 
-fn table2(runs: &[PaperRun]) -> String {
+fn table2_text(rows: &[Table2Row]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -88,32 +106,38 @@ fn table2(runs: &[PaperRun]) -> String {
         "  {:<4} {:<4} {:>14} {:>12} {:>10}",
         "sim", "", "simulated", "paper", "deviation"
     );
-    for run in runs {
-        let r = &run.result;
-        let name = run.scenario.name();
-        match run.scenario.paper_table2() {
-            PaperRow::Final(p) => {
-                for (i, (&got, &want)) in r.final_error.iter().zip(&p).enumerate() {
+    for row in rows {
+        let name = row.simulation;
+        match (&row.paper, &row.deviation, &row.window) {
+            (PaperValues::Final { e: p }, Some(d), _) => {
+                let slipcert::analysis::paper::Deviation::Final { e: dev } = d else {
+                    continue;
+                };
+                for i in 0..3 {
                     let _ = writeln!(
                         s,
                         "  {:<4} e{}(800) {:>+14.4e} {:>+12.2e} {:>10}",
                         if i == 0 { name } else { "" },
                         i + 1,
-                        got,
-                        want,
-                        rel_dev(got, want)
+                        row.final_error[i],
+                        p[i],
+                        rel_dev(dev[i])
                     );
                 }
             }
-            PaperRow::Envelope { min, max } => {
-                let Some(w) = r.window else {
-                    let _ = writeln!(s, "  {name:<4} window not reached");
+            (PaperValues::Envelope { min, max }, Some(d), Some(w)) => {
+                let slipcert::analysis::paper::Deviation::Envelope {
+                    min: dmin,
+                    max: dmax,
+                } = d
+                else {
                     continue;
                 };
                 for i in 0..3 {
-                    for (k, (got, want)) in
-                        [("min", (w.min[i], min[i])), ("max", (w.max[i], max[i]))]
-                    {
+                    for (k, (got, want, dev)) in [
+                        ("min", (w.min[i], min[i], dmin[i])),
+                        ("max", (w.max[i], max[i], dmax[i])),
+                    ] {
                         let _ = writeln!(
                             s,
                             "  {:<4} e{} {} {:>+14.4e} {:>+12.2e} {:>10}",
@@ -122,322 +146,221 @@ fn table2(runs: &[PaperRun]) -> String {
                             k,
                             got,
                             want,
-                            rel_dev(got, want)
+                            rel_dev(dev)
                         );
                     }
                 }
                 let _ = writeln!(
                     s,
                     "       oscillatory (limit cycle): the paper's e2, e3 extremes lie inside the simulated envelope: {}",
-                    if (1..3).all(|i| w.min[i] <= min[i] && max[i] <= w.max[i]) { "yes" } else { "NO" }
+                    if row.paper_envelope_inside == Some(true) { "yes" } else { "NO" }
                 );
             }
-            PaperRow::SpinsAway => {
+            (PaperValues::Envelope { .. }, _, _) => {
+                let _ = writeln!(s, "  {name:<4} window not reached");
+            }
+            (PaperValues::SpinsAway, _, _) => {
+                let e = &row.final_error;
                 let _ = writeln!(
                     s,
                     "  {:<4} paper: spins away (no row). simulated: {}; e(800) = [{:+.3e}, {:+.3e}, {:+.3e}]",
                     name,
-                    r.diverged.as_deref().unwrap_or("did NOT diverge"),
-                    r.final_error[0],
-                    r.final_error[1],
-                    r.final_error[2]
+                    row.diverged.as_deref().unwrap_or("did NOT diverge"),
+                    e[0],
+                    e[1],
+                    e[2]
                 );
             }
+            (PaperValues::Final { .. }, None, _) => {}
         }
     }
     s
 }
 
-fn equilibria(runs: &[PaperRun]) -> anyhow::Result<String> {
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "Section 8: equilibria on the straight part (omega_ref = 0); the scalar equation reduces to tan e3 = sigma"
-    );
-    for run in runs {
-        let Some((v, sigma)) = run.scenario.steady_regime() else {
-            continue;
-        };
-        let q: Equilibrium = straight_line(&run.config.gains, v, sigma)?;
-        let ev = q
-            .eigenvalues
-            .iter()
-            .map(|z| {
-                if z.im.abs() > 1e-12 {
-                    format!("{:+.4}{:+.4}i", z.re, z.im)
-                } else {
-                    format!("{:+.4}", z.re)
-                }
-            })
-            .collect::<Vec<_>>()
-            .join(", ");
-        let d = (0..3)
-            .map(|i| (run.result.final_error[i] - q.e[i]).abs())
-            .fold(0.0, f64::max);
-        let _ = writeln!(
-            s,
-            "  {:<4} v_ref={v} sigma={sigma}: e* = [{:+.6e}, {:+.6e}, {:+.6e}], eigenvalues {ev}: {}",
-            run.scenario.name(),
-            q.e[0],
-            q.e[1],
-            q.e[2],
-            q.stability.describe()
-        );
-        let _ = writeln!(
-            s,
-            "       max |e(800) - e*| = {d:.2e}{}",
-            if q.stability.is_stable() {
-                ""
-            } else {
-                " (unstable equilibrium: the simulation does not settle there)"
-            }
-        );
-    }
-    Ok(s)
-}
-
-fn sinc_conventions(normalized: &SimResult, unnormalized: &SimResult) -> String {
-    let PaperRow::Final(p) = Scenario::I.paper_table2() else {
-        return String::new();
-    };
+fn sinc_text(rep: &PaperReport) -> String {
+    let c = &rep.sinc_conventions;
+    let p = c.paper_row;
     let mut s = String::new();
     let _ = writeln!(
         s,
         "Simulation I, both sinc conventions (paper row I: [{:+.2e}, {:+.2e}, {:+.2e}]):",
         p[0], p[1], p[2]
     );
-    for (name, r) in [
-        ("normalized sin(pi x)/(pi x)", normalized),
-        ("unnormalized sin(x)/x", unnormalized),
-    ] {
+    for r in &c.runs {
+        let e = &r.final_error;
         let _ = writeln!(
             s,
             "  {:<28} e(800) = [{:+.3e}, {:+.3e}, {:+.3e}], max |e| in window {:.2e}",
-            name,
-            r.final_error[0],
-            r.final_error[1],
-            r.final_error[2],
-            r.window.map_or(f64::NAN, |w| w.max_norm)
+            r.convention,
+            e[0],
+            e[1],
+            e[2],
+            r.window_max_norm.unwrap_or(f64::NAN)
         );
     }
-    let _ = writeln!(
-        s,
-        "  both are below 1e-9 and at the level of the 1e-12 tolerance, so row I cannot tell the"
-    );
-    let _ = writeln!(
-        s,
-        "  conventions apart; the table and the figures use the normalized convention"
-    );
+    if c.indistinguishable {
+        let _ = writeln!(
+            s,
+            "  both are below 1e-9 and at the level of the 1e-12 tolerance, so row I cannot tell the"
+        );
+        let _ = writeln!(
+            s,
+            "  conventions apart; the table and the figures use the normalized convention"
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "  the runs are not both below 1e-9: row I can tell the conventions apart;\n  the table and the figures use the normalized convention"
+        );
+    }
     s
 }
 
-/// Certificate results for one box, computed for the paper report.
-struct BoxReport {
-    label: String,
-    pbox: slipcert::model::ParamBox,
-    lemma1: slipcert::certificate::Lemma1Outcome,
-    ellipsoid: Option<slipcert::certificate::ellipsoid::EllipsoidOutcome>,
-    nonlinear: Option<slipcert::certificate::ellipsoid::EllipsoidOutcome>,
-    /// Falsification of the ellipsoid certificates (E0, then E1 when found).
-    falsified: Vec<(&'static str, slipcert::analysis::falsify::FalsifyReport)>,
-}
-
-/// Falsification settings for the paper report: fewer, shorter trials than `slipcert
-/// falsify`'s defaults (the whole report stays under a second).
-fn paper_falsify_config() -> slipcert::analysis::falsify::FalsifyConfig {
-    slipcert::analysis::falsify::FalsifyConfig {
-        trials: 16,
-        t_end: 100.0,
-        late_window: 40.0,
-        ..Default::default()
+/// An eigenvalue as `-0.3750+2.7811i` or `-1.0107`.
+fn complex_text(re: f64, im: f64) -> String {
+    if im.abs() > 1e-12 {
+        format!("{re:+.4}{im:+.4}i")
+    } else {
+        format!("{re:+.4}")
     }
 }
 
-fn box_report(
-    label: String,
-    pbox: slipcert::model::ParamBox,
-    with_e1: bool,
-) -> anyhow::Result<BoxReport> {
-    use slipcert::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig};
-    use slipcert::certificate::{certify, Lemma1Config};
-    let gains = slipcert::model::Gains::PAPER;
-    let lemma1 = certify(
-        &gains,
-        &pbox,
-        &Lemma1Config {
-            record_time: false,
-            ..Lemma1Config::default()
-        },
-    )?;
-    // An invariant ellipsoid gives AᵀP + PA ≺ −αP at every vertex, a CQLF: where Lemma 1's
-    // existence SDP proved there is none, there is no ellipsoid either.
-    let no_cqlf = matches!(
-        lemma1,
-        slipcert::certificate::Lemma1Outcome::NoCertificate(_)
+fn equilibria_text(rep: &PaperReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Section 8: equilibria on the straight part (omega_ref = 0); the scalar equation reduces to tan e3 = sigma"
     );
-    let ellipsoid = if pbox.delta() > 0.0 && !no_cqlf {
-        Some(certify_ellipsoid(
-            &gains,
-            &pbox,
-            &EllipsoidConfig {
-                record_time: false,
-                ..EllipsoidConfig::default()
-            },
-        )?)
-    } else {
-        None
-    };
-    // the nonlinear (E1) ellipsoid needs an E0 one to start from
-    let has_e0 = matches!(
-        ellipsoid,
-        Some(slipcert::certificate::ellipsoid::EllipsoidOutcome::Certified(_))
-    );
-    let nonlinear = if has_e0 && with_e1 {
-        Some(certify_ellipsoid(
-            &gains,
-            &pbox,
-            &EllipsoidConfig {
-                embedding: slipcert::embedding::Embedding::E1,
-                record_time: false,
-                ..EllipsoidConfig::default()
-            },
-        )?)
-    } else {
-        None
-    };
-    let mut falsified = Vec::new();
-    if with_e1 {
-        for (name, o) in [("E0", &ellipsoid), ("E1", &nonlinear)] {
-            if let Some(slipcert::certificate::ellipsoid::EllipsoidOutcome::Certified(c)) = o {
-                let rep = slipcert::analysis::falsify::falsify(
-                    &gains,
-                    &c.guarantee(),
-                    &paper_falsify_config(),
-                    &|| {},
-                )?;
-                falsified.push((name, rep));
+    for q in &rep.equilibria {
+        let ev = q
+            .eigenvalues
+            .iter()
+            .map(|z| complex_text(z.re, z.im))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let _ = writeln!(
+            s,
+            "  {:<4} v_ref={} sigma={}: e* = [{:+.6e}, {:+.6e}, {:+.6e}], eigenvalues {ev}: {}",
+            q.simulation, q.v_ref, q.sigma, q.e[0], q.e[1], q.e[2], q.description
+        );
+        let _ = writeln!(
+            s,
+            "       max |e(800) - e*| = {:.2e}{}",
+            q.distance_at_end,
+            if q.stable {
+                ""
+            } else {
+                " (unstable equilibrium: the simulation does not settle there)"
             }
-        }
+        );
     }
-    Ok(BoxReport {
-        label,
-        pbox,
-        lemma1,
-        ellipsoid,
-        nonlinear,
-        falsified,
-    })
+    s
 }
 
-fn lemma1_text(o: &slipcert::certificate::Lemma1Outcome) -> String {
-    use slipcert::certificate::Lemma1Outcome as L;
+/// Lemma 1's result in a few words.
+pub fn lemma1_text(o: &Lemma1Result) -> String {
     match o {
-        L::Certified(c) => {
-            let c = c.lemma1_claims().expect("lemma1");
-            format!("u_b = {:.3e} (rho = {:.3e})", c.u_b, c.rho)
-        }
-        L::NoCertificate(_) => "no CQLF exists (infeasible)".to_string(),
-        L::Inconclusive { .. } => "inconclusive (solver)".to_string(),
+        Lemma1Result::Certified { u_b, rho, .. } => format!("u_b = {u_b:.3e} (rho = {rho:.3e})"),
+        Lemma1Result::NoCertificate => "no CQLF exists (infeasible)".to_string(),
+        Lemma1Result::Inconclusive { .. } => "inconclusive (solver)".to_string(),
     }
 }
 
-fn ellipsoid_text(o: &Option<slipcert::certificate::ellipsoid::EllipsoidOutcome>) -> String {
-    use slipcert::certificate::ellipsoid::EllipsoidOutcome as E;
+/// An ellipsoid result in a few words.
+pub fn ellipsoid_text(o: &EllipsoidResult) -> String {
     match o {
-        None => "—".to_string(),
-        Some(E::NotFound { reason }) if reason.contains("FAILED: the heading extent") => {
-            "none: no self-consistent domain below |e3| < π".to_string()
-        }
-        Some(E::Certified(c)) => {
-            let c = c.ellipsoid_claims().expect("ellipsoid");
-            format!(
-                "‖e‖ ≤ {:.3e}, |e_i| ≤ [{:.2e}, {:.2e}, {:.2e}]",
-                c.radius, c.component_bounds[0], c.component_bounds[1], c.component_bounds[2]
-            )
-        }
-        Some(E::NotFound { .. }) => "none found".to_string(),
-        Some(E::Inconclusive { .. }) => "inconclusive (solver)".to_string(),
+        EllipsoidResult::Skipped { .. } => "—".to_string(),
+        EllipsoidResult::NotFound {
+            cause: NotFoundCause::NoSelfConsistentDomain,
+            ..
+        } => "none: no self-consistent domain below |e3| < π".to_string(),
+        EllipsoidResult::Certified {
+            radius,
+            component_bounds: c,
+            ..
+        } => format!(
+            "‖e‖ ≤ {radius:.3e}, |e_i| ≤ [{:.2e}, {:.2e}, {:.2e}]",
+            c[0], c[1], c[2]
+        ),
+        EllipsoidResult::NotFound { .. } => "none found".to_string(),
+        EllipsoidResult::Inconclusive { .. } => "inconclusive (solver)".to_string(),
     }
+}
+
+/// A box's bounds as `[0.600, 0.6000], 0.000, 0.100`.
+pub fn bounds_text(b: &slipcert::analysis::paper::BoxBounds) -> String {
+    format!(
+        "[{:.3}, {:.4}], {:.3}, {:.3}",
+        b.mu, b.m_v, b.m_omega, b.m_sigma
+    )
+}
+
+/// A verdict in words.
+pub fn verdict_text(v: slipcert::analysis::paper::FalsifyVerdict) -> &'static str {
+    use slipcert::analysis::paper::FalsifyVerdict as V;
+    match v {
+        V::Held => "held",
+        V::LocalExcursions => "left a LOCAL bound (allowed: validity local)",
+        V::Broken => "BROKEN (a bug somewhere)",
+    }
+}
+
+/// `a`, `a and b`, `a, b and c`.
+pub fn and_list(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
+}
+
+/// The simulations whose steady `e1` lies outside the E0 ellipsoid's `e1` bound.
+pub fn e1_outside(rep: &PaperReport) -> Vec<String> {
+    rep.certificates
+        .steady_states
+        .iter()
+        .filter(|s| s.outside_e0[0])
+        .map(|s| s.simulation.to_string())
+        .collect()
+}
+
+/// The certified ends of the straight-line E1 frontiers, as `0.058 (0.6 m/s)`.
+pub fn nonlinear_frontier_items(rep: &PaperReport) -> Vec<String> {
+    rep.certificates
+        .nonlinear_frontiers
+        .iter()
+        .map(|l| match l.frontier.certified {
+            Some(c) => format!("{c:.3} ({} m/s)", l.v_ref),
+            None => format!("none ({} m/s)", l.v_ref),
+        })
+        .collect()
 }
 
 /// The certificate analysis: Lemma 1 for the paper's box (and the largest M_σ that has one),
 /// and for each scenario its whole-run box and its steady-state box (t ≥ 50 s: straight line),
 /// with Lemma 1's u_b and the invariant-ellipsoid bounds next to the simulated steady-state error.
-/// All these certificates are on the linearization E0 and hence *local*.
-fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
-    use slipcert::model::ParamBox;
+fn certificate_text(rep: &PaperReport) -> String {
+    let c = &rep.certificates;
     let mut s = String::new();
     let _ = writeln!(
         s,
         "Certificates (all exactly verified). Lemma 1 and the first ellipsoid are on E0 = the linearization at e = 0:\n  LOCAL results. The last column is the E1 ellipsoid: it holds for the nonlinear robot (from its basin)."
     );
-    let paper = ParamBox::paper();
-    let mut jobs: Vec<(String, ParamBox, bool)> = vec![(
-        format!(
-            "paper box: v_ref ∈ [{}, {:.4}], |ω_ref| ≤ {}, |σ| ≤ {}",
-            paper.mu(),
-            paper.m_v(),
-            paper.m_omega(),
-            paper.m_sigma()
-        ),
-        paper,
-        false,
-    )];
-    for run in runs {
-        let whole = run.config.param_box()?;
-        let steady = steady_box(run)?;
-        if let Some(b) = whole {
-            // the E1 column only for the straight-line boxes (the (18) box has a nonlinear
-            // certificate only below M_σ ≈ 0.003: see the frontier)
-            let straight = b.mu() == b.m_v() && b.m_omega() == 0.0;
-            jobs.push((format!("{} whole run", run.scenario.name()), b, straight));
-        }
-        if let Some(b) = steady {
-            if steady != whole {
-                jobs.push((
-                    format!("{} steady (t ≥ 50 s)", run.scenario.name()),
-                    b,
-                    true,
-                ));
-            }
-        }
-    }
-    let (frontier, reports) = rayon::join(
-        || {
-            slipcert::analysis::frontier::largest_m_sigma(
-                &slipcert::model::Gains::PAPER,
-                &paper,
-                &slipcert::certificate::Lemma1Config {
-                    record_time: false,
-                    kappa_steps: 6,
-                    ..slipcert::certificate::Lemma1Config::default()
-                },
-                paper.m_sigma(),
-                1e-3,
-            )
-        },
-        || {
-            jobs.into_par_iter()
-                .map(|(l, b, e1)| box_report(l, b, e1))
-                .collect::<anyhow::Result<Vec<_>>>()
-        },
-    );
-    let (frontier, reports) = (frontier?, reports?);
     let _ = writeln!(
         s,
         "  {}: {}",
-        reports[0].label,
-        lemma1_text(&reports[0].lemma1)
+        c.paper_box.label,
+        lemma1_text(&c.paper_box.lemma1)
     );
-    match (frontier.certified, frontier.refuted) {
-        (Some(c), Some(r)) => {
+    match (c.lemma1_frontier.certified, c.lemma1_frontier.refuted) {
+        (Some(a), Some(r)) => {
             let _ = writeln!(
                 s,
-                "  largest M_σ with a CQLF for the paper box: in [{c:.4}, {r:.4}] (bisection; the paper only says \"sufficiently small\")"
+                "  largest M_σ with a CQLF for the paper box: in [{a:.4}, {r:.4}] (bisection; the paper only says \"sufficiently small\")"
             );
         }
-        (c, r) => {
-            let _ = writeln!(s, "  M_σ frontier: certified {c:?}, refuted {r:?}");
+        (a, r) => {
+            let _ = writeln!(s, "  M_σ frontier: certified {a:?}, refuted {r:?}");
         }
     }
     let _ = writeln!(
@@ -445,66 +368,46 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
         "  {:<24} {:<46} {:<34} invariant ellipsoid (E0, local) | nonlinear ellipsoid (E1)",
         "box", "v_ref, |ω_ref|, |σ|", "Lemma 1"
     );
-    for r in &reports[1..] {
-        let b = &r.pbox;
+    for b in &c.boxes {
         let _ = writeln!(
             s,
             "  {:<24} {:<46} {:<34} {} | {}",
-            r.label,
-            format!(
-                "[{:.3}, {:.4}], {:.3}, {:.3}",
-                b.mu(),
-                b.m_v(),
-                b.m_omega(),
-                b.m_sigma()
-            ),
-            lemma1_text(&r.lemma1),
-            ellipsoid_text(&r.ellipsoid),
-            ellipsoid_text(&r.nonlinear)
+            b.label,
+            bounds_text(&b.bounds),
+            lemma1_text(&b.lemma1),
+            ellipsoid_text(&b.ellipsoid_e0),
+            ellipsoid_text(&b.ellipsoid_e1)
         );
     }
+    let f = &c.falsify_settings;
     let _ = writeln!(
         s,
         "  falsification of the ellipsoid certificates ({} admissible adversarial trials of {} s per box: worst-case,\n  resonant bang-bang, random and constant slip; largest ‖e‖ in the last {} s, certified/found):",
-        paper_falsify_config().trials,
-        paper_falsify_config().t_end,
-        paper_falsify_config().late_window
+        f.trials, f.t_end, f.late_window
     );
-    for r in &reports[1..] {
-        for (name, rep) in &r.falsified {
-            let found = rep.found_norm.as_ref().map_or(f64::NAN, |f| f.value);
-            let verdict = match rep.verdict {
-                slipcert::analysis::falsify::Verdict::Held => "held",
-                slipcert::analysis::falsify::Verdict::LocalExcursions => {
-                    "left a LOCAL bound (allowed: validity local)"
-                }
-                slipcert::analysis::falsify::Verdict::Broken => "BROKEN (a bug somewhere)",
-            };
-            let _ = writeln!(
-                s,
-                "    {:<24} {name}: found ‖e‖ = {found:.3e}, ratio {:.2}; {verdict}",
-                r.label,
-                rep.norm_ratio.unwrap_or(f64::NAN)
-            );
-        }
+    for r in &c.falsification {
+        let _ = writeln!(
+            s,
+            "    {:<24} {}: found ‖e‖ = {:.3e}, ratio {:.2}; {}",
+            r.label,
+            r.embedding,
+            r.found_norm.unwrap_or(f64::NAN),
+            r.norm_ratio.unwrap_or(f64::NAN),
+            verdict_text(r.verdict)
+        );
     }
     let _ = writeln!(s, "  simulated steady state (window [770, 800] s):");
-    for run in runs {
-        let r = &run.result;
-        match (&r.diverged, r.window) {
+    for sc in &rep.scenarios {
+        match (&sc.diverged, &sc.window) {
             (Some(why), _) => {
-                let _ = writeln!(s, "    {:<4} diverged ({why})", run.scenario.name());
+                let _ = writeln!(s, "    {:<4} diverged ({why})", sc.name);
             }
             (None, Some(w)) => {
-                let amp = [0, 1, 2].map(|i| w.min[i].abs().max(w.max[i].abs()));
+                let amp = w.max_abs();
                 let _ = writeln!(
                     s,
                     "    {:<4} max ‖e‖ = {:.3e}, max |e_i| = [{:.2e}, {:.2e}, {:.2e}]",
-                    run.scenario.name(),
-                    w.max_norm,
-                    amp[0],
-                    amp[1],
-                    amp[2]
+                    sc.name, w.max_norm, amp[0], amp[1], amp[2]
                 );
             }
             (None, None) => {}
@@ -512,38 +415,119 @@ fn certificate_section(runs: &[PaperRun]) -> anyhow::Result<String> {
     }
     let _ = writeln!(
         s,
-        "  (no CQLF ⇒ no invariant ellipsoid either: its LMI implies AᵀP + PA ≺ −αP)\n  note: the E0 bounds speak about the linearization; e1 of II and V lies outside their e1 bound because the\n  nonlinear v_ref (cos e3 − 1) term drives e1, which the linearization never does. Nonlinear certificates exist\n  for the straight lines up to M_σ ≈ 0.056 (0.6 m/s) and 0.149 (0.3 m/s): `slipcert frontier --embedding e1 --method ellipsoid`."
+        "  (no CQLF ⇒ no invariant ellipsoid either: its LMI implies AᵀP + PA ≺ −αP)"
     );
-    Ok(s)
+    let outside = e1_outside(rep);
+    let _ = write!(s, "  note: the E0 bounds speak about the linearization; ");
+    if !outside.is_empty() {
+        let _ = write!(
+            s,
+            "e1 of {} lies outside {} e1 bound because the\n  nonlinear v_ref (cos e3 − 1) term drives e1, which the linearization never does. ",
+            and_list(&outside),
+            if outside.len() == 1 { "its" } else { "their" }
+        );
+    }
+    let _ = writeln!(
+        s,
+        "Nonlinear certificates exist\n  for the straight lines up to M_σ ≈ {}: `slipcert frontier --embedding e1 --method ellipsoid`.",
+        and_list(&nonlinear_frontier_items(rep))
+    );
+    s
 }
 
-/// The box of a scenario's inputs after the last reference breakpoint (t ≥ 50 s for (18)):
-/// constant inputs, so a degenerate box; `None` if the slip is not bounded there.
-fn steady_box(run: &PaperRun) -> anyhow::Result<Option<slipcert::model::ParamBox>> {
-    let c = &run.config;
-    let t0 = 50.0_f64.min(c.t_end);
-    let (vmin, vmax, wmax) = c.reference.bounds(t0, c.t_end);
-    Ok(match c.slip.abs_bound(t0, c.t_end) {
-        Some(sb) => Some(slipcert::model::ParamBox::new(vmin, vmax, wmax, sb)?),
-        None => None,
-    })
+/// The whole text output except the last line.
+fn report_text(rep: &PaperReport) -> String {
+    let mut out = scenarios_text(rep);
+    out.push('\n');
+    out.push_str(&table2_text(&rep.table2));
+    out.push('\n');
+    out.push_str(&sinc_text(rep));
+    out.push('\n');
+    out.push_str(&equilibria_text(rep));
+    out.push('\n');
+    out.push_str(&certificate_text(rep));
+    out
 }
 
-fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<(String, String)>> {
+/// A CSV field: quoted when it holds a comma, a quote or a line break.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Table 2 as CSV: one row per simulation, ours next to the paper's; empty where a value does
+/// not apply (the paper prints `e(800)` for I, II, V, window extremes for III, nothing for IV).
+fn table2_csv(rows: &[Table2Row]) -> String {
+    let mut head = vec!["simulation".to_string(), "paper_row".to_string()];
+    for i in 1..=3 {
+        head.push(format!("e{i}_800_ours"));
+        head.push(format!("e{i}_800_paper"));
+    }
+    for i in 1..=3 {
+        for k in ["min", "max"] {
+            head.push(format!("e{i}_{k}_ours"));
+            head.push(format!("e{i}_{k}_paper"));
+        }
+    }
+    head.push("diverged".to_string());
+    let mut s = head.join(",");
+    s.push('\n');
+    let num = |x: f64| format!("{x:e}");
+    for r in rows {
+        let (kind, p_final, p_env) = match &r.paper {
+            PaperValues::Final { e } => ("final", Some(*e), None),
+            PaperValues::Envelope { min, max } => ("envelope", None, Some((*min, *max))),
+            PaperValues::SpinsAway => ("spins_away", None, None),
+        };
+        let mut f = vec![r.simulation.to_string(), kind.to_string()];
+        for i in 0..3 {
+            f.push(num(r.final_error[i]));
+            f.push(p_final.map_or(String::new(), |p| num(p[i])));
+        }
+        for i in 0..3 {
+            for k in 0..2 {
+                f.push(r.window.map_or(String::new(), |w| {
+                    num(if k == 0 { w.min[i] } else { w.max[i] })
+                }));
+                f.push(p_env.map_or(String::new(), |(lo, hi)| {
+                    num(if k == 0 { lo[i] } else { hi[i] })
+                }));
+            }
+        }
+        f.push(csv_field(r.diverged.as_deref().unwrap_or("")));
+        s.push_str(&f.join(","));
+        s.push('\n');
+    }
+    s
+}
+
+fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<Figure>> {
     let mut files = Vec::new();
+    let mut push = |file: String, caption: &str, svg: String| {
+        files.push(Figure {
+            file,
+            caption: caption.to_string(),
+            svg,
+        })
+    };
     // Figure 2: reference inputs (18).
     let r18 = ReferenceProfile::Paper18;
     let ts: Vec<f64> = (0..=600).map(|k| k as f64 * 0.1).collect();
     let v: Vec<(f64, f64)> = ts.iter().map(|&t| (t, r18.eval(t).0)).collect();
     let w: Vec<(f64, f64)> = ts.iter().map(|&t| (t, r18.eval(t).1)).collect();
-    files.push((
+    let title = "Figure 2: reference inputs (18)";
+    push(
         "fig02_reference_inputs.svg".to_string(),
+        title,
         plot::time_series(
-            "Figure 2: reference inputs (18)",
+            title,
             "v_ref (m/s), omega_ref (rad/s)",
             &[("v_ref", &v), ("omega_ref", &w)],
         )?,
-    ));
+    );
     // Figure 3: the slip of simulation I.
     let st = SlipState::default();
     let ts: Vec<f64> = (0..=1500).map(|k| k as f64 * 0.1).collect();
@@ -551,14 +535,16 @@ fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<(String, String)>> {
     let su = SlipProfile::paper_sinc(SincConvention::Unnormalized);
     let a: Vec<(f64, f64)> = ts.iter().map(|&t| (t, sn.eval(t, &st))).collect();
     let b: Vec<(f64, f64)> = ts.iter().map(|&t| (t, su.eval(t, &st))).collect();
-    files.push((
+    let title = "Figure 3: slip of simulation I, -2.8 exp(-0.03 t) sinc(t - 35)";
+    push(
         "fig03_slip.svg".to_string(),
+        title,
         plot::time_series(
-            "Figure 3: slip of simulation I, -2.8 exp(-0.03 t) sinc(t - 35)",
+            title,
             "sigma",
             &[("normalized sinc (used)", &a), ("unnormalized sinc", &b)],
         )?,
-    ));
+    );
     let data: Vec<FigureData> = runs.iter().map(|r| FigureData::new(&r.result)).collect();
     for (k, (run, d)) in runs.iter().zip(&data).enumerate() {
         let name = format!("Simulation {}", run.scenario.name());
@@ -575,30 +561,39 @@ fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<(String, String)>> {
             .collect();
         let robot: Vec<(f64, f64)> = early.iter().map(|&i| d.robot_xy[i]).collect();
         let reference: Vec<(f64, f64)> = early.iter().map(|&i| d.ref_xy[i]).collect();
-        files.push((
+        let title = format!("{name}: x, y path, t <= {XY_ZOOM} s (robot solid, reference dashed)");
+        push(
             format!("fig{fxy:02}_sim{n}_xy.svg"),
-            plot::xy_paths(
-                &format!("{name}: x, y path, t <= {XY_ZOOM} s (robot solid, reference dashed)"),
-                &robot,
-                &reference,
-            )?,
-        ));
-        files.push((format!("sim{n}_xy_full.svg"), plot::render(&charts[0])?));
-        if fth > 0 {
-            files.push((
-                format!("fig{fth:02}_sim{n}_theta.svg"),
-                plot::render(&charts[1])?,
-            ));
+            &title,
+            plot::xy_paths(&title, &robot, &reference)?,
+        );
+        push(
+            format!("sim{n}_xy_full.svg"),
+            &t[0],
+            plot::render(&charts[0])?,
+        );
+        let theta = if fth > 0 {
+            format!("fig{fth:02}_sim{n}_theta.svg")
         } else {
-            files.push((format!("sim{n}_theta.svg"), plot::render(&charts[1])?));
-        }
-        if run.scenario == Scenario::V {
-            files.push((format!("fig14_sim{n}_error.svg"), plot::render(&charts[2])?));
+            format!("sim{n}_theta.svg")
+        };
+        push(theta, &t[1], plot::render(&charts[1])?);
+        let error = if run.scenario == Scenario::V {
+            format!("fig14_sim{n}_error.svg")
         } else {
-            files.push((format!("sim{n}_error.svg"), plot::render(&charts[2])?));
-        }
-        files.push((format!("sim{n}_window.svg"), plot::render(&charts[3])?));
-        files.push((format!("sim{n}_panels.svg"), plot::render_grid(&charts, 2)?));
+            format!("sim{n}_error.svg")
+        };
+        push(error, &t[2], plot::render(&charts[2])?);
+        push(
+            format!("sim{n}_window.svg"),
+            &t[3],
+            plot::render(&charts[3])?,
+        );
+        push(
+            format!("sim{n}_panels.svg"),
+            &format!("{name}: all four panels"),
+            plot::render_grid(&charts, 2)?,
+        );
     }
     // Figure 12: e1 over the window for I–III.
     let series: Vec<(&str, &[(f64, f64)])> = ["I", "II", "III"]
@@ -606,14 +601,12 @@ fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<(String, String)>> {
         .zip(&data)
         .map(|(n, d)| (*n, d.e_window[0].as_slice()))
         .collect();
-    files.push((
+    let title = "Figure 12: e1(t) at steady state, simulations I, II, III";
+    push(
         "fig12_e1_window.svg".to_string(),
-        plot::time_series(
-            "Figure 12: e1(t) at steady state, simulations I, II, III",
-            "e1 (m)",
-            &series,
-        )?,
-    ));
+        title,
+        plot::time_series(title, "e1 (m)", &series)?,
+    );
     Ok(files)
 }
 
@@ -621,49 +614,72 @@ fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<(String, String)>> {
 pub fn run(a: &PaperArgs) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&a.out_dir)
         .with_context(|| format!("cannot create folder {}", a.out_dir.display()))?;
-    let (runs, unnormalized) = run_all()?;
-    let files = figure_files(&runs)?;
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "slipcert paper: the five simulations of Burghi, Iossaqui & Camino (Table 1)"
-    );
-    let _ = writeln!(
-        out,
-        "  gains k1=1 k2=22 k3=0.8; q_pos(0) = (0.5, -0.75, -pi/6); t_end = 800 s"
-    );
-    for run in &runs {
-        let r = &run.result;
+    let paper = reproduce(&PaperConfig {
+        sampling: Sampling {
+            output_step: Some(FIGURE_STEP),
+            keep_window_samples: true,
+            ..Sampling::default()
+        },
+    })?;
+    let rep = &paper.report;
+    let figures = figure_files(&paper.runs)?;
+    let mut json = serde_json::to_string_pretty(rep)?;
+    json.push('\n');
+    // Render everything first, then write (each file atomically): figures and certificates
+    // before the page and the report that refer to them.
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    for f in &figures {
+        files.push((f.file.clone(), f.svg.clone().into_bytes()));
+    }
+    for c in &paper.certificates {
+        files.push((c.file.clone(), c.certificate.to_json().into_bytes()));
+    }
+    files.push((TABLE2_CSV.to_string(), table2_csv(&rep.table2).into_bytes()));
+    files.push((REPORT_JSON.to_string(), json.clone().into_bytes()));
+    files.push((
+        REPORT_HTML.to_string(),
+        html::page(rep, &figures).into_bytes(),
+    ));
+    for (name, bytes) in &files {
+        write_atomic(&a.out_dir.join(name), bytes)?;
+    }
+    if a.json {
+        print!("{json}");
+    } else {
+        let mut out = report_text(rep);
         let _ = writeln!(
             out,
-            "  {:<4} {} | {}: {} steps, {} RHS evaluations",
-            run.scenario.name(),
-            run.config.reference.describe(),
-            run.config.slip.describe(),
-            r.stats.steps,
-            r.stats.rhs_evaluations
+            "\nwrote {} figures to {}",
+            figures.len(),
+            a.out_dir.display()
         );
+        let _ = writeln!(
+            out,
+            "wrote {REPORT_HTML} (tables and figures on one page), {REPORT_JSON}, {TABLE2_CSV} and {} certificates",
+            paper.certificates.len()
+        );
+        print!("{out}");
     }
-    out.push('\n');
-    out.push_str(&table2(&runs));
-    out.push('\n');
-    out.push_str(&sinc_conventions(&runs[0].result, &unnormalized));
-    out.push('\n');
-    out.push_str(&equilibria(&runs)?);
-    let cert = certificate_section(&runs)?;
-    if !cert.is_empty() {
-        out.push('\n');
-        out.push_str(&cert);
-    }
-    for (name, text) in &files {
-        write_file(&a.out_dir.join(name), text)?;
-    }
-    let _ = writeln!(
-        out,
-        "\nwrote {} figures to {}",
-        files.len(),
-        a.out_dir.display()
-    );
-    print!("{out}");
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_fields_are_quoted_only_when_needed() {
+        assert_eq!(csv_field("plain"), "plain");
+        assert_eq!(csv_field("a, b"), "\"a, b\"");
+        assert_eq!(csv_field("say \"x\""), "\"say \"\"x\"\"\"");
+    }
+
+    #[test]
+    fn lists_read_as_english() {
+        let l = |v: &[&str]| and_list(&v.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+        assert_eq!(l(&[]), "");
+        assert_eq!(l(&["II"]), "II");
+        assert_eq!(l(&["II", "V"]), "II and V");
+        assert_eq!(l(&["II", "III", "V"]), "II, III and V");
+    }
 }
