@@ -1,14 +1,34 @@
 //! `slipcert paper` driven through the real binary.
 
+use std::path::{Path, PathBuf};
+use std::process::Output;
+use std::sync::OnceLock;
+
 use crate::common::{code, listing, run, stderr, stdout, tmp};
+
+/// One `slipcert paper` run shared by the tests of this file (it takes seconds).
+fn paper() -> &'static (PathBuf, Output) {
+    static RUN: OnceLock<(PathBuf, Output)> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let out = tmp("paper").join("figs");
+        let o = run(&["paper", "--out-dir", out.to_str().unwrap()]);
+        assert_eq!(code(&o), 0, "{}", stderr(&o));
+        (out, o)
+    })
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn report(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&read(&dir.join("report.json"))).expect("report.json parses")
+}
 
 #[test]
 fn paper_prints_table2_and_writes_the_figures() {
-    let d = tmp("paper");
-    let out = d.join("figs");
-    let o = run(&["paper", "--out-dir", out.to_str().unwrap()]);
-    assert_eq!(code(&o), 0, "{}", stderr(&o));
-    let s = stdout(&o);
+    let (out, o) = paper();
+    let s = stdout(o);
     for needle in [
         "Table 2",
         "II   e1(800)     -2.9777e-3     -2.98e-3",
@@ -21,7 +41,7 @@ fn paper_prints_table2_and_writes_the_figures() {
     ] {
         assert!(s.contains(needle), "missing {needle:?} in\n{s}");
     }
-    let files = listing(&out);
+    let files = listing(out);
     for f in [
         "fig02_reference_inputs.svg",
         "fig03_slip.svg",
@@ -32,21 +52,31 @@ fn paper_prints_table2_and_writes_the_figures() {
         "fig12_e1_window.svg",
         "fig13_sim5_xy.svg",
         "fig14_sim5_error.svg",
+        "report.json",
+        "report.html",
+        "table2.csv",
     ] {
         assert!(files.contains(&f.to_string()), "missing {f} in {files:?}");
     }
     assert!(
-        files.iter().all(|f| f.ends_with(".svg")),
+        files
+            .iter()
+            .all(|f| !f.starts_with('.') && !f.contains(".tmp")),
         "no temporary files: {files:?}"
     );
-    let fig12 = std::fs::read_to_string(out.join("fig12_e1_window.svg")).unwrap();
+    let fig12 = read(&out.join("fig12_e1_window.svg"));
     assert!(fig12.contains("Figure 12") && fig12.contains("e1 (m)"));
-    // Deterministic: a second run writes the same bytes.
-    let out2 = d.join("again");
-    assert_eq!(
-        code(&run(&["paper", "--out-dir", out2.to_str().unwrap()])),
-        0
-    );
+}
+
+#[test]
+fn paper_is_deterministic_and_json_prints_the_report() {
+    let (out, _) = paper();
+    // A second run, with --json: the same bytes in every file, and the report on stdout.
+    let out2 = tmp("paper-json").join("again");
+    let o = run(&["paper", "--json", "--out-dir", out2.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let files = listing(out);
+    assert_eq!(files, listing(&out2));
     for f in &files {
         assert_eq!(
             std::fs::read(out.join(f)).unwrap(),
@@ -54,6 +84,142 @@ fn paper_prints_table2_and_writes_the_figures() {
             "{f}"
         );
     }
+    assert_eq!(stdout(&o), read(&out2.join("report.json")));
+}
+
+#[test]
+fn paper_report_json_has_every_section() {
+    let (out, _) = paper();
+    let r = report(out);
+    assert_eq!(r["schema"], "slipcert-paper-report/1");
+    for k in [
+        "gains",
+        "scenarios",
+        "table2",
+        "sinc_conventions",
+        "equilibria",
+        "certificates",
+    ] {
+        assert!(r.get(k).is_some(), "missing {k}");
+    }
+    for k in [
+        "paper_box",
+        "lemma1_frontier",
+        "boxes",
+        "falsification",
+        "steady_states",
+        "nonlinear_frontiers",
+    ] {
+        assert!(
+            r["certificates"].get(k).is_some(),
+            "missing certificates.{k}"
+        );
+    }
+    assert_eq!(r["scenarios"].as_array().unwrap().len(), 5);
+    assert_eq!(r["table2"][2]["paper"]["kind"], "envelope");
+    assert_eq!(r["table2"][3]["paper"]["kind"], "spins_away");
+    assert_eq!(
+        r["certificates"]["paper_box"]["lemma1"]["status"],
+        "no_certificate"
+    );
+    // the stdout sentence on nonlinear certificates is these numbers
+    let lines = r["certificates"]["nonlinear_frontiers"].as_array().unwrap();
+    assert_eq!(lines.len(), 2);
+    let s = stdout(&paper().1);
+    for l in lines {
+        let c = l["frontier"]["certified"].as_f64().unwrap();
+        let v = l["v_ref"].as_f64().unwrap();
+        assert!(s.contains(&format!("{c:.3} ({v} m/s)")), "{c} {v} in\n{s}");
+    }
+}
+
+#[test]
+fn paper_table2_csv_has_a_header_and_five_rows() {
+    let (out, _) = paper();
+    let csv = read(&out.join("table2.csv"));
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 6, "{csv}");
+    let head: Vec<&str> = lines[0].split(',').collect();
+    assert_eq!(
+        &head[..4],
+        ["simulation", "paper_row", "e1_800_ours", "e1_800_paper"]
+    );
+    assert_eq!(head.last(), Some(&"diverged"));
+    for (line, sim) in lines[1..].iter().zip(["I", "II", "III", "IV", "V"]) {
+        assert!(line.starts_with(&format!("{sim},")), "{line}");
+        // no field holds a comma here, so every row splits into the header's columns
+        assert_eq!(line.split(',').count(), head.len(), "{line}");
+    }
+    let ii: Vec<&str> = lines[2].split(',').collect();
+    let e1: f64 = ii[2].parse().unwrap();
+    assert!((e1 + 2.9777e-3).abs() < 1e-7, "{e1}");
+    assert_eq!(ii[3], "-2.98e-3");
+}
+
+/// The `file` fields of the report's certificate results.
+fn certificate_files(r: &serde_json::Value) -> Vec<String> {
+    let mut boxes = vec![r["certificates"]["paper_box"].clone()];
+    boxes.extend(
+        r["certificates"]["boxes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .cloned(),
+    );
+    let mut files = Vec::new();
+    for b in &boxes {
+        for k in ["lemma1", "ellipsoid_e0", "ellipsoid_e1"] {
+            if let Some(f) = b[k]["file"].as_str() {
+                files.push(f.to_string());
+            }
+        }
+    }
+    files
+}
+
+#[test]
+fn every_certificate_written_by_paper_verifies() {
+    let (out, _) = paper();
+    let files = certificate_files(&report(out));
+    let on_disk: Vec<String> = listing(out)
+        .into_iter()
+        .filter(|f| f.starts_with("cert_"))
+        .collect();
+    let mut sorted = files.clone();
+    sorted.sort();
+    assert_eq!(
+        sorted, on_disk,
+        "the report names exactly the files written"
+    );
+    assert!(files.len() >= 10, "{files:?}");
+    assert!(files.iter().any(|f| f.ends_with("_ellipsoid_e1.json")));
+    for f in &files {
+        let o = run(&["verify", out.join(f).to_str().unwrap()]);
+        assert_eq!(code(&o), 0, "{f}: {}{}", stdout(&o), stderr(&o));
+    }
+}
+
+#[test]
+fn paper_report_page_shows_every_figure_and_links_the_files() {
+    let (out, _) = paper();
+    let html = read(&out.join("report.html"));
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    let files = listing(out);
+    let figures: Vec<&String> = files.iter().filter(|f| f.ends_with(".svg")).collect();
+    assert_eq!(figures.len(), 33);
+    for f in &figures {
+        assert!(html.contains(&format!("<img src=\"{f}\"")), "{f} not shown");
+    }
+    for f in files.iter().filter(|f| f.starts_with("cert_")) {
+        assert!(html.contains(&format!("href=\"{f}\"")), "{f} not linked");
+    }
+    assert!(html.contains("href=\"report.json\"") && html.contains("href=\"table2.csv\""));
+    assert!(html.contains("Table 2") && html.contains("-2.9777e-3"));
+    assert!(!html.contains("<script"), "no JavaScript");
+    assert!(
+        !html.contains("http://") && !html.contains("https://"),
+        "no external assets"
+    );
 }
 
 #[test]
