@@ -38,7 +38,8 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Try hard to break a certificate with adversarial slip (trusts the file: does not verify).
     Falsify(falsify::FalsifyArgs),
-    /// Reproduce the paper: five simulations, Table 2 side by side, all figures, equilibria.
+    /// Reproduce the paper: five simulations, Table 2 side by side, all figures, equilibria,
+    /// certificates; writes report.html, report.json, table2.csv and the certificates too.
     Paper(paper::PaperArgs),
 }
 

@@ -74,11 +74,7 @@ fn scenarios_text(rep: &PaperReport) -> String {
         g.k3,
         q[0],
         q[1],
-        if (q[2] + std::f64::consts::FRAC_PI_6).abs() < 1e-15 {
-            "-pi/6".to_string()
-        } else {
-            q[2].to_string()
-        },
+        angle_text(q[2]),
         rep.t_end
     );
     for sc in &rep.scenarios {
@@ -89,6 +85,15 @@ fn scenarios_text(rep: &PaperReport) -> String {
         );
     }
     s
+}
+
+/// An angle, as `-pi/6` when it is that (the paper's initial heading).
+pub fn angle_text(a: f64) -> String {
+    if (a + std::f64::consts::FRAC_PI_6).abs() < 1e-15 {
+        "-pi/6".to_string()
+    } else {
+        a.to_string()
+    }
 }
 
 fn table2_text(rows: &[Table2Row]) -> String {

@@ -33,7 +33,10 @@ table{border-collapse:collapse;margin:1em 0;font-size:0.9em}
 th,td{border:1px solid #bbb;padding:0.25em 0.6em;text-align:left;vertical-align:top}
 th{background:#eee}td.num{text-align:right;font-family:monospace;white-space:nowrap}
 .note{color:#555;font-size:0.9em}
-figure{margin:1.5em 0;border:1px solid #ddd;padding:0.5em}
+nav li{display:inline;margin-right:1em}
+.figs{display:grid;grid-template-columns:repeat(auto-fill,minmax(480px,1fr));gap:1em}
+.figs figure.wide{grid-column:1/-1}
+figure{margin:0;border:1px solid #ddd;padding:0.5em}
 figure img{max-width:100%;height:auto;display:block;margin:auto}
 figcaption{font-size:0.9em;color:#444;text-align:center;margin-top:0.3em}";
 
@@ -93,10 +96,16 @@ fn scenarios(s: &mut String, rep: &PaperReport) {
     let g = &rep.gains;
     let _ = writeln!(
         s,
-        "<p>Gains k1 = {}, k2 = {}, k3 = {}; initial robot posture ({}, {}, {:.4}); t_end = {} s.</p>",
-        g.k1, g.k2, g.k3, rep.q0_pos[0], rep.q0_pos[1], rep.q0_pos[2], rep.t_end
+        "<p>Gains k1 = {}, k2 = {}, k3 = {}; initial robot posture ({}, {}, {}); t_end = {} s.</p>",
+        g.k1,
+        g.k2,
+        g.k3,
+        rep.q0_pos[0],
+        rep.q0_pos[1],
+        super::angle_text(rep.q0_pos[2]),
+        rep.t_end
     );
-    s.push_str("<h2>The five simulations (Table 1)</h2>\n<table>\n");
+    s.push_str("<h2 id=\"simulations\">The five simulations (Table 1)</h2>\n<table>\n");
     s.push_str(&th(&[
         "sim",
         "reference",
@@ -119,7 +128,7 @@ fn scenarios(s: &mut String, rep: &PaperReport) {
 }
 
 fn table2(s: &mut String, rep: &PaperReport) {
-    s.push_str("<h2>Table 2: steady-state posture error</h2>\n");
+    s.push_str("<h2 id=\"table2\">Table 2: steady-state posture error</h2>\n");
     s.push_str("<p>Simulated here next to the paper's values; window [770, 800] s sampled every 1 ms; rtol = atol = 1e-12. ");
     let _ = writeln!(
         s,
@@ -224,7 +233,7 @@ fn table2(s: &mut String, rep: &PaperReport) {
 }
 
 fn equilibria(s: &mut String, rep: &PaperReport) {
-    s.push_str("<h2>Section 8: equilibria on the straight part</h2>\n<p>ω_ref = 0; the scalar equation reduces to tan e3 = σ.</p>\n<table>\n");
+    s.push_str("<h2 id=\"equilibria\">Section 8: equilibria on the straight part</h2>\n<p>ω_ref = 0; the scalar equation reduces to tan e3 = σ.</p>\n<table>\n");
     s.push_str(&th(&[
         "sim",
         "v_ref",
@@ -259,7 +268,7 @@ fn equilibria(s: &mut String, rep: &PaperReport) {
 
 fn certificates(s: &mut String, rep: &PaperReport) {
     let c = &rep.certificates;
-    s.push_str("<h2>Certificates</h2>\n<p>All exactly verified (each linked file passes <code>slipcert verify</code>). Lemma 1 and the first ellipsoid are on E0, the linearization at e = 0: <strong>local</strong> results. The E1 ellipsoid holds for the nonlinear robot (from its basin).</p>\n");
+    s.push_str("<h2 id=\"certificates\">Certificates</h2>\n<p>All exactly verified (each linked file passes <code>slipcert verify</code>). Lemma 1 and the first ellipsoid are on E0, the linearization at e = 0: <strong>local</strong> results. The E1 ellipsoid holds for the nonlinear robot (from its basin).</p>\n");
     let _ = writeln!(
         s,
         "<p>{}: {}.</p>",
@@ -340,7 +349,13 @@ fn certificates(s: &mut String, rep: &PaperReport) {
     ]));
     for (sc, st) in rep.scenarios.iter().zip(&c.steady_states) {
         let (norm, amp) = match (&sc.diverged, &sc.window) {
-            (Some(why), _) => (format!("diverged ({why})"), String::new()),
+            (Some(why), _) => {
+                s.push_str(&row(&[
+                    td(sc.name),
+                    format!("<td colspan=\"3\">diverged ({})</td>", esc(why)),
+                ]));
+                continue;
+            }
             (None, Some(w)) => {
                 let a = w.max_abs();
                 (
@@ -382,22 +397,32 @@ fn figures(s: &mut String, figs: &[Figure]) {
         figs.iter().partition(|f| f.file.starts_with("fig"));
     let mut paper = paper;
     paper.sort_by(|a, b| a.file.cmp(&b.file));
-    for (title, list) in [
-        ("Figures of the paper", paper),
-        ("More figures (whole runs, steady-state windows)", more),
+    for (id, title, list) in [
+        ("figures", "Figures of the paper", paper),
+        (
+            "more-figures",
+            "More figures (whole runs, steady-state windows, all panels)",
+            more,
+        ),
     ] {
-        let _ = writeln!(s, "<h2>{}</h2>", esc(title));
+        let _ = writeln!(
+            s,
+            "<h2 id=\"{id}\">{}</h2>\n<div class=\"figs\">",
+            esc(title)
+        );
         for f in list {
+            // the title is inside the figure; the caption names the file
             let _ = writeln!(
                 s,
-                "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{} — <a href=\"{}\">{}</a></figcaption></figure>",
+                "<figure{}><img src=\"{}\" alt=\"{}\"><figcaption><a href=\"{}\">{}</a></figcaption></figure>",
+                if f.file.ends_with("_panels.svg") { " class=\"wide\"" } else { "" },
                 esc(&f.file),
-                esc(&f.caption),
                 esc(&f.caption),
                 esc(&f.file),
                 esc(&f.file)
             );
         }
+        s.push_str("</div>\n");
     }
 }
 
@@ -412,6 +437,7 @@ pub fn page(rep: &PaperReport, figs: &[Figure]) -> String {
         s,
         "<h1>slipcert paper: the five simulations of Burghi, Iossaqui &amp; Camino</h1>\n<p>Everything on this page is in <a href=\"{REPORT_JSON}\">{REPORT_JSON}</a>; the figures are the SVG files next to it.</p>"
     );
+    s.push_str("<nav><ul><li><a href=\"#simulations\">Simulations</a></li><li><a href=\"#table2\">Table 2</a></li><li><a href=\"#equilibria\">Equilibria</a></li><li><a href=\"#certificates\">Certificates</a></li><li><a href=\"#figures\">Figures</a></li><li><a href=\"#more-figures\">More figures</a></li></ul></nav>\n");
     scenarios(&mut s, rep);
     table2(&mut s, rep);
     equilibria(&mut s, rep);
