@@ -175,6 +175,37 @@ impl<const N: usize> Dop853<N> {
         grid: &[f64],
         observer: O,
     ) -> Result<Stats, OdeError> {
+        let mut observer = observer;
+        self.run(
+            sys,
+            t0,
+            t1,
+            y,
+            grid,
+            |t, y| {
+                observer(t, y);
+                ControlFlow::Continue(())
+            },
+            false,
+            |_| ControlFlow::Continue(()),
+        )
+    }
+
+    /// As [`integrate`](Self::integrate), with an observer that may end the call: when it
+    /// returns `ControlFlow::Break(())` for a grid time, the call ends successfully at the end
+    /// of the step holding that time (`y` then holds `y(step end)`), and the later grid times
+    /// are not reported (a break at `t0` itself ends the call before the first step, with `y`
+    /// unchanged). Continuous extensions are formed only for steps holding grid times,
+    /// as in [`integrate`](Self::integrate).
+    pub fn integrate_until<S: System<N>, O: FnMut(f64, &[f64; N]) -> ControlFlow<()>>(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        t1: f64,
+        y: &mut [f64; N],
+        grid: &[f64],
+        observer: O,
+    ) -> Result<Stats, OdeError> {
         self.run(sys, t0, t1, y, grid, observer, false, |_| {
             ControlFlow::Continue(())
         })
@@ -202,7 +233,20 @@ impl<const N: usize> Dop853<N> {
         O: FnMut(f64, &[f64; N]),
         P: FnMut(&DenseStep<N>) -> ControlFlow<()>,
     {
-        self.run(sys, t0, t1, y, grid, observer, true, on_step)
+        let mut observer = observer;
+        self.run(
+            sys,
+            t0,
+            t1,
+            y,
+            grid,
+            |t, y| {
+                observer(t, y);
+                ControlFlow::Continue(())
+            },
+            true,
+            on_step,
+        )
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -220,7 +264,7 @@ impl<const N: usize> Dop853<N> {
     ) -> Result<Stats, OdeError>
     where
         S: System<N>,
-        O: FnMut(f64, &[f64; N]),
+        O: FnMut(f64, &[f64; N]) -> ControlFlow<()>,
         P: FnMut(&DenseStep<N>) -> ControlFlow<()>,
     {
         if !(t0.is_finite() && t1.is_finite() && t0 < t1) {
@@ -240,8 +284,10 @@ impl<const N: usize> Dop853<N> {
         let mut stats = Stats::default();
         let mut next = 0; // first grid time not yet reported
         while next < grid.len() && grid[next] == t0 {
-            observer(t0, y);
             next += 1;
+            if observer(t0, y).is_break() {
+                return Ok(stats);
+            }
         }
 
         sys.rhs(t0, y, &mut self.k[0]);
@@ -351,17 +397,19 @@ impl<const N: usize> Dop853<N> {
                 self.form_dense(sys, t, t_new, h, y);
                 stats.rhs_evaluations += 3;
             }
-            while next < grid.len() && grid[next] <= t_new {
+            let mut stop = false;
+            while !stop && next < grid.len() && grid[next] <= t_new {
                 let g = grid[next];
-                if g == t_new {
-                    observer(g, &self.y_new);
+                let flow = if g == t_new {
+                    observer(g, &self.y_new)
                 } else {
-                    observer(g, &self.dense.eval(g));
-                }
+                    observer(g, &self.dense.eval(g))
+                };
+                stop = flow.is_break();
                 next += 1;
             }
             *y = self.y_new;
-            if always_dense && on_step(&self.dense).is_break() {
+            if stop || (always_dense && on_step(&self.dense).is_break()) {
                 return Ok(stats);
             }
             if last {

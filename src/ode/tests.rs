@@ -877,3 +877,68 @@ fn integrator_can_be_sent_to_threads() {
     assert_send_sync::<DenseStep<6>>();
     assert_send_sync::<OdeError>();
 }
+
+#[test]
+fn a_grid_observer_that_breaks_ends_the_call_at_the_end_of_that_step() {
+    let grid: Vec<f64> = (0..=100).map(|k| 0.1 * k as f64).collect();
+    let opts = Options {
+        rtol: 1e-10,
+        atol: 1e-10,
+        ..Options::default()
+    };
+    let mut full = Dop853::<1>::new(opts).unwrap();
+    let mut y_full = [1.0];
+    let mut all = Vec::new();
+    full.integrate(
+        &mut CosGrowth { calls: 0 },
+        0.0,
+        10.0,
+        &mut y_full,
+        &grid,
+        |t, y| all.push((t, y[0])),
+    )
+    .unwrap();
+    assert_eq!(all.len(), 101);
+
+    let mut ode = Dop853::<1>::new(opts).unwrap();
+    let mut y = [1.0];
+    let mut seen = Vec::new();
+    let st = ode
+        .integrate_until(
+            &mut CosGrowth { calls: 0 },
+            0.0,
+            10.0,
+            &mut y,
+            &grid,
+            |t, y| {
+                seen.push((t, y[0]));
+                if t >= 3.0 {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            },
+        )
+        .unwrap();
+    // The samples up to the break are those of the uninterrupted call, then nothing more.
+    assert_eq!(seen.len(), 31);
+    assert_eq!(seen[..], all[..31]);
+    assert!(st.accepted > 0);
+    // y is the state at the end of the step that held t = 3, on the exact solution.
+    let exact = |t: f64| t.sin().exp();
+    assert!(y[0] != 1.0 && (y[0] - exact(3.0)).abs() < 0.5);
+
+    // A break at t0 ends the call before the first step, y unchanged.
+    let mut y = [1.0];
+    let st = ode
+        .integrate_until(
+            &mut CosGrowth { calls: 0 },
+            0.0,
+            10.0,
+            &mut y,
+            &grid,
+            |_, _| ControlFlow::Break(()),
+        )
+        .unwrap();
+    assert_eq!((y, st), ([1.0], Stats::default()));
+}
