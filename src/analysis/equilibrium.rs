@@ -1,4 +1,4 @@
-//! Equilibria of the closed loop on a straight reference with constant slip (DESIGN.md §8).
+//! Equilibria of the closed loop on a straight reference with constant slip (docs/math.md §8).
 //!
 //! With `ω_ref = 0` and constant `v_ref > 0`, `σ`, the error dynamics `ė = f(θ, e) + g(θ)` of
 //! (8)–(10) are autonomous. Setting `ė = 0`: `ė3 = 0` gives `e2 = −k3 e3/(k2 v_ref)` (so the
@@ -20,31 +20,9 @@ use nalgebra::{Complex, Matrix3, Vector3};
 
 use crate::model::{error_rhs, Gains, ModelError, Theta};
 
-/// `∂(f + g)/∂e` at `(θ, e)` (analytic; `g` does not depend on `e`):
-///
-/// ```text
-/// [ −k1,        Ω + k2 v e2,    k3 e2 − v sin e3 ]
-/// [ −(Ω + k1σ), −k2 v e1,      −k3 e1 + v cos e3 ]
-/// [ 0,          −k2 v,         −k3               ]      Ω = ω_ref + k2 v e2 + k3 e3.
-/// ```
-/// At `e = 0` it equals [`crate::model::linearization`].
-pub fn jacobian(gains: &Gains, th: &Theta, e: &Vector3<f64>) -> Matrix3<f64> {
-    let (k1, k2, k3) = (gains.k1(), gains.k2(), gains.k3());
-    let v = th.v_ref;
-    let omega = th.omega_ref + k2 * v * e[1] + k3 * e[2];
-    let (s3, c3) = e[2].sin_cos();
-    Matrix3::new(
-        -k1,
-        omega + k2 * v * e[1],
-        k3 * e[1] - v * s3,
-        -(omega + k1 * th.sigma),
-        -k2 * v * e[0],
-        -k3 * e[0] + v * c3,
-        0.0,
-        -k2 * v,
-        -k3,
-    )
-}
+/// `∂(f + g)/∂e` at `(θ, e)`: the crate's one Jacobian, [`crate::model::jacobian`] (at
+/// `e = 0` it equals [`crate::model::linearization`]).
+pub use crate::model::jacobian;
 
 /// How the closed loop behaves near the equilibrium, from the Jacobian's eigenvalues.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

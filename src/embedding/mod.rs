@@ -16,33 +16,13 @@
 //! ([`Field`]), so that the SDP builder (f64) and the exact verifier (rationals) use the
 //! same algebra.
 
-use std::ops::{Add, Mul, Neg, Sub};
-
 pub mod e1;
 
 use nalgebra::Matrix3;
 
 use crate::model::{Gains, ParamBox};
 
-/// The arithmetic the vertex formulas need: implemented by `f64` and by exact rationals.
-pub trait Field:
-    Clone + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
-{
-    /// The additive identity.
-    fn zero() -> Self;
-}
-
-impl Field for f64 {
-    fn zero() -> Self {
-        0.0
-    }
-}
-
-impl Field for num_rational::BigRational {
-    fn zero() -> Self {
-        num_traits::Zero::zero()
-    }
-}
+pub use crate::model::Field;
 
 /// Which polytopic model of `f` a certificate is built on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -85,12 +65,7 @@ impl Embedding {
 /// The E0 vertex `A(θ) = [[−k1, ω, 0], [−k1 σ − ω, 0, v], [0, −k2 v, −k3]]` (row-major),
 /// for any number type.
 pub fn e0_vertex<T: Field>(k1: &T, k2: &T, k3: &T, v: &T, w: &T, s: &T) -> [[T; 3]; 3] {
-    let z = T::zero();
-    [
-        [-k1.clone(), w.clone(), z.clone()],
-        [-(k1.clone() * s.clone()) - w.clone(), z.clone(), v.clone()],
-        [z, -(k2.clone() * v.clone()), -k3.clone()],
-    ]
+    crate::model::linearization_generic(k1, k2, k3, v, w, s)
 }
 
 /// Corner values `(v, ω, σ)` of the box in the fixed order of [`ParamBox::corners`], generic

@@ -1,9 +1,11 @@
-//! The robot, the controller and the parameter box (DESIGN.md §1).
+//! The robot, the controller and the parameter box (docs/math.md §1).
 //!
 //! Error in the robot frame `e = (e1, e2, e3)` (paper eq. (5)), scheduling
 //! parameters `θ = (v_ref, ω_ref, σ)` in the box
 //! `Θ = [μ, M_v] × [−M_ω, M_ω] × [−M_σ, M_σ]`, Fierro–Lewis law (7) and the
 //! closed loop `ė = f(θ, e) + g(θ)` of (8)–(10).
+
+use std::ops::{Add, Mul, Neg, Sub};
 
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
@@ -236,20 +238,118 @@ pub fn error_rhs(gains: &Gains, th: &Theta, e: &Vector3<f64>) -> Vector3<f64> {
     f(gains, th, e) + g(th)
 }
 
-/// Jacobian `∂f/∂e` at `e = 0`, the paper's (15):
+/// The arithmetic the Jacobian (and the vertex formulas built on it) needs: implemented by
+/// `f64` and by exact rationals.
+pub trait Field:
+    Clone + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
+{
+    /// The additive identity.
+    fn zero() -> Self;
+    /// The multiplicative identity.
+    fn one() -> Self;
+}
+
+impl Field for f64 {
+    fn zero() -> Self {
+        0.0
+    }
+    fn one() -> Self {
+        1.0
+    }
+}
+
+impl Field for num_rational::BigRational {
+    fn zero() -> Self {
+        num_traits::Zero::zero()
+    }
+    fn one() -> Self {
+        num_traits::One::one()
+    }
+}
+
+/// The Jacobian `∂f/∂e` of (9) at `(θ, e) = ((v, w, s), e)`, row-major, for any number type;
+/// `sin_e3`, `cos_e3` are the sine and cosine of `e[2]` (supplied, since a number type need not
+/// have them). With `Ω = w + k2 v e2 + k3 e3`:
+///
+/// ```text
+/// [ −k1,          Ω + k2 v e2,   k3 e2 − v sin e3 ]
+/// [ −k1 s − Ω,    −k2 v e1,      −k3 e1 + v cos e3 ]
+/// [ 0,            −k2 v,         −k3               ]
+/// ```
+/// `g` does not depend on `e`, so this is also `∂(f + g)/∂e`. The one formula of the crate:
+/// [`jacobian`], [`linearization`] and the E0 vertices are this function.
+#[allow(clippy::too_many_arguments)]
+pub fn jacobian_generic<T: Field>(
+    k1: &T,
+    k2: &T,
+    k3: &T,
+    v: &T,
+    w: &T,
+    s: &T,
+    e: &[T; 3],
+    sin_e3: &T,
+    cos_e3: &T,
+) -> [[T; 3]; 3] {
+    let k2v = k2.clone() * v.clone();
+    let omega = w.clone() + k2v.clone() * e[1].clone() + k3.clone() * e[2].clone();
+    [
+        [
+            -k1.clone(),
+            omega.clone() + k2v * e[1].clone(),
+            k3.clone() * e[1].clone() - v.clone() * sin_e3.clone(),
+        ],
+        [
+            -(k1.clone() * s.clone()) - omega,
+            -k2.clone() * v.clone() * e[0].clone(),
+            -k3.clone() * e[0].clone() + v.clone() * cos_e3.clone(),
+        ],
+        [T::zero(), -k2.clone() * v.clone(), -k3.clone()],
+    ]
+}
+
+/// [`jacobian_generic`] at `e = 0`, the paper's (15):
+/// `[[−k1, w, 0], [−k1 s − w, 0, v], [0, −k2 v, −k3]]` (row-major), for any number type.
+///
+/// The origin is passed as `−0` in every component: in floating point `x + (−0) = x` for
+/// every `x` (also `x = −0`), so the vanishing terms leave the entries exactly as (15) writes
+/// them, sign of zero included.
+pub fn linearization_generic<T: Field>(k1: &T, k2: &T, k3: &T, v: &T, w: &T, s: &T) -> [[T; 3]; 3] {
+    let z = -T::zero();
+    let origin = [z.clone(), z.clone(), z.clone()];
+    jacobian_generic(k1, k2, k3, v, w, s, &origin, &z, &T::one())
+}
+
+fn matrix(a: [[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| a[i][j])
+}
+
+/// The Jacobian `∂f/∂e = ∂(f + g)/∂e` at `(θ, e)` ([`jacobian_generic`] in f64).
+pub fn jacobian(gains: &Gains, th: &Theta, e: &Vector3<f64>) -> Matrix3<f64> {
+    let (s3, c3) = e[2].sin_cos();
+    matrix(jacobian_generic(
+        &gains.k1,
+        &gains.k2,
+        &gains.k3,
+        &th.v_ref,
+        &th.omega_ref,
+        &th.sigma,
+        &[e[0], e[1], e[2]],
+        &s3,
+        &c3,
+    ))
+}
+
+/// Jacobian `∂f/∂e` at `e = 0`, the paper's (15) ([`linearization_generic`] in f64):
 /// `[[−k1, ω_ref, 0], [−k1 σ − ω_ref, 0, v_ref], [0, −k2 v_ref, −k3]]`.
 pub fn linearization(gains: &Gains, th: &Theta) -> Matrix3<f64> {
-    Matrix3::new(
-        -gains.k1,
-        th.omega_ref,
-        0.0,
-        -gains.k1 * th.sigma - th.omega_ref,
-        0.0,
-        th.v_ref,
-        0.0,
-        -gains.k2 * th.v_ref,
-        -gains.k3,
-    )
+    matrix(linearization_generic(
+        &gains.k1,
+        &gains.k2,
+        &gains.k3,
+        &th.v_ref,
+        &th.omega_ref,
+        &th.sigma,
+    ))
 }
 
 #[cfg(test)]
@@ -290,6 +390,68 @@ mod tests {
             for i in 0..3 {
                 assert!((col[i] - a[(i, j)]).abs() < 1e-8, "entry ({i},{j})");
             }
+        }
+    }
+
+    #[test]
+    fn jacobian_matches_finite_differences_away_from_the_origin() {
+        let gains = Gains::new(1.3, 7.0, 0.9).unwrap();
+        let th = Theta {
+            v_ref: 0.7,
+            omega_ref: -0.3,
+            sigma: 0.4,
+        };
+        let e = Vector3::new(0.2, -0.4, 1.1);
+        let jac = jacobian(&gains, &th, &e);
+        let h = 1e-6;
+        for j in 0..3 {
+            let mut d = Vector3::zeros();
+            d[j] = h;
+            let col = (f(&gains, &th, &(e + d)) - f(&gains, &th, &(e - d))) / (2.0 * h);
+            for i in 0..3 {
+                assert!((col[i] - jac[(i, j)]).abs() < 1e-8, "entry ({i},{j})");
+            }
+        }
+    }
+
+    #[test]
+    fn linearization_is_15_to_the_bit_sign_of_zero_included() {
+        // The entries of (15) as written, against the one Jacobian at the origin.
+        for (k1, w, s) in [
+            (1.0, 0.0, 0.1),
+            (1.0, -0.0, -0.1),
+            (2.5, 0.7, 0.0),
+            (1.0, -0.3, -0.0),
+        ] {
+            let gains = Gains::new(k1, 22.0, 0.8).unwrap();
+            let th = Theta {
+                v_ref: 0.6,
+                omega_ref: w,
+                sigma: s,
+            };
+            let want = [
+                -k1,
+                w,
+                0.0,
+                -(k1 * s) - w,
+                0.0,
+                0.6,
+                0.0,
+                -(22.0 * 0.6),
+                -0.8,
+            ];
+            let got = linearization(&gains, &th);
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert_eq!(
+                        got[(i, j)].to_bits(),
+                        want[3 * i + j].to_bits(),
+                        "({i},{j}) w={w} s={s}"
+                    );
+                }
+            }
+            let z = Vector3::zeros();
+            assert_eq!(jacobian(&gains, &th, &z), got);
         }
     }
 
