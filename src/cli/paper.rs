@@ -137,7 +137,9 @@ fn table2(runs: &[PaperRun]) -> String {
                     s,
                     "  {:<4} paper: spins away (no row). simulated: {}; e(800) = [{:+.3e}, {:+.3e}, {:+.3e}]",
                     name,
-                    r.diverged.as_deref().unwrap_or("did NOT diverge"),
+                    r.diverged
+                        .as_ref()
+                        .map_or("did NOT diverge".to_string(), ToString::to_string),
                     r.final_error[0],
                     r.final_error[1],
                     r.final_error[2]

@@ -1,29 +1,32 @@
-//! Simulation of the robot under lateral slip (DESIGN.md §7).
+//! Simulation of the robot under lateral slip (docs/math.md §7).
 //!
 //! Six states, `y = (x_ref, y_ref, θ_ref, x, y, θ)`: the reference unicycle (3) and the robot
 //! with lateral slip (2), `ẋ = v_x (cos θ − σ sin θ)`, `ẏ = v_x (sin θ + σ cos θ)`, `θ̇ = ω`,
 //! driven by the Fierro–Lewis law (7) on the error (5) (`e3 = θ_ref − θ`, *not* wrapped).
 //!
-//! - [`reference`](mod@reference): the reference inputs `(v_ref, ω_ref)(t)` — the paper's (18), constant, a table.
-//! - [`slip`]: the slip `σ(t)` — constant, the paper's sinc, sinusoid, seeded random, custom closure.
+//! - [`reference`](mod@reference): the reference inputs `(v_ref, ω_ref)(t)` — the paper's (18),
+//!   constant, a table, seeded random pieces.
+//! - [`slip`]: the slip `σ` — constant, the paper's sinc, sinusoid, bang-bang, seeded random,
+//!   zero-order-hold state feedback (e.g. the worst case for a quadratic), custom closure.
 //! - [`robot`]: the right-hand side and the error map.
+//! - [`driver`]: the one segment driver (breakpoints, observer, caller-owned integrator) that
+//!   every simulation runs on — [`simulate`] here, the falsifier in `analysis`.
 //! - [`scenario`]: the paper's simulations I–V (Table 1) and the validated [`SimConfig`].
-//! - [`run`]: [`simulate`], integrating segment by segment between the profiles' breakpoints, so
-//!   that no step of the integrator crosses a kink or jump of the inputs.
+//! - [`run`]: [`simulate`], sampling, window statistics and divergence detection.
 
+pub mod driver;
 pub mod reference;
 pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod slip;
-#[cfg(test)]
-mod table2;
 
+pub use driver::{DriveEnd, DriveOutcome, Driver, Observation, Observer, Segmenting};
 pub use reference::{ReferenceProfile, TableProfile};
-pub use robot::{posture_error, RobotSystem, SlipState};
-pub use run::{simulate, Sample, Sampling, SimResult, WindowStats};
+pub use robot::{posture_error, postures_for_error, RobotSystem};
+pub use run::{simulate, Divergence, Sample, Sampling, SimResult, WindowStats};
 pub use scenario::{Scenario, SimConfig};
-pub use slip::{SincConvention, SlipProfile};
+pub use slip::{FeedbackLaw, Quadratic, SincConvention, SlipProfile, SlipState};
 
 use thiserror::Error;
 

@@ -2,6 +2,7 @@
 
 use std::f64::consts::PI;
 
+use super::slip::{next_multiple, splitmix_unit};
 use super::{check_finite, SimError};
 
 /// The breakpoints of the paper's reference (18), in seconds.
@@ -23,6 +24,20 @@ pub enum ReferenceProfile {
     },
     /// Piecewise-linear interpolation of a validated table (e.g. a CSV `t,v_ref,omega_ref`).
     Table(TableProfile),
+    /// Seeded random, constant on `[k·dwell, (k+1)·dwell)`: with `u_j` =
+    /// [`splitmix_unit`]`(seed, j)`, `v_ref` is the lower bound of `v` when `u_{4k} < ¼`, the
+    /// upper when `u_{4k} < ½`, else `lo + (hi − lo)·u_{4k+2}`; `ω_ref` the same from
+    /// `u_{4k+1}`, `u_{4k+3}` and `omega`.
+    RandomPiecewise {
+        /// Seed of the generator.
+        seed: u64,
+        /// Length of each constant piece (s), `> 0`.
+        dwell: f64,
+        /// Range `[lo, hi]` of `v_ref`, `0 < lo ≤ hi`.
+        v: [f64; 2],
+        /// Range `[lo, hi]` of `ω_ref`, `lo ≤ hi`.
+        omega: [f64; 2],
+    },
 }
 
 /// A validated table of knots `(t_i, v_i, ω_i)`: at least two rows, times finite and strictly
@@ -192,22 +207,66 @@ impl ReferenceProfile {
     pub fn eval_on_piece(&self, t: f64, hint: f64) -> (f64, f64) {
         match self {
             ReferenceProfile::Paper18 => paper18(t, paper18_piece(hint)),
-            ReferenceProfile::Constant { v, omega } => (*v, *omega),
             ReferenceProfile::Table(tab) => tab.eval_on_piece(t, hint),
+            ReferenceProfile::Constant { .. } | ReferenceProfile::RandomPiecewise { .. } => {
+                self.piece_value(hint).expect("piecewise constant")
+            }
+        }
+    }
+
+    /// The inputs of a profile that is constant between its breakpoints, on the piece holding
+    /// `hint`; `None` for profiles that vary in time.
+    pub fn piece_value(&self, hint: f64) -> Option<(f64, f64)> {
+        match *self {
+            ReferenceProfile::Constant { v, omega } => Some((v, omega)),
+            ReferenceProfile::RandomPiecewise {
+                seed,
+                dwell,
+                v,
+                omega,
+            } => {
+                let k = (hint / dwell).floor().max(0.0) as u64;
+                let pick = |[lo, hi]: [f64; 2], j: u64| {
+                    let u = splitmix_unit(seed, 4 * k + j);
+                    if u < 0.25 {
+                        lo
+                    } else if u < 0.5 {
+                        hi
+                    } else {
+                        lo + (hi - lo) * splitmix_unit(seed, 4 * k + j + 2)
+                    }
+                };
+                Some((pick(v, 0), pick(omega, 1)))
+            }
+            ReferenceProfile::Paper18 | ReferenceProfile::Table(_) => None,
+        }
+    }
+
+    /// The first time after `t` where the inputs or their derivatives may jump (`+∞` if
+    /// none); always `> t`.
+    pub fn next_breakpoint(&self, t: f64) -> f64 {
+        let first_after = |knots: &[f64]| {
+            let i = knots.partition_point(|&b| b <= t);
+            knots.get(i).copied().unwrap_or(f64::INFINITY)
+        };
+        match self {
+            ReferenceProfile::Paper18 => first_after(&PAPER18_BREAKPOINTS),
+            ReferenceProfile::Constant { .. } => f64::INFINITY,
+            ReferenceProfile::Table(tab) => first_after(&tab.t),
+            ReferenceProfile::RandomPiecewise { dwell, .. } => next_multiple(t, *dwell),
         }
     }
 
     /// The times in the open interval `(t0, t1)` where the inputs or their derivatives jump,
-    /// sorted increasing.
+    /// sorted increasing (the chain of [`ReferenceProfile::next_breakpoint`] from `t0`).
     pub fn breakpoints(&self, t0: f64, t1: f64) -> Vec<f64> {
-        let inside = |b: &&f64| **b > t0 && **b < t1;
-        match self {
-            ReferenceProfile::Paper18 => {
-                PAPER18_BREAKPOINTS.iter().filter(inside).copied().collect()
-            }
-            ReferenceProfile::Constant { .. } => Vec::new(),
-            ReferenceProfile::Table(tab) => tab.t.iter().filter(inside).copied().collect(),
+        let mut out = Vec::new();
+        let mut t = self.next_breakpoint(t0);
+        while t < t1 {
+            out.push(t);
+            t = self.next_breakpoint(t);
         }
+        out
     }
 
     /// Exact bounds over `[t0, t1]`: `(min v_ref, max v_ref, max |ω_ref|)`. Exact because each
@@ -239,9 +298,26 @@ impl ReferenceProfile {
     /// Checks the rules of the variant (`Constant`: `v > 0` and finite; tables are validated
     /// when built).
     pub fn validate(&self) -> Result<(), SimError> {
-        if let ReferenceProfile::Constant { v, omega } = self {
-            super::check_rule("v_ref", *v, *v > 0.0, "v_ref > 0")?;
-            check_finite("omega_ref", *omega)?;
+        match self {
+            ReferenceProfile::Constant { v, omega } => {
+                super::check_rule("v_ref", *v, *v > 0.0, "v_ref > 0")?;
+                check_finite("omega_ref", *omega)?;
+            }
+            ReferenceProfile::RandomPiecewise {
+                dwell, v, omega, ..
+            } => {
+                super::check_rule("reference dwell", *dwell, *dwell > 0.0, "dwell > 0")?;
+                super::check_rule("v_ref lower", v[0], v[0] > 0.0, "0 < lo <= hi")?;
+                super::check_rule("v_ref upper", v[1], v[1] >= v[0], "0 < lo <= hi")?;
+                check_finite("omega_ref lower", omega[0])?;
+                super::check_rule(
+                    "omega_ref upper",
+                    omega[1],
+                    omega[1] >= omega[0],
+                    "lo <= hi",
+                )?;
+            }
+            ReferenceProfile::Paper18 | ReferenceProfile::Table(_) => {}
         }
         Ok(())
     }
@@ -251,6 +327,15 @@ impl ReferenceProfile {
         match self {
             ReferenceProfile::Paper18 => "paper (18)".to_string(),
             ReferenceProfile::Constant { v, omega } => format!("const v_ref={v} omega_ref={omega}"),
+            ReferenceProfile::RandomPiecewise {
+                seed,
+                dwell,
+                v,
+                omega,
+            } => format!(
+                "random piecewise v_ref in [{}, {}], omega_ref in [{}, {}], dwell {dwell} s, seed {seed}",
+                v[0], v[1], omega[0], omega[1]
+            ),
             ReferenceProfile::Table(tab) => format!(
                 "table ({} knots, t in [{}, {}])",
                 tab.t.len(),
@@ -286,6 +371,38 @@ mod tests {
         assert!(close(r.eval(47.5), (0.35, 0.0)));
         assert!(close(r.eval(50.0), (0.6, 0.0)));
         assert!(close(r.eval(799.0), (0.6, 0.0)));
+    }
+
+    #[test]
+    fn random_reference_is_seeded_piecewise_and_inside_its_ranges() {
+        let r = ReferenceProfile::RandomPiecewise {
+            seed: 9,
+            dwell: 2.5,
+            v: [0.1, 0.6],
+            omega: [-0.7, 0.7],
+        };
+        r.validate().unwrap();
+        assert_eq!(r.breakpoints(0.0, 10.0), vec![2.5, 5.0, 7.5]);
+        assert_eq!(r.next_breakpoint(5.0), 7.5);
+        let mut at_bounds = 0;
+        for k in 0..400 {
+            let (v, w) = r.eval(2.5 * k as f64 + 1.0);
+            assert_eq!(r.eval(2.5 * k as f64 + 2.0), (v, w), "constant on a piece");
+            assert!((0.1..=0.6).contains(&v) && (-0.7..=0.7).contains(&w));
+            at_bounds += (v == 0.1 || v == 0.6) as usize;
+        }
+        // Half the pieces sit at a bound of v_ref.
+        assert!((150..250).contains(&at_bounds), "{at_bounds}");
+        let bad = ReferenceProfile::RandomPiecewise {
+            seed: 9,
+            dwell: 2.5,
+            v: [0.0, 0.6],
+            omega: [-0.7, 0.7],
+        };
+        assert_eq!(
+            bad.validate().unwrap_err().to_string(),
+            "v_ref lower = 0 violates the rule 0 < lo <= hi"
+        );
     }
 
     #[test]

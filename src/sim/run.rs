@@ -1,12 +1,17 @@
-//! Running one simulation: segment-by-segment integration, sampling, window statistics,
-//! divergence detection.
+//! Running one simulation on the [segment driver](super::driver): sampling, window
+//! statistics, divergence detection.
 
 use std::f64::consts::PI;
+use std::fmt;
+use std::ops::ControlFlow;
 
+use serde::{Serialize, Serializer};
+
+use super::driver::{segment_count, DriveEnd, Driver, Observation, Observer, Segmenting};
 use super::robot::{posture_error, RobotSystem, Signals};
 use super::scenario::SimConfig;
 use super::{check_rule, SimError};
-use crate::ode::{Dop853, OdeError, Stats};
+use crate::ode::{OdeError, Stats};
 
 /// What to record besides the final state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,7 +96,55 @@ pub struct SimResult {
     /// Largest `|e3|` seen on any sample.
     pub max_abs_e3: f64,
     /// `Some(reason)` if the robot diverged (the rule broken and when), else `None`.
-    pub diverged: Option<String>,
+    pub diverged: Option<Divergence>,
+}
+
+/// Why a simulation counts as diverged. `Display` gives the sentence of the reports;
+/// serialized as that sentence.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Divergence {
+    /// The heading error left `|e3| ≤ limit` ([`Sampling::max_abs_e3`]).
+    HeadingError {
+        /// The sampled `e3` (rad).
+        e3: f64,
+        /// When.
+        t: f64,
+        /// The limit (rad).
+        limit: f64,
+    },
+    /// `‖e‖` exceeded the limit ([`Sampling::max_norm`]) or became NaN.
+    ErrorNorm {
+        /// The sampled `‖e‖`.
+        norm: f64,
+        /// When.
+        t: f64,
+        /// The limit.
+        limit: f64,
+    },
+    /// The integration could not continue: the state became non-finite or the step size
+    /// underflowed. The run ends at the start of that segment.
+    IntegrationStopped(OdeError),
+}
+
+impl fmt::Display for Divergence {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Divergence::HeadingError { e3, t, limit } => write!(
+                f,
+                "heading error e3 = {e3:.3} rad at t = {t:.3} s exceeds {limit:.3} rad (|e3| <= 4 pi rule)"
+            ),
+            Divergence::ErrorNorm { norm, t, limit } => {
+                write!(f, "|e| = {norm:.3e} at t = {t:.3} s exceeds {limit:.3e}")
+            }
+            Divergence::IntegrationStopped(e) => write!(f, "integration stopped: {e}"),
+        }
+    }
+}
+
+impl Serialize for Divergence {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(self)
+    }
 }
 
 const OUT: u8 = 1;
@@ -142,11 +195,12 @@ fn merge_grids(lists: Vec<(Vec<f64>, u8)>) -> (Vec<f64>, Vec<u8>) {
 }
 
 /// Runs the simulation of `cfg`: validates it, integrates the six ODEs from 0 to `t_end`
-/// segment by segment between the union of the reference's and the slip's breakpoints (each
-/// segment a fresh integrator start, so no step crosses a discontinuity of the inputs), and
-/// samples as `sampling` asks. The run continues to `t_end` even after a divergence rule is
-/// broken, unless the state becomes non-finite or the step size underflows (then it stops and
-/// reports why in [`SimResult::diverged`]). Deterministic: same input, same output bits.
+/// segment by segment between the union of the reference's and the slip's breakpoints (the
+/// [segment driver](super::driver): each segment a fresh integrator start, so no step crosses
+/// a discontinuity of the inputs), and samples as `sampling` asks. The run continues to
+/// `t_end` even after a divergence rule is broken, unless the state becomes non-finite or the
+/// step size underflows (then it stops and reports why in [`SimResult::diverged`]).
+/// Deterministic: same input, same output bits.
 pub fn simulate(cfg: &SimConfig, sampling: &Sampling) -> Result<SimResult, SimError> {
     cfg.validate()?;
     if let Some(dt) = sampling.output_step {
@@ -161,15 +215,6 @@ pub fn simulate(cfg: &SimConfig, sampling: &Sampling) -> Result<SimResult, SimEr
     let t_end = cfg.t_end;
     let (w0, w1) = cfg.resolved_window();
 
-    let mut cuts = cfg.reference.breakpoints(0.0, t_end);
-    cuts.extend(cfg.slip.breakpoints(0.0, t_end));
-    cuts.sort_by(f64::total_cmp);
-    cuts.dedup();
-    let mut ends = Vec::with_capacity(cuts.len() + 2);
-    ends.push(0.0);
-    ends.extend(cuts);
-    ends.push(t_end);
-
     let mut lists = vec![
         (
             uniform(w0, w1, sampling.window_step).collect::<Vec<_>>(),
@@ -182,7 +227,7 @@ pub fn simulate(cfg: &SimConfig, sampling: &Sampling) -> Result<SimResult, SimEr
     }
     let (times, flags) = merge_grids(lists);
 
-    let mut solver = Dop853::<6>::new(cfg.options)?;
+    let mut driver = Driver::new(cfg.options)?;
     let mut sys = RobotSystem::new(cfg.gains, &cfg.reference, &cfg.slip);
     let mut y = [
         cfg.q0_ref[0],
@@ -195,6 +240,7 @@ pub fn simulate(cfg: &SimConfig, sampling: &Sampling) -> Result<SimResult, SimEr
 
     let mut acc = Accumulator {
         sampling,
+        flags: &flags,
         win: WindowStats {
             t0: w0,
             t1: w1,
@@ -216,56 +262,36 @@ pub fn simulate(cfg: &SimConfig, sampling: &Sampling) -> Result<SimResult, SimEr
             .reserve(((w1 - w0) / sampling.window_step) as usize + 2);
     }
 
-    let mut stats = Stats::default();
-    let mut t_reached = 0.0;
-    let nseg = ends.len() - 1;
-    for s in 0..nseg {
-        let (a, b) = (ends[s], ends[s + 1]);
-        let lo = times.partition_point(|&g| g < a);
-        let hi = if s + 1 == nseg {
-            times.len()
-        } else {
-            times.partition_point(|&g| g < b)
-        };
-        let hint = 0.5 * (a + b);
-        sys.set_piece_hint(hint);
-        let obs_sys = sys.clone();
-        let seg_flags = &flags[lo..hi];
-        let seg_times = &times[lo..hi];
-        let mut j = 0usize;
-        let y_before = y;
-        let r = solver.integrate(&mut sys, a, b, &mut y, seg_times, |g, yg| {
-            while j < seg_times.len() && seg_times[j] < g {
-                j += 1;
-            }
-            let f = seg_flags.get(j).copied().unwrap_or(MON);
-            j += 1;
-            acc.observe(&obs_sys, g, yg, f);
-        });
-        match r {
-            Ok(st) => {
-                stats += st;
-                t_reached = b;
-            }
-            Err(e @ (OdeError::NonFinite { .. } | OdeError::StepSizeUnderflow { .. })) => {
-                y = y_before;
-                t_reached = a;
-                acc.diverged = Some(format!("integration stopped: {e}"));
-                break;
-            }
-            Err(e) => return Err(SimError::Ode(e)),
+    let segmenting = Segmenting::default();
+    let out = driver.run(
+        &mut sys,
+        &cfg.reference,
+        &cfg.slip,
+        0.0,
+        t_end,
+        &mut y,
+        &segmenting,
+        Observation::Grid(&times),
+        &mut acc,
+    );
+    let segments = match out.end {
+        DriveEnd::Completed | DriveEnd::Stopped => out.segments,
+        DriveEnd::Failed(e @ (OdeError::NonFinite { .. } | OdeError::StepSizeUnderflow { .. })) => {
+            acc.diverged = Some(Divergence::IntegrationStopped(e));
+            segment_count(&cfg.reference, &cfg.slip, 0.0, t_end, &segmenting)
         }
-    }
+        DriveEnd::Failed(e) => return Err(SimError::Ode(e)),
+    };
     let final_error = posture_error(&[y[0], y[1], y[2]], &[y[3], y[4], y[5]]);
     Ok(SimResult {
-        t_reached,
+        t_reached: out.t_reached,
         final_state: y,
         final_error,
         window: (acc.win.count > 0).then_some(acc.win),
         samples: acc.samples,
         window_samples: acc.window_samples,
-        stats,
-        segments: nseg,
+        stats: out.stats,
+        segments,
         max_abs_e3: acc.max_abs_e3,
         diverged: acc.diverged,
     })
@@ -273,29 +299,50 @@ pub fn simulate(cfg: &SimConfig, sampling: &Sampling) -> Result<SimResult, SimEr
 
 struct Accumulator<'s> {
     sampling: &'s Sampling,
+    /// Per grid time, which lists it belongs to.
+    flags: &'s [u8],
     win: WindowStats,
     samples: Vec<Sample>,
     window_samples: Vec<(f64, [f64; 3])>,
     max_abs_e3: f64,
-    diverged: Option<String>,
+    diverged: Option<Divergence>,
+}
+
+impl Observer for Accumulator<'_> {
+    fn observe(
+        &mut self,
+        sys: &RobotSystem<'_>,
+        t: f64,
+        y: &[f64; 6],
+        index: Option<usize>,
+    ) -> ControlFlow<()> {
+        let flags = index
+            .and_then(|i| self.flags.get(i))
+            .copied()
+            .unwrap_or(MON);
+        self.record(sys, t, y, flags);
+        ControlFlow::Continue(())
+    }
 }
 
 impl Accumulator<'_> {
-    fn observe(&mut self, sys: &RobotSystem<'_>, t: f64, y: &[f64; 6], flags: u8) {
+    fn record(&mut self, sys: &RobotSystem<'_>, t: f64, y: &[f64; 6], flags: u8) {
         let e = posture_error(&[y[0], y[1], y[2]], &[y[3], y[4], y[5]]);
         let norm = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
         self.max_abs_e3 = self.max_abs_e3.max(e[2].abs());
         if self.diverged.is_none() {
             if e[2].abs() > self.sampling.max_abs_e3 {
-                self.diverged = Some(format!(
-                    "heading error e3 = {:.3} rad at t = {t:.3} s exceeds {:.3} rad (|e3| <= 4 pi rule)",
-                    e[2], self.sampling.max_abs_e3
-                ));
+                self.diverged = Some(Divergence::HeadingError {
+                    e3: e[2],
+                    t,
+                    limit: self.sampling.max_abs_e3,
+                });
             } else if norm.is_nan() || norm > self.sampling.max_norm {
-                self.diverged = Some(format!(
-                    "|e| = {norm:.3e} at t = {t:.3} s exceeds {:.3e}",
-                    self.sampling.max_norm
-                ));
+                self.diverged = Some(Divergence::ErrorNorm {
+                    norm,
+                    t,
+                    limit: self.sampling.max_norm,
+                });
             }
         }
         if flags & WIN != 0 {
@@ -415,6 +462,37 @@ mod tests {
         for i in 0..3 {
             assert!((a.final_error[i] - b.final_error[i]).abs() < 1e-10);
         }
+    }
+
+    #[test]
+    fn divergence_reads_and_serializes_as_its_sentence() {
+        let d = Divergence::HeadingError {
+            e3: 12.5721,
+            t: 9.25,
+            limit: 4.0 * PI,
+        };
+        let text =
+            "heading error e3 = 12.572 rad at t = 9.250 s exceeds 12.566 rad (|e3| <= 4 pi rule)";
+        assert_eq!(d.to_string(), text);
+        assert_eq!(
+            serde_json::to_string(&Some(d)).unwrap(),
+            format!("\"{text}\"")
+        );
+        let n = Divergence::ErrorNorm {
+            norm: 1234.5,
+            t: 2.0,
+            limit: 1e3,
+        };
+        assert_eq!(
+            n.to_string(),
+            "|e| = 1.234e3 at t = 2.000 s exceeds 1.000e3"
+        );
+        let i = Divergence::IntegrationStopped(OdeError::NonFinite { t: 1.5 });
+        assert_eq!(
+            i.to_string(),
+            "integration stopped: state or derivative is not finite at t = 1.5"
+        );
+        assert_eq!(serde_json::to_string(&None::<Divergence>).unwrap(), "null");
     }
 
     #[test]

@@ -1,7 +1,9 @@
-//! The one integration-test binary: drives the real `slipcert` executable.
+//! The one integration-test binary: drives the real `slipcert` executable, and holds the
+//! library tests that need several layers at once (`table2`: simulation and analysis).
 
 mod certify;
 mod common;
 mod falsify;
 mod paper;
 mod simulate;
+mod table2;

@@ -1,11 +1,12 @@
-//! Table 2 of the paper reproduced (tests only). The paper's values live in
-//! `tests/data/table2.json` (with provenance) and in [`Scenario::paper_table2`]; the first test
+//! Table 2 of the paper reproduced through the library (simulation and equilibrium analysis
+//! together, so it lives here rather than next to either). The paper's values live in
+//! `tests/data/table2.json` (with provenance) and in `Scenario::paper_table2`; the first test
 //! keeps the two in agreement.
 
-use super::scenario::{PaperRow, Scenario};
-use super::{simulate, Sampling, SimResult};
-use crate::analysis::equilibrium::straight_line;
-use crate::model::Gains;
+use slipcert::analysis::equilibrium::straight_line;
+use slipcert::model::Gains;
+use slipcert::sim::scenario::PaperRow;
+use slipcert::sim::{simulate, Divergence, Sampling, Scenario, SimResult};
 
 fn run(s: Scenario) -> SimResult {
     simulate(&s.config(), &Sampling::default()).unwrap()
@@ -16,8 +17,8 @@ fn rel(got: f64, want: f64) -> f64 {
 }
 
 #[test]
-fn data_file_matches_the_built_in_table() {
-    let text = include_str!("../../tests/data/table2.json");
+fn the_data_file_matches_the_built_in_table() {
+    let text = include_str!("../data/table2.json");
     let v: serde_json::Value = serde_json::from_str(text).unwrap();
     let arr = |x: &serde_json::Value| -> [f64; 3] {
         let a = x.as_array().unwrap();
@@ -44,7 +45,7 @@ fn data_file_matches_the_built_in_table() {
 }
 
 #[test]
-fn rows_ii_and_v_to_three_digits_and_equal_to_the_equilibria() {
+fn rows_ii_and_v_match_the_paper_to_three_digits_and_are_the_equilibria() {
     for (s, v_ref, sigma) in [(Scenario::II, 0.6, 0.1), (Scenario::V, 0.3, 0.5)] {
         let r = run(s);
         assert!(r.diverged.is_none());
@@ -74,7 +75,7 @@ fn rows_ii_and_v_to_three_digits_and_equal_to_the_equilibria() {
 }
 
 #[test]
-fn row_i_vanishes_below_1e_9() {
+fn row_i_error_vanishes_below_1e_9() {
     let r = run(Scenario::I);
     assert!(r.diverged.is_none());
     assert!(
@@ -85,7 +86,7 @@ fn row_i_vanishes_below_1e_9() {
 }
 
 #[test]
-fn row_iii_is_a_limit_cycle_with_the_papers_envelope() {
+fn row_iii_is_a_limit_cycle_inside_the_papers_envelope() {
     let r = run(Scenario::III);
     assert!(r.diverged.is_none());
     let w = r.window.unwrap();
@@ -144,10 +145,11 @@ fn row_iii_is_a_limit_cycle_with_the_papers_envelope() {
 }
 
 #[test]
-fn row_iv_spins_away() {
+fn row_iv_spins_away_by_the_heading_rule() {
     let r = run(Scenario::IV);
-    let why = r.diverged.as_deref().expect("IV must diverge");
-    assert!(why.contains("e3"), "{why}");
+    let why = r.diverged.as_ref().expect("IV must diverge");
+    assert!(matches!(why, Divergence::HeadingError { .. }), "{why}");
+    assert!(why.to_string().contains("e3"), "{why}");
     assert!(
         r.final_error[2].abs() > 100.0,
         "e3(800) = {}",
