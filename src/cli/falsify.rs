@@ -344,7 +344,10 @@ pub fn summary(
             s,
             "  stopped: trial {i} ({}): {}",
             r.trial.adversary.describe(),
-            r.stopped.as_deref().unwrap_or("")
+            r.stopped
+                .as_ref()
+                .map(ToString::to_string)
+                .unwrap_or_default()
         );
     }
     let _ = writeln!(

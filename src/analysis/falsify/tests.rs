@@ -1,7 +1,12 @@
+use nalgebra::{Matrix3, Vector3};
+
+use super::checks::Prepared;
+use super::trials::unit;
 use super::*;
 use crate::analysis::equilibrium::straight_line;
-use crate::certificate::file::CertificateFile;
+use crate::certificate::file::{Basin, CertificateFile};
 use crate::model::{error_rhs, Theta};
+use crate::sim::{posture_error, SlipState};
 
 const STRAIGHT_06: &str =
     include_str!("../../../certificates/e0-both-straight-v0.6-msigma0.1.json");
@@ -156,6 +161,7 @@ fn adversaries_stay_admissible() {
     let cfg = quick(40, 1.0);
     let ts = trials(&gains, &g, &cfg).unwrap();
     for t in &ts {
+        let slip = t.adversary.slip(prep.m_sigma, &prep.p, &gains, cfg.dt_hold);
         let mut time = 0.0;
         for k in 0..200u64 {
             let e = [
@@ -163,9 +169,19 @@ fn adversaries_stay_admissible() {
                 0.3 * (unit(3, 3 * k + 1) - 0.5),
                 unit(3, 3 * k + 2) - 0.5,
             ];
-            let (s, next) = slip_at(&t.adversary, &prep, &gains, &cfg, time, &e, 0.6);
-            assert!(s.abs() <= 0.1, "{:?}: sigma = {s}", t.adversary);
+            let state = SlipState {
+                e,
+                v_ref: 0.6,
+                v_x: 0.6 + gains.k1() * e[0],
+                ..SlipState::default()
+            };
+            let next = slip.next_breakpoint(time);
             assert!(next > time, "{:?}: next {next} <= t {time}", t.adversary);
+            let end = if next.is_finite() { next } else { time + 0.37 };
+            let s = slip
+                .piece_value(0.5 * (time + end), &state)
+                .expect("piecewise constant");
+            assert!(s.abs() <= 0.1, "{:?}: sigma = {s}", t.adversary);
             if let Adversary::BangBang { freq, phase } = t.adversary {
                 // Constant sign on the piece, equal to the sine's sign inside it.
                 for frac in [0.01, 0.5, 0.99] {
@@ -173,7 +189,7 @@ fn adversaries_stay_admissible() {
                     assert!(x * s > 0.0, "bang-bang sign");
                 }
             }
-            time = if next.is_finite() { next } else { time + 0.37 };
+            time = end;
         }
     }
     // The kinds are all present among the first ten trials.
@@ -190,7 +206,7 @@ fn adversaries_stay_admissible() {
 
 #[test]
 fn constant_slip_settles_on_the_section_8_equilibrium() {
-    // The whole pipeline (re-centering, segments, dense checks) against DESIGN.md §8.
+    // The whole pipeline (re-centring, segments, dense checks) against docs/math.md §8.
     let gains = Gains::PAPER;
     let g = ellipsoid_06();
     let cfg = quick(1, 60.0);
@@ -421,15 +437,17 @@ fn varying_references_stay_in_the_box_and_every_trial_reaches_t_end() {
     cfg.vary_reference = true;
     let ts = trials(&Gains::PAPER, &g, &cfg).unwrap();
     for t in &ts {
+        let reference = t.reference.profile(&prep.pbox);
         let mut time = 0.0;
         while time < 200.0 {
-            let (v, w, next) = reference_at(&t.reference, &prep.pbox, time);
+            let next = reference.next_breakpoint(time);
+            assert!(next > time);
+            let (v, w) = reference.piece_value(0.5 * (time + next)).unwrap();
             assert!(prep.pbox.contains(&Theta {
                 v_ref: v,
                 omega_ref: w,
                 sigma: 0.0
             }));
-            assert!(next > time);
             time = next;
         }
     }
