@@ -56,7 +56,7 @@ fn main() {
             r.final_error[1],
             r.final_error[2],
             r.diverged
-                .as_deref()
+                .as_ref()
                 .map(|d| format!("  diverged: {d}"))
                 .unwrap_or_default()
         );

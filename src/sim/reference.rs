@@ -479,7 +479,7 @@ mod tests {
     }
 
     #[test]
-    fn constant_validation() {
+    fn a_constant_reference_needs_a_positive_finite_speed() {
         assert!(ReferenceProfile::Constant { v: 0.3, omega: 0.0 }
             .validate()
             .is_ok());

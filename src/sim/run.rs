@@ -387,7 +387,7 @@ mod tests {
     }
 
     #[test]
-    fn merge_ors_equal_times() {
+    fn merging_grids_ors_the_flags_of_equal_times() {
         let (t, f) = merge_grids(vec![(vec![0.0, 1.0, 2.0], 1), (vec![1.0, 1.5], 2)]);
         assert_eq!(t, vec![0.0, 1.0, 1.5, 2.0]);
         assert_eq!(f, vec![1, 3, 2, 1]);
@@ -509,7 +509,7 @@ mod tests {
     }
 
     #[test]
-    fn deterministic() {
+    fn same_input_gives_the_same_result_bits() {
         let mut cfg = Scenario::III.config();
         cfg.t_end = 100.0;
         cfg.window = None;

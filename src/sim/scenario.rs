@@ -276,7 +276,7 @@ mod tests {
     }
 
     #[test]
-    fn scenario_boxes() {
+    fn each_scenario_has_the_box_its_inputs_stay_in() {
         let b = Scenario::II.config().param_box().unwrap().unwrap();
         assert_eq!((b.mu(), b.m_omega(), b.m_sigma()), (0.1, 0.2 * PI, 0.1));
         assert!((b.m_v() - (0.1 + 0.3 * PI)).abs() < 1e-14);

@@ -419,7 +419,7 @@ fn bad_configuration_and_guarantee_are_rejected() {
 }
 
 #[test]
-fn resonance_of_the_straight_box() {
+fn resonance_of_the_straight_box_is_the_damped_oscillator_frequency() {
     // Straight line: ë3 + k3 ė3 + k2 v² e3 = …, ω_d = √(k2 v² − k3²/4).
     let w = resonance(&Gains::PAPER, 0.6, 0.0);
     let want = (22.0 * 0.36 - 0.16f64).sqrt();
