@@ -156,7 +156,10 @@ impl Driver {
             }
             first = false;
             let mut stopped = false;
-            let shared: &RobotSystem<'_> = sys;
+            // The observer reads a copy configured for this segment while the integrator
+            // evaluates the system itself (a few words; keeps the right-hand side inlined).
+            let shared = sys.clone();
+            let shared = &shared;
             let result = match observation {
                 Observation::Grid(grid) => {
                     let lo = grid.partition_point(|&g| g < a);
@@ -167,7 +170,7 @@ impl Driver {
                     };
                     let mut index = lo;
                     self.solver
-                        .integrate_until(&mut &*shared, a, b, y, &grid[lo..hi], |t, yt| {
+                        .integrate_until(sys, a, b, y, &grid[lo..hi], |t, yt| {
                             let flow = observer.observe(shared, t, yt, Some(index));
                             index += 1;
                             stopped |= flow.is_break();
@@ -175,7 +178,7 @@ impl Driver {
                         })
                 }
                 Observation::Steps { max_spacing } => self.solver.integrate_with_steps(
-                    &mut &*shared,
+                    sys,
                     a,
                     b,
                     y,

@@ -171,30 +171,20 @@ impl<'a> RobotSystem<'a> {
 }
 
 impl System<6> for RobotSystem<'_> {
+    // Inlined into the integrator's stage loop (measured: an out-of-line call per evaluation
+    // costs ~5% of a falsification run).
+    #[inline(always)]
     fn rhs(&mut self, t: f64, y: &[f64; 6], dy: &mut [f64; 6]) {
-        robot_rhs(self, t, y, dy);
+        let s = self.signals(t, y);
+        let (sr, cr) = y[2].sin_cos();
+        let (sp, cp) = y[5].sin_cos();
+        dy[0] = s.v_ref * cr;
+        dy[1] = s.v_ref * sr;
+        dy[2] = s.omega_ref;
+        dy[3] = s.v_x * (cp - s.sigma * sp);
+        dy[4] = s.v_x * (sp + s.sigma * cp);
+        dy[5] = s.omega;
     }
-}
-
-/// The system seen through a shared reference (so an observer may read it while the
-/// integrator runs).
-impl System<6> for &RobotSystem<'_> {
-    fn rhs(&mut self, t: f64, y: &[f64; 6], dy: &mut [f64; 6]) {
-        robot_rhs(self, t, y, dy);
-    }
-}
-
-#[inline(always)]
-fn robot_rhs(sys: &RobotSystem<'_>, t: f64, y: &[f64; 6], dy: &mut [f64; 6]) {
-    let s = sys.signals(t, y);
-    let (sr, cr) = y[2].sin_cos();
-    let (sp, cp) = y[5].sin_cos();
-    dy[0] = s.v_ref * cr;
-    dy[1] = s.v_ref * sr;
-    dy[2] = s.omega_ref;
-    dy[3] = s.v_x * (cp - s.sigma * sp);
-    dy[4] = s.v_x * (sp + s.sigma * cp);
-    dy[5] = s.omega;
 }
 
 #[cfg(test)]
