@@ -9,7 +9,7 @@
 //! ([`Adversary::slip`]); the submodules:
 //!
 //! - [`adversaries`]: the slips and references of the trials, the resonance they aim at;
-//! - [`trials`]: the trial list (seeded) and running one trial;
+//! - [`trials`](mod@trials): the trial list (seeded) and running one trial;
 //! - [`checks`]: the certificate's claims checked along a trajectory;
 //! - [`report`]: the summary of a run.
 //!

@@ -30,7 +30,7 @@ pub struct Found {
 /// The largest late-window values found by one adversary kind.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KindSummary {
-    /// [`Adversary::kind`].
+    /// [`Adversary::kind`](super::Adversary::kind).
     pub kind: String,
     /// Trials of this kind.
     pub trials: usize,
@@ -48,7 +48,7 @@ pub struct FalsifyReport {
     /// Whether the certificate's claims bind the nonlinear robot (validity not `local`).
     pub binding: bool,
     /// Oscillation frequency (rad/s) of the linearization at the box's reference point
-    /// ([`resonance`] at the centre of the `(v_ref, ω_ref)` rectangle).
+    /// ([`resonance`](super::resonance) at the centre of the `(v_ref, ω_ref)` rectangle).
     pub resonance: f64,
     /// The late window.
     pub late_window: (f64, f64),
