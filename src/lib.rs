@@ -74,6 +74,7 @@ use faer_lapack as _;
 pub mod analysis;
 pub mod certificate;
 pub mod embedding;
+pub mod interval;
 pub mod lmi;
 pub mod model;
 pub mod ode;

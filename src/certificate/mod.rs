@@ -8,6 +8,8 @@
 //! * [`golden`] — the golden-section search they share;
 //! * [`file`](mod@file) — the JSON format (`slipcert-certificate/2`, reads `/1`);
 //! * [`verify`] — the exact re-check used by `slipcert verify` and by every export;
+//! * [`shell`] — `V = z(e)ᵀPz(e)` on the true dynamics: bases and the branch-and-bound
+//!   verifier (issue 8);
 //! * [`exact`] — exact rational arithmetic (LDLᵀ definiteness, sound square roots and
 //!   trigonometric bounds).
 
@@ -17,6 +19,7 @@ pub mod file;
 pub mod golden;
 pub mod lemma1;
 pub mod nonlinear;
+pub mod shell;
 pub mod verify;
 
 pub use file::Certificate;

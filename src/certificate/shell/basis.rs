@@ -1,0 +1,484 @@
+//! Named bases `z(e)` for `V(e) = z(e)ᵀ P z(e)`, the error dynamics written once for every
+//! [`Scalar`], and the candidate a search hands to the verifier (`docs/math.md §9`).
+//!
+//! Each basis is a fixed vector of smooth functions of `e = (e1, e2, e3)`; `V` is linear in
+//! the symmetric matrix `P`, so one SDP machinery serves all of them, and
+//!
+//! ```text
+//! ψ(θ, e) = ∇V(e)·F(θ, e) + α (V(e) − 1),     F = f(θ, e) + B w(θ),  w = −v σ,
+//!         = Σ_ij P_ij M_ij(θ, e) − α,           M = z gᵀ + g zᵀ + α z zᵀ,  g = J_z(e) F(θ, e)
+//! ```
+//!
+//! is affine in `P` at a fixed point (see [`psi_coefficients`]). Derivatives of `z` come from
+//! forward-mode duals ([`Dual`]) applied to the one definition [`Basis::eval`]; `∇V` and `∇²V`
+//! are then assembled from `z`, `J_z`, `∂²z` and `P`:
+//! `∇V = 2 J_zᵀ P z`, `∇²V = 2 J_zᵀ P J_z + 2 Σ_k (P z)_k ∇²z_k`.
+
+use crate::interval::{Dual, Scalar};
+use crate::model::{Gains, ParamBox, Theta};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// A named basis `z(e)` (the JSON names are the lowercase variant names).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Basis {
+    /// `z = (e1, e2, e3)`: V is the quadratic form `eᵀPe`.
+    Quadratic,
+    /// `z = (1, e1, e2, e3, e1 e3, e2 e3, e3²)`.
+    Lifted,
+    /// `z = (1, e1, e2, sin e3, 1 − cos e3, e2 sin e3, e1 sin e3)`: V is 2π-periodic in `e3`.
+    Trig,
+    /// `z = (1, e1, e2, e3, e1², e2², e3², e1 e2, e1 e3, e2 e3)`: V is a quartic polynomial.
+    Quartic,
+}
+
+/// Every basis, in a fixed order.
+pub const ALL_BASES: [Basis; 4] = [Basis::Quadratic, Basis::Lifted, Basis::Trig, Basis::Quartic];
+
+impl Basis {
+    /// Length of `z`.
+    pub fn dim(&self) -> usize {
+        match self {
+            Basis::Quadratic => 3,
+            Basis::Lifted | Basis::Trig => 7,
+            Basis::Quartic => 10,
+        }
+    }
+
+    /// The JSON / command-line name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Basis::Quadratic => "quadratic",
+            Basis::Lifted => "lifted",
+            Basis::Trig => "trig",
+            Basis::Quartic => "quartic",
+        }
+    }
+
+    /// The basis with this [`Basis::name`].
+    pub fn parse(s: &str) -> Option<Basis> {
+        ALL_BASES.into_iter().find(|b| b.name() == s)
+    }
+
+    /// Indices `i` with `z_i = e_i` exactly (`e3` replaced by `sin e3` for [`Basis::Trig`]),
+    /// in the order `e1, e2, e3`: the "linear part" `E_lin` used for `V ≥ t Σ z_i²`.
+    pub fn linear_indices(&self) -> [usize; 3] {
+        match self {
+            Basis::Quadratic => [0, 1, 2],
+            Basis::Lifted | Basis::Trig | Basis::Quartic => [1, 2, 3],
+        }
+    }
+
+    /// Whether `z` contains `e1, e2, e3` themselves (not `sin e3`): then
+    /// `V ≥ t ‖e‖²` follows from `P − t E_lin ⪰ 0`.
+    pub fn contains_e_linearly(&self) -> bool {
+        !matches!(self, Basis::Trig)
+    }
+
+    /// `z(e)`, the one definition of the basis.
+    pub fn eval<T: Scalar>(&self, e: &[T; 3]) -> Vec<T> {
+        let [e1, e2, e3] = *e;
+        let one = T::from_f64(1.0);
+        match self {
+            Basis::Quadratic => vec![e1, e2, e3],
+            Basis::Lifted => vec![one, e1, e2, e3, e1 * e3, e2 * e3, e3 * e3],
+            Basis::Trig => {
+                let s = e3.sin();
+                let c = e3.cos();
+                vec![one, e1, e2, s, one - c, e2 * s, e1 * s]
+            }
+            Basis::Quartic => vec![
+                one,
+                e1,
+                e2,
+                e3,
+                e1 * e1,
+                e2 * e2,
+                e3 * e3,
+                e1 * e2,
+                e1 * e3,
+                e2 * e3,
+            ],
+        }
+    }
+
+    /// `z(e)` and its Jacobian rows `∂z_i/∂e` (by forward-mode duals on [`Basis::eval`]).
+    pub fn jacobian<T: Scalar>(&self, e: &[T; 3]) -> (Vec<T>, Vec<[T; 3]>) {
+        let zd = self.eval(&Dual::variables(e));
+        let z = zd.iter().map(|x| x.v).collect();
+        let j = zd.iter().map(|x| x.d).collect();
+        (z, j)
+    }
+
+    /// `z(e)`, its Jacobian rows and the Hessians `∂²z_i/∂e²` (nested duals).
+    pub fn second_derivatives<T: Scalar>(
+        &self,
+        e: &[T; 3],
+    ) -> (Vec<T>, Vec<[T; 3]>, Vec<[[T; 3]; 3]>) {
+        let zd = self.eval(&Dual::<Dual<T>>::variables2(e));
+        let z = zd.iter().map(|x| x.v.v).collect();
+        let j = zd.iter().map(|x| x.v.d).collect();
+        let h = zd.iter().map(|x| [x.d[0].d, x.d[1].d, x.d[2].d]).collect();
+        (z, j, h)
+    }
+}
+
+/// `P z` for the row-major `n × n` matrix `p`.
+pub fn mat_vec<T: Scalar>(p: &[f64], z: &[T]) -> Vec<T> {
+    let n = z.len();
+    (0..n)
+        .map(|i| {
+            let row = &p[i * n..(i + 1) * n];
+            let mut acc = T::from_f64(row[0]) * z[0];
+            for k in 1..n {
+                acc = acc + T::from_f64(row[k]) * z[k];
+            }
+            acc
+        })
+        .collect()
+}
+
+fn dot<T: Scalar>(a: &[T], b: &[T]) -> T {
+    let mut acc = a[0] * b[0];
+    for k in 1..a.len() {
+        acc = acc + a[k] * b[k];
+    }
+    acc
+}
+
+/// `V(e) = z(e)ᵀ P z(e)`.
+pub fn v_value<T: Scalar>(basis: Basis, p: &[f64], e: &[T; 3]) -> T {
+    let z = basis.eval(e);
+    dot(&z, &mat_vec(p, &z))
+}
+
+/// `(V(e), ∇V(e))` with `∇V = 2 J_zᵀ P z`.
+pub fn v_gradient<T: Scalar>(basis: Basis, p: &[f64], e: &[T; 3]) -> (T, [T; 3]) {
+    let (z, j) = basis.jacobian(e);
+    let y = mat_vec(p, &z);
+    (dot(&z, &y), grad_from(&j, &y))
+}
+
+fn grad_from<T: Scalar>(j: &[[T; 3]], y: &[T]) -> [T; 3] {
+    let two = T::from_f64(2.0);
+    let mut g = [T::from_f64(0.0); 3];
+    for (a, ga) in g.iter_mut().enumerate() {
+        let mut acc = j[0][a] * y[0];
+        for k in 1..y.len() {
+            acc = acc + j[k][a] * y[k];
+        }
+        *ga = two * acc;
+    }
+    g
+}
+
+/// `(V(e), ∇V(e), ∇²V(e))` with `∇²V = 2 J_zᵀ P J_z + 2 Σ_k (P z)_k ∇²z_k`.
+pub fn v_hessian<T: Scalar>(basis: Basis, p: &[f64], e: &[T; 3]) -> (T, [T; 3], [[T; 3]; 3]) {
+    let (z, j, h) = basis.second_derivatives(e);
+    let n = z.len();
+    let y = mat_vec(p, &z);
+    let g = grad_from(&j, &y);
+    let two = T::from_f64(2.0);
+    // columns of J_z: c_a = (∂z_k/∂e_a)_k; P c_a
+    let cols: Vec<Vec<T>> = (0..3).map(|a| (0..n).map(|k| j[k][a]).collect()).collect();
+    let pc: Vec<Vec<T>> = cols.iter().map(|c| mat_vec(p, c)).collect();
+    let mut hv = [[T::from_f64(0.0); 3]; 3];
+    for a in 0..3 {
+        for b in a..3 {
+            let mut acc = dot(&cols[a], &pc[b]);
+            for k in 0..n {
+                acc = acc + y[k] * h[k][a][b];
+            }
+            hv[a][b] = two * acc;
+            hv[b][a] = hv[a][b];
+        }
+    }
+    (dot(&z, &y), g, hv)
+}
+
+/// `F(θ, e) = f(θ, e) + B w(θ)` with `w = −v σ` (`docs/math.md §1`), for every [`Scalar`].
+pub fn error_rhs<T: Scalar>(gains: &Gains, th: &Theta, e: &[T; 3]) -> [T; 3] {
+    error_rhs_with_trig(gains, th, e, e[2].sin(), e[2].cos())
+}
+
+/// [`error_rhs`] with `sin e3`, `cos e3` supplied by the caller (the verifier computes them
+/// once per cell for all 8 corners of Θ). The one definition of the dynamics here.
+pub fn error_rhs_with_trig<T: Scalar>(
+    gains: &Gains,
+    th: &Theta,
+    e: &[T; 3],
+    sin_e3: T,
+    cos_e3: T,
+) -> [T; 3] {
+    let c = T::from_f64;
+    let [e1, e2, e3] = *e;
+    let v = c(th.v_ref);
+    let om = c(th.omega_ref) + c(gains.k2() * th.v_ref) * e2 + c(gains.k3()) * e3;
+    [
+        -(c(gains.k1()) * e1) + e2 * om + v * (cos_e3 - c(1.0)),
+        -(e1 * (om + c(gains.k1() * th.sigma))) + v * sin_e3 - c(th.v_ref * th.sigma),
+        -(c(gains.k2() * th.v_ref) * e2) - c(gains.k3()) * e3,
+    ]
+}
+
+/// The coefficients of `ψ` at a point as a linear function of `P`:
+/// `ψ(θ, e) = Σ_ij P_ij M_ij − α` with the symmetric `M = z gᵀ + g zᵀ + α z zᵀ`,
+/// `g = J_z(e) F(θ, e)`; returned row-major (`dim × dim`).
+pub fn psi_coefficients(
+    basis: Basis,
+    gains: &Gains,
+    th: &Theta,
+    alpha: f64,
+    e: &[f64; 3],
+) -> Vec<f64> {
+    let (z, j) = basis.jacobian(e);
+    let f = error_rhs(gains, th, e);
+    let g: Vec<f64> = j
+        .iter()
+        .map(|r| r[0] * f[0] + r[1] * f[1] + r[2] * f[2])
+        .collect();
+    let n = z.len();
+    let mut m = vec![0.0; n * n];
+    for a in 0..n {
+        for b in 0..n {
+            m[a * n + b] = z[a] * g[b] + g[a] * z[b] + alpha * z[a] * z[b];
+        }
+    }
+    m
+}
+
+/// Why a [`ShellCandidate`] is malformed.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ShellError {
+    /// `p` does not have `dim²` entries.
+    #[error("P has {got} entries, the {basis} basis needs {want}")]
+    WrongSize {
+        /// Basis name.
+        basis: &'static str,
+        /// Entries given.
+        got: usize,
+        /// `dim²`.
+        want: usize,
+    },
+    /// `P` is not exactly symmetric.
+    #[error("P is not symmetric at ({0}, {1})")]
+    NotSymmetric(usize, usize),
+    /// A number that must be finite (and, for α and γ_b − 1, positive) is not.
+    #[error("{name} = {value} is invalid: {rule}")]
+    Invalid {
+        /// Name of the number.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The rule.
+        rule: &'static str,
+    },
+}
+
+/// A candidate certificate `V = z(e)ᵀ P z(e)` with rate `α` and basin level `γ_b`, for the
+/// gains and the parameter box it claims (what a search produces, what the verifier checks).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShellCandidate {
+    /// The basis `z`.
+    pub basis: Basis,
+    /// Symmetric `P`, row-major, `dim × dim`.
+    pub p: Vec<f64>,
+    /// Decay rate in `V̇ ≤ −α (V − 1)`.
+    pub alpha: f64,
+    /// Basin level `γ_b > 1`: the shell is `{1 ≤ V ≤ γ_b}`.
+    pub gamma_b: f64,
+    /// Controller gains.
+    pub gains: Gains,
+    /// Parameter box Θ.
+    pub pbox: ParamBox,
+}
+
+impl ShellCandidate {
+    /// Checks sizes, exact symmetry of `P`, finiteness, `α > 0`, `γ_b > 1`.
+    pub fn validate(&self) -> Result<(), ShellError> {
+        let n = self.basis.dim();
+        if self.p.len() != n * n {
+            return Err(ShellError::WrongSize {
+                basis: self.basis.name(),
+                got: self.p.len(),
+                want: n * n,
+            });
+        }
+        for (k, &x) in self.p.iter().enumerate() {
+            if !x.is_finite() {
+                return Err(ShellError::Invalid {
+                    name: "P entry",
+                    value: x,
+                    rule: "finite",
+                });
+            }
+            let (i, j) = (k / n, k % n);
+            if self.p[j * n + i] != x {
+                return Err(ShellError::NotSymmetric(i.min(j), i.max(j)));
+            }
+        }
+        if !(self.alpha.is_finite() && self.alpha > 0.0) {
+            return Err(ShellError::Invalid {
+                name: "alpha",
+                value: self.alpha,
+                rule: "finite and > 0",
+            });
+        }
+        if !(self.gamma_b.is_finite() && self.gamma_b > 1.0) {
+            return Err(ShellError::Invalid {
+                name: "gamma_b",
+                value: self.gamma_b,
+                rule: "finite and > 1",
+            });
+        }
+        Ok(())
+    }
+
+    /// `V(e)`.
+    pub fn v<T: Scalar>(&self, e: &[T; 3]) -> T {
+        v_value(self.basis, &self.p, e)
+    }
+
+    /// `ψ(θ, e) = ∇V·F + α (V − 1)` in f64 (for sampling; not a proof).
+    pub fn psi(&self, th: &Theta, e: &[f64; 3]) -> f64 {
+        let (v, g) = v_gradient(self.basis, &self.p, e);
+        let f = error_rhs(&self.gains, th, e);
+        g[0] * f[0] + g[1] * f[1] + g[2] * f[2] + self.alpha * (v - 1.0)
+    }
+
+    /// `max` of [`ShellCandidate::psi`] over the 8 corners of Θ, with the corner.
+    pub fn psi_max_corner(&self, e: &[f64; 3]) -> (f64, Theta) {
+        let mut best = (f64::NEG_INFINITY, Theta::default());
+        for th in self.pbox.corners() {
+            let p = self.psi(&th, e);
+            if p > best.0 {
+                best = (p, th);
+            }
+        }
+        best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interval::Interval;
+    use nalgebra::Vector3;
+
+    struct Rng(u64);
+    impl Rng {
+        fn next_u64(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+        fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+        }
+    }
+
+    fn random_p(rng: &mut Rng, n: usize) -> Vec<f64> {
+        let mut p = vec![0.0; n * n];
+        for i in 0..n {
+            for j in i..n {
+                let x = rng.uniform(-1.0, 1.0);
+                p[i * n + j] = x;
+                p[j * n + i] = x;
+            }
+        }
+        p
+    }
+
+    #[test]
+    fn names_round_trip_and_serde_uses_them() {
+        for b in ALL_BASES {
+            assert_eq!(Basis::parse(b.name()), Some(b));
+            assert_eq!(
+                serde_json::to_string(&b).unwrap(),
+                format!("\"{}\"", b.name())
+            );
+            assert_eq!(b.eval(&[0.1, 0.2, 0.3]).len(), b.dim());
+        }
+    }
+
+    #[test]
+    fn error_rhs_matches_the_model() {
+        let mut rng = Rng(1);
+        let gains = Gains::new(1.3, 7.0, 0.9).unwrap();
+        for _ in 0..1000 {
+            let th = Theta {
+                v_ref: rng.uniform(0.1, 1.0),
+                omega_ref: rng.uniform(-1.0, 1.0),
+                sigma: rng.uniform(-1.0, 1.0),
+            };
+            let e = [
+                rng.uniform(-2.0, 2.0),
+                rng.uniform(-2.0, 2.0),
+                rng.uniform(-4.0, 4.0),
+            ];
+            let mine = error_rhs(&gains, &th, &e);
+            let model = crate::model::error_rhs(&gains, &th, &Vector3::new(e[0], e[1], e[2]));
+            for i in 0..3 {
+                assert!((mine[i] - model[i]).abs() <= 1e-13 * (1.0 + model[i].abs()));
+            }
+            let iv = error_rhs(&gains, &th, &e.map(Interval::point));
+            for i in 0..3 {
+                assert!(iv[i].contains(model[i]) || (iv[i].mid() - model[i]).abs() < 1e-14);
+            }
+        }
+    }
+
+    #[test]
+    fn gradient_hessian_and_coefficients_match_finite_differences() {
+        let mut rng = Rng(2);
+        let gains = Gains::PAPER;
+        let th = Theta {
+            v_ref: 0.6,
+            omega_ref: 0.1,
+            sigma: -0.05,
+        };
+        for b in ALL_BASES {
+            let p = random_p(&mut rng, b.dim());
+            for _ in 0..20 {
+                let e = [
+                    rng.uniform(-0.5, 0.5),
+                    rng.uniform(-0.5, 0.5),
+                    rng.uniform(-1.0, 1.0),
+                ];
+                let (v, g, h) = v_hessian(b, &p, &e);
+                assert!((v - v_value(b, &p, &e)).abs() < 1e-12);
+                let (_, g2) = v_gradient(b, &p, &e);
+                let hstep = 1e-6;
+                for a in 0..3 {
+                    assert!((g[a] - g2[a]).abs() < 1e-12);
+                    let mut ep = e;
+                    let mut em = e;
+                    ep[a] += hstep;
+                    em[a] -= hstep;
+                    let fd = (v_value(b, &p, &ep) - v_value(b, &p, &em)) / (2.0 * hstep);
+                    assert!((fd - g[a]).abs() < 1e-6, "{} dV/de{a}", b.name());
+                    let (_, gp) = v_gradient(b, &p, &ep);
+                    let (_, gm) = v_gradient(b, &p, &em);
+                    for c in 0..3 {
+                        let fd = (gp[c] - gm[c]) / (2.0 * hstep);
+                        assert!((fd - h[a][c]).abs() < 1e-5, "{} H[{a}][{c}]", b.name());
+                    }
+                }
+                let cand = ShellCandidate {
+                    basis: b,
+                    p: p.clone(),
+                    alpha: 0.3,
+                    gamma_b: 1.2,
+                    gains,
+                    pbox: ParamBox::new(0.6, 0.6, 0.1, 0.05).unwrap(),
+                };
+                let m = psi_coefficients(b, &gains, &th, 0.3, &e);
+                let lin: f64 = m.iter().zip(&p).map(|(a, b)| a * b).sum::<f64>() - 0.3;
+                assert!((lin - cand.psi(&th, &e)).abs() < 1e-10);
+            }
+        }
+    }
+}

@@ -1,0 +1,16 @@
+//! Certificates `V = z(e)ᵀ P z(e)` on the true (nonlinear) dynamics, no polytope
+//! (issue 8; `docs/math.md §9`).
+//!
+//! For a candidate `V`, rate `α > 0` and basin level `γ_b > 1`, the claim is
+//! `ψ(θ, e) = ∇V(e)·(f(θ, e) + B w(θ)) + α (V(e) − 1) ≤ 0` on the shell
+//! `S = {1 ≤ V ≤ γ_b} ∩ R` for every `θ ∈ Θ` (`w = −v σ` tied to θ), with a box `R` on whose
+//! boundary `V > γ_b`. Then `{V ≤ γ_b} ∩ R` is forward invariant, and along any trajectory in
+//! it `V − 1 ≤ (V(t0) − 1) e^{−α (t − t0)}` while `V ≥ 1`: `{V ≤ 1} ∩ R` is invariant and
+//! attracts every trajectory from `{V ≤ γ_b} ∩ R`.
+//!
+//! * [`basis`] — the named bases, `V`, `∇V`, `∇²V`, the dynamics for every scalar type, the
+//!   candidate type.
+
+pub mod basis;
+
+pub use basis::{Basis, ShellCandidate, ShellError};
