@@ -211,14 +211,18 @@ pub fn error_rhs_with_trig<T: Scalar>(
     sin_e3: T,
     cos_e3: T,
 ) -> [T; 3] {
+    // Every product of data is formed in T (never an f64 product passed to from_f64), so for
+    // T = Interval the result encloses the exact value for the f64 gains and θ.
     let c = T::from_f64;
     let [e1, e2, e3] = *e;
-    let v = c(th.v_ref);
-    let om = c(th.omega_ref) + c(gains.k2() * th.v_ref) * e2 + c(gains.k3()) * e3;
+    let (v, sigma) = (c(th.v_ref), c(th.sigma));
+    let (k1, k2, k3) = (c(gains.k1()), c(gains.k2()), c(gains.k3()));
+    let k2v_e2 = k2 * v * e2;
+    let om = c(th.omega_ref) + k2v_e2 + k3 * e3;
     [
-        -(c(gains.k1()) * e1) + e2 * om + v * (cos_e3 - c(1.0)),
-        -(e1 * (om + c(gains.k1() * th.sigma))) + v * sin_e3 - c(th.v_ref * th.sigma),
-        -(c(gains.k2() * th.v_ref) * e2) - c(gains.k3()) * e3,
+        -(k1 * e1) + e2 * om + v * (cos_e3 - c(1.0)),
+        -(e1 * (om + k1 * sigma)) + v * sin_e3 - v * sigma,
+        -k2v_e2 - k3 * e3,
     ]
 }
 

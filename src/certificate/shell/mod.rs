@@ -9,8 +9,14 @@
 //! attracts every trajectory from `{V ≤ γ_b} ∩ R`.
 //!
 //! * [`basis`] — the named bases, `V`, `∇V`, `∇²V`, the dynamics for every scalar type, the
-//!   candidate type.
+//!   candidate type;
+//! * [`bnb`] — the rigorous branch-and-bound verifier and the sound bounds of `{V ≤ 1} ∩ R`.
 
 pub mod basis;
+pub mod bnb;
 
 pub use basis::{Basis, ShellCandidate, ShellError};
+pub use bnb::{
+    sublevel_bounds, verify_shell, verify_shell_in_region, BnbOptions, Counterexample, ShellReport,
+    SublevelBounds, Verdict,
+};
