@@ -219,6 +219,29 @@ impl Interval {
         trig_range(self, true)
     }
 
+    /// `(sin(self), cos(self))`, sharing the end-point evaluations.
+    pub fn sin_cos(&self) -> (Interval, Interval) {
+        if self.lo == self.hi {
+            return sin_cos_point(self.lo);
+        }
+        let ends = (sin_cos_point(self.lo), sin_cos_point(self.hi));
+        (
+            trig_range_with(self, false, &ends),
+            trig_range_with(self, true, &ends),
+        )
+    }
+
+    /// `{x·c : x ∈ self}` for the f64 constant `c` (two products instead of four).
+    #[inline]
+    pub fn mul_f64(&self, c: f64) -> Interval {
+        let (a, b) = if c >= 0.0 {
+            (self.lo * c, self.hi * c)
+        } else {
+            (self.hi * c, self.lo * c)
+        };
+        Interval::widen(a, b)
+    }
+
     /// Enclosure of `{xⁿ : x ∈ self}` by repeated multiplication (`n ≥ 1`), using
     /// [`Interval::sqr`] for the even steps.
     pub fn powi(&self, n: u32) -> Interval {
@@ -375,6 +398,14 @@ fn trig_range(x: &Interval, cos: bool) -> Interval {
         let (s, c) = sin_cos_point(x.lo);
         return if cos { c } else { s };
     }
+    let ends = (sin_cos_point(x.lo), sin_cos_point(x.hi));
+    trig_range_with(x, cos, &ends)
+}
+
+type SinCos = (Interval, Interval);
+
+/// [`trig_range`] with the end-point enclosures given.
+fn trig_range_with(x: &Interval, cos: bool, ends: &(SinCos, SinCos)) -> Interval {
     if !(x.lo.is_finite() && x.hi.is_finite()) || x.hi - x.lo >= 6.28 || x.mag() > 1e8 {
         return UNIT;
     }
@@ -386,7 +417,7 @@ fn trig_range(x: &Interval, cos: bool) -> Interval {
         Interval::new(PI_LO * 0.5, PI_HI * 0.5)
     };
     let js = (*x - shift) / pi;
-    let (pa, pb) = (sin_cos_point(x.lo), sin_cos_point(x.hi));
+    let (pa, pb) = ends;
     let (ea, eb) = if cos { (pa.1, pb.1) } else { (pa.0, pb.0) };
     let mut out = ea.hull(&eb);
     let (j0, j1) = (js.lo.ceil(), js.hi.floor());
@@ -413,6 +444,15 @@ pub trait Scalar:
     fn sin(&self) -> Self;
     /// `cos` (for [`Interval`], a sound enclosure).
     fn cos(&self) -> Self;
+    /// `(sin, cos)` together (one range analysis for [`Interval`]).
+    fn sin_cos(&self) -> (Self, Self) {
+        (self.sin(), self.cos())
+    }
+    /// `self × c` for the constant `c` (cheaper than `self * from_f64(c)` for intervals and
+    /// duals; the same value, with the same soundness).
+    fn mul_f64(self, c: f64) -> Self {
+        self * Self::from_f64(c)
+    }
 }
 
 impl Scalar for f64 {
@@ -440,6 +480,13 @@ impl Scalar for Interval {
     }
     fn cos(&self) -> Interval {
         Interval::cos(self)
+    }
+    fn sin_cos(&self) -> (Interval, Interval) {
+        Interval::sin_cos(self)
+    }
+    #[inline]
+    fn mul_f64(self, c: f64) -> Interval {
+        Interval::mul_f64(&self, c)
     }
 }
 
@@ -558,6 +605,31 @@ impl<T: Scalar> Scalar for Dual<T> {
         Dual {
             v: self.v.cos(),
             d: [self.d[0] * s, self.d[1] * s, self.d[2] * s],
+        }
+    }
+    fn sin_cos(&self) -> (Self, Self) {
+        let (s, c) = self.v.sin_cos();
+        let ms = -s;
+        (
+            Dual {
+                v: s,
+                d: [self.d[0] * c, self.d[1] * c, self.d[2] * c],
+            },
+            Dual {
+                v: c,
+                d: [self.d[0] * ms, self.d[1] * ms, self.d[2] * ms],
+            },
+        )
+    }
+    #[inline]
+    fn mul_f64(self, c: f64) -> Self {
+        Dual {
+            v: self.v.mul_f64(c),
+            d: [
+                self.d[0].mul_f64(c),
+                self.d[1].mul_f64(c),
+                self.d[2].mul_f64(c),
+            ],
         }
     }
 }

@@ -50,6 +50,8 @@ fn arithmetic_encloses_the_exact_result() {
         assert!(holds(&(ia + ib), &(&qa + &qb)));
         assert!(holds(&(ia - ib), &(&qa - &qb)));
         assert!(holds(&(ia * ib), &(&qa * &qb)));
+        assert!(holds(&ia.mul_f64(b), &(&qa * &qb)));
+        assert!(holds(&Dual::constant(ia).mul_f64(b).v, &(&qa * &qb)));
         assert!(holds(&(ia / ib), &(&qa / &qb)));
         let s = Interval::point(a.abs()).sqrt();
         // s.lo² ≤ |a| ≤ s.hi²
@@ -166,6 +168,7 @@ fn sin_cos_ranges_contain_samples_and_are_tight() {
         let w = rng.uniform(0.0, 4.0) * rng.uniform(0.0, 1.0);
         let x = Interval::new(a, a + w);
         let (s, c) = (x.sin(), x.cos());
+        assert_eq!(x.sin_cos(), (s, c));
         let (mut smin, mut smax, mut cmin, mut cmax) = (2.0f64, -2.0f64, 2.0f64, -2.0f64);
         for k in 0..=200 {
             let t = (x.lo + (x.hi - x.lo) * k as f64 / 200.0).min(x.hi);

@@ -84,8 +84,7 @@ impl Basis {
             Basis::Quadratic => vec![e1, e2, e3],
             Basis::Lifted => vec![one, e1, e2, e3, e1 * e3, e2 * e3, e3 * e3],
             Basis::Trig => {
-                let s = e3.sin();
-                let c = e3.cos();
+                let (s, c) = e3.sin_cos();
                 vec![one, e1, e2, s, one - c, e2 * s, e1 * s]
             }
             Basis::Quartic => vec![
@@ -130,9 +129,9 @@ pub fn mat_vec<T: Scalar>(p: &[f64], z: &[T]) -> Vec<T> {
     (0..n)
         .map(|i| {
             let row = &p[i * n..(i + 1) * n];
-            let mut acc = T::from_f64(row[0]) * z[0];
+            let mut acc = z[0].mul_f64(row[0]);
             for k in 1..n {
-                acc = acc + T::from_f64(row[k]) * z[k];
+                acc = acc + z[k].mul_f64(row[k]);
             }
             acc
         })
@@ -199,7 +198,8 @@ pub fn v_hessian<T: Scalar>(basis: Basis, p: &[f64], e: &[T; 3]) -> (T, [T; 3], 
 
 /// `F(θ, e) = f(θ, e) + B w(θ)` with `w = −v σ` (`docs/math.md §1`), for every [`Scalar`].
 pub fn error_rhs<T: Scalar>(gains: &Gains, th: &Theta, e: &[T; 3]) -> [T; 3] {
-    error_rhs_with_trig(gains, th, e, e[2].sin(), e[2].cos())
+    let (s, c) = e[2].sin_cos();
+    error_rhs_with_trig(gains, th, e, s, c)
 }
 
 /// [`error_rhs`] with `sin e3`, `cos e3` supplied by the caller (the verifier computes them
@@ -211,18 +211,19 @@ pub fn error_rhs_with_trig<T: Scalar>(
     sin_e3: T,
     cos_e3: T,
 ) -> [T; 3] {
-    // Every product of data is formed in T (never an f64 product passed to from_f64), so for
-    // T = Interval the result encloses the exact value for the f64 gains and θ.
+    // Every product is formed in T (a product of two f64 data is never passed to from_f64),
+    // so for T = Interval the result encloses the exact value for the f64 gains and θ.
     let c = T::from_f64;
     let [e1, e2, e3] = *e;
-    let (v, sigma) = (c(th.v_ref), c(th.sigma));
-    let (k1, k2, k3) = (c(gains.k1()), c(gains.k2()), c(gains.k3()));
-    let k2v_e2 = k2 * v * e2;
-    let om = c(th.omega_ref) + k2v_e2 + k3 * e3;
+    let (v, sigma) = (th.v_ref, th.sigma);
+    let (k1, k2, k3) = (gains.k1(), gains.k2(), gains.k3());
+    let k2v_e2 = e2.mul_f64(k2).mul_f64(v);
+    let k3_e3 = e3.mul_f64(k3);
+    let om = c(th.omega_ref) + k2v_e2 + k3_e3;
     [
-        -(k1 * e1) + e2 * om + v * (cos_e3 - c(1.0)),
-        -(e1 * (om + k1 * sigma)) + v * sin_e3 - v * sigma,
-        -k2v_e2 - k3 * e3,
+        -e1.mul_f64(k1) + e2 * om + (cos_e3 - c(1.0)).mul_f64(v),
+        -(e1 * (om + c(k1).mul_f64(sigma))) + sin_e3.mul_f64(v) - c(v).mul_f64(sigma),
+        -k2v_e2 - k3_e3,
     ]
 }
 

@@ -78,6 +78,9 @@ pub struct BnbOptions {
     pub bound_tolerance: f64,
     /// Budget of cells for each of the four sublevel-set bounds.
     pub bound_max_cells: u64,
+    /// Most counterexamples kept in [`ShellReport::counterexamples`] (all from the
+    /// generation in which the first was found, in cell order).
+    pub max_counterexamples: usize,
 }
 
 impl Default for BnbOptions {
@@ -87,6 +90,7 @@ impl Default for BnbOptions {
             min_scaled_width: 1e-7,
             bound_tolerance: 1e-3,
             bound_max_cells: 2_000_000,
+            max_counterexamples: 32,
         }
     }
 }
@@ -155,6 +159,9 @@ pub struct ShellReport {
     /// margin of the last proven cells is close to 0 by construction (cells are split only
     /// until their bound is `≤ 0`); this value says how close to 0 the true maximum is.
     pub sampled_max: f64,
+    /// With a counterexample verdict: every counterexample of that generation (the verdict's
+    /// first), at most [`BnbOptions::max_counterexamples`] — cutting planes for a search.
+    pub counterexamples: Vec<Counterexample>,
     /// Wall-clock seconds (region + shell).
     pub time_s: f64,
 }
@@ -267,7 +274,7 @@ impl Problem<'_> {
         let alpha = Interval::point(cand.alpha);
         let one = Interval::point(1.0);
         // sin, cos of X3 with derivative, once per cell; at the centre likewise.
-        let (s3, c3) = (x[2].sin(), x[2].cos());
+        let (s3, c3) = x[2].sin_cos();
         let zero = Interval::point(0.0);
         let sd = Dual {
             v: s3,
@@ -471,6 +478,7 @@ pub fn verify_shell(cand: &ShellCandidate, opts: &BnbOptions) -> Result<ShellRep
             inside_cells: 0,
             margin: f64::NEG_INFINITY,
             sampled_max: f64::NEG_INFINITY,
+            counterexamples: Vec::new(),
             time_s: t0.elapsed().as_secs_f64(),
         });
     };
@@ -500,6 +508,7 @@ pub fn verify_shell_in_region(
         inside_cells: 0,
         margin: f64::NEG_INFINITY,
         sampled_max: f64::NEG_INFINITY,
+        counterexamples: Vec::new(),
         time_s: 0.0,
     };
     let (faces, fcells) = prove_faces(cand.basis, &cand.p, r, cand.gamma_b, 2_000_000);
@@ -545,6 +554,9 @@ pub fn verify_shell_in_region(
                     next.push(b);
                 }
                 Step::Counter(c) => {
+                    if rep.counterexamples.len() < opts.max_counterexamples.max(1) {
+                        rep.counterexamples.push((*c).clone());
+                    }
                     if !matches!(stop, Some(Verdict::Counterexample(_))) {
                         stop = Some(Verdict::Counterexample(*c));
                     }
@@ -563,7 +575,7 @@ pub fn verify_shell_in_region(
             rep.verdict = v;
             break;
         }
-        if over && !next.is_empty() {
+        if over {
             rep.verdict =
                 Verdict::Inconclusive(format!("cell budget of {} exhausted", opts.max_cells));
             break;

@@ -143,7 +143,13 @@ fn alpha_too_large_or_p_too_large_gives_a_real_counterexample() {
             rep.time_s
         );
         match &rep.verdict {
-            Verdict::Counterexample(c) => check_counterexample(&cand, c),
+            Verdict::Counterexample(c) => {
+                check_counterexample(&cand, c);
+                assert_eq!(&rep.counterexamples[0], c);
+                for c in &rep.counterexamples {
+                    check_counterexample(&cand, c);
+                }
+            }
             v => panic!("expected a counterexample, got {v:?}"),
         }
     }
@@ -221,6 +227,23 @@ fn corners_bound_psi_over_the_whole_box() {
         };
         let (corner_max, _) = cand.psi_max_corner(&e);
         assert!(cand.psi(&th, &e) <= corner_max + 1e-12);
+    }
+}
+
+#[test]
+fn a_small_budget_is_inconclusive_never_proven() {
+    let cand = quad_candidate(straight(0.6, 0.02), 1.0 / 1.1, 0.5, 1.2);
+    for max_cells in [0, 1, 100, 5000] {
+        let opts = BnbOptions {
+            max_cells,
+            ..BnbOptions::default()
+        };
+        let rep = verify_shell(&cand, &opts).unwrap();
+        assert!(
+            matches!(rep.verdict, Verdict::Inconclusive(_)),
+            "{max_cells}"
+        );
+        assert!(rep.cells <= max_cells);
     }
 }
 
