@@ -248,7 +248,7 @@ impl Interval {
         match n {
             0 => Interval::point(1.0),
             1 => *self,
-            _ if n % 2 == 0 => self.powi(n / 2).sqr(),
+            _ if n.is_multiple_of(2) => self.powi(n / 2).sqr(),
             _ => self.powi(n - 1) * *self,
         }
     }
@@ -346,7 +346,7 @@ fn taylor_sin_cos(r: Interval) -> (Interval, Interval) {
     let r2 = r.sqr();
     // sin r = r · Σ_{k<TERMS} (−1)^k r^{2k}/(2k+1)!  + R_s,  |R_s| ≤ |r|^{2T+1}/(2T+1)!
     // cos r =     Σ_{k<TERMS} (−1)^k r^{2k}/(2k)!    + R_c,  |R_c| ≤ |r|^{2T}/(2T)!
-    let coef = |n: usize, k: usize| if k % 2 == 0 { inv[n] } else { -inv[n] };
+    let coef = |n: usize, k: usize| if k.is_multiple_of(2) { inv[n] } else { -inv[n] };
     let mut ps = coef(2 * TERMS - 1, TERMS - 1);
     let mut pc = coef(2 * TERMS - 2, TERMS - 1);
     for k in (0..TERMS - 1).rev() {
@@ -406,7 +406,10 @@ type SinCos = (Interval, Interval);
 
 /// [`trig_range`] with the end-point enclosures given.
 fn trig_range_with(x: &Interval, cos: bool, ends: &(SinCos, SinCos)) -> Interval {
-    if !(x.lo.is_finite() && x.hi.is_finite()) || x.hi - x.lo >= 6.28 || x.mag() > 1e8 {
+    if !(x.lo.is_finite() && x.hi.is_finite())
+        || x.hi - x.lo >= std::f64::consts::TAU
+        || x.mag() > 1e8
+    {
         return UNIT;
     }
     let pi = Interval::new(PI_LO, PI_HI);

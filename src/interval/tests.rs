@@ -1,3 +1,5 @@
+#![allow(clippy::needless_range_loop)] // index loops read like the sums
+
 use super::*;
 use crate::certificate::exact::{self as ex, Q};
 use num_traits::Signed;
@@ -142,7 +144,16 @@ fn exact_sin_cos(x: &Q) -> (Q, Q, Q) {
 #[test]
 fn sin_cos_points_contain_the_exact_value() {
     let mut rng = Rng(5);
-    let mut xs: Vec<f64> = vec![0.0, 1e-300, 1e-8, 0.5, 1.0, 1.5707963267948966, 3.0, 3.99];
+    let mut xs: Vec<f64> = vec![
+        0.0,
+        1e-300,
+        1e-8,
+        0.5,
+        1.0,
+        std::f64::consts::FRAC_PI_2,
+        3.0,
+        3.99,
+    ];
     for _ in 0..30 {
         xs.push(rng.uniform(-4.0, 4.0));
     }

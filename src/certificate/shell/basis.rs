@@ -111,10 +111,7 @@ impl Basis {
     }
 
     /// `z(e)`, its Jacobian rows and the Hessians `∂²z_i/∂e²` (nested duals).
-    pub fn second_derivatives<T: Scalar>(
-        &self,
-        e: &[T; 3],
-    ) -> (Vec<T>, Vec<[T; 3]>, Vec<[[T; 3]; 3]>) {
+    pub fn second_derivatives<T: Scalar>(&self, e: &[T; 3]) -> BasisDerivatives<T> {
         let zd = self.eval(&Dual::<Dual<T>>::variables2(e));
         let z = zd.iter().map(|x| x.v.v).collect();
         let j = zd.iter().map(|x| x.v.d).collect();
@@ -122,6 +119,9 @@ impl Basis {
         (z, j, h)
     }
 }
+
+/// `(z, rows ∂z_i/∂e, Hessians ∂²z_i/∂e²)`, as returned by [`Basis::second_derivatives`].
+pub type BasisDerivatives<T> = (Vec<T>, Vec<[T; 3]>, Vec<[[T; 3]; 3]>);
 
 /// `P z` for the row-major `n × n` matrix `p`.
 pub fn mat_vec<T: Scalar>(p: &[f64], z: &[T]) -> Vec<T> {

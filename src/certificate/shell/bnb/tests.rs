@@ -1,3 +1,5 @@
+#![allow(clippy::needless_range_loop)] // index loops read like the sums
+
 use super::*;
 use crate::certificate::ellipsoid::{search, EllipsoidSearch, Objective};
 use crate::embedding::Embedding;
