@@ -7,7 +7,10 @@
 //! For a [`ShellCandidate`] (`V = z(e)ᵀPz(e)`, `α`, `γ_b`, gains, box Θ) the verifier proves:
 //!
 //! 1. a box `R = [−r1, r1] × [−r2, r2] × [−r3, r3]` with `V > γ_b` on all of `∂R`
-//!    ([`find_region`]: a branch and bound over the six faces);
+//!    ([`find_region`]: half-widths guessed by marching along rays, then proven by a branch
+//!    and bound over the six faces — the same interval enclosure of V as below; if that fails,
+//!    the cube from `V ≥ t‖e‖²` with `P − t E_lin ⪰ 0` checked in exact rationals,
+//!    [`lin_bound_region`]);
 //! 2. `ψ(θ, e) ≤ 0` for every `e ∈ S = {e ∈ R : 1 ≤ V(e) ≤ γ_b}` and every `θ ∈ Θ`
 //!    ([`verify_shell`]).
 //!
@@ -62,6 +65,7 @@
 //! libm, and every f64 datum (P, gains, θ corners, α, γ_b) is used as the exact number it is.
 
 use super::basis::{error_rhs_with_trig, v_gradient, Basis, ShellCandidate, ShellError};
+use crate::certificate::exact::{check_positive_semidefinite, q as exact_q, QMat};
 use crate::interval::{sin_cos_point, Dual, Interval};
 use crate::model::Theta;
 use rayon::prelude::*;
@@ -420,7 +424,17 @@ fn ray_extent(basis: Basis, p: &[f64], level: f64) -> Option<[f64; 3]> {
             let ns = s + h;
             let e = [ns * u[0], ns * u[1], ns * u[2]];
             if basis_v(basis, p, &e) > level {
-                out = Some(ns);
+                // refine the crossing in [s, ns]
+                let (mut a, mut b) = (s, ns);
+                for _ in 0..30 {
+                    let m = 0.5 * (a + b);
+                    if basis_v(basis, p, &[m * u[0], m * u[1], m * u[2]]) > level {
+                        b = m;
+                    } else {
+                        a = m;
+                    }
+                }
+                out = Some(b);
                 break;
             }
             s = ns;
@@ -439,23 +453,80 @@ fn basis_v(basis: Basis, p: &[f64], e: &[f64; 3]) -> f64 {
 }
 
 /// Finds and proves a region box `R` with `V > level` on `∂R`: half-widths from
-/// [`ray_extent`] times 1.15, grown by 1.3 along a face that fails, up to 8 times.
+/// [`ray_extent`] times 1.15, grown by 1.3 along a face that fails, up to 8 times; if that
+/// fails and the basis contains `e` linearly, the cube of [`lin_bound_region`].
 /// Returns the half-widths (or `None`) and the number of face cells processed.
 pub fn find_region(basis: Basis, p: &[f64], level: f64) -> (Option<[f64; 3]>, u64) {
-    let Some(ext) = ray_extent(basis, p, level) else {
-        return (None, 0);
-    };
-    let mut r = ext.map(|x| (x * 1.15).max(1e-6));
     let mut total = 0;
-    for _ in 0..8 {
-        let (res, cells) = prove_faces(basis, p, &r, level, 2_000_000);
-        total += cells;
-        match res {
-            Ok(()) => return (Some(r), total),
-            Err((a, _)) => r[a] *= 1.3,
+    if let Some(ext) = ray_extent(basis, p, level) {
+        let mut r = ext.map(|x| (x * 1.15).max(1e-6));
+        for _ in 0..8 {
+            let (res, cells) = prove_faces(basis, p, &r, level, 2_000_000);
+            total += cells;
+            match res {
+                Ok(()) => return (Some(r), total),
+                Err((a, _)) => r[a] *= 1.3,
+            }
         }
     }
-    (None, total)
+    (lin_bound_region(basis, p, level), total)
+}
+
+/// The region from the linear part of the basis: the largest `t` (bisection, 30 steps) with
+/// `P − t E_lin ⪰ 0` **checked exactly** (rational LDLᵀ), where `E_lin` is the identity on the
+/// coordinates `z_i = e_i` ([`Basis::linear_indices`]), gives `V(e) = zᵀPz ≥ t ‖e‖²` (as
+/// `zᵀ E_lin z = ‖e‖²`). With `r` such that `t r² > level` (checked exactly), every point of
+/// the cube's boundary has `‖e‖ ≥ r`, so `V > level` there. `None` for the trig basis (its
+/// linear part is `sin e3`) or when no `t > 0` passes.
+pub fn lin_bound_region(basis: Basis, p: &[f64], level: f64) -> Option<[f64; 3]> {
+    if !basis.contains_e_linearly() {
+        return None;
+    }
+    let n = basis.dim();
+    let qp = QMat::from_f64_slice(n, n, p).ok()?;
+    let lin = basis.linear_indices();
+    let passes = |t: f64| -> bool {
+        let Ok(qt) = exact_q(t) else { return false };
+        let mut m = qp.clone();
+        for &i in &lin {
+            let d = m.get(i, i) - &qt;
+            m.set(i, i, d);
+        }
+        matches!(check_positive_semidefinite(&m), Ok(s) if s.holds())
+    };
+    let mut hi = lin
+        .iter()
+        .map(|&i| p[i * n + i])
+        .fold(f64::INFINITY, f64::min);
+    if hi.is_nan() || hi <= 0.0 {
+        return None;
+    }
+    let mut lo = 0.0;
+    if passes(hi) {
+        lo = hi;
+    } else {
+        for _ in 0..30 {
+            let m = 0.5 * (lo + hi);
+            if passes(m) {
+                lo = m;
+            } else {
+                hi = m;
+            }
+        }
+    }
+    if lo <= 0.0 {
+        return None;
+    }
+    let mut r = (level / lo).sqrt() * (1.0 + 1e-9);
+    let (qt, ql) = (exact_q(lo).ok()?, exact_q(level).ok()?);
+    for _ in 0..8 {
+        let qr = exact_q(r).ok()?;
+        if &qr * &qr * &qt > ql {
+            return Some([r; 3]);
+        }
+        r = r.next_up() * (1.0 + 1e-9);
+    }
+    None
 }
 
 /// Proves (or refutes, or gives up on) `ψ ≤ 0` on the shell of `cand` (module doc): finds

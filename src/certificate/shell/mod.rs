@@ -17,6 +17,6 @@ pub mod bnb;
 
 pub use basis::{Basis, ShellCandidate, ShellError};
 pub use bnb::{
-    sublevel_bounds, verify_shell, verify_shell_in_region, BnbOptions, Counterexample, ShellReport,
-    SublevelBounds, Verdict,
+    find_region, lin_bound_region, sublevel_bounds, verify_shell, verify_shell_in_region,
+    BnbOptions, Counterexample, ShellReport, SublevelBounds, Verdict,
 };

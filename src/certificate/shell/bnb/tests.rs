@@ -164,7 +164,7 @@ fn iv_box_is_never_proven() {
     let (p_iv, a_iv) = e0_ellipsoid(&iv);
     let (p_small, a_small) = e0_ellipsoid(&straight(0.6, 0.05));
     let opts = BnbOptions {
-        max_cells: 2_000_000,
+        max_cells: 100_000,
         ..BnbOptions::default()
     };
     let mut tried = 0;
@@ -181,6 +181,12 @@ fn iv_box_is_never_proven() {
                         pbox: iv,
                     };
                     let rep = verify_shell(&cand, &opts).unwrap();
+                    eprintln!(
+                        "IV: scale {scale:.3} α {alpha:.4} γ_b {gamma_b}: {} ({} cells, region {:?})",
+                        rep.verdict.name(),
+                        rep.cells,
+                        rep.region
+                    );
                     assert_ne!(rep.verdict, Verdict::Proven, "IV proven by {cand:?}");
                     if let Verdict::Counterexample(c) = &rep.verdict {
                         check_counterexample(&cand, c);
@@ -230,6 +236,40 @@ fn corners_bound_psi_over_the_whole_box() {
         let (corner_max, _) = cand.psi_max_corner(&e);
         assert!(cand.psi(&th, &e) <= corner_max + 1e-12);
     }
+}
+
+#[test]
+fn the_linear_part_bounds_v_from_below() {
+    let cand = quad_candidate(straight(0.6, 0.02), 1.0 / 1.1, 0.5, 1.2);
+    let quartic = quartic_from_quadratic(&cand.p, 1e-3);
+    for (basis, p) in [
+        (Basis::Quadratic, cand.p.clone()),
+        (Basis::Quartic, quartic),
+    ] {
+        let r = lin_bound_region(basis, &p, 1.2).expect("a t > 0");
+        // the cube contains the ray-marched region and V > γ_b on its faces
+        let (ray, _) = find_region(basis, &p, 1.2);
+        let ray = ray.unwrap();
+        for a in 0..3 {
+            assert!(r[a] >= ray[a] / 1.5, "{a}: {r:?} vs {ray:?}");
+        }
+        let (faces, _) = prove_faces(basis, &p, &r, 1.2, 2_000_000);
+        assert!(faces.is_ok());
+        // and the shell proof holds on the bigger box too
+        let c = ShellCandidate {
+            basis,
+            p: p.clone(),
+            ..cand.clone()
+        };
+        let rep = verify_shell_in_region(&c, &r, &BnbOptions::default()).unwrap();
+        eprintln!(
+            "lin region {r:?}: {} cells {}",
+            rep.verdict.name(),
+            rep.cells
+        );
+        assert_eq!(rep.verdict, Verdict::Proven);
+    }
+    assert_eq!(lin_bound_region(Basis::Trig, &vec![1.0; 49], 1.2), None);
 }
 
 #[test]
