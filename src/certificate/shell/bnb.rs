@@ -49,7 +49,8 @@
 //! * `z(X)`, `J_z(X)` by interval duals, `V(X) ⊆ zᵀ(Pz)` (natural) `∩ (V(c) + ∇V(X)·(X − c))`
 //!   (mean value theorem: `V(e) = V(c) + ∇V(ξ)·(e − c)` with `ξ ∈ X`). If `V > γ_b` or
 //!   `V < 1` on all of `X` the cell holds no shell point: pruned.
-//! * Else `∇²V(X)` (nested duals), and for each corner θ: `F(θ, X)`, `∂F/∂e(θ, X)` by one
+//! * Else, with `∇²V(X)` (nested duals; computed with `V(X)`, `∇V(X)` in one pass), for each
+//!   distinct corner θ: `F(θ, X)`, `∂F/∂e(θ, X)` by one
 //!   dual evaluation (`sin X3`, `cos X3` computed once per cell), the natural enclosure
 //!   `∇V(X)·F(θ, X) + α (V(X) − 1)`, and the centred form
 //!   `ψ(θ, c) + ∇_eψ(θ, X)·(X − c)` with `∇_eψ = ∇²V F + (∂F/∂e)ᵀ ∇V + α ∇V` (again the mean
@@ -219,10 +220,9 @@ fn offsets(x: &Cell, c: &[f64; 3]) -> [Interval; 3] {
     [0, 1, 2].map(|a| x[a] - Interval::point(c[a]))
 }
 
-/// The enclosure of V on a cell (natural ∩ mean value) with `∇V(X)` and the centre values.
+/// The enclosure of V on a cell (natural ∩ mean value) and the centre values.
 struct VCell {
     v: Interval,
-    grad: [Interval; 3],
     c: [f64; 3],
     vc: Interval,
     gc: [Interval; 3],
@@ -235,7 +235,6 @@ fn v_cell(basis: Basis, p: &[f64], x: &Cell) -> VCell {
     let mv = vc + dot3(&grad, &offsets(x, &c));
     VCell {
         v: vn.meet(&mv),
-        grad,
         c,
         vc,
         gc,
@@ -255,7 +254,7 @@ enum Step {
 
 struct Problem<'a> {
     cand: &'a ShellCandidate,
-    corners: [Theta; 8],
+    corners: Vec<Theta>,
     scale: [f64; 3],
     min_w: f64,
 }
@@ -264,17 +263,23 @@ impl Problem<'_> {
     fn step(&self, x: &Cell) -> Step {
         let cand = self.cand;
         let (basis, p) = (cand.basis, &cand.p[..]);
-        let vcell = v_cell(basis, p, x);
+        // Most cells are not pruned, so V, ∇V and ∇²V come from one evaluation.
+        let (vn, grad, hess) = super::basis::v_hessian(basis, p, x);
+        let c = mid3(x);
+        let dx = offsets(x, &c);
+        let (vc, gc) = v_gradient(basis, p, &c.map(Interval::point));
+        let vcell = VCell {
+            v: vn.meet(&(vc + dot3(&grad, &dx))),
+            c,
+            vc,
+            gc,
+        };
         if vcell.v.lo > cand.gamma_b {
             return Step::Outside;
         }
         if vcell.v.hi < 1.0 {
             return Step::Inside;
         }
-        let (_, _, hess) = super::basis::v_hessian(basis, p, x);
-        let grad = vcell.grad;
-        let c = vcell.c;
-        let dx = offsets(x, &c);
         let alpha = Interval::point(cand.alpha);
         let one = Interval::point(1.0);
         // sin, cos of X3 with derivative, once per cell; at the centre likewise.
@@ -452,8 +457,8 @@ fn basis_v(basis: Basis, p: &[f64], e: &[f64; 3]) -> f64 {
     super::basis::v_value(basis, p, e)
 }
 
-/// Finds and proves a region box `R` with `V > level` on `∂R`: half-widths from
-/// [`ray_extent`] times 1.15, grown by 1.3 along a face that fails, up to 8 times; if that
+/// Finds and proves a region box `R` with `V > level` on `∂R`: half-widths from marching
+/// along 406 rays from 0 (an f64 guess) times 1.15, grown by 1.3 along a face that fails, up to 8 times; if that
 /// fails and the basis contains `e` linearly, the cube of [`lin_bound_region`].
 /// Returns the half-widths (or `None`) and the number of face cells processed.
 pub fn find_region(basis: Basis, p: &[f64], level: f64) -> (Option<[f64; 3]>, u64) {
@@ -589,9 +594,16 @@ pub fn verify_shell_in_region(
         rep.time_s = t0.elapsed().as_secs_f64();
         return Ok(rep);
     }
+    // Distinct corners only (a straight box, M_ω = 0 and μ = M_v, has 2 of its 8).
+    let mut corners: Vec<Theta> = Vec::with_capacity(8);
+    for th in cand.pbox.corners() {
+        if !corners.contains(&th) {
+            corners.push(th);
+        }
+    }
     let prob = Problem {
         cand,
-        corners: cand.pbox.corners(),
+        corners,
         scale: *r,
         min_w: opts.min_scaled_width,
     };
