@@ -47,7 +47,7 @@
 //!
 //! Export backs every constant off so that all inequalities hold strictly, and
 //! [`certificate::verify`] re-derives every claim from the certificate's own inputs in exact
-//! rational arithmetic ([`certificate::exact`]): the vertex matrices, the sound interval ends
+//! rational arithmetic ([`exact`]): the vertex matrices, the sound interval ends
 //! of E1 (rational bounds for the transcendental functions, in the sound direction), each
 //! matrix inequality by an exact LDLᵀ, each derived number by exact comparison. It never calls
 //! the SDP solver or a floating-point eigen-solver. A certificate speaks about the f64 values it
@@ -74,6 +74,7 @@ use faer_lapack as _;
 pub mod analysis;
 pub mod certificate;
 pub mod embedding;
+pub mod exact;
 pub mod lmi;
 pub mod model;
 pub mod ode;

@@ -456,7 +456,7 @@ pub fn certify_ellipsoid(
         return super::nonlinear::certify_e1_ellipsoid(gains, pbox, cfg);
     }
     let verts = super::lemma1::vertices(cfg.embedding, gains, pbox);
-    let w_bar = pbox.delta() * (1.0 + 4.0 * f64::EPSILON);
+    let w_bar = crate::exact::w_bar_up(pbox.m_v(), pbox.m_sigma());
     let sol = match search(&verts, w_bar, cfg.objective, cfg.alpha_steps)? {
         EllipsoidSearch::Found(s) => s,
         EllipsoidSearch::NotFound { tried, statuses } => {

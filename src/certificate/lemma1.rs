@@ -444,7 +444,7 @@ fn export(
     let down = |x: f64| x * (1.0 - 8.0 * f64::EPSILON);
     let up = |x: f64| x * (1.0 + 8.0 * f64::EPSILON);
     let rho = down(c3 / c4 * (c1 / c2).sqrt());
-    let delta = up(pbox.delta());
+    let delta = crate::exact::w_bar_up(pbox.m_v(), pbox.m_sigma());
     let d = vm.radius;
     let beta = cfg.beta;
     let delta_max = down(rho * beta * d);

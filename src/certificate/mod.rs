@@ -7,12 +7,10 @@
 //!   radius;
 //! * [`golden`] — the golden-section search they share;
 //! * [`file`](mod@file) — the JSON format (`slipcert-certificate/2`, reads `/1`);
-//! * [`verify`] — the exact re-check used by `slipcert verify` and by every export;
-//! * [`exact`] — exact rational arithmetic (LDLᵀ definiteness, sound square roots and
-//!   trigonometric bounds).
+//! * [`verify`] — the exact re-check used by `slipcert verify` and by every export
+//!   (its arithmetic is [`crate::exact`]).
 
 pub mod ellipsoid;
-pub mod exact;
 pub mod file;
 pub mod golden;
 pub mod lemma1;

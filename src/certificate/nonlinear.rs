@@ -150,7 +150,7 @@ pub fn e1_ellipsoid(
             rule: "domain_level > 1",
         });
     }
-    let w_bar = pbox.delta() * (1.0 + 4.0 * f64::EPSILON);
+    let w_bar = crate::exact::w_bar_up(pbox.m_v(), pbox.m_sigma());
     let mut out = E1Search {
         best: None,
         steps: Vec::new(),
@@ -398,7 +398,7 @@ pub fn certify_e1_ellipsoid(
         cfg,
         &best.vertices,
         &best.solution,
-        pbox.delta() * (1.0 + 4.0 * f64::EPSILON),
+        crate::exact::w_bar_up(pbox.m_v(), pbox.m_sigma()),
         &Exported {
             domain: Domain::Box(d),
             model: Some(E1Model::new(e1cfg.factorization, &best.intervals)),

@@ -12,12 +12,12 @@
 
 use thiserror::Error;
 
-use super::exact::{self, QMat, Q};
 use super::file::{
     Certificate, Claims, Domain, E1Model, EllipsoidClaims, Lemma1Claims, Level, CONTROLLER,
 };
 use crate::embedding::e1::{check_intervals_exact, e1_vertices, e1_vertices_exact, E1Domain};
 use crate::embedding::{box_corners, e0_vertex, e0_vertices, Embedding};
+use crate::exact::{self, QMat, Q};
 use crate::model::{Gains, ParamBox};
 
 /// One checked claim.

@@ -28,7 +28,7 @@
 //! 2. *Parameter ranges.* Every parameter that a factorization's vertices use lies, for all
 //!    `e ∈ D`, `θ ∈ Θ`, in its interval of `I`. The interval ends are computed in exact
 //!    rationals from the domain with bounds on the proven side (below) and rounded outward to
-//!    f64 ([`to_f64_down`], [`to_f64_up`]); [`check_intervals_exact`] re-derives them exactly.
+//!    f64 ([`exact::to_f64_down`], [`exact::to_f64_up`]); [`check_intervals_exact`] re-derives them exactly.
 //!    * A parameter `a + cᵀe` with `c` fixed ranges over `a ± h_D(c)`, where the support
 //!      function is `h_D(c) = Σ |c_i| d_i` on the box and `sqrt(γ cᵀP⁻¹c)` on the ellipsoid.
 //!      For `Ω − ω_ref = k2 v e2 + k3 e3` the direction `c(v) = (0, k2 v, k3)` depends on `v`;
@@ -66,7 +66,7 @@ use nalgebra::{Matrix3, Vector3};
 use num_traits::{One, Signed, Zero};
 use thiserror::Error;
 
-use crate::certificate::exact::{self, ExactError, QMat, Q};
+use crate::exact::{self, to_f64_down, to_f64_up, ExactError, QMat, Q};
 use crate::model::{Gains, ParamBox};
 
 #[cfg(test)]
@@ -302,35 +302,6 @@ impl QDomain {
         let mut c: [Q; 3] = Default::default();
         c[i] = Q::one();
         self.support_upper(&c)
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Directed conversion to f64
-// ---------------------------------------------------------------------------------------------
-
-/// The largest f64 `≤ x` (`−∞` when `x` is below `−f64::MAX`). Needed to state a lower
-/// interval end soundly; the exact module only offers round-to-nearest.
-pub fn to_f64_down(x: &Q) -> f64 {
-    let f = exact::to_f64(x);
-    if f == f64::INFINITY {
-        return f64::MAX;
-    }
-    match exact::q(f) {
-        Ok(qf) if qf > *x => f.next_down(),
-        _ => f,
-    }
-}
-
-/// The smallest f64 `≥ x` (`+∞` when `x` is above `f64::MAX`).
-pub fn to_f64_up(x: &Q) -> f64 {
-    let f = exact::to_f64(x);
-    if f == f64::NEG_INFINITY {
-        return -f64::MAX;
-    }
-    match exact::q(f) {
-        Ok(qf) if qf < *x => f.next_up(),
-        _ => f,
     }
 }
 

@@ -1,4 +1,4 @@
-//! Exact rational arithmetic for re-checking certificates (DESIGN.md §6).
+//! Exact rational arithmetic for re-checking certificates (docs/math.md §6).
 //!
 //! `slipcert verify` never trusts a floating-point computation: every claim of a
 //! certificate is re-derived in exact rationals [`Q`]. Every finite `f64` is a
@@ -17,7 +17,9 @@
 //! - rational bounds on π and on sin, cos, `sin x / x`, `(1 − cos x)/x` at rational
 //!   arguments, each on a stated side of the true value ([`sin_lower`],
 //!   [`sinc_lower_quadratic`], [`one_minus_cos_over_x_sup_upper`], …);
-//! - [`to_f64`] (correctly rounded) and [`fmt_q`] for reporting only.
+//! - [`to_f64`] (correctly rounded) and [`fmt_q`] for reporting only; [`to_f64_down`],
+//!   [`to_f64_up`] for stating bounds soundly, and [`w_bar_up`], the one rounding up of the
+//!   perturbation bound `M_v·M_σ`.
 //!
 //! Results that are bounds are rounded, in their sound direction, to dyadic
 //! rationals with about 64 significant bits ([`round_down_dyadic`],
@@ -312,8 +314,84 @@ fn trim_fraction(s: &str) -> String {
     }
 }
 
+// ---------------------------------------------------------------------------------------------
+// Directed conversion to f64
+// ---------------------------------------------------------------------------------------------
+
+/// The largest f64 `≤ x` (`−f64::MAX` … `−∞` never: values below `−f64::MAX` give `−∞`,
+/// values above `f64::MAX` give `f64::MAX`). States a lower bound soundly, where [`to_f64`]
+/// only rounds to nearest.
+pub fn to_f64_down(x: &Q) -> f64 {
+    let f = to_f64(x);
+    if f == f64::INFINITY {
+        return f64::MAX;
+    }
+    match q(f) {
+        Ok(qf) if qf > *x => f.next_down(),
+        _ => f,
+    }
+}
+
+/// The smallest f64 `≥ x` (values below `−f64::MAX` give `−f64::MAX`, values above
+/// `f64::MAX` give `+∞`).
+pub fn to_f64_up(x: &Q) -> f64 {
+    let f = to_f64(x);
+    if f == f64::NEG_INFINITY {
+        return -f64::MAX;
+    }
+    match q(f) {
+        Ok(qf) if qf < *x => f.next_up(),
+        _ => f,
+    }
+}
+
+/// The perturbation bound `w̄ ≥ M_v·M_σ` every certificate states (the bound on
+/// `|w| = |v_ref σ|`, docs/math.md §1), as an f64 that is *proven* `≥` the exact product.
+///
+/// It is the f64 product times `1 + 4ε`, rounded to nearest: for a normal product the
+/// relative error of the two roundings is below `2·2⁻⁵³ < 4ε`, so the result exceeds the
+/// exact product. The claim is checked here in exact arithmetic, and when it does not hold
+/// (an underflowing product) the exact product rounded up ([`to_f64_up`]) is returned.
+/// Non-finite or negative inputs are returned as the f64 product (the callers validate
+/// their box first).
+pub fn w_bar_up(m_v: f64, m_sigma: f64) -> f64 {
+    let y = m_v * m_sigma * (1.0 + 4.0 * f64::EPSILON);
+    match (q(m_v), q(m_sigma), q(y)) {
+        (Ok(a), Ok(b), Ok(qy)) => {
+            let x = a * b;
+            if qy >= x {
+                y
+            } else {
+                to_f64_up(&x)
+            }
+        }
+        _ => m_v * m_sigma,
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    /// `w_bar_up` is never below the exact product, stays within a few ulps of it, and
+    /// falls back to the exact rounding up when the f64 product underflows.
+    #[test]
+    fn w_bar_up_is_an_upper_bound_of_the_exact_product() {
+        for (a, b) in [
+            (1.0425, 1.0),
+            (0.1 + 0.3 * std::f64::consts::PI, 0.53125),
+            (0.6, 0.1),
+            (0.3, 0.5),
+            (0.6, 0.05),
+            (1e-200, 1e-200),
+            (0.0, 0.7),
+        ] {
+            let w = w_bar_up(a, b);
+            let x = q(a).unwrap() * q(b).unwrap();
+            assert!(q(w).unwrap() >= x, "{a} * {b}");
+            assert!(w <= to_f64_up(&x) * (1.0 + 8.0 * f64::EPSILON) || w == to_f64_up(&x));
+        }
+        assert!(w_bar_up(1e-200, 1e-200) > 0.0);
+    }
+
     use super::*;
 
     /// Deterministic splitmix64 stream for seeded tests.
