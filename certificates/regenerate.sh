@@ -23,4 +23,7 @@ out=certificates
 # A certificate for the nonlinear robot (E1): straight line at 0.6 m/s, |σ| ≤ 0.05 (Lemma 1 on E1 at
 # the radius maximizing ρ(d)·d, and the self-consistent invariant ellipsoid).
 "$bin" certify --mu 0.6 --mv 0.6 --momega 0 --msigma 0.05 --embedding e1 --method both --reproducible --out "$out/e1-both-straight-v0.6-msigma0.05.json" >/dev/null 2>&1
+# No Lemma 1 certificate exists for the paper's full box (M_v = 1.0425 as in the paper, M_σ = 1): the
+# exactly checked Farkas proof that no CQLF exists for its E0 vertices (certify exits 1: no certificate).
+"$bin" certify --mv 1.0425 --reproducible --out "$out/e0-lemma1-infeasible-paper-box-msigma1.json" >/dev/null || [ $? -eq 1 ]
 echo "regenerated: $(ls "$out"/*.json | wc -l) certificates"

@@ -29,7 +29,7 @@ enum Answer {
 fn survey(verts: &[Matrix3<f64>]) -> Answer {
     match best_rho(verts, 24) {
         Ok(RhoSearch::Found { rho, .. }) => Answer::Rho(rho),
-        Ok(RhoSearch::NoCqlf(_)) => Answer::NoCqlf,
+        Ok(RhoSearch::NoCqlf { .. }) => Answer::NoCqlf,
         Ok(RhoSearch::Trouble(_)) => Answer::Inconclusive("solver"),
         Err(_) => Answer::Inconclusive("setup"),
     }

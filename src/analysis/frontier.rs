@@ -11,7 +11,8 @@
 pub enum Probe {
     /// A certificate exists (and passed the exact check).
     Certified,
-    /// Clarabel proved that no certificate of this kind exists.
+    /// No certificate of this kind exists: proven (Lemma 1: the solver's Farkas ray passed
+    /// the exact check). A claim that fails its check is [`Probe::Inconclusive`].
     Refuted,
     /// The search found none, which is not a proof that none exists (ellipsoids: α and the
     /// domain are searched, not optimized globally).

@@ -247,6 +247,39 @@ pub struct Lemma1Claims {
     pub model: Option<E1Model>,
 }
 
+/// The claims of a proof that no common quadratic Lyapunov function exists for the vertices
+/// of the stated model (`"method": "lemma1-infeasibility"`, docs/math.md §3): Farkas
+/// multipliers `Z_j ⪰ 0`, one per vertex, with `Z_0 := Σ_j (A_j Z_j + Z_j A_jᵀ) ⪰ 0` and
+/// `Σ_j tr Z_j > 0` (checked exactly by `verify`; see [`crate::certificate::verify`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InfeasibilityClaims {
+    /// Where the vertex model holds (`"unbounded"` for E0, the model's box for E1).
+    pub domain: Domain,
+    /// `Z_j` (rows), one per vertex in the order of `vertices`, symmetric.
+    pub z: Vec<[[f64; 3]; 3]>,
+    /// The vertex matrices (rows), informational: `verify` recomputes them exactly.
+    pub vertices: Vec<[[f64; 3]; 3]>,
+    /// How well the solver's own ray met the conditions, in f64 (informational).
+    pub ray: RayInfo,
+    /// E1 only: the factorization of `f` and the parameter intervals over `domain`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<E1Model>,
+}
+
+/// The f64 quality of the solver's infeasibility ray, normalized to `max |Z| = 1`
+/// (informational; the exact check is `verify`'s).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RayInfo {
+    /// `tr Z_0 + Σ_j tr Z_j`.
+    pub trace: f64,
+    /// `‖Z_0 − Z_t − Σ_j (A_j Z_j + Z_j A_jᵀ)‖_max` of the solver's blocks.
+    pub residual: f64,
+    /// Smallest eigenvalue over all blocks.
+    pub min_eigenvalue: f64,
+}
+
 /// What was certified, tagged by `"method"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "method", rename_all = "lowercase")]
@@ -255,6 +288,9 @@ pub enum Claims {
     Lemma1(Lemma1Claims),
     /// An invariant attracting ellipsoid.
     Ellipsoid(EllipsoidClaims),
+    /// A proof that no Lemma 1 certificate (no CQLF) exists for the model's vertices.
+    #[serde(rename = "lemma1-infeasibility")]
+    Lemma1Infeasibility(InfeasibilityClaims),
 }
 
 /// A certificate as written to and read from JSON.
@@ -338,11 +374,20 @@ impl Certificate {
         }
     }
 
-    /// `"lemma1"` or `"ellipsoid"`.
+    /// The infeasibility claims, if this is a proof that no Lemma 1 certificate exists.
+    pub fn infeasibility_claims(&self) -> Option<&InfeasibilityClaims> {
+        match &self.claims {
+            Claims::Lemma1Infeasibility(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// `"lemma1"`, `"ellipsoid"` or `"lemma1-infeasibility"`.
     pub fn method(&self) -> &'static str {
         match &self.claims {
             Claims::Lemma1(_) => "lemma1",
             Claims::Ellipsoid(_) => "ellipsoid",
+            Claims::Lemma1Infeasibility(_) => "lemma1-infeasibility",
         }
     }
 
@@ -474,8 +519,18 @@ pub struct Guarantee {
 
 impl Certificate {
     /// The guarantee this certificate states (as f64 numbers; `verify` checks them exactly).
+    ///
+    /// # Panics
+    /// For a proof of infeasibility, which guarantees nothing about trajectories: use
+    /// [`Certificate::try_guarantee`] when the certificate may be one.
     pub fn guarantee(&self) -> Guarantee {
-        match &self.claims {
+        self.try_guarantee()
+            .expect("a proof of infeasibility states no guarantee")
+    }
+
+    /// The guarantee this certificate states, `None` for a proof of infeasibility.
+    pub fn try_guarantee(&self) -> Option<Guarantee> {
+        Some(match &self.claims {
             Claims::Lemma1(c) => Guarantee {
                 method: "lemma1",
                 validity: self.validity.clone(),
@@ -499,6 +554,7 @@ impl Certificate {
                     Level::Unbounded(_) => Basin::Everywhere,
                 },
             },
-        }
+            Claims::Lemma1Infeasibility(_) => return None,
+        })
     }
 }

@@ -4,8 +4,12 @@
 //! Search:
 //! 1. *Existence* — `P ⪰ I`, `A_jᵀP + PA_j ⪯ −I` for all vertices, minimizing the `t` of
 //!    `P ⪯ tI`. This system is feasible exactly when a common quadratic Lyapunov function
-//!    (CQLF) exists (scale any strict solution). Primal infeasibility is Clarabel's
-//!    certificate that none exists; it is reported as such, with its dual ray as evidence.
+//!    (CQLF) exists (scale any strict solution). Clarabel's certificate of primal
+//!    infeasibility (its dual ray) is only a claim: the ray is exported as a
+//!    `lemma1-infeasibility` certificate and checked exactly (the Farkas conditions are
+//!    derived in [`crate::certificate::verify`]); only a ray that passes is reported as
+//!    [`Lemma1Outcome::NoCertificate`]. A ray that fails, and Clarabel's reduced-accuracy
+//!    infeasibility (`AlmostPrimalInfeasible`), are [`Lemma1Outcome::Inconclusive`].
 //! 2. *Quality* — ρ = (c3/c4)·sqrt(c1/c2) is scale-free in `P`; for fixed `κ` the SDP
 //!    `max c3  s.t. I ⪯ P ⪯ κI, A_jᵀP + PA_j ⪯ −c3 I` is solved, and `κ` is searched by golden
 //!    section on `log κ` for the largest ρ. One Clarabel problem is set up once and only its
@@ -21,7 +25,10 @@ use crate::embedding::{e0_vertices, Embedding};
 use crate::lmi::{LmiError, LmiProblem, MatExpr, SdpOutcome, SdpSolver, SdpStatus, SymVar};
 use crate::model::{Gains, ParamBox};
 
-use super::file::{rows, Certificate, Claims, Domain, Lemma1Claims, Margins, SolverInfo};
+use super::file::{
+    rows, Certificate, Claims, Domain, InfeasibilityClaims, Lemma1Claims, Margins, RayInfo,
+    SolverInfo,
+};
 
 /// Relative flatness of ρ over the last four κ probes at which the κ search stops.
 pub const KAPPA_FLAT: f64 = 1e-5;
@@ -100,6 +107,18 @@ pub struct Infeasibility {
     pub min_eigenvalue: f64,
     /// Interior-point iterations.
     pub iterations: u32,
+    /// Solver seconds.
+    pub solve_time_s: f64,
+}
+
+/// An exactly checked proof that no common quadratic Lyapunov function exists.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NoCqlf {
+    /// The solver's ray, summarized in f64.
+    pub evidence: Infeasibility,
+    /// The proof as a certificate (`"method": "lemma1-infeasibility"`) that has passed
+    /// [`crate::certificate::verify::verify`].
+    pub certificate: Certificate,
 }
 
 /// Result of a Lemma 1 search. Outcomes, not errors.
@@ -107,8 +126,9 @@ pub struct Infeasibility {
 pub enum Lemma1Outcome {
     /// A certificate that has passed the exact check.
     Certified(Box<Certificate>),
-    /// No common quadratic Lyapunov function exists for this box and embedding.
-    NoCertificate(Infeasibility),
+    /// No common quadratic Lyapunov function exists for this box and embedding: the
+    /// solver's Farkas ray passed the exact check.
+    NoCertificate(Box<NoCqlf>),
     /// The solver failed, or its answer could not be turned into an exactly verified
     /// certificate. Neither existence nor non-existence is established.
     Inconclusive {
@@ -266,8 +286,13 @@ pub enum RhoSearch {
         /// Solver seconds, summed.
         solve_time_s: f64,
     },
-    /// Clarabel proved that no CQLF exists.
-    NoCqlf(Infeasibility),
+    /// Clarabel claims that no CQLF exists (full accuracy): its ray, not yet checked exactly.
+    NoCqlf {
+        /// The ray's f64 summary.
+        evidence: Infeasibility,
+        /// The multipliers `Z_j` of the vertex constraints (exactly symmetric), in vertex order.
+        z: Vec<Matrix3<f64>>,
+    },
     /// The existence SDP ended without an answer.
     Trouble(String),
 }
@@ -293,19 +318,13 @@ pub fn best_rho(verts: &[Matrix3<f64>], kappa_steps: usize) -> Result<RhoSearch,
     let compiled = fp.compile()?;
     let mut solver = SdpSolver::new(&compiled)?;
     let feas = solver.solve();
-    let kappa0 = match feas.status {
-        SdpStatus::Solved { .. } => feas.value(t),
-        SdpStatus::PrimalInfeasible { .. } => {
-            return Ok(RhoSearch::NoCqlf(infeasibility_evidence(
-                &fp, &feas, &dverts,
-            )))
+    let kappa0 = match existence_verdict(feas.status) {
+        Existence::Feasible => feas.value(t),
+        Existence::Infeasible => {
+            let (evidence, z) = infeasibility_ray(&fp, &feas, &dverts);
+            return Ok(RhoSearch::NoCqlf { evidence, z });
         }
-        other => {
-            return Ok(RhoSearch::Trouble(format!(
-                "existence SDP ended with Clarabel status {}",
-                other.name()
-            )))
-        }
+        Existence::Inconclusive(why) => return Ok(RhoSearch::Trouble(why)),
     };
     let p_feas = to_m3(&feas.sym_value(&pv));
 
@@ -349,6 +368,91 @@ pub fn best_rho(verts: &[Matrix3<f64>], kappa_steps: usize) -> Result<RhoSearch,
     })
 }
 
+/// What the existence SDP's status says, before any exact check.
+#[derive(Debug, Clone, PartialEq)]
+enum Existence {
+    /// A point was found (full or reduced accuracy: it is only a starting point).
+    Feasible,
+    /// Full-accuracy primal infeasibility: a ray to check exactly.
+    Infeasible,
+    /// Anything else, including reduced-accuracy infeasibility.
+    Inconclusive(String),
+}
+
+/// The status mapping of stage 1. `AlmostPrimalInfeasible` is never taken as a proof.
+fn existence_verdict(status: SdpStatus) -> Existence {
+    match status {
+        SdpStatus::Solved { .. } => Existence::Feasible,
+        SdpStatus::PrimalInfeasible {
+            reduced_accuracy: false,
+        } => Existence::Infeasible,
+        SdpStatus::PrimalInfeasible {
+            reduced_accuracy: true,
+        } => Existence::Inconclusive(
+            "existence SDP ended with Clarabel status almost_primal_infeasible \
+             (reduced-accuracy infeasibility is not a proof)"
+                .into(),
+        ),
+        other => Existence::Inconclusive(format!(
+            "existence SDP ended with Clarabel status {}",
+            other.name()
+        )),
+    }
+}
+
+/// Turns a full-accuracy infeasibility ray into a `lemma1-infeasibility` certificate and
+/// checks it exactly: [`Lemma1Outcome::NoCertificate`] when it passes,
+/// [`Lemma1Outcome::Inconclusive`] (with the first failed claim) when not.
+fn infeasibility_outcome(
+    gains: &Gains,
+    pbox: &ParamBox,
+    cfg: &Lemma1Config,
+    vm: &VertexModel,
+    evidence: Infeasibility,
+    z: &[Matrix3<f64>],
+) -> Lemma1Outcome {
+    let domain = match vm.domain {
+        Domain::Box(b) => Domain::Box(b),
+        _ => Domain::Unbounded,
+    };
+    let certificate = Certificate::header(
+        gains,
+        pbox,
+        cfg.embedding,
+        Claims::Lemma1Infeasibility(InfeasibilityClaims {
+            domain,
+            z: z.iter().map(rows).collect(),
+            vertices: vm.vertices.iter().map(rows).collect(),
+            ray: RayInfo {
+                trace: evidence.trace,
+                residual: evidence.residual,
+                min_eigenvalue: evidence.min_eigenvalue,
+            },
+            model: vm.model.clone(),
+        }),
+        SolverInfo {
+            status: evidence.status.to_string(),
+            iterations: evidence.iterations,
+            solves: 1,
+            solve_time_s: cfg.record_time.then_some(evidence.solve_time_s),
+        },
+    );
+    let report = super::verify::verify(&certificate);
+    if report.is_valid() {
+        Lemma1Outcome::NoCertificate(Box::new(NoCqlf {
+            evidence,
+            certificate,
+        }))
+    } else {
+        Lemma1Outcome::Inconclusive {
+            reason: format!(
+                "Clarabel reported infeasibility, but its Farkas ray failed the exact check ({})",
+                report.first_failure().unwrap_or_default()
+            ),
+        }
+    }
+}
+
 /// Runs the Lemma 1 search for a box (see the module docs for the three stages).
 pub fn certify(
     gains: &Gains,
@@ -387,7 +491,9 @@ pub fn certify(
             solve_time_s,
             ..
         } => (p, solves, iterations, solve_time_s),
-        RhoSearch::NoCqlf(ev) => return Ok(Lemma1Outcome::NoCertificate(ev)),
+        RhoSearch::NoCqlf { evidence, z } => {
+            return Ok(infeasibility_outcome(gains, pbox, cfg, &vm, evidence, &z))
+        }
         RhoSearch::Trouble(reason) => return Ok(Lemma1Outcome::Inconclusive { reason }),
     };
 
@@ -486,12 +592,14 @@ fn export(
     ))
 }
 
-/// Summarizes Clarabel's infeasibility ray for the existence problem.
-fn infeasibility_evidence(
+/// Summarizes Clarabel's infeasibility ray for the existence problem and returns its vertex
+/// multipliers `Z_j`, normalized to `max |Z| = 1` (a power-of-two scaling, so exactly), and
+/// exactly symmetric.
+fn infeasibility_ray(
     problem: &LmiProblem,
     out: &SdpOutcome,
     verts: &[DMatrix<f64>],
-) -> Infeasibility {
+) -> (Infeasibility, Vec<Matrix3<f64>>) {
     // constraint order: [P − I ⪰ 0, tI − P ⪰ 0, −(AᵀP+PA) − I ⪰ 0 …]
     let z0 = out.dual_block(problem, 0);
     let zt = out.dual_block(problem, 1);
@@ -515,13 +623,23 @@ fn infeasibility_evidence(
         .map(|z| z.clone().symmetric_eigenvalues().min())
         .fold(f64::INFINITY, f64::min);
     let trace = (z0.trace() + zj.iter().map(|z| z.trace()).sum::<f64>()) / scale;
-    Infeasibility {
-        status: out.status.name(),
-        trace,
-        residual: r.abs().max() / scale,
-        min_eigenvalue: min_eig / scale,
-        iterations: out.iterations,
-    }
+    // dividing by a power of two is exact (short of underflow) and keeps Z_j symmetric
+    let pow2 = 2f64.powi(scale.log2().ceil() as i32);
+    let z = zj
+        .iter()
+        .map(|m| Matrix3::from_fn(|i, j| 0.5 * (m[(i, j)] + m[(j, i)]) / pow2))
+        .collect();
+    (
+        Infeasibility {
+            status: out.status.name(),
+            trace,
+            residual: r.abs().max() / scale,
+            min_eigenvalue: min_eig / scale,
+            iterations: out.iterations,
+            solve_time_s: out.solve_time_s,
+        },
+        z,
+    )
 }
 
 #[cfg(test)]
@@ -540,8 +658,12 @@ mod tests {
     fn paper_box_has_no_e0_cqlf() {
         let b = ParamBox::new(0.1, 1.0425, 0.7, 1.0).unwrap();
         match certify(&Gains::PAPER, &b, &reproducible()).unwrap() {
-            Lemma1Outcome::NoCertificate(ev) => {
-                assert!(ev.status.contains("primal_infeasible"));
+            Lemma1Outcome::NoCertificate(no) => {
+                let ev = &no.evidence;
+                assert_eq!(ev.status, "primal_infeasible");
+                assert!(verify(&no.certificate).is_valid());
+                let back = Certificate::from_json(&no.certificate.to_json()).unwrap();
+                assert_eq!(back, no.certificate);
                 // the Farkas ray is a real one: positive trace, small residual, PSD blocks
                 assert!(ev.trace > 0.0);
                 assert!(ev.residual < 1e-6, "{ev:?}");
@@ -549,6 +671,55 @@ mod tests {
             }
             other => panic!("expected no certificate, got {other:?}"),
         }
+    }
+
+    /// Clarabel's reduced-accuracy infeasibility is never a proof, whatever the ray.
+    #[test]
+    fn reduced_accuracy_infeasibility_is_inconclusive() {
+        let st = |r| SdpStatus::PrimalInfeasible {
+            reduced_accuracy: r,
+        };
+        assert_eq!(existence_verdict(st(false)), Existence::Infeasible);
+        assert!(
+            matches!(existence_verdict(st(true)), Existence::Inconclusive(w)
+            if w.contains("almost_primal_infeasible"))
+        );
+        assert!(matches!(
+            existence_verdict(SdpStatus::NumericalTrouble {
+                reason: "MaxIterations"
+            }),
+            Existence::Inconclusive(_)
+        ));
+    }
+
+    /// The exact check decides: the paper box's ray proves infeasibility; the same ray with
+    /// one multiplier made indefinite, or all but one dropped, does not, and the outcome is
+    /// inconclusive (never "no certificate").
+    #[test]
+    fn a_ray_that_does_not_prove_infeasibility_is_inconclusive() {
+        let b = ParamBox::new(0.1, 1.0425, 0.7, 1.0).unwrap();
+        let cfg = reproducible();
+        let vm = vertex_model(&Gains::PAPER, &b, &cfg).unwrap();
+        let RhoSearch::NoCqlf { evidence, z } = best_rho(&vm.vertices, 4).unwrap() else {
+            panic!("the paper box has no CQLF")
+        };
+        let ok = infeasibility_outcome(&Gains::PAPER, &b, &cfg, &vm, evidence.clone(), &z);
+        assert!(matches!(ok, Lemma1Outcome::NoCertificate(_)), "{ok:?}");
+        let mut bad = z.clone();
+        bad[0][(0, 0)] = -1.0;
+        let out = infeasibility_outcome(&Gains::PAPER, &b, &cfg, &vm, evidence.clone(), &bad);
+        assert!(
+            matches!(&out, Lemma1Outcome::Inconclusive { reason } if reason.contains("Z_1 ⪰ 0")),
+            "{out:?}"
+        );
+        // one vertex alone is stable: its multiplier alone cannot prove anything
+        let mut one = vec![Matrix3::zeros(); z.len()];
+        one[0] = z[0];
+        let out = infeasibility_outcome(&Gains::PAPER, &b, &cfg, &vm, evidence, &one);
+        assert!(
+            matches!(&out, Lemma1Outcome::Inconclusive { reason } if reason.contains("Z_0")),
+            "{out:?}"
+        );
     }
 
     #[test]

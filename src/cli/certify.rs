@@ -222,8 +222,8 @@ impl ModelArgs {
 /// What one method produced.
 enum Found {
     Cert(Box<Certificate>),
-    /// `(JSON reason object, human text)`
-    None(serde_json::Value, String),
+    /// `(JSON reason object, human text, the exactly checked proof that none exists)`
+    None(serde_json::Value, String, Option<Box<Certificate>>),
 }
 
 /// Runs `certify`: exit 0 when every requested method produced a certificate, 1 when one
@@ -251,16 +251,18 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
         };
         found.push(match outcome {
             Lemma1Outcome::Certified(c) => Found::Cert(c),
-            Lemma1Outcome::NoCertificate(ev) => Found::None(
-                no_certificate_json(&ev),
+            Lemma1Outcome::NoCertificate(no) => Found::None(
+                no_certificate_json(&no.evidence),
                 format!(
                     "Lemma 1: no certificate — no common quadratic Lyapunov function exists for the vertices of this box\n{}",
-                    evidence_text(&ev)
+                    evidence_text(&no.evidence)
                 ),
+                Some(Box::new(no.certificate)),
             ),
             Lemma1Outcome::Inconclusive { reason } => Found::None(
                 serde_json::json!({"method": "lemma1", "status": "inconclusive", "reason": reason}),
-                format!("Lemma 1: inconclusive (solver failure, not infeasibility): {reason}"),
+                format!("Lemma 1: inconclusive (neither a certificate nor a checked proof that none exists): {reason}"),
+                None,
             ),
         });
     }
@@ -282,10 +284,12 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
             EllipsoidOutcome::NotFound { reason } => Found::None(
                 serde_json::json!({"method": "ellipsoid", "status": "not_found", "reason": reason}),
                 format!("ellipsoid: none found (this is not a proof that none exists):\n{reason}"),
+                None,
             ),
             EllipsoidOutcome::Inconclusive { reason } => Found::None(
                 serde_json::json!({"method": "ellipsoid", "status": "inconclusive", "reason": reason}),
                 format!("ellipsoid: inconclusive (solver failure): {reason}"),
+                None,
             ),
         });
     }
@@ -297,21 +301,31 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
         })
         .collect();
     let all = certs.len() == found.len();
+    // --out also holds the exactly checked proofs that no certificate exists
+    let written = CertificateFile {
+        certificates: found
+            .iter()
+            .filter_map(|f| match f {
+                Found::Cert(c) | Found::None(_, _, Some(c)) => Some((**c).clone()),
+                Found::None(_, _, None) => None,
+            })
+            .collect(),
+    };
     let file = CertificateFile {
         certificates: certs,
     };
-    if let (Some(path), false) = (&args.out, file.certificates.is_empty()) {
-        super::io::write_atomic(path, file.to_json().as_bytes())?;
+    if let (Some(path), false) = (&args.out, written.certificates.is_empty()) {
+        super::io::write_atomic(path, written.to_json().as_bytes())?;
     }
     if args.json {
         match (found.as_slice(), all) {
             ([Found::Cert(_)], _) | (_, true) => print!("{}", file.to_json()),
-            ([Found::None(v, _)], _) => println!("{v}"),
+            ([Found::None(v, ..)], _) => println!("{v}"),
             _ => {
                 let missing: Vec<_> = found
                     .iter()
                     .filter_map(|f| match f {
-                        Found::None(v, _) => Some(v.clone()),
+                        Found::None(v, ..) => Some(v.clone()),
                         Found::Cert(_) => None,
                     })
                     .collect();
@@ -329,10 +343,10 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
             println!();
             match f {
                 Found::Cert(c) => print_certificate(c),
-                Found::None(_, text) => println!("{text}"),
+                Found::None(_, text, _) => println!("{text}"),
             }
         }
-        if let (Some(path), false) = (&args.out, file.certificates.is_empty()) {
+        if let (Some(path), false) = (&args.out, written.certificates.is_empty()) {
             println!();
             println!("written to {}", path.display());
         }
@@ -348,8 +362,14 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
 pub fn print_certificate(cert: &Certificate) {
     if cert.lemma1_claims().is_some() {
         print_summary(cert);
-    } else {
+    } else if cert.ellipsoid_claims().is_some() {
         print_ellipsoid(cert);
+    } else {
+        println!(
+            "proof that no Lemma 1 certificate exists, embedding {} ({} vertices)",
+            cert.embedding,
+            cert.infeasibility_claims().map_or(0, |c| c.z.len())
+        );
     }
 }
 
@@ -370,7 +390,7 @@ fn box_line(g: &Gains, b: &ParamBox) -> String {
 pub fn no_certificate_json(ev: &Infeasibility) -> serde_json::Value {
     serde_json::json!({
         "status": "no_certificate",
-        "reason": "no common quadratic Lyapunov function exists for the E0 vertices of this box (primal infeasibility certificate)",
+        "reason": "no common quadratic Lyapunov function exists for the vertices of this box (primal infeasibility certificate, checked exactly)",
         "evidence": {
             "solver_status": ev.status,
             "trace": ev.trace,
@@ -383,7 +403,7 @@ pub fn no_certificate_json(ev: &Infeasibility) -> serde_json::Value {
 
 fn evidence_text(ev: &Infeasibility) -> String {
     format!(
-        "  evidence: Clarabel status {}, Farkas ray Z ⪰ 0 with Σ(A_j Z_j + Z_j A_jᵀ) = Z_0:\n  trace {:.3e}, stationarity residual {:.2e}, smallest eigenvalue {:.2e} (normalized to max |Z| = 1)",
+        "  evidence: Clarabel status {}, Farkas ray Z ⪰ 0 with Σ(A_j Z_j + Z_j A_jᵀ) = Z_0:\n  trace {:.3e}, stationarity residual {:.2e}, smallest eigenvalue {:.2e} (normalized to max |Z| = 1)\n  exact check: passed (Z_j ⪰ 0, Z_0 ⪰ 0, positive trace; write it with --out, re-check with verify)",
         ev.status, ev.trace, ev.residual, ev.min_eigenvalue
     )
 }

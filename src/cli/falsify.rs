@@ -107,7 +107,10 @@ fn basin_text(b: &Basin, cfg: &FalsifyConfig) -> String {
 /// Gains and guarantee of one certificate (bad gains are bad input).
 fn prepare(cert: &Certificate) -> anyhow::Result<(Gains, Guarantee)> {
     let g = &cert.gains;
-    Ok((Gains::new(g.k1, g.k2, g.k3)?, cert.guarantee()))
+    let guarantee = cert.try_guarantee().ok_or_else(|| {
+        anyhow::anyhow!("a proof that no certificate exists guarantees nothing to falsify")
+    })?;
+    Ok((Gains::new(g.k1, g.k2, g.k3)?, guarantee))
 }
 
 fn found_json(f: &Found, rep: &FalsifyReport) -> Value {

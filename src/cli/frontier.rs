@@ -100,7 +100,7 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
         }
         match f.refuted {
             Some(r) => println!(
-                "  proven impossible from M_σ = {r:.6} (Clarabel infeasibility certificate)"
+                "  proven impossible from M_σ = {r:.6} (Farkas certificate checked exactly)"
             ),
             None if args.method == FrontierMethod::Lemma1 => {
                 println!("  no infeasibility proven up to M_σ = {hi}")

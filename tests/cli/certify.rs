@@ -290,3 +290,71 @@ fn frontier_brackets_the_largest_m_sigma() {
     let r = v["refuted"].as_f64().unwrap();
     assert!(c < r && r - c <= 1e-2 && c > 0.4 && r < 0.7, "{v}");
 }
+
+/// The paper's full box has no E0 CQLF: `certify --out` writes the exactly checked Farkas
+/// proof (exit 1: no certificate), `verify` accepts it (exit 0), and a tampered proof fails
+/// (exit 1).
+#[test]
+fn infeasibility_proof_is_written_verified_and_tamper_evident() {
+    let d = tmp("infeasible");
+    let f = d.join("proof.json");
+    let o = run(&[
+        "certify",
+        "--mv",
+        "1.0425",
+        "--reproducible",
+        "--out",
+        f.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 1, "{}", stderr(&o));
+    assert!(stdout(&o).contains("exact check: passed"), "{}", stdout(&o));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+    assert_eq!(v["method"], "lemma1-infeasibility");
+    assert_eq!(v["domain"], "unbounded");
+    assert_eq!(v["z"].as_array().unwrap().len(), 8);
+    let o = run(&["verify", f.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+    assert!(stdout(&o).contains("Z_0 := Σ_j"), "{}", stdout(&o));
+    // a multiplier made indefinite, a widened box, and a ray reduced to one vertex all fail
+    let cases: Vec<(PathBuf, &str)> = vec![
+        (
+            edited(&f, &d, "neg.json", |v| v["z"][0][0][0] = (-1.0).into()),
+            "Z_1 ⪰ 0",
+        ),
+        (
+            edited(&f, &d, "box.json", |v| v["box"]["m_sigma"] = 0.1.into()),
+            "listed vertex matrices",
+        ),
+        (
+            edited(&f, &d, "one.json", |v| {
+                for k in 1..8 {
+                    v["z"][k] =
+                        serde_json::json!([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]);
+                }
+            }),
+            "Z_0",
+        ),
+    ];
+    for (path, what) in cases {
+        let o = run(&["verify", path.to_str().unwrap()]);
+        assert_eq!(code(&o), 1, "{what}: {}{}", stdout(&o), stderr(&o));
+        let out = stdout(&o);
+        assert!(out.contains("FAIL") && out.contains(what), "{what}: {out}");
+    }
+}
+
+/// The committed proof for the paper's full box (μ = 0.1, M_v = 1.0425, M_ω = 0.7, M_σ = 1)
+/// is a `lemma1-infeasibility` certificate and verifies (with every other committed file in
+/// `committed_certificates_verify`).
+#[test]
+fn committed_infeasibility_proof_for_the_paper_box_verifies() {
+    let f = repo().join("certificates/e0-lemma1-infeasible-paper-box-msigma1.json");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+    assert_eq!(v["method"], "lemma1-infeasibility");
+    assert_eq!(v["box"]["m_v"], 1.0425);
+    assert_eq!(v["box"]["m_sigma"], 1.0);
+    let o = run(&["verify", "--json", f.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+    let r: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(r["valid"], true);
+}
