@@ -30,35 +30,60 @@ use crate::lmi::{LmiError, LmiProblem, MatExpr, ScalarVar, SdpSolver, SymVar};
 /// the best bound found.
 pub const BOUND_FLAT: f64 = 1e-3;
 
-/// What the ellipsoid is made small in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// What the ellipsoid is made small in (JSON: `"norm"`, `"e1"`, `"e2"`, `"e3"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Objective {
     /// The radius of the smallest ball containing `E` (`1/sqrt(λ_min(P))`).
     Norm,
-    /// The extent `sqrt((P⁻¹)_ii)` of `E` along `e_i` (`i` = 0, 1, 2).
-    Component(usize),
+    /// The extent `sqrt((P⁻¹)_11)` of `E` along `e1`.
+    E1,
+    /// The extent along `e2`.
+    E2,
+    /// The extent along `e3`.
+    E3,
 }
 
 impl Objective {
+    /// The extent along `e_i` (`i` = 0, 1, 2).
+    ///
+    /// # Panics
+    /// For `i > 2`.
+    pub fn component(i: usize) -> Self {
+        [Objective::E1, Objective::E2, Objective::E3][i]
+    }
+
+    /// The component index of a component objective (`None` for the norm).
+    pub fn index(&self) -> Option<usize> {
+        match self {
+            Objective::Norm => None,
+            Objective::E1 => Some(0),
+            Objective::E2 => Some(1),
+            Objective::E3 => Some(2),
+        }
+    }
+
     /// `norm`, `e1`, `e2` or `e3`.
     pub fn name(&self) -> &'static str {
         match self {
             Objective::Norm => "norm",
-            Objective::Component(0) => "e1",
-            Objective::Component(1) => "e2",
-            Objective::Component(_) => "e3",
+            Objective::E1 => "e1",
+            Objective::E2 => "e2",
+            Objective::E3 => "e3",
         }
     }
 
     /// Parses `norm`, `e1`, `e2`, `e3`.
     pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "norm" => Some(Objective::Norm),
-            "e1" => Some(Objective::Component(0)),
-            "e2" => Some(Objective::Component(1)),
-            "e3" => Some(Objective::Component(2)),
-            _ => None,
-        }
+        [Objective::Norm, Objective::E1, Objective::E2, Objective::E3]
+            .into_iter()
+            .find(|o| o.name() == s)
+    }
+}
+
+impl std::fmt::Display for Objective {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -127,13 +152,13 @@ fn alpha_problem(
         let top = pe.clone().lyapunov(a).plus(&pe.clone().scaled(alpha));
         p.nsd(pe.bordered(&top, &b, &corner));
     }
-    match objective {
-        Objective::Norm => {
+    match objective.index() {
+        None => {
             // P ⪰ sI, maximize s
             p.psd(pe.plus(&MatExpr::scalar_times(s, -DMatrix::identity(3, 3))));
             p.minimize_term(s, -1.0);
         }
-        Objective::Component(i) => {
+        Some(i) => {
             // [[t, e_iᵀ], [e_i, P]] ⪰ 0, minimize t
             let tt = MatExpr::scalar_times(s, DMatrix::identity(1, 1));
             p.psd(component_lmi(&pe, i, tt));
@@ -208,9 +233,9 @@ fn satisfies_f64(p: &Matrix3<f64>, alpha: f64, w_bar: f64, vertices: &[Matrix3<f
 
 /// The certified bound an f64 `P` gives for an objective.
 pub fn bound_of(p: &Matrix3<f64>, objective: Objective) -> f64 {
-    match objective {
-        Objective::Norm => 1.0 / p.symmetric_eigenvalues().min().sqrt(),
-        Objective::Component(i) => p
+    match objective.index() {
+        None => 1.0 / p.symmetric_eigenvalues().min().sqrt(),
+        Some(i) => p
             .try_inverse()
             .map_or(f64::INFINITY, |pi| pi[(i, i)].sqrt()),
     }
@@ -337,7 +362,7 @@ mod tests {
     fn diagonal_system_attains_the_closed_form_bound() {
         let a = Matrix3::from_diagonal(&nalgebra::Vector3::new(-1.5, -2.0, -3.0));
         let w_bar = 0.3;
-        for obj in [Objective::Norm, Objective::Component(1)] {
+        for obj in [Objective::Norm, Objective::E2] {
             let sol = match search(&[a], w_bar, obj, 40).unwrap() {
                 EllipsoidSearch::Found(s) => s,
                 other => panic!("{other:?}"),
@@ -517,7 +542,7 @@ pub(crate) fn export(
     while m <= 1e-2 {
         let (p, alpha) = back_off(&sol.p, sol.alpha, m);
         let radius = up(bound_of(&p, Objective::Norm));
-        let comp = [0, 1, 2].map(|i| up(bound_of(&p, Objective::Component(i))));
+        let comp = [0, 1, 2].map(|i| up(bound_of(&p, Objective::component(i))));
         let basin_gamma = match what.domain {
             Domain::Box(d) => {
                 let pinv = p.try_inverse().unwrap_or_else(Matrix3::zeros);
@@ -538,7 +563,7 @@ pub(crate) fn export(
         };
         let claims = EllipsoidClaims {
             domain: what.domain,
-            objective: cfg.objective.name().into(),
+            objective: cfg.objective,
             p: rows(&p),
             alpha,
             w_bar,

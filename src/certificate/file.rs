@@ -21,8 +21,51 @@ pub const SCHEMA: &str = "slipcert-certificate/2";
 /// format: `slipcert-certificate/1` = Lemma 1 certificates on E0).
 pub const READABLE_SCHEMAS: &[&str] = &["slipcert-certificate/1", SCHEMA];
 
-/// Controller identifier: the Fierro–Lewis law (7).
-pub const CONTROLLER: &str = "fierro-lewis";
+/// The controller a certificate is about (JSON: `"fierro-lewis"`, the law (7)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Controller {
+    /// The Fierro–Lewis tracking law `v_x = v_ref + k1 e1`, `ω = ω_ref + k2 v_ref e2 + k3 e3`.
+    #[serde(rename = "fierro-lewis")]
+    FierroLewis,
+}
+
+/// Which kind of certificate (JSON `"method"`: `"lemma1"`, `"ellipsoid"`,
+/// `"lemma1-infeasibility"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Method {
+    /// Lemma 1 with a common quadratic Lyapunov function.
+    #[serde(rename = "lemma1")]
+    Lemma1,
+    /// An invariant attracting ellipsoid.
+    #[serde(rename = "ellipsoid")]
+    Ellipsoid,
+    /// A proof that no Lemma 1 certificate exists.
+    #[serde(rename = "lemma1-infeasibility")]
+    Lemma1Infeasibility,
+}
+
+impl Method {
+    /// The JSON name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Lemma1 => "lemma1",
+            Method::Ellipsoid => "ellipsoid",
+            Method::Lemma1Infeasibility => "lemma1-infeasibility",
+        }
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl PartialEq<&str> for Method {
+    fn eq(&self, other: &&str) -> bool {
+        self.name() == *other
+    }
+}
 
 /// Gains as stored in a certificate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -88,7 +131,7 @@ pub struct EllipsoidClaims {
     /// Where the vertex inequalities hold (`"unbounded"` for E0).
     pub domain: Domain,
     /// What was minimized (`norm`, `e1`, `e2`, `e3`); informational.
-    pub objective: String,
+    pub objective: crate::certificate::ellipsoid::Objective,
     /// `P` of the ellipsoid `E = {eᵀPe ≤ 1}` (rows), symmetric.
     pub p: [[f64; 3]; 3],
     /// Decay rate: `V − 1 ≤ (V(t0) − 1) e^{−α (t − t0)}`.
@@ -116,7 +159,7 @@ pub struct EllipsoidClaims {
 #[serde(deny_unknown_fields)]
 pub struct E1Model {
     /// `"bilinear"`, `"standard"`, `"moved-k3"` or `"moved-k3-skew"`.
-    pub factorization: String,
+    pub factorization: crate::embedding::e1::Factorization,
     /// `[lo, hi]` per parameter the factorization uses (`v`, `omega`, `sigma`, `s`, `c`, …).
     pub intervals: std::collections::BTreeMap<String, [f64; 2]>,
 }
@@ -128,7 +171,7 @@ impl E1Model {
         iv: &crate::embedding::e1::E1Intervals,
     ) -> Self {
         E1Model {
-            factorization: f.name().to_string(),
+            factorization: f,
             intervals: f
                 .params()
                 .iter()
@@ -147,11 +190,8 @@ impl E1Model {
         ),
         String,
     > {
-        use crate::embedding::e1::{E1Intervals, Factorization};
-        let f = Factorization::ALL
-            .into_iter()
-            .find(|f| f.name() == self.factorization)
-            .ok_or_else(|| format!("unknown factorization \"{}\"", self.factorization))?;
+        use crate::embedding::e1::E1Intervals;
+        let f = self.factorization;
         let mut iv = E1Intervals::default();
         for p in f.params() {
             let v = self
@@ -300,17 +340,17 @@ pub struct Certificate {
     pub schema: String,
     /// The slipcert version that wrote the file.
     pub tool_version: String,
-    /// Always [`CONTROLLER`].
-    pub controller: String,
+    /// The controller.
+    pub controller: Controller,
     /// Controller gains.
     pub gains: GainsJson,
     /// Parameter box Θ.
     #[serde(rename = "box")]
     pub param_box: BoxJson,
-    /// Embedding name (`"e0"`).
-    pub embedding: String,
+    /// The embedding (`"e0"`, `"e1"`).
+    pub embedding: Embedding,
     /// `"local"` for E0 (linearization) results, `"nonlinear"` for E1.
-    pub validity: String,
+    pub validity: crate::embedding::Validity,
     /// The claims.
     #[serde(flatten)]
     pub claims: Claims,
@@ -339,7 +379,7 @@ impl Certificate {
         Certificate {
             schema: SCHEMA.to_string(),
             tool_version: env!("CARGO_PKG_VERSION").to_string(),
-            controller: CONTROLLER.to_string(),
+            controller: Controller::FierroLewis,
             gains: GainsJson {
                 k1: gains.k1(),
                 k2: gains.k2(),
@@ -351,8 +391,8 @@ impl Certificate {
                 m_omega: pbox.m_omega(),
                 m_sigma: pbox.m_sigma(),
             },
-            embedding: embedding.name().to_string(),
-            validity: embedding.validity().to_string(),
+            embedding,
+            validity: embedding.validity(),
             claims,
             solver,
         }
@@ -382,12 +422,12 @@ impl Certificate {
         }
     }
 
-    /// `"lemma1"`, `"ellipsoid"` or `"lemma1-infeasibility"`.
-    pub fn method(&self) -> &'static str {
+    /// Which kind of certificate this is.
+    pub fn method(&self) -> Method {
         match &self.claims {
-            Claims::Lemma1(_) => "lemma1",
-            Claims::Ellipsoid(_) => "ellipsoid",
-            Claims::Lemma1Infeasibility(_) => "lemma1-infeasibility",
+            Claims::Lemma1(_) => Method::Lemma1,
+            Claims::Ellipsoid(_) => Method::Ellipsoid,
+            Claims::Lemma1Infeasibility(_) => Method::Lemma1Infeasibility,
         }
     }
 
@@ -533,7 +573,7 @@ impl Certificate {
         Some(match &self.claims {
             Claims::Lemma1(c) => Guarantee {
                 method: "lemma1",
-                validity: self.validity.clone(),
+                validity: self.validity.to_string(),
                 param_box: self.param_box,
                 p: c.p,
                 norm_bound: c.admissible.then_some(c.u_b),
@@ -543,7 +583,7 @@ impl Certificate {
             },
             Claims::Ellipsoid(c) => Guarantee {
                 method: "ellipsoid",
-                validity: self.validity.clone(),
+                validity: self.validity.to_string(),
                 param_box: self.param_box,
                 p: c.p,
                 norm_bound: Some(c.radius),

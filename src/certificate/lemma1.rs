@@ -729,8 +729,8 @@ mod tests {
             Lemma1Outcome::Certified(c) => c,
             other => panic!("expected a certificate, got {other:?}"),
         };
-        assert_eq!(cert.validity, "local");
-        assert_eq!(cert.embedding, "e0");
+        assert_eq!(cert.validity, crate::embedding::Validity::Local);
+        assert_eq!(cert.embedding, Embedding::E0);
         let report = verify(&cert);
         assert!(report.is_valid(), "{:?}", report.first_failure());
         let c = cert.lemma1_claims().unwrap();

@@ -186,7 +186,7 @@ pub fn e1_ellipsoid(
         bound: Some(start.bound),
         failure: None,
     });
-    let comps = |p: &Matrix3<f64>| [0, 1, 2].map(|i| bound_of(p, Objective::Component(i)));
+    let comps = |p: &Matrix3<f64>| [0, 1, 2].map(|i| bound_of(p, Objective::component(i)));
     let b0 = comps(&start.p);
     let r12 = b0[0].max(b0[1]);
     // 1. grow: d ← max(d, c(d)·(1 + slack)) with c(d) the extents of the best ellipsoid for
@@ -505,8 +505,8 @@ mod issue4_tests {
         let EllipsoidOutcome::Certified(c) = ellipsoid(&b, Embedding::E1) else {
             panic!("expected a certificate")
         };
-        assert_eq!(c.validity, "nonlinear");
-        assert_eq!(c.embedding, "e1");
+        assert_eq!(c.validity, crate::embedding::Validity::Nonlinear);
+        assert_eq!(c.embedding, Embedding::E1);
         assert!(verify(&c).is_valid());
         let back = crate::certificate::Certificate::from_json(&c.to_json()).unwrap();
         assert!(verify(&back).is_valid());
@@ -691,7 +691,7 @@ mod lemma1_e1_tests {
             panic!("{out:?}")
         };
         let d = d.unwrap();
-        assert_eq!(c.validity, "nonlinear");
+        assert_eq!(c.validity, crate::embedding::Validity::Nonlinear);
         assert!(verify(&c).is_valid(), "{:?}", verify(&c).first_failure());
         let l = c.lemma1_claims().unwrap();
         assert!(l.admissible, "rho d = {} vs delta {}", l.rho * d, l.delta);

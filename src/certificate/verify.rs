@@ -43,8 +43,7 @@
 use thiserror::Error;
 
 use super::file::{
-    Certificate, Claims, Domain, E1Model, EllipsoidClaims, InfeasibilityClaims, Lemma1Claims,
-    Level, CONTROLLER,
+    Certificate, Claims, Domain, E1Model, EllipsoidClaims, InfeasibilityClaims, Lemma1Claims, Level,
 };
 use crate::embedding::e1::{check_intervals_exact, e1_vertices, e1_vertices_exact, E1Domain};
 use crate::embedding::{box_corners, e0_vertex, e0_vertices, Embedding};
@@ -103,14 +102,6 @@ pub enum VerifyError {
     /// An input value breaks a rule of the model.
     #[error("invalid certificate input: {0}")]
     Input(String),
-    /// Unknown controller or embedding.
-    #[error("unsupported {what} \"{value}\"")]
-    Unsupported {
-        /// Which field.
-        what: &'static str,
-        /// Its value.
-        value: String,
-    },
 }
 
 fn qf(x: f64, name: &str) -> Result<Q, VerifyError> {
@@ -119,22 +110,8 @@ fn qf(x: f64, name: &str) -> Result<Q, VerifyError> {
 
 /// Checks a certificate. `Err` only for malformed inputs; failed claims are in the report.
 pub fn verify_certificate(cert: &Certificate) -> Result<VerifyReport, VerifyError> {
-    if cert.controller != CONTROLLER {
-        return Err(VerifyError::Unsupported {
-            what: "controller",
-            value: cert.controller.clone(),
-        });
-    }
-    let embedding = match cert.embedding.as_str() {
-        "e0" => Embedding::E0,
-        "e1" => Embedding::E1,
-        other => {
-            return Err(VerifyError::Unsupported {
-                what: "embedding",
-                value: other.to_string(),
-            })
-        }
-    };
+    // the controller and the embedding are enums: an unknown one is a format error
+    let embedding = cert.embedding;
     let g = cert.gains;
     let gains = Gains::new(g.k1, g.k2, g.k3).map_err(|e| VerifyError::Input(e.to_string()))?;
     let b = cert.param_box;
@@ -826,7 +803,7 @@ mod tests {
     #[test]
     fn false_validity_label_is_rejected() {
         let mut c = cert();
-        c.validity = "nonlinear".into();
+        c.validity = crate::embedding::Validity::Nonlinear;
         assert_eq!(
             failed(&c),
             vec!["validity label of embedding e0".to_string()]
@@ -838,11 +815,10 @@ mod tests {
         let mut c = cert();
         c.gains.k2 = -1.0;
         assert!(matches!(verify_certificate(&c), Err(VerifyError::Input(_))));
-        let mut c = cert();
-        c.embedding = "e7".into();
+        let text = cert().to_json().replace("\"e0\"", "\"e7\"");
         assert!(matches!(
-            verify_certificate(&c),
-            Err(VerifyError::Unsupported { .. })
+            Certificate::from_json(&text),
+            Err(super::super::file::FormatError::Json(m)) if m.contains("e7")
         ));
         assert!(matches!(
             Certificate::from_json("{\"schema\": \"slipcert-certificate/9\"}"),

@@ -178,9 +178,9 @@ impl ObjectiveArg {
     fn objective(self) -> Objective {
         match self {
             ObjectiveArg::Norm => Objective::Norm,
-            ObjectiveArg::E1 => Objective::Component(0),
-            ObjectiveArg::E2 => Objective::Component(1),
-            ObjectiveArg::E3 => Objective::Component(2),
+            ObjectiveArg::E1 => Objective::E1,
+            ObjectiveArg::E2 => Objective::E2,
+            ObjectiveArg::E3 => Objective::E3,
         }
     }
 }

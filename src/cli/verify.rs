@@ -30,7 +30,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<ExitCode> {
                 anyhow::anyhow!("{}: certificates[{i}]: {e}", args.file.display())
             }
         })?;
-        reports.push((cert.method(), cert.embedding.clone(), r));
+        reports.push((cert.method(), cert.embedding, r));
     }
     let valid = reports.iter().all(|(_, _, r)| r.is_valid());
     if args.json {

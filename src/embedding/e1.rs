@@ -483,7 +483,9 @@ impl E1Params<f64> {
 /// `Bilinear` (identical there, `v` being a single point), but only up to `d ≈ 0.05` with
 /// `MovedK3` and `d ≈ 0.12` with `MovedK3Skew`: splitting the turn rate costs far more than
 /// the `k3 d3` it removes from `Ω`. Prefer [`Factorization::Bilinear`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// JSON: `"standard"`, `"bilinear"`, `"moved-k3"`, `"moved-k3-skew"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Factorization {
     /// DESIGN.md §2 literally: parameters `(v, Ω, σ, p, q)`, 32 corners,
     /// `Ã = [[−k1, Ω, q], [−(Ω + k1σ), 0, p], [0, −k2 v, −k3]]`.

@@ -44,8 +44,9 @@ impl Field for num_rational::BigRational {
     }
 }
 
-/// Which polytopic model of `f` a certificate is built on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which polytopic model of `f` a certificate is built on (JSON: `"e0"`, `"e1"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Embedding {
     /// Linearization at `e = 0` (the paper's (15)); results are local.
     E0,
@@ -72,13 +73,45 @@ impl Embedding {
         }
     }
 
-    /// The validity label results of this embedding carry (`"local"` for E0, `"nonlinear"`
-    /// for E1).
-    pub fn validity(&self) -> &'static str {
+    /// The validity label results of this embedding carry ([`Validity::Local`] for E0,
+    /// [`Validity::Nonlinear`] for E1).
+    pub fn validity(&self) -> Validity {
         match self {
-            Embedding::E0 => "local",
-            Embedding::E1 => "nonlinear",
+            Embedding::E0 => Validity::Local,
+            Embedding::E1 => Validity::Nonlinear,
         }
+    }
+}
+
+impl std::fmt::Display for Embedding {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// What a result is about (JSON: `"local"`, `"nonlinear"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Validity {
+    /// About the linearization at `e = 0` (E0): for the robot only near `e = 0`.
+    Local,
+    /// About the nonlinear robot on the model's domain (E1).
+    Nonlinear,
+}
+
+impl Validity {
+    /// `"local"` or `"nonlinear"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Validity::Local => "local",
+            Validity::Nonlinear => "nonlinear",
+        }
+    }
+}
+
+impl std::fmt::Display for Validity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
