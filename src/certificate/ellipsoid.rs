@@ -444,15 +444,67 @@ impl Default for EllipsoidConfig {
     }
 }
 
+/// Why no ellipsoid certificate was found (none of these is a proof that none exists).
+#[derive(Debug, Clone, PartialEq)]
+pub enum NotFound {
+    /// No `α` in `(0, α_max)` gave a feasible SDP (E0).
+    NoAlpha {
+        /// Values of `α` tried.
+        tried: u32,
+        /// Distinct Clarabel statuses seen.
+        statuses: Vec<&'static str>,
+    },
+    /// The backed-off ellipsoid does not lie inside its box domain (E1).
+    OutsideDomain {
+        /// The largest basin level inside the box (must exceed 1).
+        level: f64,
+    },
+    /// The E1 domain iteration found no self-consistent box: its trace, step by step.
+    DomainIteration(Vec<super::nonlinear::E1Step>),
+}
+
+impl NotFound {
+    /// Whether the E1 iteration stopped because the heading extent the ellipsoid needs
+    /// reached [`super::nonlinear::D3_MAX`] (no self-consistent domain below `|e3| < π`).
+    pub fn heading_extent_exceeded(&self) -> bool {
+        match self {
+            NotFound::DomainIteration(steps) => steps.iter().any(|s| {
+                matches!(
+                    s.failure,
+                    Some(super::nonlinear::StepFailure::HeadingExtent { .. })
+                )
+            }),
+            _ => false,
+        }
+    }
+}
+
+impl std::fmt::Display for NotFound {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NotFound::NoAlpha { tried, statuses } => write!(
+                f,
+                "no feasible SDP at {tried} values of alpha in (0, alpha_max) (statuses: {})",
+                statuses.join(", ")
+            ),
+            NotFound::OutsideDomain { level } => write!(
+                f,
+                "the ellipsoid is not inside its domain (basin level {level:.6} ≤ 1)"
+            ),
+            NotFound::DomainIteration(steps) => f.write_str(&super::nonlinear::trace_text(steps)),
+        }
+    }
+}
+
 /// Result of an ellipsoid certificate search. Outcomes, not errors.
 #[derive(Debug, Clone, PartialEq)]
 pub enum EllipsoidOutcome {
     /// An exactly verified certificate.
     Certified(Box<super::Certificate>),
-    /// No α gave a feasible SDP (not a proof that none exists).
+    /// No certificate was found (not a proof that none exists).
     NotFound {
-        /// Why, in words.
-        reason: String,
+        /// Why.
+        reason: NotFound,
     },
     /// The solver's answer could not be turned into a verified certificate.
     Inconclusive {
@@ -486,10 +538,7 @@ pub fn certify_ellipsoid(
         EllipsoidSearch::Found(s) => s,
         EllipsoidSearch::NotFound { tried, statuses } => {
             return Ok(EllipsoidOutcome::NotFound {
-                reason: format!(
-                    "no feasible SDP at {tried} values of alpha in (0, alpha_max) (statuses: {})",
-                    statuses.join(", ")
-                ),
+                reason: NotFound::NoAlpha { tried, statuses },
             })
         }
     };
@@ -552,9 +601,7 @@ pub(crate) fn export(
                     * (1.0 - 1e-9);
                 if g.is_nan() || g <= 1.0 {
                     return EllipsoidOutcome::NotFound {
-                        reason: format!(
-                            "the ellipsoid is not inside its domain (basin level {g:.6} ≤ 1)"
-                        ),
+                        reason: NotFound::OutsideDomain { level: g },
                     };
                 }
                 Level::Value(g)

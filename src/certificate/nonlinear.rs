@@ -74,12 +74,70 @@ pub struct E1Step {
     /// The bound reached (the objective's), or `None` when the SDP had no solution.
     pub bound: Option<f64>,
     /// Why this step failed, if it did.
-    pub failure: Option<String>,
+    pub failure: Option<StepFailure>,
+}
+
+/// Why one step of the domain iteration failed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepFailure {
+    /// Not even the linearization E0 has an invariant ellipsoid (Clarabel statuses seen).
+    NoE0Ellipsoid {
+        /// Distinct solver statuses.
+        statuses: Vec<&'static str>,
+    },
+    /// The parameter ranges over the step's box could not be formed.
+    Intervals(E1Error),
+    /// No `α` gave an ellipsoid for the model on the box.
+    NoAlpha {
+        /// Values of `α` tried.
+        tried: u32,
+        /// Distinct solver statuses.
+        statuses: Vec<&'static str>,
+    },
+    /// The heading extent the ellipsoid needs grew to `d3 ≥` [`D3_MAX`]: no
+    /// self-consistent box below π.
+    HeadingExtent {
+        /// The heading extent reached.
+        d3: f64,
+    },
+    /// The growth phase ended without a self-consistent box.
+    NoSelfConsistentBox {
+        /// Growth steps made.
+        steps: usize,
+    },
+}
+
+impl std::fmt::Display for StepFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StepFailure::NoE0Ellipsoid { statuses } => write!(
+                f,
+                "no invariant ellipsoid even for the linearization E0 ({})",
+                statuses.join(", ")
+            ),
+            StepFailure::Intervals(e) => write!(
+                f,
+                "the parameter ranges over the domain could not be formed: {e}"
+            ),
+            StepFailure::NoAlpha { tried, statuses } => write!(
+                f,
+                "no α in (0, α_max) gave an ellipsoid inside the box ({tried} tried; {})",
+                statuses.join(", ")
+            ),
+            StepFailure::HeadingExtent { d3 } => write!(
+                f,
+                "the heading extent the ellipsoid needs grew to {d3:.3} rad (≥ {D3_MAX}): no self-consistent box below π"
+            ),
+            StepFailure::NoSelfConsistentBox { steps } => {
+                write!(f, "no self-consistent box within {steps} growth steps")
+            }
+        }
+    }
 }
 
 impl E1Step {
     /// A step that failed before any SDP could be set up on its box.
-    fn failed(iteration: usize, domain_box: [f64; 3], why: String) -> Self {
+    fn failed(iteration: usize, domain_box: [f64; 3], why: StepFailure) -> Self {
         E1Step {
             iteration,
             domain_box,
@@ -169,10 +227,7 @@ pub fn e1_ellipsoid(
                 omega: [0.0; 2],
                 vertices: e0.len(),
                 bound: None,
-                failure: Some(format!(
-                    "no invariant ellipsoid even for the linearization E0 ({})",
-                    statuses.join(", ")
-                )),
+                failure: Some(StepFailure::NoE0Ellipsoid { statuses }),
             });
             return Ok(out);
         }
@@ -223,10 +278,11 @@ pub fn e1_ellipsoid(
             d[i] = d[i].max(c[i] * (1.0 + GROW_SLACK));
         }
         if d[2] >= D3_MAX {
-            out.steps.push(E1Step::failed(k, d, format!(
-                    "the heading extent the ellipsoid needs grew to {:.3} rad (≥ {D3_MAX}): no self-consistent box below π",
-                    d[2]
-                )));
+            out.steps.push(E1Step::failed(
+                k,
+                d,
+                StepFailure::HeadingExtent { d3: d[2] },
+            ));
             break;
         }
     }
@@ -235,7 +291,7 @@ pub fn e1_ellipsoid(
             out.steps.push(E1Step::failed(
                 k,
                 d,
-                format!("no self-consistent box within {GROW_STEPS} growth steps"),
+                StepFailure::NoSelfConsistentBox { steps: GROW_STEPS },
             ));
         }
         return Ok(out);
@@ -283,7 +339,7 @@ fn inside(c: &[f64; 3], d: &[f64; 3]) -> bool {
 const GROW_STEPS: usize = 12;
 
 /// Heading extents at or beyond this are not attempted (`sin e3/e3` is sound up to π).
-const D3_MAX: f64 = 3.1;
+pub const D3_MAX: f64 = 3.1;
 
 /// Growth of a box beyond the extents of the ellipsoid that did not fit in it.
 const GROW_SLACK: f64 = 0.1;
@@ -307,7 +363,8 @@ fn box_step(
     let iv = match e1_intervals(gains, pbox, &domain, cfg.factorization) {
         Ok(iv) => iv,
         Err(e) => {
-            out.steps.push(E1Step::failed(k, d, interval_failure(&e)));
+            out.steps
+                .push(E1Step::failed(k, d, StepFailure::Intervals(e)));
             return Ok(None);
         }
     };
@@ -339,10 +396,7 @@ fn box_step(
                 omega: iv.omega,
                 vertices: verts.len(),
                 bound: None,
-                failure: Some(format!(
-                    "no α in (0, α_max) gave an ellipsoid inside the box ({tried} tried; {})",
-                    statuses.join(", ")
-                )),
+                failure: Some(StepFailure::NoAlpha { tried, statuses }),
             });
             Ok(None)
         }
@@ -355,10 +409,6 @@ impl E1Search {
         self.iterations += s.iterations;
         self.solve_time_s += s.solve_time_s;
     }
-}
-
-fn interval_failure(e: &E1Error) -> String {
-    format!("the parameter ranges over the domain could not be formed: {e}")
 }
 
 /// An E1 (nonlinear) invariant-ellipsoid certificate: the domain iteration, then export.
@@ -380,7 +430,7 @@ pub fn certify_e1_ellipsoid(
         .map_err(|e| super::lemma1::Lemma1Error::Domain(e.to_string()))?;
     let Some(best) = &res.best else {
         return Ok(EllipsoidOutcome::NotFound {
-            reason: trace_text(&res.steps),
+            reason: super::ellipsoid::NotFound::DomainIteration(res.steps),
         });
     };
     let E1Domain::Box(d) = best.domain else {
@@ -531,6 +581,8 @@ mod issue4_tests {
         for b in [straight(0.6, 0.1), straight(0.3, 0.5)] {
             match ellipsoid(&b, Embedding::E1) {
                 EllipsoidOutcome::NotFound { reason } => {
+                    assert!(reason.heading_extent_exceeded(), "{reason}");
+                    let reason = reason.to_string();
                     assert!(reason.contains("step 1: box"), "{reason}");
                     assert!(reason.contains("FAILED: the heading extent"), "{reason}");
                 }

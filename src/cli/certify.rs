@@ -282,7 +282,7 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
         found.push(match certify_ellipsoid(&gains, &pbox, &cfg)? {
             EllipsoidOutcome::Certified(c) => Found::Cert(c),
             EllipsoidOutcome::NotFound { reason } => Found::None(
-                serde_json::json!({"method": "ellipsoid", "status": "not_found", "reason": reason}),
+                serde_json::json!({"method": "ellipsoid", "status": "not_found", "reason": reason.to_string()}),
                 format!("ellipsoid: none found (this is not a proof that none exists):\n{reason}"),
                 None,
             ),

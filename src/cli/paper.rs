@@ -345,7 +345,7 @@ fn ellipsoid_text(o: &Option<slipcert::certificate::ellipsoid::EllipsoidOutcome>
     use slipcert::certificate::ellipsoid::EllipsoidOutcome as E;
     match o {
         None => "—".to_string(),
-        Some(E::NotFound { reason }) if reason.contains("FAILED: the heading extent") => {
+        Some(E::NotFound { reason }) if reason.heading_extent_exceeded() => {
             "none: no self-consistent domain below |e3| < π".to_string()
         }
         Some(E::Certified(c)) => {
