@@ -125,26 +125,13 @@ pub fn straight_line(
     sigma: f64,
 ) -> Result<Equilibrium, EquilibriumError> {
     if !v_ref.is_finite() {
-        return Err(ModelError::NotFinite {
-            name: "v_ref",
-            value: v_ref,
-        }
-        .into());
+        return Err(ModelError::not_finite("v_ref", v_ref).into());
     }
     if v_ref <= 0.0 {
-        return Err(ModelError::OutOfRange {
-            name: "v_ref",
-            value: v_ref,
-            rule: "v_ref > 0",
-        }
-        .into());
+        return Err(ModelError::new("v_ref", v_ref, "v_ref > 0").into());
     }
     if !sigma.is_finite() {
-        return Err(ModelError::NotFinite {
-            name: "sigma",
-            value: sigma,
-        }
-        .into());
+        return Err(ModelError::not_finite("sigma", sigma).into());
     }
     let (k1, k2, k3) = (gains.k1(), gains.k2(), gains.k3());
     let e1_of = |e3: f64| v_ref * (e3.cos() - 1.0) / k1;

@@ -141,19 +141,10 @@ pub fn largest_m_sigma(
     cfg: &crate::certificate::Lemma1Config,
     hi: f64,
     rel_tol: f64,
-) -> Result<Frontier, crate::certificate::lemma1::Lemma1Error> {
+) -> Result<Frontier, crate::certificate::CertificateError> {
     use crate::certificate::Lemma1Outcome;
     bisect(0.0, hi, rel_tol, |ms| {
-        let b = pbox.with_m_sigma(ms).map_err(|e| {
-            crate::certificate::lemma1::Lemma1Error::OutOfRange {
-                name: "m_sigma",
-                value: ms,
-                rule: match e {
-                    crate::model::ModelError::NotFinite { .. } => "finite",
-                    crate::model::ModelError::OutOfRange { rule, .. } => rule,
-                },
-            }
-        })?;
+        let b = pbox.with_m_sigma(ms)?;
         Ok(match crate::certificate::certify(gains, &b, cfg)? {
             Lemma1Outcome::Certified(_) => Probe::Certified,
             Lemma1Outcome::NoCertificate(_) => Probe::Refuted,
@@ -171,16 +162,10 @@ pub fn largest_m_sigma_ellipsoid(
     cfg: &crate::certificate::ellipsoid::EllipsoidConfig,
     hi: f64,
     rel_tol: f64,
-) -> Result<Frontier, crate::certificate::lemma1::Lemma1Error> {
+) -> Result<Frontier, crate::certificate::CertificateError> {
     use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidOutcome};
     bisect(hi * 1e-3, hi, rel_tol, |ms| {
-        let b = pbox.with_m_sigma(ms).map_err(|_| {
-            crate::certificate::lemma1::Lemma1Error::OutOfRange {
-                name: "m_sigma",
-                value: ms,
-                rule: "m_sigma >= 0 and finite",
-            }
-        })?;
+        let b = pbox.with_m_sigma(ms)?;
         Ok(match certify_ellipsoid(gains, &b, cfg)? {
             EllipsoidOutcome::Certified(_) => Probe::Certified,
             EllipsoidOutcome::NotFound { .. } => Probe::NotFound,

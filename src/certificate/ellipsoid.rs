@@ -519,15 +519,15 @@ pub fn certify_ellipsoid(
     gains: &crate::model::Gains,
     pbox: &crate::model::ParamBox,
     cfg: &EllipsoidConfig,
-) -> Result<EllipsoidOutcome, super::lemma1::Lemma1Error> {
+) -> Result<EllipsoidOutcome, super::error::CertificateError> {
     use super::file::{Domain, SolverInfo};
     if pbox.delta() <= 0.0 {
-        return Err(super::lemma1::Lemma1Error::OutOfRange {
-            name: "m_sigma",
-            value: pbox.m_sigma(),
-            rule:
-                "m_v·m_sigma > 0 for the ellipsoid method (without slip the error converges to 0)",
-        });
+        return Err(crate::model::InvalidValue::new(
+            "m_sigma",
+            pbox.m_sigma(),
+            "m_v·m_sigma > 0 for the ellipsoid method (without slip the error converges to 0)",
+        )
+        .into());
     }
     if cfg.embedding == crate::embedding::Embedding::E1 {
         return super::nonlinear::certify_e1_ellipsoid(gains, pbox, cfg);

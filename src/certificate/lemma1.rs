@@ -19,11 +19,12 @@
 //!    checked by the exact verifier before it is returned; the margin grows until it passes.
 
 use nalgebra::{DMatrix, Matrix3};
-use thiserror::Error;
 
 use crate::embedding::{e0_vertices, Embedding};
 use crate::lmi::{LmiError, LmiProblem, MatExpr, SdpOutcome, SdpSolver, SdpStatus, SymVar};
-use crate::model::{Gains, ParamBox};
+use crate::model::{Gains, InvalidValue, ParamBox};
+
+use super::error::CertificateError;
 
 use super::file::{
     rows, Certificate, Claims, Domain, InfeasibilityClaims, Lemma1Claims, Margins, RayInfo,
@@ -66,27 +67,6 @@ impl Default for Lemma1Config {
             factorization: crate::embedding::e1::Factorization::Bilinear,
         }
     }
-}
-
-/// An input that violates a documented rule of the search.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum Lemma1Error {
-    /// A setting out of range.
-    #[error("{name} = {value} violates the rule {rule}")]
-    OutOfRange {
-        /// Name of the setting.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-        /// The rule.
-        rule: &'static str,
-    },
-    /// The LMI layer rejected the problem (non-finite data, for example).
-    #[error(transparent)]
-    Lmi(#[from] LmiError),
-    /// The E1 domain breaks a rule (e.g. a heading extent of π or more).
-    #[error("domain: {0}")]
-    Domain(String),
 }
 
 /// Evidence that no common quadratic Lyapunov function exists: Clarabel's certificate of
@@ -246,7 +226,7 @@ pub fn vertex_model(
     gains: &Gains,
     pbox: &ParamBox,
     cfg: &Lemma1Config,
-) -> Result<VertexModel, Lemma1Error> {
+) -> Result<VertexModel, CertificateError> {
     match cfg.embedding {
         Embedding::E0 => Ok(VertexModel {
             vertices: e0_vertices(gains, pbox),
@@ -258,8 +238,7 @@ pub fn vertex_model(
             use crate::embedding::e1::{e1_intervals, e1_vertices, E1Domain};
             let b = cfg.e1_box.unwrap_or([cfg.domain; 3]);
             let f = cfg.factorization;
-            let iv = e1_intervals(gains, pbox, &E1Domain::Box(b), f)
-                .map_err(|e| Lemma1Error::Domain(e.to_string()))?;
+            let iv = e1_intervals(gains, pbox, &E1Domain::Box(b), f)?;
             Ok(VertexModel {
                 vertices: e1_vertices(gains, &iv, f),
                 domain: Domain::Box(b),
@@ -458,28 +437,16 @@ pub fn certify(
     gains: &Gains,
     pbox: &ParamBox,
     cfg: &Lemma1Config,
-) -> Result<Lemma1Outcome, Lemma1Error> {
+) -> Result<Lemma1Outcome, CertificateError> {
     if !(cfg.domain.is_finite() && cfg.domain > 0.0) {
-        return Err(Lemma1Error::OutOfRange {
-            name: "domain",
-            value: cfg.domain,
-            rule: "domain > 0 and finite",
-        });
+        return Err(InvalidValue::new("domain", cfg.domain, "domain > 0 and finite").into());
     }
     if !(cfg.beta > 0.0 && cfg.beta < 1.0) {
-        return Err(Lemma1Error::OutOfRange {
-            name: "beta",
-            value: cfg.beta,
-            rule: "0 < beta < 1",
-        });
+        return Err(InvalidValue::new("beta", cfg.beta, "0 < beta < 1").into());
     }
     if let Some(b) = cfg.e1_box {
         if let Some(x) = b.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
-            return Err(Lemma1Error::OutOfRange {
-                name: "domain",
-                value: *x,
-                rule: "every d_i > 0 and finite",
-            });
+            return Err(InvalidValue::new("domain", *x, "every d_i > 0 and finite").into());
         }
     }
     let vm = vertex_model(gains, pbox, cfg)?;

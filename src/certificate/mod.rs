@@ -11,12 +11,14 @@
 //!   (its arithmetic is [`crate::exact`]).
 
 pub mod ellipsoid;
+pub mod error;
 pub mod file;
 pub mod golden;
 pub mod lemma1;
 pub mod nonlinear;
 pub mod verify;
 
+pub use error::CertificateError;
 pub use file::Certificate;
 pub use lemma1::{certify, Lemma1Config, Lemma1Outcome};
 pub use verify::{verify_certificate, VerifyReport};

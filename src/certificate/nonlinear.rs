@@ -25,8 +25,9 @@ use crate::embedding::e0_vertices;
 use crate::embedding::e1::{
     e1_intervals, e1_vertices, E1Domain, E1Error, E1Intervals, Factorization,
 };
-use crate::lmi::LmiError;
-use crate::model::{Gains, ParamBox};
+use crate::model::{Gains, InvalidValue, ParamBox};
+
+use super::error::CertificateError;
 
 /// Relative room between the ellipsoid's extents and its box, so that the export back-off
 /// (which grows `E` by at most `1e-5` relative) keeps `E` strictly inside `D`.
@@ -177,36 +178,14 @@ pub struct E1Search {
     pub solve_time_s: f64,
 }
 
-/// Errors of the nonlinear searches: bad input, never an outcome.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum NonlinearError {
-    /// The LMI layer rejected the problem.
-    #[error(transparent)]
-    Lmi(#[from] LmiError),
-    /// A setting out of range.
-    #[error("{name} = {value} violates the rule {rule}")]
-    OutOfRange {
-        /// Setting.
-        name: &'static str,
-        /// Value.
-        value: f64,
-        /// Rule.
-        rule: &'static str,
-    },
-}
-
 /// Runs the domain iteration of the module docs.
 pub fn e1_ellipsoid(
     gains: &Gains,
     pbox: &ParamBox,
     cfg: &E1EllipsoidConfig,
-) -> Result<E1Search, NonlinearError> {
+) -> Result<E1Search, CertificateError> {
     if !(cfg.domain_level.is_finite() && cfg.domain_level > 1.0) {
-        return Err(NonlinearError::OutOfRange {
-            name: "domain_level",
-            value: cfg.domain_level,
-            rule: "domain_level > 1",
-        });
+        return Err(InvalidValue::new("domain_level", cfg.domain_level, "domain_level > 1").into());
     }
     let w_bar = crate::exact::w_bar_up(pbox.m_v(), pbox.m_sigma());
     let mut out = E1Search {
@@ -358,7 +337,7 @@ fn box_step(
     alpha_range: Option<(f64, f64)>,
     k: usize,
     out: &mut E1Search,
-) -> Result<Option<E1Ellipsoid>, NonlinearError> {
+) -> Result<Option<E1Ellipsoid>, CertificateError> {
     let domain = E1Domain::Box(d);
     let iv = match e1_intervals(gains, pbox, &domain, cfg.factorization) {
         Ok(iv) => iv,
@@ -417,7 +396,7 @@ pub fn certify_e1_ellipsoid(
     gains: &Gains,
     pbox: &ParamBox,
     cfg: &super::ellipsoid::EllipsoidConfig,
-) -> Result<super::ellipsoid::EllipsoidOutcome, super::lemma1::Lemma1Error> {
+) -> Result<super::ellipsoid::EllipsoidOutcome, CertificateError> {
     use super::ellipsoid::{export, EllipsoidOutcome, Exported};
     use super::file::{Domain, E1Model, SolverInfo};
     let e1cfg = E1EllipsoidConfig {
@@ -426,8 +405,7 @@ pub fn certify_e1_ellipsoid(
         factorization: cfg.factorization,
         ..E1EllipsoidConfig::default()
     };
-    let res = e1_ellipsoid(gains, pbox, &e1cfg)
-        .map_err(|e| super::lemma1::Lemma1Error::Domain(e.to_string()))?;
+    let res = e1_ellipsoid(gains, pbox, &e1cfg)?;
     let Some(best) = &res.best else {
         return Ok(EllipsoidOutcome::NotFound {
             reason: super::ellipsoid::NotFound::DomainIteration(res.steps),
@@ -466,11 +444,11 @@ pub fn lemma1_e1_best_radius(
     pbox: &ParamBox,
     cfg: &super::Lemma1Config,
     steps: usize,
-) -> Result<(super::Lemma1Outcome, Option<f64>), super::lemma1::Lemma1Error> {
+) -> Result<(super::Lemma1Outcome, Option<f64>), CertificateError> {
     use super::Lemma1Outcome;
     let mut best: Option<(f64, f64, Lemma1Outcome)> = None;
     let mut last = None;
-    let mut eval = |log_d: f64| -> Result<f64, super::lemma1::Lemma1Error> {
+    let mut eval = |log_d: f64| -> Result<f64, CertificateError> {
         let d = log_d.exp();
         let c = super::Lemma1Config {
             embedding: crate::embedding::Embedding::E1,

@@ -48,7 +48,7 @@ use super::file::{
 use crate::embedding::e1::{check_intervals_exact, e1_vertices, e1_vertices_exact, E1Domain};
 use crate::embedding::{box_corners, e0_vertex, e0_vertices, Embedding};
 use crate::exact::{self, QMat, Q};
-use crate::model::{Gains, ParamBox};
+use crate::model::{Gains, InvalidValue, ParamBox};
 
 /// One checked claim.
 #[derive(Debug, Clone, PartialEq)]
@@ -99,13 +99,16 @@ impl VerifyReport {
 /// asked). The CLI maps this to exit code 2.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum VerifyError {
-    /// An input value breaks a rule of the model.
+    /// An input value breaks its rule (gains, box, a non-finite number).
+    #[error("invalid certificate input: {0}")]
+    Invalid(#[from] InvalidValue),
+    /// The inputs do not fit together (e.g. an E1 certificate without its model).
     #[error("invalid certificate input: {0}")]
     Input(String),
 }
 
-fn qf(x: f64, name: &str) -> Result<Q, VerifyError> {
-    exact::q(x).map_err(|_| VerifyError::Input(format!("{name} = {x} is not a finite number")))
+fn qf(x: f64, name: &'static str) -> Result<Q, VerifyError> {
+    exact::q(x).map_err(|_| InvalidValue::not_finite(name, x).into())
 }
 
 /// Checks a certificate. `Err` only for malformed inputs; failed claims are in the report.
@@ -113,10 +116,9 @@ pub fn verify_certificate(cert: &Certificate) -> Result<VerifyReport, VerifyErro
     // the controller and the embedding are enums: an unknown one is a format error
     let embedding = cert.embedding;
     let g = cert.gains;
-    let gains = Gains::new(g.k1, g.k2, g.k3).map_err(|e| VerifyError::Input(e.to_string()))?;
+    let gains = Gains::new(g.k1, g.k2, g.k3)?;
     let b = cert.param_box;
-    let pbox = ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma)
-        .map_err(|e| VerifyError::Input(e.to_string()))?;
+    let pbox = ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma)?;
     let mut report = VerifyReport::default();
     report.push(
         format!("validity label of embedding {}", embedding.name()),
@@ -814,7 +816,10 @@ mod tests {
     fn malformed_inputs_are_errors_not_failures() {
         let mut c = cert();
         c.gains.k2 = -1.0;
-        assert!(matches!(verify_certificate(&c), Err(VerifyError::Input(_))));
+        assert!(matches!(
+            verify_certificate(&c),
+            Err(VerifyError::Invalid(InvalidValue { name: "k2", .. }))
+        ));
         let text = cert().to_json().replace("\"e0\"", "\"e7\"");
         assert!(matches!(
             Certificate::from_json(&text),

@@ -67,7 +67,7 @@ use num_traits::{One, Signed, Zero};
 use thiserror::Error;
 
 use crate::exact::{self, to_f64_down, to_f64_up, ExactError, QMat, Q};
-use crate::model::{Gains, ParamBox};
+use crate::model::{Gains, InvalidValue, ParamBox};
 
 #[cfg(test)]
 mod tests;
@@ -108,11 +108,7 @@ impl E1Domain {
     pub fn euclidean_ball(d: f64) -> Result<Self, E1Error> {
         let q = qf("d", d)?;
         if d < 0.0 {
-            return Err(E1Error::OutOfRange {
-                name: "d",
-                value: d,
-                rule: "d >= 0",
-            });
+            return Err(InvalidValue::new("d", d, "d >= 0").into());
         }
         Ok(E1Domain::Ellipsoid {
             p: Matrix3::identity(),
@@ -147,24 +143,9 @@ impl E1Domain {
 /// A domain or input that violates a documented rule of E1.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum E1Error {
-    /// A number that must be finite is NaN or infinite.
-    #[error("{name} = {value} is not a finite number")]
-    NotFinite {
-        /// Name of the value.
-        name: &'static str,
-        /// The value.
-        value: f64,
-    },
-    /// A value out of its admissible range.
-    #[error("{name} = {value} violates the rule {rule}")]
-    OutOfRange {
-        /// Name of the value.
-        name: &'static str,
-        /// The value.
-        value: f64,
-        /// The rule, e.g. `d_i >= 0`.
-        rule: &'static str,
-    },
+    /// A value that breaks a rule (not finite, or out of its range, e.g. `d_i >= 0`).
+    #[error(transparent)]
+    Invalid(#[from] InvalidValue),
     /// The ellipsoid matrix is not exactly symmetric.
     #[error("ellipsoid matrix P is not symmetric at ({row}, {col})")]
     NotSymmetric {
@@ -198,7 +179,7 @@ pub enum E1Error {
 }
 
 fn qf(name: &'static str, x: f64) -> Result<Q, E1Error> {
-    exact::q(x).map_err(|_| E1Error::NotFinite { name, value: x })
+    exact::q(x).map_err(|_| InvalidValue::not_finite(name, x).into())
 }
 
 /// The domain in exact rationals, validated.
@@ -216,11 +197,7 @@ impl QDomain {
                 for i in 0..3 {
                     out[i] = qf(NAMES[i], d[i])?;
                     if d[i] < 0.0 {
-                        return Err(E1Error::OutOfRange {
-                            name: NAMES[i],
-                            value: d[i],
-                            rule: "d_i >= 0",
-                        });
+                        return Err(InvalidValue::new(NAMES[i], d[i], "d_i >= 0").into());
                     }
                 }
                 QDomain::Box(out)
@@ -228,11 +205,7 @@ impl QDomain {
             E1Domain::Ellipsoid { p, gamma } => {
                 let g = qf("gamma", *gamma)?;
                 if !g.is_positive() {
-                    return Err(E1Error::OutOfRange {
-                        name: "gamma",
-                        value: *gamma,
-                        rule: "gamma > 0",
-                    });
+                    return Err(InvalidValue::new("gamma", *gamma, "gamma > 0").into());
                 }
                 let mut entries = Vec::with_capacity(9);
                 for i in 0..3 {
@@ -617,7 +590,7 @@ pub fn e1_vertices(gains: &Gains, iv: &E1Intervals, f: Factorization) -> Vec<Mat
 /// the rational it denotes (same order as [`e1_vertices`]).
 ///
 /// # Errors
-/// [`E1Error::NotFinite`] when a used interval end is not finite.
+/// [`E1Error::Invalid`] when a used interval end is not finite.
 pub fn e1_vertices_exact(
     gains: &Gains,
     iv: &E1Intervals,

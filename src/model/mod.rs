@@ -8,34 +8,54 @@
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 
-/// A value that violates a documented rule of the model.
+/// A value that violates a documented rule: the one shape of "bad input" in every layer
+/// (model, embedding, certificate searches). `rule` is the rule it breaks, e.g. `k1 > 0`, or
+/// [`InvalidValue::FINITE`] for a NaN or infinite number.
 #[derive(Debug, Clone, PartialEq, Error)]
-pub enum ModelError {
-    /// A number that must be finite is NaN or infinite.
-    #[error("{name} = {value} is not a finite number")]
-    NotFinite {
-        /// Name of the offending parameter.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-    },
-    /// A parameter outside its admissible range.
-    #[error("{name} = {value} violates the rule {rule}")]
-    OutOfRange {
-        /// Name of the offending parameter.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-        /// The rule it must satisfy, e.g. `k1 > 0`.
-        rule: &'static str,
-    },
+#[error("{}", self.message())]
+pub struct InvalidValue {
+    /// Name of the offending value.
+    pub name: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// The rule it must satisfy.
+    pub rule: &'static str,
 }
+
+impl InvalidValue {
+    /// The rule of numbers that must be finite.
+    pub const FINITE: &'static str = "finite";
+
+    /// `name = value` breaks `rule`.
+    pub fn new(name: &'static str, value: f64, rule: &'static str) -> Self {
+        InvalidValue { name, value, rule }
+    }
+
+    /// `name = value` is NaN or infinite.
+    pub fn not_finite(name: &'static str, value: f64) -> Self {
+        InvalidValue::new(name, value, Self::FINITE)
+    }
+
+    fn message(&self) -> String {
+        if self.rule == Self::FINITE {
+            format!("{} = {} is not a finite number", self.name, self.value)
+        } else {
+            format!(
+                "{} = {} violates the rule {}",
+                self.name, self.value, self.rule
+            )
+        }
+    }
+}
+
+/// The model layer's error: an [`InvalidValue`].
+pub type ModelError = InvalidValue;
 
 fn finite(name: &'static str, value: f64) -> Result<f64, ModelError> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(ModelError::NotFinite { name, value })
+        Err(InvalidValue::not_finite(name, value))
     }
 }
 
@@ -44,7 +64,7 @@ fn positive(name: &'static str, value: f64, rule: &'static str) -> Result<f64, M
     if value > 0.0 {
         Ok(value)
     } else {
-        Err(ModelError::OutOfRange { name, value, rule })
+        Err(InvalidValue::new(name, value, rule))
     }
 }
 
@@ -122,11 +142,7 @@ impl ParamBox {
         positive("mu", mu, "0 < mu <= m_v")?;
         finite("m_v", m_v)?;
         if m_v < mu {
-            return Err(ModelError::OutOfRange {
-                name: "m_v",
-                value: m_v,
-                rule: "0 < mu <= m_v",
-            });
+            return Err(InvalidValue::new("m_v", m_v, "0 < mu <= m_v"));
         }
         for (name, v, rule) in [
             ("m_omega", m_omega, "m_omega >= 0"),
@@ -134,11 +150,7 @@ impl ParamBox {
         ] {
             finite(name, v)?;
             if v < 0.0 {
-                return Err(ModelError::OutOfRange {
-                    name,
-                    value: v,
-                    rule,
-                });
+                return Err(InvalidValue::new(name, v, rule));
             }
         }
         Ok(ParamBox {
