@@ -10,9 +10,9 @@
 use std::time::Instant;
 
 use nalgebra::DMatrix;
-use slipcert::certificate::lemma1::{certify, vertices, KappaSdp, Lemma1Config, Lemma1Outcome};
+use slipcert::certificate::lemma1::{certify, KappaSdp, Lemma1Config, Lemma1Outcome};
 use slipcert::certificate::verify_certificate;
-use slipcert::embedding::Embedding;
+use slipcert::embedding::{Embedding, VertexModel};
 use slipcert::model::{Gains, ParamBox};
 
 fn stats(mut v: Vec<f64>) -> (f64, f64) {
@@ -37,7 +37,10 @@ fn main() {
         record_time: false,
         ..Lemma1Config::default()
     };
-    let verts: Vec<DMatrix<f64>> = vertices(Embedding::E0, &gains, &pbox)
+    let verts: Vec<DMatrix<f64>> = VertexModel::E0
+        .build(&gains, &pbox)
+        .unwrap()
+        .vertices
         .iter()
         .map(|a| DMatrix::from_fn(3, 3, |i, j| a[(i, j)]))
         .collect();

@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 use slipcert::analysis::falsify::{falsify, FalsifyConfig};
-use slipcert::certificate::file::CertificateFile;
+use slipcert::certificate::format::CertificateFile;
 use slipcert::model::Gains;
 
 fn main() {

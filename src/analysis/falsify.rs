@@ -64,7 +64,7 @@ use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 use thiserror::Error;
 
-use crate::certificate::file::{Basin, Guarantee};
+use crate::certificate::{Basin, Guarantee};
 use crate::model::{linearization, Gains, ModelError, ParamBox, Theta};
 use crate::ode::{Dop853, OdeError, Options, Stats};
 use crate::sim::slip::splitmix64;

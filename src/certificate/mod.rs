@@ -1,24 +1,27 @@
 //! Certificates: how they are found, what they claim, how they are written and how they
-//! are checked exactly.
+//! are checked exactly. Cut by method; no file imports a sibling that imports it back.
 //!
-//! * [`lemma1`] — the Lemma 1 search (existence SDP, κ search, back-off, self-check);
-//! * [`ellipsoid`] — invariant attracting ellipsoids (α search, back-off, self-check);
-//! * [`nonlinear`] — the E1 searches: self-consistent domains for ellipsoids, Lemma 1's best
-//!   radius;
-//! * [`golden`] — the golden-section search they share;
-//! * [`file`](mod@file) — the JSON format (`slipcert-certificate/2`, reads `/1`);
-//! * [`verify`] — the exact re-check used by `slipcert verify` and by every export
-//!   (its arithmetic is [`crate::exact`]).
+//! * [`lemma1`] — Lemma 1 (existence SDP, κ search, back-off, the E1 best radius) and the
+//!   exactly checked proof that no Lemma 1 certificate exists;
+//! * [`ellipsoid`] — invariant attracting ellipsoids (α search, the E1 domain iteration,
+//!   back-off);
+//! * [`format`] — the JSON format (`slipcert-certificate/2`, reads `/1`);
+//! * [`verify`] — the exact re-check used by `slipcert verify` and by every export (its
+//!   arithmetic is [`crate::exact`]);
+//! * [`guarantee`] — the f64 view of what a certificate promises;
+//! * [`error`] — the layer's error type;
+//! * `golden` — the golden-section search the κ, α and radius searches share.
 
 pub mod ellipsoid;
 pub mod error;
-pub mod file;
-pub mod golden;
+pub mod format;
+pub(crate) mod golden;
+pub mod guarantee;
 pub mod lemma1;
-pub mod nonlinear;
 pub mod verify;
 
 pub use error::CertificateError;
-pub use file::Certificate;
-pub use lemma1::{certify, Lemma1Config, Lemma1Outcome};
+pub use format::Certificate;
+pub use guarantee::{Basin, Guarantee};
+pub use lemma1::{certify, Lemma1Config, Lemma1Domain, Lemma1Outcome};
 pub use verify::{verify_certificate, VerifyReport};

@@ -42,7 +42,7 @@
 
 use thiserror::Error;
 
-use super::file::{
+use super::format::{
     Certificate, Claims, Domain, E1Model, EllipsoidClaims, InfeasibilityClaims, Lemma1Claims, Level,
 };
 use crate::embedding::e1::{check_intervals_exact, e1_vertices, e1_vertices_exact, E1Domain};
@@ -202,7 +202,7 @@ fn model_vertices(
             "an E1 certificate needs its model (factorization and intervals)".into(),
         )),
         (Embedding::E1, Some(m)) => {
-            let (f, iv) = m.parse().map_err(VerifyError::Input)?;
+            let (f, iv) = m.parse().map_err(|e| VerifyError::Input(e.to_string()))?;
             let dom = match domain {
                 Domain::Box(d) => E1Domain::Box(*d),
                 other => {
@@ -823,11 +823,11 @@ mod tests {
         let text = cert().to_json().replace("\"e0\"", "\"e7\"");
         assert!(matches!(
             Certificate::from_json(&text),
-            Err(super::super::file::FormatError::Json(m)) if m.contains("e7")
+            Err(super::super::format::FormatError::Json(m)) if m.contains("e7")
         ));
         assert!(matches!(
             Certificate::from_json("{\"schema\": \"slipcert-certificate/9\"}"),
-            Err(super::super::file::FormatError::Schema(_))
+            Err(super::super::format::FormatError::Schema(_))
         ));
         assert!(Certificate::from_json("not json").is_err());
     }

@@ -9,8 +9,10 @@ use clap::Args;
 use slipcert::certificate::ellipsoid::{
     certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome, Objective,
 };
-use slipcert::certificate::file::CertificateFile;
-use slipcert::certificate::lemma1::{certify, Infeasibility, Lemma1Config, Lemma1Outcome};
+use slipcert::certificate::format::CertificateFile;
+use slipcert::certificate::lemma1::{
+    certify, Infeasibility, Lemma1Config, Lemma1Domain, Lemma1Outcome,
+};
 use slipcert::certificate::Certificate;
 use slipcert::model::{Gains, ParamBox};
 
@@ -194,25 +196,23 @@ impl ModelArgs {
         Ok((gains, pbox))
     }
 
-    /// The Lemma 1 settings (domain and β; validated by the search). `None` for the domain
-    /// means "search it" (E1 only).
+    /// The Lemma 1 settings (domain and β; validated by the search). No `--domain` on E1
+    /// means "search the radius" ([`Lemma1Domain::BestRadius`]).
     pub fn config(&self) -> anyhow::Result<Lemma1Config> {
         let embedding = self.embedding.embedding();
-        let (domain, e1_box) = match (self.embedding, self.domain) {
-            (EmbeddingArg::E0, None) => (1.0, None),
-            (EmbeddingArg::E0, Some(DomainArg::Radius(d))) => (d, None),
+        let domain = match (self.embedding, self.domain) {
+            (EmbeddingArg::E0, None) => Lemma1Domain::Ball(1.0),
+            (_, Some(DomainArg::Radius(d))) => Lemma1Domain::Ball(d),
             (EmbeddingArg::E0, Some(DomainArg::Box(_))) => {
                 anyhow::bail!("--domain d1,d2,d3 needs --embedding e1 (E0 Lemma 1 takes a radius)")
             }
-            (EmbeddingArg::E1, None) => (f64::NAN, None),
-            (EmbeddingArg::E1, Some(DomainArg::Radius(d))) => (d, None),
-            (EmbeddingArg::E1, Some(DomainArg::Box(b))) => (b[0].min(b[1]).min(b[2]), Some(b)),
+            (EmbeddingArg::E1, None) => Lemma1Domain::BestRadius,
+            (EmbeddingArg::E1, Some(DomainArg::Box(b))) => Lemma1Domain::Box(b),
         };
         Ok(Lemma1Config {
             embedding,
             domain,
             beta: self.beta,
-            e1_box,
             factorization: self.factorization.factorization(),
             ..Lemma1Config::default()
         })
@@ -237,9 +237,13 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
             record_time: !args.reproducible,
             ..args.model.config()?
         };
-        let outcome = if cfg.domain.is_nan() {
-            let (o, d) =
-                slipcert::certificate::nonlinear::lemma1_e1_best_radius(&gains, &pbox, &cfg, 16)?;
+        let outcome = if cfg.domain == Lemma1Domain::BestRadius {
+            let (o, d) = slipcert::certificate::lemma1::best_radius(
+                &gains,
+                &pbox,
+                &cfg,
+                slipcert::certificate::lemma1::BEST_RADIUS_STEPS,
+            )?;
             if let Some(d) = d {
                 if !args.json {
                     eprintln!("note: Lemma 1 on E1: radius d = {d:.4e} maximizes ρ(d)·d (golden section over [1e-3, 3])");
@@ -330,7 +334,7 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
                     })
                     .collect();
                 let v = serde_json::json!({
-                    "schema": slipcert::certificate::file::SCHEMA,
+                    "schema": slipcert::certificate::format::SCHEMA,
                     "certificates": file.certificates,
                     "not_found": missing,
                 });
@@ -432,10 +436,10 @@ pub fn print_ellipsoid(cert: &Certificate) {
         c.component_bounds[0], c.component_bounds[1], c.component_bounds[2]
     );
     match c.basin_gamma {
-        slipcert::certificate::file::Level::Value(g) => {
+        slipcert::certificate::format::Level::Value(g) => {
             println!("basin of attraction eᵀPe ≤ {g:.6e}")
         }
-        slipcert::certificate::file::Level::Unbounded(_) => {
+        slipcert::certificate::format::Level::Unbounded(_) => {
             println!("basin of attraction: all e (for the linearization)")
         }
     }
@@ -504,8 +508,8 @@ pub fn read_certificates(path: &std::path::Path) -> anyhow::Result<CertificateFi
 }
 
 /// Human description of a domain.
-pub fn domain_text(d: &slipcert::certificate::file::Domain) -> String {
-    use slipcert::certificate::file::Domain;
+pub fn domain_text(d: &slipcert::certificate::format::Domain) -> String {
+    use slipcert::certificate::format::Domain;
     match d {
         Domain::Ball(r) => format!("‖e‖ < d = {r}"),
         Domain::Box([a, b, c]) => format!("|e1| ≤ {a}, |e2| ≤ {b}, |e3| ≤ {c}"),

@@ -26,7 +26,7 @@ use serde_json::{json, Value};
 use slipcert::analysis::falsify::{
     falsify, Claim, Excursion, FalsifyConfig, FalsifyReport, Found, ReferencePlan, Verdict,
 };
-use slipcert::certificate::file::{Basin, Certificate, Guarantee};
+use slipcert::certificate::{Basin, Certificate, Guarantee};
 use slipcert::model::Gains;
 
 /// Arguments of `slipcert falsify`.

@@ -53,7 +53,7 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
                 record_time: false,
                 ..args.model.config()?
             };
-            if cfg.domain.is_nan() {
+            if cfg.domain == slipcert::certificate::Lemma1Domain::BestRadius {
                 anyhow::bail!("frontier --method lemma1 --embedding e1 needs --domain");
             }
             largest_m_sigma(&gains, &pbox, &cfg, hi, args.tol)?

@@ -173,6 +173,9 @@ pub enum E1Error {
         /// The parameter.
         name: &'static str,
     },
+    /// A certificate's E1 record is malformed (a missing, extra or inverted interval).
+    #[error("{0}")]
+    MalformedRecord(String),
     /// An exact computation rejected its input.
     #[error(transparent)]
     Exact(#[from] ExactError),
@@ -611,6 +614,62 @@ pub fn e1_vertices_exact(
             QMat::from_fn(3, 3, |i, j| a[i][j].clone())
         })
         .collect())
+}
+
+/// The E1 model a certificate was built on: the factorization and the sound parameter
+/// intervals over the certificate's domain (each re-derived exactly by `verify`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct E1Model {
+    /// `"bilinear"`, `"standard"`, `"moved-k3"` or `"moved-k3-skew"`.
+    pub factorization: Factorization,
+    /// `[lo, hi]` per parameter the factorization uses (`v`, `omega`, `sigma`, `s`, `c`, …).
+    pub intervals: std::collections::BTreeMap<String, [f64; 2]>,
+}
+
+impl E1Model {
+    /// The model of a factorization and its intervals (only the used parameters are kept).
+    pub fn new(f: Factorization, iv: &E1Intervals) -> Self {
+        E1Model {
+            factorization: f,
+            intervals: f
+                .params()
+                .iter()
+                .map(|p| (p.name().to_string(), *iv.get(*p)))
+                .collect(),
+        }
+    }
+
+    /// The factorization and intervals, or why they are malformed
+    /// ([`E1Error::MalformedRecord`]).
+    pub fn parse(&self) -> Result<(Factorization, E1Intervals), E1Error> {
+        use E1Intervals;
+        let f = self.factorization;
+        let mut iv = E1Intervals::default();
+        for p in f.params() {
+            let v = self.intervals.get(p.name()).ok_or_else(|| {
+                E1Error::MalformedRecord(format!("missing interval \"{}\"", p.name()))
+            })?;
+            if !(v[0].is_finite() && v[1].is_finite() && v[0] <= v[1]) {
+                return Err(E1Error::MalformedRecord(format!(
+                    "interval \"{}\" = {v:?} violates lo <= hi, finite",
+                    p.name()
+                )));
+            }
+            *iv.get_mut(*p) = *v;
+        }
+        if let Some(k) = self
+            .intervals
+            .keys()
+            .find(|k| !f.params().iter().any(|p| p.name() == k.as_str()))
+        {
+            return Err(E1Error::MalformedRecord(format!(
+                "interval \"{k}\" is not a parameter of factorization {}",
+                f.name()
+            )));
+        }
+        Ok((f, iv))
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -115,6 +115,68 @@ impl std::fmt::Display for Validity {
     }
 }
 
+/// The polytopic model a certificate is built on: the embedding and, for E1, the box domain
+/// `|e_i| ≤ d_i` and the factorization. [`VertexModel::build`] yields its vertices and the
+/// record a certificate stores about it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum VertexModel {
+    /// The linearization at `e = 0` (no domain).
+    E0,
+    /// The exact factorization on a box domain.
+    E1 {
+        /// Half-widths `d_i` of the box `|e_i| ≤ d_i`.
+        domain: [f64; 3],
+        /// How `f` is written as `Ã(θ, e) e`.
+        factorization: e1::Factorization,
+    },
+}
+
+/// The vertices of a [`VertexModel`] for a box Θ, and what a certificate records.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelVertices {
+    /// The vertex matrices (E0: distinct corners of Θ; E1: corners of the intervals).
+    pub vertices: Vec<Matrix3<f64>>,
+    /// E1: the sound parameter intervals over the domain.
+    pub intervals: Option<e1::E1Intervals>,
+    /// E1: the record a certificate stores (factorization and the intervals it uses).
+    pub record: Option<e1::E1Model>,
+}
+
+impl VertexModel {
+    /// The embedding of this model.
+    pub fn embedding(&self) -> Embedding {
+        match self {
+            VertexModel::E0 => Embedding::E0,
+            VertexModel::E1 { .. } => Embedding::E1,
+        }
+    }
+
+    /// The vertices for gains and box Θ.
+    ///
+    /// # Errors
+    /// E1 only: the domain breaks a rule of [`e1::E1Domain`] (e.g. a heading extent ≥ π).
+    pub fn build(&self, gains: &Gains, pbox: &ParamBox) -> Result<ModelVertices, e1::E1Error> {
+        match *self {
+            VertexModel::E0 => Ok(ModelVertices {
+                vertices: e0_vertices(gains, pbox),
+                intervals: None,
+                record: None,
+            }),
+            VertexModel::E1 {
+                domain,
+                factorization,
+            } => {
+                let iv = e1::e1_intervals(gains, pbox, &e1::E1Domain::Box(domain), factorization)?;
+                Ok(ModelVertices {
+                    vertices: e1::e1_vertices(gains, &iv, factorization),
+                    record: Some(e1::E1Model::new(factorization, &iv)),
+                    intervals: Some(iv),
+                })
+            }
+        }
+    }
+}
+
 /// The E0 vertex `A(θ) = [[−k1, ω, 0], [−k1 σ − ω, 0, v], [0, −k2 v, −k3]]` (row-major),
 /// for any number type.
 pub fn e0_vertex<T: Field>(k1: &T, k2: &T, k3: &T, v: &T, w: &T, s: &T) -> [[T; 3]; 3] {

@@ -1,6 +1,6 @@
 use super::*;
 use crate::analysis::equilibrium::straight_line;
-use crate::certificate::file::CertificateFile;
+use crate::certificate::format::CertificateFile;
 use crate::model::{error_rhs, Theta};
 
 const STRAIGHT_06: &str =

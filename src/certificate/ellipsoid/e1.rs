@@ -1,33 +1,31 @@
-//! Certificates for the nonlinear robot: invariant ellipsoids and Lemma 1 on the E1
-//! embedding, whose vertex inequalities hold on a stated domain `D` of the error.
+//! The E1 domain iteration for invariant ellipsoids (docs/math.md §2, §4).
 //!
-//! # Ellipsoids: domain iteration
+//! An ellipsoid certificate on E1 needs its ellipsoid inside the box `D = {|e_i| ≤ d_i}` its
+//! vertex model is built on, so that trajectories starting in it never leave `D` (where the
+//! vertex inequalities hold). The iteration works on boxes only:
 //!
-//! An ellipsoid certificate on E1 needs its ellipsoid inside the domain it was built on, so
-//! that trajectories starting in it never leave `D` (where the vertex inequalities hold).
-//! The search keeps that *inside the SDP*: with the domain `D_k = {eᵀP_k e ≤ γ_D}` the
-//! ellipsoid SDP gets the extra LMI `P ⪰ (1 + ε) P_k/γ_D`, i.e. `E ⊆ D_k`. Every feasible
-//! step is therefore a self-consistent certificate, and the iteration
-//! `D_{k+1} = {eᵀP_{k+1} e ≤ γ_D}` only shrinks the domain (tighter parameter ranges, a smaller
-//! ellipsoid) — it cannot diverge. It starts from the E0 ellipsoid, scaled, and stops when the
-//! bound improves by less than 1% or after `max_iterations`. The parameter ranges over the
-//! ellipsoidal domain use support functions, far tighter than the bounding box.
+//! 1. *start*: the E0 ellipsoid; its extents (times `domain_level`) are the first box;
+//! 2. *grow*: solve the α search on the box's E1 vertices; if the ellipsoid's extents `c(d)`
+//!    fit in `d` (with [`CONTAINMENT_MARGIN`]) the box is self-consistent, otherwise widen
+//!    `d ← max(d, c(d)·(1 + slack))`. `d ↦ c(d)` is monotone, so from below this increases to
+//!    the least self-consistent box, if any; it gives up when the heading extent would reach
+//!    [`D3_MAX`] (`sin e3/e3` is only bounded away from 0 below π);
+//! 3. *shrink*: the next box is the current ellipsoid's extents × (1 + slack) (smaller ranges,
+//!    a smaller ellipsoid), kept while it is again self-consistent and smaller.
 //!
-//! The certified basin of attraction is the largest level set `{eᵀPe ≤ γ_b}` inside `D`:
-//! `γ_b = γ_D λ_min(P_D^{-1/2} P P_D^{-1/2})` (≥ 1 + ε by construction), backed off.
+//! Every step is recorded ([`E1Step`], with a typed [`StepFailure`]). The certified basin of
+//! attraction is the largest level set `{eᵀPe ≤ γ_b}` inside `D`, formed at export.
 
 use nalgebra::Matrix3;
 
-use super::ellipsoid::{
+use super::search::{
     bound_of, search, search_with, EllipsoidSearch, EllipsoidSolution, Objective, SearchOptions,
 };
-use crate::embedding::e0_vertices;
-use crate::embedding::e1::{
-    e1_intervals, e1_vertices, E1Domain, E1Error, E1Intervals, Factorization,
-};
+use crate::embedding::e1::{E1Error, E1Intervals, E1Model, Factorization};
+use crate::embedding::{e0_vertices, ModelVertices, VertexModel};
 use crate::model::{Gains, InvalidValue, ParamBox};
 
-use super::error::CertificateError;
+use crate::certificate::error::CertificateError;
 
 /// Relative room between the ellipsoid's extents and its box, so that the export back-off
 /// (which grows `E` by at most `1e-5` relative) keeps `E` strictly inside `D`.
@@ -155,10 +153,12 @@ impl E1Step {
 pub struct E1Ellipsoid {
     /// `P`, `α` and the bound (not backed off).
     pub solution: EllipsoidSolution,
-    /// The domain the vertex inequalities hold on (a box for the first step, then ellipsoids).
-    pub domain: E1Domain,
+    /// The box `|e_i| ≤ d_i` the vertex inequalities hold on.
+    pub domain: [f64; 3],
     /// The sound parameter intervals over the domain.
     pub intervals: E1Intervals,
+    /// What the certificate records about the model (factorization and used intervals).
+    pub record: E1Model,
     /// The vertices built from them.
     pub vertices: Vec<Matrix3<f64>>,
 }
@@ -338,16 +338,23 @@ fn box_step(
     k: usize,
     out: &mut E1Search,
 ) -> Result<Option<E1Ellipsoid>, CertificateError> {
-    let domain = E1Domain::Box(d);
-    let iv = match e1_intervals(gains, pbox, &domain, cfg.factorization) {
-        Ok(iv) => iv,
+    let model = VertexModel::E1 {
+        domain: d,
+        factorization: cfg.factorization,
+    };
+    let (verts, iv, record) = match model.build(gains, pbox) {
+        Ok(ModelVertices {
+            vertices,
+            intervals: Some(iv),
+            record: Some(record),
+        }) => (vertices, iv, record),
+        Ok(_) => unreachable!("an E1 model has intervals and a record"),
         Err(e) => {
             out.steps
                 .push(E1Step::failed(k, d, StepFailure::Intervals(e)));
             return Ok(None);
         }
     };
-    let verts = e1_vertices(gains, &iv, cfg.factorization);
     let opts = SearchOptions { alpha_range };
     match search_with(&verts, w_bar, cfg.objective, cfg.alpha_steps, &opts)? {
         EllipsoidSearch::Found(s) => {
@@ -362,8 +369,9 @@ fn box_step(
             });
             Ok(Some(E1Ellipsoid {
                 solution: s,
-                domain,
+                domain: d,
                 intervals: iv,
+                record,
                 vertices: verts,
             }))
         }
@@ -388,96 +396,6 @@ impl E1Search {
         self.iterations += s.iterations;
         self.solve_time_s += s.solve_time_s;
     }
-}
-
-/// An E1 (nonlinear) invariant-ellipsoid certificate: the domain iteration, then export.
-/// `NotFound` carries where the search failed, step by step.
-pub fn certify_e1_ellipsoid(
-    gains: &Gains,
-    pbox: &ParamBox,
-    cfg: &super::ellipsoid::EllipsoidConfig,
-) -> Result<super::ellipsoid::EllipsoidOutcome, CertificateError> {
-    use super::ellipsoid::{export, EllipsoidOutcome, Exported};
-    use super::file::{Domain, E1Model, SolverInfo};
-    let e1cfg = E1EllipsoidConfig {
-        objective: cfg.objective,
-        alpha_steps: cfg.alpha_steps.min(16),
-        factorization: cfg.factorization,
-        ..E1EllipsoidConfig::default()
-    };
-    let res = e1_ellipsoid(gains, pbox, &e1cfg)?;
-    let Some(best) = &res.best else {
-        return Ok(EllipsoidOutcome::NotFound {
-            reason: super::ellipsoid::NotFound::DomainIteration(res.steps),
-        });
-    };
-    let E1Domain::Box(d) = best.domain else {
-        unreachable!("the iteration uses box domains")
-    };
-    let solver = SolverInfo {
-        status: "solved".into(),
-        iterations: res.iterations,
-        solves: res.solves,
-        solve_time_s: cfg.record_time.then_some(res.solve_time_s),
-    };
-    Ok(export(
-        gains,
-        pbox,
-        cfg,
-        &best.vertices,
-        &best.solution,
-        crate::exact::w_bar_up(pbox.m_v(), pbox.m_sigma()),
-        &Exported {
-            domain: Domain::Box(d),
-            model: Some(E1Model::new(e1cfg.factorization, &best.intervals)),
-        },
-        solver,
-    ))
-}
-
-/// Lemma 1 on E1 without a given domain: the radius `d` maximizing `ρ(d)·d` (the admissible
-/// `δ` of the box is `sup_d ρ(d)·d` as β → 1), found by golden section on `log d` over
-/// `[10⁻³, 3]`. Returns the certificate at the best radius found (whose `delta_max` is
-/// `ρ(d) β d`) and that radius, or the outcome at the last probe when none was certified.
-pub fn lemma1_e1_best_radius(
-    gains: &Gains,
-    pbox: &ParamBox,
-    cfg: &super::Lemma1Config,
-    steps: usize,
-) -> Result<(super::Lemma1Outcome, Option<f64>), CertificateError> {
-    use super::Lemma1Outcome;
-    let mut best: Option<(f64, f64, Lemma1Outcome)> = None;
-    let mut last = None;
-    let mut eval = |log_d: f64| -> Result<f64, CertificateError> {
-        let d = log_d.exp();
-        let c = super::Lemma1Config {
-            embedding: crate::embedding::Embedding::E1,
-            domain: d,
-            e1_box: None,
-            ..*cfg
-        };
-        let out = super::certify(gains, pbox, &c)?;
-        let score = match &out {
-            Lemma1Outcome::Certified(cert) => cert.lemma1_claims().map_or(0.0, |l| l.rho * d),
-            _ => 0.0,
-        };
-        if score > 0.0 && best.as_ref().is_none_or(|b| score > b.0) {
-            best = Some((score, d, out));
-        } else {
-            last = Some(out);
-        }
-        Ok(score)
-    };
-    super::golden::maximize((1e-3f64.ln(), 3.0f64.ln()), steps, &mut eval, |_| false)?;
-    Ok(match best {
-        Some((_, d, out)) => (out, Some(d)),
-        None => (
-            last.unwrap_or(Lemma1Outcome::Inconclusive {
-                reason: "no radius probed".into(),
-            }),
-            None,
-        ),
-    })
 }
 
 /// The step-by-step account of a failed (or successful) domain iteration.
@@ -539,10 +457,10 @@ mod issue4_tests {
         let back = crate::certificate::Certificate::from_json(&c.to_json()).unwrap();
         assert!(verify(&back).is_valid());
         let e = c.ellipsoid_claims().unwrap();
-        assert!(matches!(e.basin_gamma, crate::certificate::file::Level::Value(g) if g > 1.0));
+        assert!(matches!(e.basin_gamma, crate::certificate::format::Level::Value(g) if g > 1.0));
         // a tampered interval end is caught by the exact re-derivation
         let mut bad = (*c).clone();
-        if let crate::certificate::file::Claims::Ellipsoid(x) = &mut bad.claims {
+        if let crate::certificate::format::Claims::Ellipsoid(x) = &mut bad.claims {
             let m = x.model.as_mut().unwrap();
             m.intervals.get_mut("omega").unwrap()[1] *= 0.9;
         }
@@ -639,7 +557,7 @@ mod issue4_tests {
             panic!()
         };
         let e = c.ellipsoid_claims().unwrap();
-        let crate::certificate::file::Level::Value(gb) = e.basin_gamma else {
+        let crate::certificate::format::Level::Value(gb) = e.basin_gamma else {
             panic!()
         };
         let p = Matrix3::from_fn(|i, j| e.p[i][j]);
@@ -696,41 +614,6 @@ mod issue4_tests {
                     );
                 }
             }
-        }
-    }
-}
-
-#[cfg(test)]
-mod lemma1_e1_tests {
-    use super::*;
-    use crate::certificate::verify::verify;
-    use crate::certificate::{Lemma1Config, Lemma1Outcome};
-
-    /// Lemma 1 on E1: a verified nonlinear certificate; with the radius maximizing ρ(d)·d it
-    /// admits a small slip (δ = 6e-4 < sup ρ(d) d ≈ 2.4e-3) but, as the E0 bound
-    /// sup ρ(d)d < π ρ_E0 predicts, not the 0.05 of the ellipsoid example.
-    #[test]
-    fn lemma1_on_e1_certifies_small_slip_only() {
-        let cfg = Lemma1Config {
-            record_time: false,
-            ..Lemma1Config::default()
-        };
-        let small = ParamBox::new(0.6, 0.6, 0.0, 0.001).unwrap();
-        let (out, d) = lemma1_e1_best_radius(&Gains::PAPER, &small, &cfg, 14).unwrap();
-        let Lemma1Outcome::Certified(c) = out else {
-            panic!("{out:?}")
-        };
-        let d = d.unwrap();
-        assert_eq!(c.validity, crate::embedding::Validity::Nonlinear);
-        assert!(verify(&c).is_valid(), "{:?}", verify(&c).first_failure());
-        let l = c.lemma1_claims().unwrap();
-        assert!(l.admissible, "rho d = {} vs delta {}", l.rho * d, l.delta);
-        assert!(l.rho * d > 1e-3 && l.rho * d < 0.03, "{}", l.rho * d);
-        // the ρ(d)·d of the E1 model never reaches δ = M_v·M_σ = 0.03
-        let big = ParamBox::new(0.6, 0.6, 0.0, 0.05).unwrap();
-        let (out, _) = lemma1_e1_best_radius(&Gains::PAPER, &big, &cfg, 14).unwrap();
-        if let Lemma1Outcome::Certified(c) = out {
-            assert!(!c.lemma1_claims().unwrap().admissible);
         }
     }
 }

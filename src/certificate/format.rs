@@ -11,6 +11,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+pub use crate::embedding::e1::E1Model;
 use crate::embedding::Embedding;
 use crate::model::{Gains, ParamBox};
 
@@ -124,6 +125,63 @@ pub enum UnboundedLabel {
     Unbounded,
 }
 
+/// What the ellipsoid is made small in (JSON: `"norm"`, `"e1"`, `"e2"`, `"e3"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Objective {
+    /// The radius of the smallest ball containing `E` (`1/sqrt(λ_min(P))`).
+    Norm,
+    /// The extent `sqrt((P⁻¹)_11)` of `E` along `e1`.
+    E1,
+    /// The extent along `e2`.
+    E2,
+    /// The extent along `e3`.
+    E3,
+}
+
+impl Objective {
+    /// The extent along `e_i` (`i` = 0, 1, 2).
+    ///
+    /// # Panics
+    /// For `i > 2`.
+    pub fn component(i: usize) -> Self {
+        [Objective::E1, Objective::E2, Objective::E3][i]
+    }
+
+    /// The component index of a component objective (`None` for the norm).
+    pub fn index(&self) -> Option<usize> {
+        match self {
+            Objective::Norm => None,
+            Objective::E1 => Some(0),
+            Objective::E2 => Some(1),
+            Objective::E3 => Some(2),
+        }
+    }
+
+    /// `norm`, `e1`, `e2` or `e3`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Objective::Norm => "norm",
+            Objective::E1 => "e1",
+            Objective::E2 => "e2",
+            Objective::E3 => "e3",
+        }
+    }
+
+    /// Parses `norm`, `e1`, `e2`, `e3`.
+    pub fn parse(s: &str) -> Option<Self> {
+        [Objective::Norm, Objective::E1, Objective::E2, Objective::E3]
+            .into_iter()
+            .find(|o| o.name() == s)
+    }
+}
+
+impl std::fmt::Display for Objective {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// The claims of an invariant-ellipsoid certificate (DESIGN.md §4).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -131,7 +189,7 @@ pub struct EllipsoidClaims {
     /// Where the vertex inequalities hold (`"unbounded"` for E0).
     pub domain: Domain,
     /// What was minimized (`norm`, `e1`, `e2`, `e3`); informational.
-    pub objective: crate::certificate::ellipsoid::Objective,
+    pub objective: Objective,
     /// `P` of the ellipsoid `E = {eᵀPe ≤ 1}` (rows), symmetric.
     pub p: [[f64; 3]; 3],
     /// Decay rate: `V − 1 ≤ (V(t0) − 1) e^{−α (t − t0)}`.
@@ -151,73 +209,6 @@ pub struct EllipsoidClaims {
     /// E1 only: the factorization of `f` and the parameter intervals over `domain`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<E1Model>,
-}
-
-/// The E1 model a certificate was built on: the factorization and the sound parameter
-/// intervals over the certificate's domain (each re-derived exactly by `verify`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct E1Model {
-    /// `"bilinear"`, `"standard"`, `"moved-k3"` or `"moved-k3-skew"`.
-    pub factorization: crate::embedding::e1::Factorization,
-    /// `[lo, hi]` per parameter the factorization uses (`v`, `omega`, `sigma`, `s`, `c`, …).
-    pub intervals: std::collections::BTreeMap<String, [f64; 2]>,
-}
-
-impl E1Model {
-    /// The model of a factorization and its intervals (only the used parameters are kept).
-    pub fn new(
-        f: crate::embedding::e1::Factorization,
-        iv: &crate::embedding::e1::E1Intervals,
-    ) -> Self {
-        E1Model {
-            factorization: f,
-            intervals: f
-                .params()
-                .iter()
-                .map(|p| (p.name().to_string(), *iv.get(*p)))
-                .collect(),
-        }
-    }
-
-    /// The factorization and intervals, or why they are malformed.
-    pub fn parse(
-        &self,
-    ) -> Result<
-        (
-            crate::embedding::e1::Factorization,
-            crate::embedding::e1::E1Intervals,
-        ),
-        String,
-    > {
-        use crate::embedding::e1::E1Intervals;
-        let f = self.factorization;
-        let mut iv = E1Intervals::default();
-        for p in f.params() {
-            let v = self
-                .intervals
-                .get(p.name())
-                .ok_or_else(|| format!("missing interval \"{}\"", p.name()))?;
-            if !(v[0].is_finite() && v[1].is_finite() && v[0] <= v[1]) {
-                return Err(format!(
-                    "interval \"{}\" = {v:?} violates lo <= hi, finite",
-                    p.name()
-                ));
-            }
-            *iv.get_mut(*p) = *v;
-        }
-        if let Some(k) = self
-            .intervals
-            .keys()
-            .find(|k| !f.params().iter().any(|p| p.name() == k.as_str()))
-        {
-            return Err(format!(
-                "interval \"{k}\" is not a parameter of factorization {}",
-                f.name()
-            ));
-        }
-        Ok((f, iv))
-    }
 }
 
 /// Solver bookkeeping (informational; never used by `verify`).
@@ -521,80 +512,4 @@ pub enum FormatError {
     /// A schema this version does not read.
     #[error("unsupported schema \"{0}\" (this slipcert reads slipcert-certificate/1 and /2)")]
     Schema(String),
-}
-
-/// Where a certificate's conclusions apply to initial errors.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Basin {
-    /// Every initial error (results on the linearization E0: *for the linearized system*).
-    Everywhere,
-    /// `‖e(t0)‖ < r` (Lemma 1).
-    Ball(f64),
-    /// `e(t0)ᵀ P e(t0) ≤ γ` with the certificate's `P` (ellipsoids on E1).
-    Level(f64),
-}
-
-/// What a certificate promises about trajectories, in f64 — the view simulations and
-/// falsification check against.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Guarantee {
-    /// `"lemma1"` or `"ellipsoid"`.
-    pub method: &'static str,
-    /// `"local"` (E0: a statement about the linearization) or `"nonlinear"`.
-    pub validity: String,
-    /// The box of inputs the guarantee assumes.
-    pub param_box: BoxJson,
-    /// The Lyapunov matrix `P` of `V = eᵀPe`.
-    pub p: [[f64; 3]; 3],
-    /// Ultimate bound on `‖e‖`: Lemma 1's `u_b` (only if admissible) or the ellipsoid radius.
-    pub norm_bound: Option<f64>,
-    /// Ultimate bounds on `|e_i|` (ellipsoids).
-    pub component_bounds: Option<[f64; 3]>,
-    /// For ellipsoids: `V(t) ≤ 1 + (V(t0) − 1)·exp(−α (t − t0))` along every admissible
-    /// trajectory starting in the basin; this is `α`.
-    pub alpha: Option<f64>,
-    /// Where initial errors must start.
-    pub basin: Basin,
-}
-
-impl Certificate {
-    /// The guarantee this certificate states (as f64 numbers; `verify` checks them exactly).
-    ///
-    /// # Panics
-    /// For a proof of infeasibility, which guarantees nothing about trajectories: use
-    /// [`Certificate::try_guarantee`] when the certificate may be one.
-    pub fn guarantee(&self) -> Guarantee {
-        self.try_guarantee()
-            .expect("a proof of infeasibility states no guarantee")
-    }
-
-    /// The guarantee this certificate states, `None` for a proof of infeasibility.
-    pub fn try_guarantee(&self) -> Option<Guarantee> {
-        Some(match &self.claims {
-            Claims::Lemma1(c) => Guarantee {
-                method: "lemma1",
-                validity: self.validity.to_string(),
-                param_box: self.param_box,
-                p: c.p,
-                norm_bound: c.admissible.then_some(c.u_b),
-                component_bounds: None,
-                alpha: None,
-                basin: Basin::Ball(c.basin_radius),
-            },
-            Claims::Ellipsoid(c) => Guarantee {
-                method: "ellipsoid",
-                validity: self.validity.to_string(),
-                param_box: self.param_box,
-                p: c.p,
-                norm_bound: Some(c.radius),
-                component_bounds: Some(c.component_bounds),
-                alpha: Some(c.alpha),
-                basin: match c.basin_gamma {
-                    Level::Value(g) => Basin::Level(g),
-                    Level::Unbounded(_) => Basin::Everywhere,
-                },
-            },
-            Claims::Lemma1Infeasibility(_) => return None,
-        })
-    }
 }

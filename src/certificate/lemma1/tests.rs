@@ -1,0 +1,165 @@
+//! Tests of the Lemma 1 search.
+use super::export::{infeasibility_outcome, setup};
+use super::search::{existence_verdict, Existence};
+use super::*;
+use crate::certificate::verify::verify;
+use crate::lmi::SdpStatus;
+use nalgebra::Matrix3;
+
+fn reproducible() -> Lemma1Config {
+    Lemma1Config {
+        record_time: false,
+        ..Lemma1Config::default()
+    }
+}
+
+#[test]
+fn paper_box_has_no_e0_cqlf() {
+    let b = ParamBox::new(0.1, 1.0425, 0.7, 1.0).unwrap();
+    match certify(&Gains::PAPER, &b, &reproducible()).unwrap() {
+        Lemma1Outcome::NoCertificate(no) => {
+            let ev = &no.evidence;
+            assert_eq!(ev.status, "primal_infeasible");
+            assert!(verify(&no.certificate).is_valid());
+            let back = Certificate::from_json(&no.certificate.to_json()).unwrap();
+            assert_eq!(back, no.certificate);
+            // the Farkas ray is a real one: positive trace, small residual, PSD blocks
+            assert!(ev.trace > 0.0);
+            assert!(ev.residual < 1e-6, "{ev:?}");
+            assert!(ev.min_eigenvalue > -1e-6, "{ev:?}");
+        }
+        other => panic!("expected no certificate, got {other:?}"),
+    }
+}
+
+/// Clarabel's reduced-accuracy infeasibility is never a proof, whatever the ray.
+#[test]
+fn reduced_accuracy_infeasibility_is_inconclusive() {
+    let st = |r| SdpStatus::PrimalInfeasible {
+        reduced_accuracy: r,
+    };
+    assert_eq!(existence_verdict(st(false)), Existence::Infeasible);
+    assert!(
+        matches!(existence_verdict(st(true)), Existence::Inconclusive(w)
+            if w.contains("almost_primal_infeasible"))
+    );
+    assert!(matches!(
+        existence_verdict(SdpStatus::NumericalTrouble {
+            reason: "MaxIterations"
+        }),
+        Existence::Inconclusive(_)
+    ));
+}
+
+/// The exact check decides: the paper box's ray proves infeasibility; the same ray with
+/// one multiplier made indefinite, or all but one dropped, does not, and the outcome is
+/// inconclusive (never "no certificate").
+#[test]
+fn a_ray_that_does_not_prove_infeasibility_is_inconclusive() {
+    let b = ParamBox::new(0.1, 1.0425, 0.7, 1.0).unwrap();
+    let cfg = reproducible();
+    let vm = setup(&Gains::PAPER, &b, &cfg).unwrap();
+    let RhoSearch::NoCqlf { evidence, z } = best_rho(&vm.vertices, 4).unwrap() else {
+        panic!("the paper box has no CQLF")
+    };
+    let ok = infeasibility_outcome(&Gains::PAPER, &b, &cfg, &vm, evidence.clone(), &z);
+    assert!(matches!(ok, Lemma1Outcome::NoCertificate(_)), "{ok:?}");
+    let mut bad = z.clone();
+    bad[0][(0, 0)] = -1.0;
+    let out = infeasibility_outcome(&Gains::PAPER, &b, &cfg, &vm, evidence.clone(), &bad);
+    assert!(
+        matches!(&out, Lemma1Outcome::Inconclusive { reason } if reason.contains("Z_1 ⪰ 0")),
+        "{out:?}"
+    );
+    // one vertex alone is stable: its multiplier alone cannot prove anything
+    let mut one = vec![Matrix3::zeros(); z.len()];
+    one[0] = z[0];
+    let out = infeasibility_outcome(&Gains::PAPER, &b, &cfg, &vm, evidence, &one);
+    assert!(
+        matches!(&out, Lemma1Outcome::Inconclusive { reason } if reason.contains("Z_0")),
+        "{out:?}"
+    );
+}
+
+#[test]
+fn straight_slow_box_is_certified_and_verifies() {
+    let b = ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap();
+    let cert = match certify(&Gains::PAPER, &b, &reproducible()).unwrap() {
+        Lemma1Outcome::Certified(c) => c,
+        other => panic!("expected a certificate, got {other:?}"),
+    };
+    assert_eq!(cert.validity, crate::embedding::Validity::Local);
+    assert_eq!(cert.embedding, Embedding::E0);
+    let report = verify(&cert);
+    assert!(report.is_valid(), "{:?}", report.first_failure());
+    let c = cert.lemma1_claims().unwrap();
+    assert!(c.c1 > 0.0 && c.c3 > 0.0 && c.c2 >= c.c1);
+    // ρ is the certified quantity: recompute from the constants
+    let rho = c.c3 / c.c4 * (c.c1 / c.c2).sqrt();
+    assert!(c.rho <= rho && c.rho > 0.999 * rho);
+    assert!((c.u_b * c.rho * c.beta - b.delta()).abs() < 1e-12 * c.u_b.max(1.0));
+}
+
+/// ρ is scale-free in P and the κ search is golden section: a finer search must not
+/// find a much better ρ than the default one (within 2%).
+#[test]
+fn kappa_search_is_converged() {
+    let b = ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap();
+    let rho_with = |steps| match certify(
+        &Gains::PAPER,
+        &b,
+        &Lemma1Config {
+            kappa_steps: steps,
+            ..reproducible()
+        },
+    )
+    .unwrap()
+    {
+        Lemma1Outcome::Certified(c) => c.lemma1_claims().unwrap().rho,
+        other => panic!("{other:?}"),
+    };
+    let (coarse, fine) = (rho_with(14), rho_with(40));
+    assert!(fine >= coarse * 0.999);
+    assert!(coarse >= fine * 0.98, "coarse {coarse} vs fine {fine}");
+}
+
+#[test]
+fn same_input_gives_identical_certificates() {
+    let b = ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap();
+    let a = certify(&Gains::PAPER, &b, &reproducible()).unwrap();
+    let c = certify(&Gains::PAPER, &b, &reproducible()).unwrap();
+    match (a, c) {
+        (Lemma1Outcome::Certified(a), Lemma1Outcome::Certified(c)) => {
+            assert_eq!(a.to_json(), c.to_json())
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn bad_settings_are_errors_naming_the_rule() {
+    let b = ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap();
+    let e = certify(
+        &Gains::PAPER,
+        &b,
+        &Lemma1Config {
+            beta: 1.0,
+            ..reproducible()
+        },
+    )
+    .unwrap_err();
+    assert_eq!(e.to_string(), "beta = 1 violates the rule 0 < beta < 1");
+    let e = certify(
+        &Gains::PAPER,
+        &b,
+        &Lemma1Config {
+            domain: Lemma1Domain::Ball(-1.0),
+            ..reproducible()
+        },
+    )
+    .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "domain = -1 violates the rule domain > 0 and finite"
+    );
+}
