@@ -54,8 +54,10 @@
 //! stores (the box typed as `0.6` is the f64 nearest 0.6).
 //!
 //! Outcomes are values, not errors: [`certificate::Lemma1Outcome`] distinguishes a verified
-//! certificate, Clarabel's proof that none exists, and solver trouble (never reported as
-//! infeasibility); `Err` is for invalid input.
+//! certificate, a proof that none exists (Clarabel's Farkas ray, exported as a
+//! `lemma1-infeasibility` certificate and checked exactly like every other claim), and an
+//! inconclusive search (solver trouble, reduced-accuracy infeasibility, or a ray that fails
+//! its check — never reported as infeasibility); `Err` is for invalid input.
 //!
 //! ## Simulation and analysis
 //!

@@ -182,7 +182,7 @@ impl std::fmt::Display for Objective {
     }
 }
 
-/// The claims of an invariant-ellipsoid certificate (DESIGN.md §4).
+/// The claims of an invariant-ellipsoid certificate (docs/math.md §4).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EllipsoidClaims {
@@ -237,7 +237,7 @@ pub struct Margins {
     pub lmi: Vec<f64>,
 }
 
-/// The claims of a Lemma 1 certificate (DESIGN.md §3).
+/// The claims of a Lemma 1 certificate (docs/math.md §3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Lemma1Claims {

@@ -5,7 +5,7 @@
 //!   exactly checked proof that no Lemma 1 certificate exists;
 //! * [`ellipsoid`] — invariant attracting ellipsoids (α search, the E1 domain iteration,
 //!   back-off);
-//! * [`format`] — the JSON format (`slipcert-certificate/2`, reads `/1`);
+//! * [`format`](mod@format) — the JSON format (`slipcert-certificate/2`, reads `/1`);
 //! * [`verify`] — the exact re-check used by `slipcert verify` and by every export (its
 //!   arithmetic is [`crate::exact`]);
 //! * [`guarantee`] — the f64 view of what a certificate promises;

@@ -1,4 +1,4 @@
-//! Exact re-check of a certificate (DESIGN.md §6).
+//! Exact re-check of a certificate (docs/math.md §6).
 //!
 //! Every claim is re-derived from the certificate's own inputs — gains, box, embedding,
 //! domain, `β`, `P` and the constants — in exact rational arithmetic: each f64 in the file is

@@ -131,7 +131,7 @@ impl EmbeddingArg {
 pub enum FactorizationArg {
     /// `v·sin e3/e3`, `v·(cos e3 − 1)/e3` kept as products (default).
     Bilinear,
-    /// DESIGN.md's `p = v s`, `q = v c` as independent parameters.
+    /// docs/math.md's `p = v s`, `q = v c` as independent parameters.
     Standard,
     /// `k3 e3·e2` of f1 moved to column 3.
     MovedK3,

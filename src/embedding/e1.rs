@@ -1,5 +1,5 @@
 //! E1 — exact quasi-LPV factorizations of the *nonlinear* nominal error dynamics on a
-//! bounded domain (DESIGN.md §2).
+//! bounded domain (docs/math.md §2).
 //!
 //! # What is claimed
 //!
@@ -48,7 +48,7 @@
 //!    corners, so `Ã_F ∈ conv{A_j}` where `A_j` are its values at the corners of `I`. The
 //!    tests reconstruct `Ã` from the vertices with these weights.
 //!
-//! The DESIGN's own choice ([`Factorization::Standard`]) treats `p = v s` and `q = v c` as
+//! docs/math.md's own choice ([`Factorization::Standard`]) treats `p = v s` and `q = v c` as
 //! independent of `v`; [`Factorization::Bilinear`] keeps `v·s`, `v·c` as products, which has
 //! the same 32 corners and a strictly smaller hull (it reduces to E0 as `D → {0}` for every
 //! box, the Standard one only when `μ = M_v`).
@@ -463,7 +463,7 @@ impl E1Params<f64> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Factorization {
-    /// DESIGN.md §2 literally: parameters `(v, Ω, σ, p, q)`, 32 corners,
+    /// docs/math.md §2 literally: parameters `(v, Ω, σ, p, q)`, 32 corners,
     /// `Ã = [[−k1, Ω, q], [−(Ω + k1σ), 0, p], [0, −k2 v, −k3]]`.
     Standard,
     /// The same `Ã` with `p = v·s`, `q = v·c` kept as products: parameters `(v, Ω, σ, s, c)`,

@@ -1,5 +1,5 @@
 //! Polytopic models ("embeddings") of the nominal error dynamics `ė = f(θ, e)`
-//! (DESIGN.md §2).
+//! (docs/math.md §2).
 //!
 //! An embedding is a finite list of vertex matrices `A_j` together with the domain on which
 //! `f(θ, e) ∈ conv{A_j e}` holds for every admissible `θ`. A quadratic Lyapunov inequality

@@ -193,7 +193,7 @@ pub fn sinc_upper(x: &Q) -> Result<Q, ExactError> {
     Ok(bound(x, q_int(1), 1, true))
 }
 
-/// The bound of DESIGN.md §6, `sin x / x ≥ 1 − x²/6` (the partial sum with `K = 1`),
+/// The bound of docs/math.md §6, `sin x / x ≥ 1 − x²/6` (the partial sum with `K = 1`),
 /// exactly. Looser than [`sinc_lower`] by about `x⁴/120`.
 ///
 /// # Errors
@@ -225,7 +225,7 @@ pub fn one_minus_cos_over_x_upper(x: &Q) -> Result<Q, ExactError> {
     Ok(bound(x, x / q_int(2), 2, true))
 }
 
-/// The bound of DESIGN.md §6, `(1 − cos x)/x ≤ x/2` (the partial sum with `K = 0`),
+/// The bound of docs/math.md §6, `(1 − cos x)/x ≤ x/2` (the partial sum with `K = 0`),
 /// exactly. Since `x/2` is increasing it also bounds `(1 − cos t)/t` for all
 /// `0 ≤ t ≤ x`.
 ///
@@ -246,7 +246,7 @@ fn x_star_lower() -> Q {
 
 /// A rational `≥ max_{0 ≤ x ≤ d} (1 − cos x)/x`, hence `≥ |cos e − 1|/|e|` for every
 /// `|e| ≤ d` (the function is odd): the interval bound E1 needs for `c(e3)`
-/// (DESIGN.md §2).
+/// (docs/math.md §2).
 ///
 /// Proof: with `f = (1 − cos x)/x`, `f' = g/x²`, `g = x sin x − (1 − cos x)`,
 /// `g(0) = 0`, `g' = x cos x`. So `g` increases on `[0, π/2]` and decreases on

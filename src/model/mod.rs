@@ -1,4 +1,4 @@
-//! The robot, the controller and the parameter box (DESIGN.md §1).
+//! The robot, the controller and the parameter box (docs/math.md §1).
 //!
 //! Error in the robot frame `e = (e1, e2, e3)` (paper eq. (5)), scheduling
 //! parameters `θ = (v_ref, ω_ref, σ)` in the box

@@ -25,7 +25,7 @@
 //! On E1 the vertices depend on a box domain the ellipsoid must lie in: [`e1`] iterates
 //! domain → ellipsoid → domain until they are consistent.
 //!
-//! Files: [`search`] (the α search), [`e1`] (the E1 domain iteration), `export`.
+//! Files: [`search`](mod@search) (the α search), [`e1`] (the E1 domain iteration), `export`.
 
 use crate::model::{Gains, ParamBox};
 

@@ -1,5 +1,5 @@
 //! Lemma 1 (Khalil, Lemma 9.2) certificates with a common quadratic Lyapunov function
-//! `V = eᵀPe` over the vertices of an embedding (DESIGN.md §3).
+//! `V = eᵀPe` over the vertices of an embedding (docs/math.md §3).
 //!
 //! Search:
 //! 1. *Existence* — `P ⪰ I`, `A_jᵀP + PA_j ⪯ −I` for all vertices, minimizing the `t` of
