@@ -672,6 +672,38 @@ impl E1Model {
     }
 }
 
+/// The E1 model on a box `|e_i| ≤ d_i`: its vertices, the sound parameter intervals and the
+/// record a certificate stores (what [`super::VertexModel::build`] yields for E1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct E1Built {
+    /// The vertex matrices (order of [`e1_corners`]).
+    pub vertices: Vec<Matrix3<f64>>,
+    /// The sound intervals of every parameter over the box.
+    pub intervals: E1Intervals,
+    /// Factorization and the intervals it uses.
+    pub record: E1Model,
+}
+
+impl E1Built {
+    /// Builds the model of factorization `f` on the box `domain`.
+    ///
+    /// # Errors
+    /// The box breaks a rule of [`E1Domain`] (e.g. [`E1Error::HeadingTooLarge`]).
+    pub fn new(
+        gains: &Gains,
+        pbox: &ParamBox,
+        domain: [f64; 3],
+        f: Factorization,
+    ) -> Result<Self, E1Error> {
+        let intervals = e1_intervals(gains, pbox, &E1Domain::Box(domain), f)?;
+        Ok(E1Built {
+            vertices: e1_vertices(gains, &intervals, f),
+            record: E1Model::new(f, &intervals),
+            intervals,
+        })
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Interval derivation (exact) and check
 // ---------------------------------------------------------------------------------------------

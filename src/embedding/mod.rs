@@ -166,11 +166,11 @@ impl VertexModel {
                 domain,
                 factorization,
             } => {
-                let iv = e1::e1_intervals(gains, pbox, &e1::E1Domain::Box(domain), factorization)?;
+                let b = e1::E1Built::new(gains, pbox, domain, factorization)?;
                 Ok(ModelVertices {
-                    vertices: e1::e1_vertices(gains, &iv, factorization),
-                    record: Some(e1::E1Model::new(factorization, &iv)),
-                    intervals: Some(iv),
+                    vertices: b.vertices,
+                    intervals: Some(b.intervals),
+                    record: Some(b.record),
                 })
             }
         }

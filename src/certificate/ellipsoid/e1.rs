@@ -21,8 +21,8 @@ use nalgebra::Matrix3;
 use super::search::{
     bound_of, search, search_with, EllipsoidSearch, EllipsoidSolution, Objective, SearchOptions,
 };
-use crate::embedding::e1::{E1Error, E1Intervals, E1Model, Factorization};
-use crate::embedding::{e0_vertices, ModelVertices, VertexModel};
+use crate::embedding::e0_vertices;
+use crate::embedding::e1::{E1Built, E1Error, E1Intervals, E1Model, Factorization};
 use crate::model::{Gains, InvalidValue, ParamBox};
 
 use crate::certificate::error::CertificateError;
@@ -338,17 +338,12 @@ fn box_step(
     k: usize,
     out: &mut E1Search,
 ) -> Result<Option<E1Ellipsoid>, CertificateError> {
-    let model = VertexModel::E1 {
-        domain: d,
-        factorization: cfg.factorization,
-    };
-    let (verts, iv, record) = match model.build(gains, pbox) {
-        Ok(ModelVertices {
+    let (verts, iv, record) = match E1Built::new(gains, pbox, d, cfg.factorization) {
+        Ok(E1Built {
             vertices,
-            intervals: Some(iv),
-            record: Some(record),
-        }) => (vertices, iv, record),
-        Ok(_) => unreachable!("an E1 model has intervals and a record"),
+            intervals,
+            record,
+        }) => (vertices, intervals, record),
         Err(e) => {
             out.steps
                 .push(E1Step::failed(k, d, StepFailure::Intervals(e)));
