@@ -21,7 +21,7 @@ fn e0_candidate(m_sigma: f64) -> ShellCandidate {
     let pbox = ParamBox::new(0.6, 0.6, 0.0, m_sigma).expect("valid box");
     let verts = e0_vertices(&gains, &pbox);
     let EllipsoidSearch::Found(sol) =
-        search(&verts, pbox.delta(), Objective::Component(1), 24).expect("solver")
+        search(&verts, pbox.delta(), Objective::component(1), 24).expect("solver")
     else {
         panic!("no E0 ellipsoid")
     };

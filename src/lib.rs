@@ -47,15 +47,17 @@
 //!
 //! Export backs every constant off so that all inequalities hold strictly, and
 //! [`certificate::verify`] re-derives every claim from the certificate's own inputs in exact
-//! rational arithmetic ([`certificate::exact`]): the vertex matrices, the sound interval ends
+//! rational arithmetic ([`exact`]): the vertex matrices, the sound interval ends
 //! of E1 (rational bounds for the transcendental functions, in the sound direction), each
 //! matrix inequality by an exact LDLᵀ, each derived number by exact comparison. It never calls
 //! the SDP solver or a floating-point eigen-solver. A certificate speaks about the f64 values it
 //! stores (the box typed as `0.6` is the f64 nearest 0.6).
 //!
 //! Outcomes are values, not errors: [`certificate::Lemma1Outcome`] distinguishes a verified
-//! certificate, Clarabel's proof that none exists, and solver trouble (never reported as
-//! infeasibility); `Err` is for invalid input.
+//! certificate, a proof that none exists (Clarabel's Farkas ray, exported as a
+//! `lemma1-infeasibility` certificate and checked exactly like every other claim), and an
+//! inconclusive search (solver trouble, reduced-accuracy infeasibility, or a ray that fails
+//! its check — never reported as infeasibility); `Err` is for invalid input.
 //!
 //! ## Simulation and analysis
 //!
@@ -74,6 +76,7 @@ use faer_lapack as _;
 pub mod analysis;
 pub mod certificate;
 pub mod embedding;
+pub mod exact;
 pub mod interval;
 pub mod lmi;
 pub mod model;

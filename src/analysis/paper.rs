@@ -15,7 +15,7 @@ use crate::analysis::equilibrium::{straight_line, EquilibriumError, Stability};
 use crate::analysis::falsify::{falsify, FalsifyConfig, FalsifyError, Verdict};
 use crate::analysis::frontier::{largest_m_sigma, largest_m_sigma_ellipsoid, Frontier};
 use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
-use crate::certificate::lemma1::Lemma1Error;
+use crate::certificate::CertificateError;
 use crate::certificate::{certify, Certificate, Lemma1Config, Lemma1Outcome};
 use crate::embedding::Embedding;
 use crate::model::{Gains, ModelError, ParamBox};
@@ -69,7 +69,7 @@ pub enum PaperError {
     Model(#[from] ModelError),
     /// A certificate search failed (settings, not outcomes).
     #[error(transparent)]
-    Certificate(#[from] Lemma1Error),
+    Certificate(#[from] CertificateError),
     /// A falsification run failed.
     #[error(transparent)]
     Falsify(#[from] FalsifyError),
@@ -794,12 +794,6 @@ fn equilibria(runs: &[PaperRun]) -> Result<Vec<EquilibriumReport>, PaperError> {
     Ok(out)
 }
 
-/// Whether an ellipsoid search's "not found" reason is the E1 domain iteration's failure to
-/// find a self-consistent domain below `|e3| < π`. The one place that reads the reason text.
-fn no_self_consistent_domain(reason: &str) -> bool {
-    reason.contains("FAILED: the heading extent")
-}
-
 /// One box to certify.
 struct BoxJob {
     key: String,
@@ -909,7 +903,7 @@ fn ellipsoid_result(
             r
         }
         EllipsoidOutcome::NotFound { reason } => EllipsoidResult::NotFound {
-            cause: if no_self_consistent_domain(reason) {
+            cause: if reason.heading_extent_exceeded() {
                 NotFoundCause::NoSelfConsistentDomain
             } else {
                 NotFoundCause::NoFeasibleAlpha
@@ -1151,14 +1145,6 @@ fn certificate_report(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_e1_failure_is_recognized_by_its_reason() {
-        assert!(no_self_consistent_domain(
-            "step 3: FAILED: the heading extent reaches pi"
-        ));
-        assert!(!no_self_consistent_domain("no alpha gave a feasible SDP"));
-    }
 
     #[test]
     fn straight_lines_take_the_largest_m_sigma_per_speed() {

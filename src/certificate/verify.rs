@@ -1,4 +1,4 @@
-//! Exact re-check of a certificate (DESIGN.md §6).
+//! Exact re-check of a certificate (docs/math.md §6).
 //!
 //! Every claim is re-derived from the certificate's own inputs — gains, box, embedding,
 //! domain, `β`, `P` and the constants — in exact rational arithmetic: each f64 in the file is
@@ -7,18 +7,48 @@
 //! is decided by an exact LDLᵀ factorization, and each scalar claim by an exact comparison.
 //! Neither the SDP solver nor any floating-point eigen-solver is used.
 //!
-//! All matrix inequalities are checked *strictly* (positive definiteness), which is stronger
-//! than the non-strict statements of Lemma 1.
+//! All matrix inequalities of a certificate are checked *strictly* (positive definiteness),
+//! which is stronger than the non-strict statements of Lemma 1.
+//!
+//! # Proofs that no Lemma 1 certificate exists
+//!
+//! Lemma 1's existence SDP (docs/math.md §3) asks for `P` and `t` with
+//!
+//! ```text
+//! F_0 = P − I ⪰ 0,   F_t = tI − P ⪰ 0,   F_j = −(A_jᵀP + PA_j) − I ⪰ 0   (every vertex j).
+//! ```
+//!
+//! Its Farkas alternative (Clarabel's certificate of primal infeasibility) is a set of
+//! multipliers `Z_0, Z_t, Z_j ⪰ 0` with `Σ ⟨F_k(x) − F_k(0), Z_k⟩ = 0` for every `x` and
+//! `Σ ⟨F_k(0), Z_k⟩ < 0`. Column by column: the `t` column gives `tr Z_t = 0`, hence
+//! `Z_t = 0`; the `P` columns give the stationarity identity `Z_0 − Z_t = Σ_j (A_j Z_j + Z_j A_jᵀ)`;
+//! the constant gives `tr Z_0 + Σ_j tr Z_j > 0`. A certificate of method
+//! `lemma1-infeasibility` therefore stores only the `Z_j`; `verify` *defines*
+//! `Z_0 := Σ_j (A_j Z_j + Z_j A_jᵀ)` exactly (so the identity holds by construction, with
+//! `Z_t = 0`) and checks, exactly:
+//!
+//! 1. every `Z_j` is symmetric and `Z_j ⪰ 0` (pivoted LDLᵀ; a negative principal minor refutes);
+//! 2. `Z_0 ⪰ 0`;
+//! 3. `tr Z_0 + Σ_j tr Z_j > 0`.
+//!
+//! Why this proves that no CQLF exists: if `P ≻ 0` had `A_jᵀP + PA_j ≺ 0` at every vertex,
+//! then (scaling `P`) `P ⪰ I` and `A_jᵀP + PA_j ⪯ −I`, and
+//! `0 ≤ Σ_j ⟨−(A_jᵀP + PA_j) − I, Z_j⟩ = −⟨P, Z_0⟩ − Σ_j tr Z_j ≤ −tr Z_0 − Σ_j tr Z_j < 0`
+//! (using `⟨AᵀP + PA, Z⟩ = ⟨P, AZ + ZAᵀ⟩` and `⟨P, Z_0⟩ ≥ ⟨I, Z_0⟩` for `P ⪰ I`, `Z_0 ⪰ 0`),
+//! a contradiction. The vertices are re-derived from the certificate's inputs exactly as for
+//! Lemma 1 certificates (E0 from the box; E1 from the stated intervals, which are first
+//! checked to contain the parameters' ranges, so the proof is about a hull containing the
+//! true one: no CQLF for the stated model).
 
 use thiserror::Error;
 
-use super::exact::{self, QMat, Q};
-use super::file::{
-    Certificate, Claims, Domain, E1Model, EllipsoidClaims, Lemma1Claims, Level, CONTROLLER,
+use super::format::{
+    Certificate, Claims, Domain, E1Model, EllipsoidClaims, InfeasibilityClaims, Lemma1Claims, Level,
 };
 use crate::embedding::e1::{check_intervals_exact, e1_vertices, e1_vertices_exact, E1Domain};
 use crate::embedding::{box_corners, e0_vertex, e0_vertices, Embedding};
-use crate::model::{Gains, ParamBox};
+use crate::exact::{self, QMat, Q};
+use crate::model::{Gains, InvalidValue, ParamBox};
 
 /// One checked claim.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,46 +99,26 @@ impl VerifyReport {
 /// asked). The CLI maps this to exit code 2.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum VerifyError {
-    /// An input value breaks a rule of the model.
+    /// An input value breaks its rule (gains, box, a non-finite number).
+    #[error("invalid certificate input: {0}")]
+    Invalid(#[from] InvalidValue),
+    /// The inputs do not fit together (e.g. an E1 certificate without its model).
     #[error("invalid certificate input: {0}")]
     Input(String),
-    /// Unknown controller or embedding.
-    #[error("unsupported {what} \"{value}\"")]
-    Unsupported {
-        /// Which field.
-        what: &'static str,
-        /// Its value.
-        value: String,
-    },
 }
 
-fn qf(x: f64, name: &str) -> Result<Q, VerifyError> {
-    exact::q(x).map_err(|_| VerifyError::Input(format!("{name} = {x} is not a finite number")))
+fn qf(x: f64, name: &'static str) -> Result<Q, VerifyError> {
+    exact::q(x).map_err(|_| InvalidValue::not_finite(name, x).into())
 }
 
 /// Checks a certificate. `Err` only for malformed inputs; failed claims are in the report.
 pub fn verify_certificate(cert: &Certificate) -> Result<VerifyReport, VerifyError> {
-    if cert.controller != CONTROLLER {
-        return Err(VerifyError::Unsupported {
-            what: "controller",
-            value: cert.controller.clone(),
-        });
-    }
-    let embedding = match cert.embedding.as_str() {
-        "e0" => Embedding::E0,
-        "e1" => Embedding::E1,
-        other => {
-            return Err(VerifyError::Unsupported {
-                what: "embedding",
-                value: other.to_string(),
-            })
-        }
-    };
+    // the controller and the embedding are enums: an unknown one is a format error
+    let embedding = cert.embedding;
     let g = cert.gains;
-    let gains = Gains::new(g.k1, g.k2, g.k3).map_err(|e| VerifyError::Input(e.to_string()))?;
+    let gains = Gains::new(g.k1, g.k2, g.k3)?;
     let b = cert.param_box;
-    let pbox = ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma)
-        .map_err(|e| VerifyError::Input(e.to_string()))?;
+    let pbox = ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma)?;
     let mut report = VerifyReport::default();
     report.push(
         format!("validity label of embedding {}", embedding.name()),
@@ -123,6 +133,9 @@ pub fn verify_certificate(cert: &Certificate) -> Result<VerifyReport, VerifyErro
     match &cert.claims {
         Claims::Lemma1(c) => verify_lemma1(&gains, &pbox, embedding, c, &mut report)?,
         Claims::Ellipsoid(c) => verify_ellipsoid(&gains, &pbox, embedding, c, &mut report)?,
+        Claims::Lemma1Infeasibility(c) => {
+            verify_infeasibility(&gains, &pbox, embedding, c, &mut report)?
+        }
     }
     Ok(report)
 }
@@ -189,7 +202,7 @@ fn model_vertices(
             "an E1 certificate needs its model (factorization and intervals)".into(),
         )),
         (Embedding::E1, Some(m)) => {
-            let (f, iv) = m.parse().map_err(VerifyError::Input)?;
+            let (f, iv) = m.parse().map_err(|e| VerifyError::Input(e.to_string()))?;
             let dom = match domain {
                 Domain::Box(d) => E1Domain::Box(*d),
                 other => {
@@ -311,6 +324,104 @@ fn exact_p(report: &mut VerifyReport, p: &[[f64; 3]; 3]) -> Result<Option<QMat>,
         },
     );
     Ok(sym.then_some(pq))
+}
+
+/// Describes a positive-semidefiniteness test of `m`; pushes the check.
+fn check_psd(report: &mut VerifyReport, claim: String, m: &QMat) {
+    match exact::check_positive_semidefinite(m) {
+        Ok(exact::Semidefiniteness::PositiveSemidefinite { rank }) => {
+            report.push(claim, true, format!("positive semidefinite, rank {rank}"))
+        }
+        Ok(exact::Semidefiniteness::NotPositiveSemidefinite { minor, determinant }) => report.push(
+            claim,
+            false,
+            format!(
+                "not positive semidefinite: the principal minor on {minor:?} is {}",
+                exact::fmt_q(&determinant)
+            ),
+        ),
+        Err(e) => report.push(claim, false, e.to_string()),
+    }
+}
+
+/// The exact check of a proof that no CQLF exists (module docs).
+fn verify_infeasibility(
+    gains: &Gains,
+    pbox: &ParamBox,
+    embedding: Embedding,
+    c: &InfeasibilityClaims,
+    report: &mut VerifyReport,
+) -> Result<(), VerifyError> {
+    match (embedding, &c.domain) {
+        (Embedding::E0, Domain::Unbounded) | (Embedding::E1, Domain::Box(_)) => {}
+        (e, d) => {
+            return Err(VerifyError::Input(format!(
+                "a Lemma 1 infeasibility proof on {} needs a{} domain, not {d:?}",
+                e.name(),
+                if e == Embedding::E0 {
+                    "n \"unbounded\""
+                } else {
+                    " box"
+                }
+            )))
+        }
+    }
+    let verts = model_vertices(embedding, gains, pbox, &c.domain, c.model.as_ref(), report)?;
+    check_listed_vertices(report, &verts.f64, &c.vertices);
+    if c.z.len() != verts.exact.len() {
+        report.push(
+            "one multiplier Z_j per vertex",
+            false,
+            format!(
+                "{} multipliers for {} vertices",
+                c.z.len(),
+                verts.exact.len()
+            ),
+        );
+        return Ok(());
+    }
+    let mut z0 = QMat::zeros(3, 3);
+    let mut trace = Q::from_integer(0.into());
+    for (k, (a, zr)) in verts.exact.iter().zip(&c.z).enumerate() {
+        let mut z = QMat::zeros(3, 3);
+        for (i, row) in zr.iter().enumerate() {
+            for (j, x) in row.iter().enumerate() {
+                z.set(i, j, qf(*x, "z")?);
+            }
+        }
+        if let Some((i, j)) = z.first_asymmetry() {
+            report.push(
+                format!("Z_{} is symmetric", k + 1),
+                false,
+                format!("Z[{i}][{j}] = {} but Z[{j}][{i}] = {}", zr[i][j], zr[j][i]),
+            );
+            return Ok(());
+        }
+        check_psd(report, format!("vertex {}: Z_{} ⪰ 0", k + 1, k + 1), &z);
+        for i in 0..3 {
+            trace += z.get(i, i);
+        }
+        let az = a.mul(&z).expect("3×3");
+        z0 = z0
+            .add(&az)
+            .and_then(|m| m.add(&az.transpose()))
+            .expect("3×3");
+    }
+    check_psd(
+        report,
+        "stationarity: Z_0 := Σ_j (A_j Z_j + Z_j A_jᵀ) ⪰ 0".into(),
+        &z0,
+    );
+    for i in 0..3 {
+        trace += z0.get(i, i);
+    }
+    let zero = Q::from_integer(0.into());
+    report.push(
+        "tr Z_0 + Σ_j tr Z_j > 0",
+        trace > zero,
+        format!("= {}", exact::fmt_q(&trace)),
+    );
+    Ok(())
 }
 
 fn verify_ellipsoid(
@@ -694,7 +805,7 @@ mod tests {
     #[test]
     fn false_validity_label_is_rejected() {
         let mut c = cert();
-        c.validity = "nonlinear".into();
+        c.validity = crate::embedding::Validity::Nonlinear;
         assert_eq!(
             failed(&c),
             vec!["validity label of embedding e0".to_string()]
@@ -705,16 +816,18 @@ mod tests {
     fn malformed_inputs_are_errors_not_failures() {
         let mut c = cert();
         c.gains.k2 = -1.0;
-        assert!(matches!(verify_certificate(&c), Err(VerifyError::Input(_))));
-        let mut c = cert();
-        c.embedding = "e7".into();
         assert!(matches!(
             verify_certificate(&c),
-            Err(VerifyError::Unsupported { .. })
+            Err(VerifyError::Invalid(InvalidValue { name: "k2", .. }))
+        ));
+        let text = cert().to_json().replace("\"e0\"", "\"e7\"");
+        assert!(matches!(
+            Certificate::from_json(&text),
+            Err(super::super::format::FormatError::Json(m)) if m.contains("e7")
         ));
         assert!(matches!(
             Certificate::from_json("{\"schema\": \"slipcert-certificate/9\"}"),
-            Err(super::super::file::FormatError::Schema(_))
+            Err(super::super::format::FormatError::Schema(_))
         ));
         assert!(Certificate::from_json("not json").is_err());
     }

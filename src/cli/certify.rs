@@ -9,8 +9,10 @@ use clap::Args;
 use slipcert::certificate::ellipsoid::{
     certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome, Objective,
 };
-use slipcert::certificate::file::CertificateFile;
-use slipcert::certificate::lemma1::{certify, Infeasibility, Lemma1Config, Lemma1Outcome};
+use slipcert::certificate::format::CertificateFile;
+use slipcert::certificate::lemma1::{
+    certify, Infeasibility, Lemma1Config, Lemma1Domain, Lemma1Outcome,
+};
 use slipcert::certificate::Certificate;
 use slipcert::model::{Gains, ParamBox};
 
@@ -129,7 +131,7 @@ impl EmbeddingArg {
 pub enum FactorizationArg {
     /// `v·sin e3/e3`, `v·(cos e3 − 1)/e3` kept as products (default).
     Bilinear,
-    /// DESIGN.md's `p = v s`, `q = v c` as independent parameters.
+    /// docs/math.md's `p = v s`, `q = v c` as independent parameters.
     Standard,
     /// `k3 e3·e2` of f1 moved to column 3.
     MovedK3,
@@ -178,9 +180,9 @@ impl ObjectiveArg {
     fn objective(self) -> Objective {
         match self {
             ObjectiveArg::Norm => Objective::Norm,
-            ObjectiveArg::E1 => Objective::Component(0),
-            ObjectiveArg::E2 => Objective::Component(1),
-            ObjectiveArg::E3 => Objective::Component(2),
+            ObjectiveArg::E1 => Objective::E1,
+            ObjectiveArg::E2 => Objective::E2,
+            ObjectiveArg::E3 => Objective::E3,
         }
     }
 }
@@ -194,25 +196,23 @@ impl ModelArgs {
         Ok((gains, pbox))
     }
 
-    /// The Lemma 1 settings (domain and β; validated by the search). `None` for the domain
-    /// means "search it" (E1 only).
+    /// The Lemma 1 settings (domain and β; validated by the search). No `--domain` on E1
+    /// means "search the radius" ([`Lemma1Domain::BestRadius`]).
     pub fn config(&self) -> anyhow::Result<Lemma1Config> {
         let embedding = self.embedding.embedding();
-        let (domain, e1_box) = match (self.embedding, self.domain) {
-            (EmbeddingArg::E0, None) => (1.0, None),
-            (EmbeddingArg::E0, Some(DomainArg::Radius(d))) => (d, None),
+        let domain = match (self.embedding, self.domain) {
+            (EmbeddingArg::E0, None) => Lemma1Domain::Ball(1.0),
+            (_, Some(DomainArg::Radius(d))) => Lemma1Domain::Ball(d),
             (EmbeddingArg::E0, Some(DomainArg::Box(_))) => {
                 anyhow::bail!("--domain d1,d2,d3 needs --embedding e1 (E0 Lemma 1 takes a radius)")
             }
-            (EmbeddingArg::E1, None) => (f64::NAN, None),
-            (EmbeddingArg::E1, Some(DomainArg::Radius(d))) => (d, None),
-            (EmbeddingArg::E1, Some(DomainArg::Box(b))) => (b[0].min(b[1]).min(b[2]), Some(b)),
+            (EmbeddingArg::E1, None) => Lemma1Domain::BestRadius,
+            (EmbeddingArg::E1, Some(DomainArg::Box(b))) => Lemma1Domain::Box(b),
         };
         Ok(Lemma1Config {
             embedding,
             domain,
             beta: self.beta,
-            e1_box,
             factorization: self.factorization.factorization(),
             ..Lemma1Config::default()
         })
@@ -222,8 +222,8 @@ impl ModelArgs {
 /// What one method produced.
 enum Found {
     Cert(Box<Certificate>),
-    /// `(JSON reason object, human text)`
-    None(serde_json::Value, String),
+    /// `(JSON reason object, human text, the exactly checked proof that none exists)`
+    None(serde_json::Value, String, Option<Box<Certificate>>),
 }
 
 /// Runs `certify`: exit 0 when every requested method produced a certificate, 1 when one
@@ -237,9 +237,13 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
             record_time: !args.reproducible,
             ..args.model.config()?
         };
-        let outcome = if cfg.domain.is_nan() {
-            let (o, d) =
-                slipcert::certificate::nonlinear::lemma1_e1_best_radius(&gains, &pbox, &cfg, 16)?;
+        let outcome = if cfg.domain == Lemma1Domain::BestRadius {
+            let (o, d) = slipcert::certificate::lemma1::best_radius(
+                &gains,
+                &pbox,
+                &cfg,
+                slipcert::certificate::lemma1::BEST_RADIUS_STEPS,
+            )?;
             if let Some(d) = d {
                 if !args.json {
                     eprintln!("note: Lemma 1 on E1: radius d = {d:.4e} maximizes ρ(d)·d (golden section over [1e-3, 3])");
@@ -251,16 +255,18 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
         };
         found.push(match outcome {
             Lemma1Outcome::Certified(c) => Found::Cert(c),
-            Lemma1Outcome::NoCertificate(ev) => Found::None(
-                no_certificate_json(&ev),
+            Lemma1Outcome::NoCertificate(no) => Found::None(
+                no_certificate_json(&no.evidence),
                 format!(
                     "Lemma 1: no certificate — no common quadratic Lyapunov function exists for the vertices of this box\n{}",
-                    evidence_text(&ev)
+                    evidence_text(&no.evidence)
                 ),
+                Some(Box::new(no.certificate)),
             ),
             Lemma1Outcome::Inconclusive { reason } => Found::None(
                 serde_json::json!({"method": "lemma1", "status": "inconclusive", "reason": reason}),
-                format!("Lemma 1: inconclusive (solver failure, not infeasibility): {reason}"),
+                format!("Lemma 1: inconclusive (neither a certificate nor a checked proof that none exists): {reason}"),
+                None,
             ),
         });
     }
@@ -280,12 +286,14 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
         found.push(match certify_ellipsoid(&gains, &pbox, &cfg)? {
             EllipsoidOutcome::Certified(c) => Found::Cert(c),
             EllipsoidOutcome::NotFound { reason } => Found::None(
-                serde_json::json!({"method": "ellipsoid", "status": "not_found", "reason": reason}),
+                serde_json::json!({"method": "ellipsoid", "status": "not_found", "reason": reason.to_string()}),
                 format!("ellipsoid: none found (this is not a proof that none exists):\n{reason}"),
+                None,
             ),
             EllipsoidOutcome::Inconclusive { reason } => Found::None(
                 serde_json::json!({"method": "ellipsoid", "status": "inconclusive", "reason": reason}),
                 format!("ellipsoid: inconclusive (solver failure): {reason}"),
+                None,
             ),
         });
     }
@@ -297,26 +305,36 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
         })
         .collect();
     let all = certs.len() == found.len();
+    // --out also holds the exactly checked proofs that no certificate exists
+    let written = CertificateFile {
+        certificates: found
+            .iter()
+            .filter_map(|f| match f {
+                Found::Cert(c) | Found::None(_, _, Some(c)) => Some((**c).clone()),
+                Found::None(_, _, None) => None,
+            })
+            .collect(),
+    };
     let file = CertificateFile {
         certificates: certs,
     };
-    if let (Some(path), false) = (&args.out, file.certificates.is_empty()) {
-        super::io::write_atomic(path, file.to_json().as_bytes())?;
+    if let (Some(path), false) = (&args.out, written.certificates.is_empty()) {
+        super::io::write_atomic(path, written.to_json().as_bytes())?;
     }
     if args.json {
         match (found.as_slice(), all) {
             ([Found::Cert(_)], _) | (_, true) => print!("{}", file.to_json()),
-            ([Found::None(v, _)], _) => println!("{v}"),
+            ([Found::None(v, ..)], _) => println!("{v}"),
             _ => {
                 let missing: Vec<_> = found
                     .iter()
                     .filter_map(|f| match f {
-                        Found::None(v, _) => Some(v.clone()),
+                        Found::None(v, ..) => Some(v.clone()),
                         Found::Cert(_) => None,
                     })
                     .collect();
                 let v = serde_json::json!({
-                    "schema": slipcert::certificate::file::SCHEMA,
+                    "schema": slipcert::certificate::format::SCHEMA,
                     "certificates": file.certificates,
                     "not_found": missing,
                 });
@@ -329,10 +347,10 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
             println!();
             match f {
                 Found::Cert(c) => print_certificate(c),
-                Found::None(_, text) => println!("{text}"),
+                Found::None(_, text, _) => println!("{text}"),
             }
         }
-        if let (Some(path), false) = (&args.out, file.certificates.is_empty()) {
+        if let (Some(path), false) = (&args.out, written.certificates.is_empty()) {
             println!();
             println!("written to {}", path.display());
         }
@@ -348,8 +366,14 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
 pub fn print_certificate(cert: &Certificate) {
     if cert.lemma1_claims().is_some() {
         print_summary(cert);
-    } else {
+    } else if cert.ellipsoid_claims().is_some() {
         print_ellipsoid(cert);
+    } else {
+        println!(
+            "proof that no Lemma 1 certificate exists, embedding {} ({} vertices)",
+            cert.embedding,
+            cert.infeasibility_claims().map_or(0, |c| c.z.len())
+        );
     }
 }
 
@@ -370,7 +394,7 @@ fn box_line(g: &Gains, b: &ParamBox) -> String {
 pub fn no_certificate_json(ev: &Infeasibility) -> serde_json::Value {
     serde_json::json!({
         "status": "no_certificate",
-        "reason": "no common quadratic Lyapunov function exists for the E0 vertices of this box (primal infeasibility certificate)",
+        "reason": "no common quadratic Lyapunov function exists for the vertices of this box (primal infeasibility certificate, checked exactly)",
         "evidence": {
             "solver_status": ev.status,
             "trace": ev.trace,
@@ -383,7 +407,7 @@ pub fn no_certificate_json(ev: &Infeasibility) -> serde_json::Value {
 
 fn evidence_text(ev: &Infeasibility) -> String {
     format!(
-        "  evidence: Clarabel status {}, Farkas ray Z ⪰ 0 with Σ(A_j Z_j + Z_j A_jᵀ) = Z_0:\n  trace {:.3e}, stationarity residual {:.2e}, smallest eigenvalue {:.2e} (normalized to max |Z| = 1)",
+        "  evidence: Clarabel status {}, Farkas ray Z ⪰ 0 with Σ(A_j Z_j + Z_j A_jᵀ) = Z_0:\n  trace {:.3e}, stationarity residual {:.2e}, smallest eigenvalue {:.2e} (normalized to max |Z| = 1)\n  exact check: passed (Z_j ⪰ 0, Z_0 ⪰ 0, positive trace; write it with --out, re-check with verify)",
         ev.status, ev.trace, ev.residual, ev.min_eigenvalue
     )
 }
@@ -412,10 +436,10 @@ pub fn print_ellipsoid(cert: &Certificate) {
         c.component_bounds[0], c.component_bounds[1], c.component_bounds[2]
     );
     match c.basin_gamma {
-        slipcert::certificate::file::Level::Value(g) => {
+        slipcert::certificate::format::Level::Value(g) => {
             println!("basin of attraction eᵀPe ≤ {g:.6e}")
         }
-        slipcert::certificate::file::Level::Unbounded(_) => {
+        slipcert::certificate::format::Level::Unbounded(_) => {
             println!("basin of attraction: all e (for the linearization)")
         }
     }
@@ -484,8 +508,8 @@ pub fn read_certificates(path: &std::path::Path) -> anyhow::Result<CertificateFi
 }
 
 /// Human description of a domain.
-pub fn domain_text(d: &slipcert::certificate::file::Domain) -> String {
-    use slipcert::certificate::file::Domain;
+pub fn domain_text(d: &slipcert::certificate::format::Domain) -> String {
+    use slipcert::certificate::format::Domain;
     match d {
         Domain::Ball(r) => format!("‖e‖ < d = {r}"),
         Domain::Box([a, b, c]) => format!("|e1| ≤ {a}, |e2| ≤ {b}, |e3| ≤ {c}"),

@@ -26,7 +26,7 @@ use serde_json::{json, Value};
 use slipcert::analysis::falsify::{
     falsify, Claim, Excursion, FalsifyConfig, FalsifyReport, Found, ReferencePlan, Verdict,
 };
-use slipcert::certificate::file::{Basin, Certificate, Guarantee};
+use slipcert::certificate::{Basin, Certificate, Guarantee};
 use slipcert::model::Gains;
 
 /// Arguments of `slipcert falsify`.
@@ -107,7 +107,10 @@ fn basin_text(b: &Basin, cfg: &FalsifyConfig) -> String {
 /// Gains and guarantee of one certificate (bad gains are bad input).
 fn prepare(cert: &Certificate) -> anyhow::Result<(Gains, Guarantee)> {
     let g = &cert.gains;
-    Ok((Gains::new(g.k1, g.k2, g.k3)?, cert.guarantee()))
+    let guarantee = cert.try_guarantee().ok_or_else(|| {
+        anyhow::anyhow!("a proof that no certificate exists guarantees nothing to falsify")
+    })?;
+    Ok((Gains::new(g.k1, g.k2, g.k3)?, guarantee))
 }
 
 fn found_json(f: &Found, rep: &FalsifyReport) -> Value {

@@ -53,7 +53,7 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
                 record_time: false,
                 ..args.model.config()?
             };
-            if cfg.domain.is_nan() {
+            if cfg.domain == slipcert::certificate::Lemma1Domain::BestRadius {
                 anyhow::bail!("frontier --method lemma1 --embedding e1 needs --domain");
             }
             largest_m_sigma(&gains, &pbox, &cfg, hi, args.tol)?
@@ -100,7 +100,7 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
         }
         match f.refuted {
             Some(r) => println!(
-                "  proven impossible from M_σ = {r:.6} (Clarabel infeasibility certificate)"
+                "  proven impossible from M_σ = {r:.6} (Farkas certificate checked exactly)"
             ),
             None if args.method == FrontierMethod::Lemma1 => {
                 println!("  no infeasibility proven up to M_σ = {hi}")

@@ -1,5 +1,5 @@
 //! E1 — exact quasi-LPV factorizations of the *nonlinear* nominal error dynamics on a
-//! bounded domain (DESIGN.md §2).
+//! bounded domain (docs/math.md §2).
 //!
 //! # What is claimed
 //!
@@ -28,7 +28,7 @@
 //! 2. *Parameter ranges.* Every parameter that a factorization's vertices use lies, for all
 //!    `e ∈ D`, `θ ∈ Θ`, in its interval of `I`. The interval ends are computed in exact
 //!    rationals from the domain with bounds on the proven side (below) and rounded outward to
-//!    f64 ([`to_f64_down`], [`to_f64_up`]); [`check_intervals_exact`] re-derives them exactly.
+//!    f64 ([`exact::to_f64_down`], [`exact::to_f64_up`]); [`check_intervals_exact`] re-derives them exactly.
 //!    * A parameter `a + cᵀe` with `c` fixed ranges over `a ± h_D(c)`, where the support
 //!      function is `h_D(c) = Σ |c_i| d_i` on the box and `sqrt(γ cᵀP⁻¹c)` on the ellipsoid.
 //!      For `Ω − ω_ref = k2 v e2 + k3 e3` the direction `c(v) = (0, k2 v, k3)` depends on `v`;
@@ -48,7 +48,7 @@
 //!    corners, so `Ã_F ∈ conv{A_j}` where `A_j` are its values at the corners of `I`. The
 //!    tests reconstruct `Ã` from the vertices with these weights.
 //!
-//! The DESIGN's own choice ([`Factorization::Standard`]) treats `p = v s` and `q = v c` as
+//! docs/math.md's own choice ([`Factorization::Standard`]) treats `p = v s` and `q = v c` as
 //! independent of `v`; [`Factorization::Bilinear`] keeps `v·s`, `v·c` as products, which has
 //! the same 32 corners and a strictly smaller hull (it reduces to E0 as `D → {0}` for every
 //! box, the Standard one only when `μ = M_v`).
@@ -66,8 +66,8 @@ use nalgebra::{Matrix3, Vector3};
 use num_traits::{One, Signed, Zero};
 use thiserror::Error;
 
-use crate::certificate::exact::{self, ExactError, QMat, Q};
-use crate::model::{Gains, ParamBox};
+use crate::exact::{self, to_f64_down, to_f64_up, ExactError, QMat, Q};
+use crate::model::{Gains, InvalidValue, ParamBox};
 
 #[cfg(test)]
 mod tests;
@@ -108,11 +108,7 @@ impl E1Domain {
     pub fn euclidean_ball(d: f64) -> Result<Self, E1Error> {
         let q = qf("d", d)?;
         if d < 0.0 {
-            return Err(E1Error::OutOfRange {
-                name: "d",
-                value: d,
-                rule: "d >= 0",
-            });
+            return Err(InvalidValue::new("d", d, "d >= 0").into());
         }
         Ok(E1Domain::Ellipsoid {
             p: Matrix3::identity(),
@@ -147,24 +143,9 @@ impl E1Domain {
 /// A domain or input that violates a documented rule of E1.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum E1Error {
-    /// A number that must be finite is NaN or infinite.
-    #[error("{name} = {value} is not a finite number")]
-    NotFinite {
-        /// Name of the value.
-        name: &'static str,
-        /// The value.
-        value: f64,
-    },
-    /// A value out of its admissible range.
-    #[error("{name} = {value} violates the rule {rule}")]
-    OutOfRange {
-        /// Name of the value.
-        name: &'static str,
-        /// The value.
-        value: f64,
-        /// The rule, e.g. `d_i >= 0`.
-        rule: &'static str,
-    },
+    /// A value that breaks a rule (not finite, or out of its range, e.g. `d_i >= 0`).
+    #[error(transparent)]
+    Invalid(#[from] InvalidValue),
     /// The ellipsoid matrix is not exactly symmetric.
     #[error("ellipsoid matrix P is not symmetric at ({row}, {col})")]
     NotSymmetric {
@@ -192,13 +173,16 @@ pub enum E1Error {
         /// The parameter.
         name: &'static str,
     },
+    /// A certificate's E1 record is malformed (a missing, extra or inverted interval).
+    #[error("{0}")]
+    MalformedRecord(String),
     /// An exact computation rejected its input.
     #[error(transparent)]
     Exact(#[from] ExactError),
 }
 
 fn qf(name: &'static str, x: f64) -> Result<Q, E1Error> {
-    exact::q(x).map_err(|_| E1Error::NotFinite { name, value: x })
+    exact::q(x).map_err(|_| InvalidValue::not_finite(name, x).into())
 }
 
 /// The domain in exact rationals, validated.
@@ -216,11 +200,7 @@ impl QDomain {
                 for i in 0..3 {
                     out[i] = qf(NAMES[i], d[i])?;
                     if d[i] < 0.0 {
-                        return Err(E1Error::OutOfRange {
-                            name: NAMES[i],
-                            value: d[i],
-                            rule: "d_i >= 0",
-                        });
+                        return Err(InvalidValue::new(NAMES[i], d[i], "d_i >= 0").into());
                     }
                 }
                 QDomain::Box(out)
@@ -228,11 +208,7 @@ impl QDomain {
             E1Domain::Ellipsoid { p, gamma } => {
                 let g = qf("gamma", *gamma)?;
                 if !g.is_positive() {
-                    return Err(E1Error::OutOfRange {
-                        name: "gamma",
-                        value: *gamma,
-                        rule: "gamma > 0",
-                    });
+                    return Err(InvalidValue::new("gamma", *gamma, "gamma > 0").into());
                 }
                 let mut entries = Vec::with_capacity(9);
                 for i in 0..3 {
@@ -302,35 +278,6 @@ impl QDomain {
         let mut c: [Q; 3] = Default::default();
         c[i] = Q::one();
         self.support_upper(&c)
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Directed conversion to f64
-// ---------------------------------------------------------------------------------------------
-
-/// The largest f64 `≤ x` (`−∞` when `x` is below `−f64::MAX`). Needed to state a lower
-/// interval end soundly; the exact module only offers round-to-nearest.
-pub fn to_f64_down(x: &Q) -> f64 {
-    let f = exact::to_f64(x);
-    if f == f64::INFINITY {
-        return f64::MAX;
-    }
-    match exact::q(f) {
-        Ok(qf) if qf > *x => f.next_down(),
-        _ => f,
-    }
-}
-
-/// The smallest f64 `≥ x` (`+∞` when `x` is above `f64::MAX`).
-pub fn to_f64_up(x: &Q) -> f64 {
-    let f = exact::to_f64(x);
-    if f == f64::NEG_INFINITY {
-        return -f64::MAX;
-    }
-    match exact::q(f) {
-        Ok(qf) if qf < *x => f.next_up(),
-        _ => f,
     }
 }
 
@@ -512,9 +459,11 @@ impl E1Params<f64> {
 /// `Bilinear` (identical there, `v` being a single point), but only up to `d ≈ 0.05` with
 /// `MovedK3` and `d ≈ 0.12` with `MovedK3Skew`: splitting the turn rate costs far more than
 /// the `k3 d3` it removes from `Ω`. Prefer [`Factorization::Bilinear`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// JSON: `"standard"`, `"bilinear"`, `"moved-k3"`, `"moved-k3-skew"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Factorization {
-    /// DESIGN.md §2 literally: parameters `(v, Ω, σ, p, q)`, 32 corners,
+    /// docs/math.md §2 literally: parameters `(v, Ω, σ, p, q)`, 32 corners,
     /// `Ã = [[−k1, Ω, q], [−(Ω + k1σ), 0, p], [0, −k2 v, −k3]]`.
     Standard,
     /// The same `Ã` with `p = v·s`, `q = v·c` kept as products: parameters `(v, Ω, σ, s, c)`,
@@ -644,7 +593,7 @@ pub fn e1_vertices(gains: &Gains, iv: &E1Intervals, f: Factorization) -> Vec<Mat
 /// the rational it denotes (same order as [`e1_vertices`]).
 ///
 /// # Errors
-/// [`E1Error::NotFinite`] when a used interval end is not finite.
+/// [`E1Error::Invalid`] when a used interval end is not finite.
 pub fn e1_vertices_exact(
     gains: &Gains,
     iv: &E1Intervals,
@@ -665,6 +614,94 @@ pub fn e1_vertices_exact(
             QMat::from_fn(3, 3, |i, j| a[i][j].clone())
         })
         .collect())
+}
+
+/// The E1 model a certificate was built on: the factorization and the sound parameter
+/// intervals over the certificate's domain (each re-derived exactly by `verify`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct E1Model {
+    /// `"bilinear"`, `"standard"`, `"moved-k3"` or `"moved-k3-skew"`.
+    pub factorization: Factorization,
+    /// `[lo, hi]` per parameter the factorization uses (`v`, `omega`, `sigma`, `s`, `c`, …).
+    pub intervals: std::collections::BTreeMap<String, [f64; 2]>,
+}
+
+impl E1Model {
+    /// The model of a factorization and its intervals (only the used parameters are kept).
+    pub fn new(f: Factorization, iv: &E1Intervals) -> Self {
+        E1Model {
+            factorization: f,
+            intervals: f
+                .params()
+                .iter()
+                .map(|p| (p.name().to_string(), *iv.get(*p)))
+                .collect(),
+        }
+    }
+
+    /// The factorization and intervals, or why they are malformed
+    /// ([`E1Error::MalformedRecord`]).
+    pub fn parse(&self) -> Result<(Factorization, E1Intervals), E1Error> {
+        use E1Intervals;
+        let f = self.factorization;
+        let mut iv = E1Intervals::default();
+        for p in f.params() {
+            let v = self.intervals.get(p.name()).ok_or_else(|| {
+                E1Error::MalformedRecord(format!("missing interval \"{}\"", p.name()))
+            })?;
+            if !(v[0].is_finite() && v[1].is_finite() && v[0] <= v[1]) {
+                return Err(E1Error::MalformedRecord(format!(
+                    "interval \"{}\" = {v:?} violates lo <= hi, finite",
+                    p.name()
+                )));
+            }
+            *iv.get_mut(*p) = *v;
+        }
+        if let Some(k) = self
+            .intervals
+            .keys()
+            .find(|k| !f.params().iter().any(|p| p.name() == k.as_str()))
+        {
+            return Err(E1Error::MalformedRecord(format!(
+                "interval \"{k}\" is not a parameter of factorization {}",
+                f.name()
+            )));
+        }
+        Ok((f, iv))
+    }
+}
+
+/// The E1 model on a box `|e_i| ≤ d_i`: its vertices, the sound parameter intervals and the
+/// record a certificate stores (what [`super::VertexModel::build`] yields for E1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct E1Built {
+    /// The vertex matrices (order of [`e1_corners`]).
+    pub vertices: Vec<Matrix3<f64>>,
+    /// The sound intervals of every parameter over the box.
+    pub intervals: E1Intervals,
+    /// Factorization and the intervals it uses.
+    pub record: E1Model,
+}
+
+impl E1Built {
+    /// Builds the model of factorization `f` on the box `domain`.
+    ///
+    /// # Errors
+    /// The box breaks a rule of [`E1Domain`] (e.g. [`E1Error::HeadingTooLarge`]).
+    pub fn new(
+        gains: &Gains,
+        pbox: &ParamBox,
+        domain: [f64; 3],
+        f: Factorization,
+    ) -> Result<Self, E1Error> {
+        let intervals = e1_intervals(gains, pbox, &E1Domain::Box(domain), f)?;
+        Ok(E1Built {
+            vertices: e1_vertices(gains, &intervals, f),
+            record: E1Model::new(f, &intervals),
+            intervals,
+        })
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,5 +1,5 @@
 //! Polytopic models ("embeddings") of the nominal error dynamics `ė = f(θ, e)`
-//! (DESIGN.md §2).
+//! (docs/math.md §2).
 //!
 //! An embedding is a finite list of vertex matrices `A_j` together with the domain on which
 //! `f(θ, e) ∈ conv{A_j e}` holds for every admissible `θ`. A quadratic Lyapunov inequality
@@ -24,8 +24,9 @@ use crate::model::{Gains, ParamBox};
 
 pub use crate::model::Field;
 
-/// Which polytopic model of `f` a certificate is built on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which polytopic model of `f` a certificate is built on (JSON: `"e0"`, `"e1"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Embedding {
     /// Linearization at `e = 0` (the paper's (15)); results are local.
     E0,
@@ -52,12 +53,106 @@ impl Embedding {
         }
     }
 
-    /// The validity label results of this embedding carry (`"local"` for E0, `"nonlinear"`
-    /// for E1).
-    pub fn validity(&self) -> &'static str {
+    /// The validity label results of this embedding carry ([`Validity::Local`] for E0,
+    /// [`Validity::Nonlinear`] for E1).
+    pub fn validity(&self) -> Validity {
         match self {
-            Embedding::E0 => "local",
-            Embedding::E1 => "nonlinear",
+            Embedding::E0 => Validity::Local,
+            Embedding::E1 => Validity::Nonlinear,
+        }
+    }
+}
+
+impl std::fmt::Display for Embedding {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// What a result is about (JSON: `"local"`, `"nonlinear"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Validity {
+    /// About the linearization at `e = 0` (E0): for the robot only near `e = 0`.
+    Local,
+    /// About the nonlinear robot on the model's domain (E1).
+    Nonlinear,
+}
+
+impl Validity {
+    /// `"local"` or `"nonlinear"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Validity::Local => "local",
+            Validity::Nonlinear => "nonlinear",
+        }
+    }
+}
+
+impl std::fmt::Display for Validity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The polytopic model a certificate is built on: the embedding and, for E1, the box domain
+/// `|e_i| ≤ d_i` and the factorization. [`VertexModel::build`] yields its vertices and the
+/// record a certificate stores about it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum VertexModel {
+    /// The linearization at `e = 0` (no domain).
+    E0,
+    /// The exact factorization on a box domain.
+    E1 {
+        /// Half-widths `d_i` of the box `|e_i| ≤ d_i`.
+        domain: [f64; 3],
+        /// How `f` is written as `Ã(θ, e) e`.
+        factorization: e1::Factorization,
+    },
+}
+
+/// The vertices of a [`VertexModel`] for a box Θ, and what a certificate records.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelVertices {
+    /// The vertex matrices (E0: distinct corners of Θ; E1: corners of the intervals).
+    pub vertices: Vec<Matrix3<f64>>,
+    /// E1: the sound parameter intervals over the domain.
+    pub intervals: Option<e1::E1Intervals>,
+    /// E1: the record a certificate stores (factorization and the intervals it uses).
+    pub record: Option<e1::E1Model>,
+}
+
+impl VertexModel {
+    /// The embedding of this model.
+    pub fn embedding(&self) -> Embedding {
+        match self {
+            VertexModel::E0 => Embedding::E0,
+            VertexModel::E1 { .. } => Embedding::E1,
+        }
+    }
+
+    /// The vertices for gains and box Θ.
+    ///
+    /// # Errors
+    /// E1 only: the domain breaks a rule of [`e1::E1Domain`] (e.g. a heading extent ≥ π).
+    pub fn build(&self, gains: &Gains, pbox: &ParamBox) -> Result<ModelVertices, e1::E1Error> {
+        match *self {
+            VertexModel::E0 => Ok(ModelVertices {
+                vertices: e0_vertices(gains, pbox),
+                intervals: None,
+                record: None,
+            }),
+            VertexModel::E1 {
+                domain,
+                factorization,
+            } => {
+                let b = e1::E1Built::new(gains, pbox, domain, factorization)?;
+                Ok(ModelVertices {
+                    vertices: b.vertices,
+                    intervals: Some(b.intervals),
+                    record: Some(b.record),
+                })
+            }
         }
     }
 }

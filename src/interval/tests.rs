@@ -1,7 +1,7 @@
 #![allow(clippy::needless_range_loop)] // index loops read like the sums
 
 use super::*;
-use crate::certificate::exact::{self as ex, Q};
+use crate::exact::{self as ex, Q};
 use num_traits::Signed;
 
 /// Deterministic splitmix64 stream.

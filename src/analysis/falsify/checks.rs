@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Serialize, Serializer};
 
 use super::{FalsifyConfig, FalsifyError};
-use crate::certificate::file::{Basin, Guarantee};
+use crate::certificate::{Basin, Guarantee};
 use crate::model::ParamBox;
 use crate::ode::OdeError;
 use crate::sim::{posture_error, Observer, RobotSystem};

@@ -70,7 +70,7 @@
 use rayon::prelude::*;
 use thiserror::Error;
 
-use crate::certificate::file::Guarantee;
+use crate::certificate::Guarantee;
 use crate::model::{Gains, ModelError};
 use crate::ode::{OdeError, Options};
 use crate::sim::Driver;

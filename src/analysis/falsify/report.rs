@@ -4,7 +4,7 @@
 use super::checks::{Excursion, Prepared};
 use super::trials::TrialResult;
 use super::FalsifyConfig;
-use crate::certificate::file::Guarantee;
+use crate::certificate::Guarantee;
 
 /// The conclusion of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -4,7 +4,8 @@ use super::checks::Prepared;
 use super::trials::unit;
 use super::*;
 use crate::analysis::equilibrium::straight_line;
-use crate::certificate::file::{Basin, CertificateFile};
+use crate::certificate::format::CertificateFile;
+use crate::certificate::Basin;
 use crate::model::{error_rhs, Theta};
 use crate::sim::{posture_error, SlipState};
 

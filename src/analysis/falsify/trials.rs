@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 use super::adversaries::{resonance, Adversary, ReferencePlan, Target, FREQ_HI, FREQ_LO};
 use super::checks::{Checker, Excursion, Prepared, StopReason};
 use super::{FalsifyConfig, FalsifyError};
-use crate::certificate::file::{Basin, Guarantee};
+use crate::certificate::{Basin, Guarantee};
 use crate::model::{Gains, ParamBox};
 use crate::ode::Stats;
 use crate::sim::slip::{splitmix64, splitmix_unit};

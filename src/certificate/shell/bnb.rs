@@ -66,7 +66,7 @@
 //! libm, and every f64 datum (P, gains, θ corners, α, γ_b) is used as the exact number it is.
 
 use super::basis::{error_rhs_with_trig, v_gradient, Basis, ShellCandidate, ShellError};
-use crate::certificate::exact::{check_positive_semidefinite, q as exact_q, QMat};
+use crate::exact::{check_positive_semidefinite, q as exact_q, QMat};
 use crate::interval::{sin_cos_point, Dual, Interval};
 use crate::model::Theta;
 use rayon::prelude::*;

@@ -2,7 +2,6 @@
 
 use super::*;
 use crate::certificate::ellipsoid::{search, EllipsoidSearch, Objective};
-use crate::embedding::Embedding;
 use crate::model::{Gains, ParamBox};
 use nalgebra::Matrix3;
 use proptest::prelude::*;
@@ -14,8 +13,8 @@ use proptest::prelude::*;
 /// `M_σ = 0.02` (measured with `explore_e0_candidates`).
 pub(crate) fn e0_ellipsoid(pbox: &ParamBox) -> (Matrix3<f64>, f64) {
     let gains = Gains::PAPER;
-    let verts = crate::certificate::lemma1::vertices(Embedding::E0, &gains, pbox);
-    match search(&verts, pbox.delta(), Objective::Component(1), 24).unwrap() {
+    let verts = crate::embedding::e0_vertices(&gains, pbox);
+    match search(&verts, pbox.delta(), Objective::component(1), 24).unwrap() {
         EllipsoidSearch::Found(s) => (s.p, s.alpha),
         other => panic!("no E0 ellipsoid: {other:?}"),
     }
@@ -483,8 +482,8 @@ fn explore_e0_candidates() {
         let verts = crate::embedding::e0_vertices(&gains, &pbox);
         for obj in [
             Objective::Norm,
-            Objective::Component(0),
-            Objective::Component(1),
+            Objective::component(0),
+            Objective::component(1),
         ] {
             let (p, a) = match search(&verts, pbox.delta(), obj, 24).unwrap() {
                 EllipsoidSearch::Found(s) => (s.p, s.alpha),

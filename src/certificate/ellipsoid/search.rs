@@ -1,66 +1,14 @@
-//! Invariant attracting ellipsoids (DESIGN.md §4): a far tighter ultimate bound than Lemma 1.
-//!
-//! Find `P ≻ 0`, `α > 0` with, at every vertex `A_j`,
-//!
-//! ```text
-//! M_j = [[A_jᵀP + PA_j + αP,  PB],
-//!        [BᵀP,           −α / w̄²]]  ⪯ 0,        B = (0, 1, 0)ᵀ.
-//! ```
-//!
-//! For `ė = A(t)e + Bw` with `A(t) ∈ conv{A_j}` and `|w| ≤ w̄` this gives
-//! `V̇ ≤ −α (V − w²/w̄²) ≤ −α (V − 1)` for `V = eᵀPe`: the ellipsoid `E = {V ≤ 1}` is
-//! invariant and attracts, `V(t) − 1 ≤ (V(t0) − 1) e^{−α(t − t0)}`. Certified ultimate
-//! bounds: `‖e‖ ≤ r` whenever `P ⪰ I/r²`, and `|e_i| ≤ sqrt((P⁻¹)_ii)`.
-//!
-//! The LMI is bilinear in `(P, α)`: for fixed `α` it is an SDP, and `α` is searched by golden
-//! section on `log α` inside `(0, α_max)`, where `α_max = 2 min_j min_i −Re λ_i(A_j)` (above
-//! it `A_j + (α/2) I` is not Hurwitz and no `P` exists). Objectives: the ball (maximize `s`
-//! with `P ⪰ sI`) or one component (minimize `t` with `[[t, e_iᵀ], [e_i, P]] ⪰ 0`, i.e.
-//! `t ≥ (P⁻¹)_ii`).
-//!
-//! Export backs off so that every inequality holds strictly: with `m > 0`,
-//! `P' = cP`, `α' = (1 − m)α`, `c = (1 − m)/(1 + m)` gives
-//! `M_j(P', α') = c (M_j(P, α) + diag(−mαP, −mα/w̄²)) ≺ 0` whenever `M_j(P, α) ⪯ 0`.
+//! The α search of the invariant-ellipsoid LMI (module docs of [`super`]): for fixed `α` an
+//! SDP, `α` by golden section on `log α`.
 
 use nalgebra::{DMatrix, Matrix3};
 
+pub use crate::certificate::format::Objective;
 use crate::lmi::{LmiError, LmiProblem, MatExpr, ScalarVar, SdpSolver, SymVar};
 
 /// The α search stops when its two interior probes are within this relative distance of
 /// the best bound found.
 pub const BOUND_FLAT: f64 = 1e-3;
-
-/// What the ellipsoid is made small in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Objective {
-    /// The radius of the smallest ball containing `E` (`1/sqrt(λ_min(P))`).
-    Norm,
-    /// The extent `sqrt((P⁻¹)_ii)` of `E` along `e_i` (`i` = 0, 1, 2).
-    Component(usize),
-}
-
-impl Objective {
-    /// `norm`, `e1`, `e2` or `e3`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Objective::Norm => "norm",
-            Objective::Component(0) => "e1",
-            Objective::Component(1) => "e2",
-            Objective::Component(_) => "e3",
-        }
-    }
-
-    /// Parses `norm`, `e1`, `e2`, `e3`.
-    pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "norm" => Some(Objective::Norm),
-            "e1" => Some(Objective::Component(0)),
-            "e2" => Some(Objective::Component(1)),
-            "e3" => Some(Objective::Component(2)),
-            _ => None,
-        }
-    }
-}
 
 /// An (un-backed-off) solution of the ellipsoid search.
 #[derive(Debug, Clone, PartialEq)]
@@ -127,13 +75,13 @@ fn alpha_problem(
         let top = pe.clone().lyapunov(a).plus(&pe.clone().scaled(alpha));
         p.nsd(pe.bordered(&top, &b, &corner));
     }
-    match objective {
-        Objective::Norm => {
+    match objective.index() {
+        None => {
             // P ⪰ sI, maximize s
             p.psd(pe.plus(&MatExpr::scalar_times(s, -DMatrix::identity(3, 3))));
             p.minimize_term(s, -1.0);
         }
-        Objective::Component(i) => {
+        Some(i) => {
             // [[t, e_iᵀ], [e_i, P]] ⪰ 0, minimize t
             let tt = MatExpr::scalar_times(s, DMatrix::identity(1, 1));
             p.psd(component_lmi(&pe, i, tt));
@@ -208,9 +156,9 @@ fn satisfies_f64(p: &Matrix3<f64>, alpha: f64, w_bar: f64, vertices: &[Matrix3<f
 
 /// The certified bound an f64 `P` gives for an objective.
 pub fn bound_of(p: &Matrix3<f64>, objective: Objective) -> f64 {
-    match objective {
-        Objective::Norm => 1.0 / p.symmetric_eigenvalues().min().sqrt(),
-        Objective::Component(i) => p
+    match objective.index() {
+        None => 1.0 / p.symmetric_eigenvalues().min().sqrt(),
+        Some(i) => p
             .try_inverse()
             .map_or(f64::INFINITY, |pi| pi[(i, i)].sqrt()),
     }
@@ -296,7 +244,7 @@ pub fn search_with(
     // minimize the bound over log α (maximize its negative); stop once both interior values
     // are within BOUND_FLAT of the best: the bound is certified whatever α is, so more digits
     // of the optimum buy nothing
-    super::golden::maximize(
+    crate::certificate::golden::maximize(
         (a_lo.ln(), a_hi.ln().max(a_lo.ln())),
         steps,
         |log_a| eval(log_a, &mut best).map(|b| -b),
@@ -337,7 +285,7 @@ mod tests {
     fn diagonal_system_attains_the_closed_form_bound() {
         let a = Matrix3::from_diagonal(&nalgebra::Vector3::new(-1.5, -2.0, -3.0));
         let w_bar = 0.3;
-        for obj in [Objective::Norm, Objective::Component(1)] {
+        for obj in [Objective::Norm, Objective::E2] {
             let sol = match search(&[a], w_bar, obj, 40).unwrap() {
                 EllipsoidSearch::Found(s) => s,
                 other => panic!("{other:?}"),
@@ -389,181 +337,5 @@ mod tests {
         }
         m[(3, 3)] = -al / (w_bar * w_bar);
         assert!(m.symmetric_eigenvalues().max() < 0.0);
-    }
-}
-
-/// Settings of an ellipsoid certificate search.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EllipsoidConfig {
-    /// The embedding (E0 here; E1 adds the domain iteration).
-    pub embedding: crate::embedding::Embedding,
-    /// What to minimize.
-    pub objective: Objective,
-    /// Largest number of golden-section steps on `log α`.
-    pub alpha_steps: usize,
-    /// Whether to record solve times (off for byte-reproducible output).
-    pub record_time: bool,
-    /// E1 only: the factorization of `f`.
-    pub factorization: crate::embedding::e1::Factorization,
-}
-
-impl Default for EllipsoidConfig {
-    fn default() -> Self {
-        EllipsoidConfig {
-            embedding: crate::embedding::Embedding::E0,
-            objective: Objective::Norm,
-            alpha_steps: 24,
-            record_time: true,
-            factorization: crate::embedding::e1::Factorization::Bilinear,
-        }
-    }
-}
-
-/// Result of an ellipsoid certificate search. Outcomes, not errors.
-#[derive(Debug, Clone, PartialEq)]
-pub enum EllipsoidOutcome {
-    /// An exactly verified certificate.
-    Certified(Box<super::Certificate>),
-    /// No α gave a feasible SDP (not a proof that none exists).
-    NotFound {
-        /// Why, in words.
-        reason: String,
-    },
-    /// The solver's answer could not be turned into a verified certificate.
-    Inconclusive {
-        /// What went wrong.
-        reason: String,
-    },
-}
-
-/// Searches an invariant-ellipsoid certificate for the E0 vertices of a box.
-/// `Err` only for inputs the method cannot take (`M_v·M_σ = 0`: no perturbation).
-pub fn certify_ellipsoid(
-    gains: &crate::model::Gains,
-    pbox: &crate::model::ParamBox,
-    cfg: &EllipsoidConfig,
-) -> Result<EllipsoidOutcome, super::lemma1::Lemma1Error> {
-    use super::file::{Domain, SolverInfo};
-    if pbox.delta() <= 0.0 {
-        return Err(super::lemma1::Lemma1Error::OutOfRange {
-            name: "m_sigma",
-            value: pbox.m_sigma(),
-            rule:
-                "m_v·m_sigma > 0 for the ellipsoid method (without slip the error converges to 0)",
-        });
-    }
-    if cfg.embedding == crate::embedding::Embedding::E1 {
-        return super::nonlinear::certify_e1_ellipsoid(gains, pbox, cfg);
-    }
-    let verts = super::lemma1::vertices(cfg.embedding, gains, pbox);
-    let w_bar = pbox.delta() * (1.0 + 4.0 * f64::EPSILON);
-    let sol = match search(&verts, w_bar, cfg.objective, cfg.alpha_steps)? {
-        EllipsoidSearch::Found(s) => s,
-        EllipsoidSearch::NotFound { tried, statuses } => {
-            return Ok(EllipsoidOutcome::NotFound {
-                reason: format!(
-                    "no feasible SDP at {tried} values of alpha in (0, alpha_max) (statuses: {})",
-                    statuses.join(", ")
-                ),
-            })
-        }
-    };
-    let solver = SolverInfo {
-        status: "solved".into(),
-        iterations: sol.iterations,
-        solves: sol.solves,
-        solve_time_s: cfg.record_time.then_some(sol.solve_time_s),
-    };
-    Ok(export(
-        gains,
-        pbox,
-        cfg,
-        &verts,
-        &sol,
-        w_bar,
-        &Exported {
-            domain: Domain::Unbounded,
-            model: None,
-        },
-        solver,
-    ))
-}
-
-/// What an exported ellipsoid certificate states beside `P`, `α` and the bounds.
-pub(crate) struct Exported {
-    /// The domain (E0: unbounded; E1: the model's box).
-    pub domain: super::file::Domain,
-    /// E1: the model.
-    pub model: Option<super::file::E1Model>,
-}
-
-/// Backs off, assembles and exactly checks an ellipsoid certificate (margin grown until it
-/// passes). E1 basins: the largest `γ_b` with `{eᵀPe ≤ γ_b}` in the box, which must be > 1.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn export(
-    gains: &crate::model::Gains,
-    pbox: &crate::model::ParamBox,
-    cfg: &EllipsoidConfig,
-    verts: &[Matrix3<f64>],
-    sol: &EllipsoidSolution,
-    w_bar: f64,
-    what: &Exported,
-    solver: super::file::SolverInfo,
-) -> EllipsoidOutcome {
-    use super::file::{rows, Claims, Domain, EllipsoidClaims, Level, UnboundedLabel};
-    let up = |x: f64| x * (1.0 + 1e-9);
-    let mut m = 1e-7;
-    let mut last = String::new();
-    while m <= 1e-2 {
-        let (p, alpha) = back_off(&sol.p, sol.alpha, m);
-        let radius = up(bound_of(&p, Objective::Norm));
-        let comp = [0, 1, 2].map(|i| up(bound_of(&p, Objective::Component(i))));
-        let basin_gamma = match what.domain {
-            Domain::Box(d) => {
-                let pinv = p.try_inverse().unwrap_or_else(Matrix3::zeros);
-                let g = (0..3)
-                    .map(|i| d[i] * d[i] / pinv[(i, i)])
-                    .fold(f64::INFINITY, f64::min)
-                    * (1.0 - 1e-9);
-                if g.is_nan() || g <= 1.0 {
-                    return EllipsoidOutcome::NotFound {
-                        reason: format!(
-                            "the ellipsoid is not inside its domain (basin level {g:.6} ≤ 1)"
-                        ),
-                    };
-                }
-                Level::Value(g)
-            }
-            _ => Level::Unbounded(UnboundedLabel::Unbounded),
-        };
-        let claims = EllipsoidClaims {
-            domain: what.domain,
-            objective: cfg.objective.name().into(),
-            p: rows(&p),
-            alpha,
-            w_bar,
-            radius,
-            component_bounds: comp,
-            basin_gamma,
-            vertices: verts.iter().map(rows).collect(),
-            backoff: m,
-            model: what.model.clone(),
-        };
-        let cert = super::Certificate::header(
-            gains,
-            pbox,
-            cfg.embedding,
-            Claims::Ellipsoid(claims),
-            solver.clone(),
-        );
-        let report = super::verify::verify(&cert);
-        if report.is_valid() {
-            return EllipsoidOutcome::Certified(Box::new(cert));
-        }
-        last = report.first_failure().unwrap_or_default();
-        m *= 10.0;
-    }
-    EllipsoidOutcome::Inconclusive {
-        reason: format!("no backed-off ellipsoid passed the exact check ({last})"),
     }
 }

@@ -1,32 +1,31 @@
-//! Certificates for the nonlinear robot: invariant ellipsoids and Lemma 1 on the E1
-//! embedding, whose vertex inequalities hold on a stated domain `D` of the error.
+//! The E1 domain iteration for invariant ellipsoids (docs/math.md §2, §4).
 //!
-//! # Ellipsoids: domain iteration
+//! An ellipsoid certificate on E1 needs its ellipsoid inside the box `D = {|e_i| ≤ d_i}` its
+//! vertex model is built on, so that trajectories starting in it never leave `D` (where the
+//! vertex inequalities hold). The iteration works on boxes only:
 //!
-//! An ellipsoid certificate on E1 needs its ellipsoid inside the domain it was built on, so
-//! that trajectories starting in it never leave `D` (where the vertex inequalities hold).
-//! The search keeps that *inside the SDP*: with the domain `D_k = {eᵀP_k e ≤ γ_D}` the
-//! ellipsoid SDP gets the extra LMI `P ⪰ (1 + ε) P_k/γ_D`, i.e. `E ⊆ D_k`. Every feasible
-//! step is therefore a self-consistent certificate, and the iteration
-//! `D_{k+1} = {eᵀP_{k+1} e ≤ γ_D}` only shrinks the domain (tighter parameter ranges, a smaller
-//! ellipsoid) — it cannot diverge. It starts from the E0 ellipsoid, scaled, and stops when the
-//! bound improves by less than 1% or after `max_iterations`. The parameter ranges over the
-//! ellipsoidal domain use support functions, far tighter than the bounding box.
+//! 1. *start*: the E0 ellipsoid; its extents (times `domain_level`) are the first box;
+//! 2. *grow*: solve the α search on the box's E1 vertices; if the ellipsoid's extents `c(d)`
+//!    fit in `d` (with [`CONTAINMENT_MARGIN`]) the box is self-consistent, otherwise widen
+//!    `d ← max(d, c(d)·(1 + slack))`. `d ↦ c(d)` is monotone, so from below this increases to
+//!    the least self-consistent box, if any; it gives up when the heading extent would reach
+//!    [`D3_MAX`] (`sin e3/e3` is only bounded away from 0 below π);
+//! 3. *shrink*: the next box is the current ellipsoid's extents × (1 + slack) (smaller ranges,
+//!    a smaller ellipsoid), kept while it is again self-consistent and smaller.
 //!
-//! The certified basin of attraction is the largest level set `{eᵀPe ≤ γ_b}` inside `D`:
-//! `γ_b = γ_D λ_min(P_D^{-1/2} P P_D^{-1/2})` (≥ 1 + ε by construction), backed off.
+//! Every step is recorded ([`E1Step`], with a typed [`StepFailure`]). The certified basin of
+//! attraction is the largest level set `{eᵀPe ≤ γ_b}` inside `D`, formed at export.
 
 use nalgebra::Matrix3;
 
-use super::ellipsoid::{
+use super::search::{
     bound_of, search, search_with, EllipsoidSearch, EllipsoidSolution, Objective, SearchOptions,
 };
 use crate::embedding::e0_vertices;
-use crate::embedding::e1::{
-    e1_intervals, e1_vertices, E1Domain, E1Error, E1Intervals, Factorization,
-};
-use crate::lmi::LmiError;
-use crate::model::{Gains, ParamBox};
+use crate::embedding::e1::{E1Built, E1Error, E1Intervals, E1Model, Factorization};
+use crate::model::{Gains, InvalidValue, ParamBox};
+
+use crate::certificate::error::CertificateError;
 
 /// Relative room between the ellipsoid's extents and its box, so that the export back-off
 /// (which grows `E` by at most `1e-5` relative) keeps `E` strictly inside `D`.
@@ -74,12 +73,70 @@ pub struct E1Step {
     /// The bound reached (the objective's), or `None` when the SDP had no solution.
     pub bound: Option<f64>,
     /// Why this step failed, if it did.
-    pub failure: Option<String>,
+    pub failure: Option<StepFailure>,
+}
+
+/// Why one step of the domain iteration failed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepFailure {
+    /// Not even the linearization E0 has an invariant ellipsoid (Clarabel statuses seen).
+    NoE0Ellipsoid {
+        /// Distinct solver statuses.
+        statuses: Vec<&'static str>,
+    },
+    /// The parameter ranges over the step's box could not be formed.
+    Intervals(E1Error),
+    /// No `α` gave an ellipsoid for the model on the box.
+    NoAlpha {
+        /// Values of `α` tried.
+        tried: u32,
+        /// Distinct solver statuses.
+        statuses: Vec<&'static str>,
+    },
+    /// The heading extent the ellipsoid needs grew to `d3 ≥` [`D3_MAX`]: no
+    /// self-consistent box below π.
+    HeadingExtent {
+        /// The heading extent reached.
+        d3: f64,
+    },
+    /// The growth phase ended without a self-consistent box.
+    NoSelfConsistentBox {
+        /// Growth steps made.
+        steps: usize,
+    },
+}
+
+impl std::fmt::Display for StepFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StepFailure::NoE0Ellipsoid { statuses } => write!(
+                f,
+                "no invariant ellipsoid even for the linearization E0 ({})",
+                statuses.join(", ")
+            ),
+            StepFailure::Intervals(e) => write!(
+                f,
+                "the parameter ranges over the domain could not be formed: {e}"
+            ),
+            StepFailure::NoAlpha { tried, statuses } => write!(
+                f,
+                "no α in (0, α_max) gave an ellipsoid inside the box ({tried} tried; {})",
+                statuses.join(", ")
+            ),
+            StepFailure::HeadingExtent { d3 } => write!(
+                f,
+                "the heading extent the ellipsoid needs grew to {d3:.3} rad (≥ {D3_MAX}): no self-consistent box below π"
+            ),
+            StepFailure::NoSelfConsistentBox { steps } => {
+                write!(f, "no self-consistent box within {steps} growth steps")
+            }
+        }
+    }
 }
 
 impl E1Step {
     /// A step that failed before any SDP could be set up on its box.
-    fn failed(iteration: usize, domain_box: [f64; 3], why: String) -> Self {
+    fn failed(iteration: usize, domain_box: [f64; 3], why: StepFailure) -> Self {
         E1Step {
             iteration,
             domain_box,
@@ -96,10 +153,12 @@ impl E1Step {
 pub struct E1Ellipsoid {
     /// `P`, `α` and the bound (not backed off).
     pub solution: EllipsoidSolution,
-    /// The domain the vertex inequalities hold on (a box for the first step, then ellipsoids).
-    pub domain: E1Domain,
+    /// The box `|e_i| ≤ d_i` the vertex inequalities hold on.
+    pub domain: [f64; 3],
     /// The sound parameter intervals over the domain.
     pub intervals: E1Intervals,
+    /// What the certificate records about the model (factorization and used intervals).
+    pub record: E1Model,
     /// The vertices built from them.
     pub vertices: Vec<Matrix3<f64>>,
 }
@@ -119,38 +178,16 @@ pub struct E1Search {
     pub solve_time_s: f64,
 }
 
-/// Errors of the nonlinear searches: bad input, never an outcome.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum NonlinearError {
-    /// The LMI layer rejected the problem.
-    #[error(transparent)]
-    Lmi(#[from] LmiError),
-    /// A setting out of range.
-    #[error("{name} = {value} violates the rule {rule}")]
-    OutOfRange {
-        /// Setting.
-        name: &'static str,
-        /// Value.
-        value: f64,
-        /// Rule.
-        rule: &'static str,
-    },
-}
-
 /// Runs the domain iteration of the module docs.
 pub fn e1_ellipsoid(
     gains: &Gains,
     pbox: &ParamBox,
     cfg: &E1EllipsoidConfig,
-) -> Result<E1Search, NonlinearError> {
+) -> Result<E1Search, CertificateError> {
     if !(cfg.domain_level.is_finite() && cfg.domain_level > 1.0) {
-        return Err(NonlinearError::OutOfRange {
-            name: "domain_level",
-            value: cfg.domain_level,
-            rule: "domain_level > 1",
-        });
+        return Err(InvalidValue::new("domain_level", cfg.domain_level, "domain_level > 1").into());
     }
-    let w_bar = pbox.delta() * (1.0 + 4.0 * f64::EPSILON);
+    let w_bar = crate::exact::w_bar_up(pbox.m_v(), pbox.m_sigma());
     let mut out = E1Search {
         best: None,
         steps: Vec::new(),
@@ -169,10 +206,7 @@ pub fn e1_ellipsoid(
                 omega: [0.0; 2],
                 vertices: e0.len(),
                 bound: None,
-                failure: Some(format!(
-                    "no invariant ellipsoid even for the linearization E0 ({})",
-                    statuses.join(", ")
-                )),
+                failure: Some(StepFailure::NoE0Ellipsoid { statuses }),
             });
             return Ok(out);
         }
@@ -186,7 +220,7 @@ pub fn e1_ellipsoid(
         bound: Some(start.bound),
         failure: None,
     });
-    let comps = |p: &Matrix3<f64>| [0, 1, 2].map(|i| bound_of(p, Objective::Component(i)));
+    let comps = |p: &Matrix3<f64>| [0, 1, 2].map(|i| bound_of(p, Objective::component(i)));
     let b0 = comps(&start.p);
     let r12 = b0[0].max(b0[1]);
     // 1. grow: d ← max(d, c(d)·(1 + slack)) with c(d) the extents of the best ellipsoid for
@@ -223,10 +257,11 @@ pub fn e1_ellipsoid(
             d[i] = d[i].max(c[i] * (1.0 + GROW_SLACK));
         }
         if d[2] >= D3_MAX {
-            out.steps.push(E1Step::failed(k, d, format!(
-                    "the heading extent the ellipsoid needs grew to {:.3} rad (≥ {D3_MAX}): no self-consistent box below π",
-                    d[2]
-                )));
+            out.steps.push(E1Step::failed(
+                k,
+                d,
+                StepFailure::HeadingExtent { d3: d[2] },
+            ));
             break;
         }
     }
@@ -235,7 +270,7 @@ pub fn e1_ellipsoid(
             out.steps.push(E1Step::failed(
                 k,
                 d,
-                format!("no self-consistent box within {GROW_STEPS} growth steps"),
+                StepFailure::NoSelfConsistentBox { steps: GROW_STEPS },
             ));
         }
         return Ok(out);
@@ -283,7 +318,7 @@ fn inside(c: &[f64; 3], d: &[f64; 3]) -> bool {
 const GROW_STEPS: usize = 12;
 
 /// Heading extents at or beyond this are not attempted (`sin e3/e3` is sound up to π).
-const D3_MAX: f64 = 3.1;
+pub const D3_MAX: f64 = 3.1;
 
 /// Growth of a box beyond the extents of the ellipsoid that did not fit in it.
 const GROW_SLACK: f64 = 0.1;
@@ -302,16 +337,19 @@ fn box_step(
     alpha_range: Option<(f64, f64)>,
     k: usize,
     out: &mut E1Search,
-) -> Result<Option<E1Ellipsoid>, NonlinearError> {
-    let domain = E1Domain::Box(d);
-    let iv = match e1_intervals(gains, pbox, &domain, cfg.factorization) {
-        Ok(iv) => iv,
+) -> Result<Option<E1Ellipsoid>, CertificateError> {
+    let (verts, iv, record) = match E1Built::new(gains, pbox, d, cfg.factorization) {
+        Ok(E1Built {
+            vertices,
+            intervals,
+            record,
+        }) => (vertices, intervals, record),
         Err(e) => {
-            out.steps.push(E1Step::failed(k, d, interval_failure(&e)));
+            out.steps
+                .push(E1Step::failed(k, d, StepFailure::Intervals(e)));
             return Ok(None);
         }
     };
-    let verts = e1_vertices(gains, &iv, cfg.factorization);
     let opts = SearchOptions { alpha_range };
     match search_with(&verts, w_bar, cfg.objective, cfg.alpha_steps, &opts)? {
         EllipsoidSearch::Found(s) => {
@@ -326,8 +364,9 @@ fn box_step(
             });
             Ok(Some(E1Ellipsoid {
                 solution: s,
-                domain,
+                domain: d,
                 intervals: iv,
+                record,
                 vertices: verts,
             }))
         }
@@ -339,10 +378,7 @@ fn box_step(
                 omega: iv.omega,
                 vertices: verts.len(),
                 bound: None,
-                failure: Some(format!(
-                    "no α in (0, α_max) gave an ellipsoid inside the box ({tried} tried; {})",
-                    statuses.join(", ")
-                )),
+                failure: Some(StepFailure::NoAlpha { tried, statuses }),
             });
             Ok(None)
         }
@@ -355,101 +391,6 @@ impl E1Search {
         self.iterations += s.iterations;
         self.solve_time_s += s.solve_time_s;
     }
-}
-
-fn interval_failure(e: &E1Error) -> String {
-    format!("the parameter ranges over the domain could not be formed: {e}")
-}
-
-/// An E1 (nonlinear) invariant-ellipsoid certificate: the domain iteration, then export.
-/// `NotFound` carries where the search failed, step by step.
-pub fn certify_e1_ellipsoid(
-    gains: &Gains,
-    pbox: &ParamBox,
-    cfg: &super::ellipsoid::EllipsoidConfig,
-) -> Result<super::ellipsoid::EllipsoidOutcome, super::lemma1::Lemma1Error> {
-    use super::ellipsoid::{export, EllipsoidOutcome, Exported};
-    use super::file::{Domain, E1Model, SolverInfo};
-    let e1cfg = E1EllipsoidConfig {
-        objective: cfg.objective,
-        alpha_steps: cfg.alpha_steps.min(16),
-        factorization: cfg.factorization,
-        ..E1EllipsoidConfig::default()
-    };
-    let res = e1_ellipsoid(gains, pbox, &e1cfg)
-        .map_err(|e| super::lemma1::Lemma1Error::Domain(e.to_string()))?;
-    let Some(best) = &res.best else {
-        return Ok(EllipsoidOutcome::NotFound {
-            reason: trace_text(&res.steps),
-        });
-    };
-    let E1Domain::Box(d) = best.domain else {
-        unreachable!("the iteration uses box domains")
-    };
-    let solver = SolverInfo {
-        status: "solved".into(),
-        iterations: res.iterations,
-        solves: res.solves,
-        solve_time_s: cfg.record_time.then_some(res.solve_time_s),
-    };
-    Ok(export(
-        gains,
-        pbox,
-        cfg,
-        &best.vertices,
-        &best.solution,
-        pbox.delta() * (1.0 + 4.0 * f64::EPSILON),
-        &Exported {
-            domain: Domain::Box(d),
-            model: Some(E1Model::new(e1cfg.factorization, &best.intervals)),
-        },
-        solver,
-    ))
-}
-
-/// Lemma 1 on E1 without a given domain: the radius `d` maximizing `ρ(d)·d` (the admissible
-/// `δ` of the box is `sup_d ρ(d)·d` as β → 1), found by golden section on `log d` over
-/// `[10⁻³, 3]`. Returns the certificate at the best radius found (whose `delta_max` is
-/// `ρ(d) β d`) and that radius, or the outcome at the last probe when none was certified.
-pub fn lemma1_e1_best_radius(
-    gains: &Gains,
-    pbox: &ParamBox,
-    cfg: &super::Lemma1Config,
-    steps: usize,
-) -> Result<(super::Lemma1Outcome, Option<f64>), super::lemma1::Lemma1Error> {
-    use super::Lemma1Outcome;
-    let mut best: Option<(f64, f64, Lemma1Outcome)> = None;
-    let mut last = None;
-    let mut eval = |log_d: f64| -> Result<f64, super::lemma1::Lemma1Error> {
-        let d = log_d.exp();
-        let c = super::Lemma1Config {
-            embedding: crate::embedding::Embedding::E1,
-            domain: d,
-            e1_box: None,
-            ..*cfg
-        };
-        let out = super::certify(gains, pbox, &c)?;
-        let score = match &out {
-            Lemma1Outcome::Certified(cert) => cert.lemma1_claims().map_or(0.0, |l| l.rho * d),
-            _ => 0.0,
-        };
-        if score > 0.0 && best.as_ref().is_none_or(|b| score > b.0) {
-            best = Some((score, d, out));
-        } else {
-            last = Some(out);
-        }
-        Ok(score)
-    };
-    super::golden::maximize((1e-3f64.ln(), 3.0f64.ln()), steps, &mut eval, |_| false)?;
-    Ok(match best {
-        Some((_, d, out)) => (out, Some(d)),
-        None => (
-            last.unwrap_or(Lemma1Outcome::Inconclusive {
-                reason: "no radius probed".into(),
-            }),
-            None,
-        ),
-    })
 }
 
 /// The step-by-step account of a failed (or successful) domain iteration.
@@ -505,16 +446,16 @@ mod issue4_tests {
         let EllipsoidOutcome::Certified(c) = ellipsoid(&b, Embedding::E1) else {
             panic!("expected a certificate")
         };
-        assert_eq!(c.validity, "nonlinear");
-        assert_eq!(c.embedding, "e1");
+        assert_eq!(c.validity, crate::embedding::Validity::Nonlinear);
+        assert_eq!(c.embedding, Embedding::E1);
         assert!(verify(&c).is_valid());
         let back = crate::certificate::Certificate::from_json(&c.to_json()).unwrap();
         assert!(verify(&back).is_valid());
         let e = c.ellipsoid_claims().unwrap();
-        assert!(matches!(e.basin_gamma, crate::certificate::file::Level::Value(g) if g > 1.0));
+        assert!(matches!(e.basin_gamma, crate::certificate::format::Level::Value(g) if g > 1.0));
         // a tampered interval end is caught by the exact re-derivation
         let mut bad = (*c).clone();
-        if let crate::certificate::file::Claims::Ellipsoid(x) = &mut bad.claims {
+        if let crate::certificate::format::Claims::Ellipsoid(x) = &mut bad.claims {
             let m = x.model.as_mut().unwrap();
             m.intervals.get_mut("omega").unwrap()[1] *= 0.9;
         }
@@ -531,6 +472,8 @@ mod issue4_tests {
         for b in [straight(0.6, 0.1), straight(0.3, 0.5)] {
             match ellipsoid(&b, Embedding::E1) {
                 EllipsoidOutcome::NotFound { reason } => {
+                    assert!(reason.heading_extent_exceeded(), "{reason}");
+                    let reason = reason.to_string();
                     assert!(reason.contains("step 1: box"), "{reason}");
                     assert!(reason.contains("FAILED: the heading extent"), "{reason}");
                 }
@@ -609,7 +552,7 @@ mod issue4_tests {
             panic!()
         };
         let e = c.ellipsoid_claims().unwrap();
-        let crate::certificate::file::Level::Value(gb) = e.basin_gamma else {
+        let crate::certificate::format::Level::Value(gb) = e.basin_gamma else {
             panic!()
         };
         let p = Matrix3::from_fn(|i, j| e.p[i][j]);
@@ -666,41 +609,6 @@ mod issue4_tests {
                     );
                 }
             }
-        }
-    }
-}
-
-#[cfg(test)]
-mod lemma1_e1_tests {
-    use super::*;
-    use crate::certificate::verify::verify;
-    use crate::certificate::{Lemma1Config, Lemma1Outcome};
-
-    /// Lemma 1 on E1: a verified nonlinear certificate; with the radius maximizing ρ(d)·d it
-    /// admits a small slip (δ = 6e-4 < sup ρ(d) d ≈ 2.4e-3) but, as the E0 bound
-    /// sup ρ(d)d < π ρ_E0 predicts, not the 0.05 of the ellipsoid example.
-    #[test]
-    fn lemma1_on_e1_certifies_small_slip_only() {
-        let cfg = Lemma1Config {
-            record_time: false,
-            ..Lemma1Config::default()
-        };
-        let small = ParamBox::new(0.6, 0.6, 0.0, 0.001).unwrap();
-        let (out, d) = lemma1_e1_best_radius(&Gains::PAPER, &small, &cfg, 14).unwrap();
-        let Lemma1Outcome::Certified(c) = out else {
-            panic!("{out:?}")
-        };
-        let d = d.unwrap();
-        assert_eq!(c.validity, "nonlinear");
-        assert!(verify(&c).is_valid(), "{:?}", verify(&c).first_failure());
-        let l = c.lemma1_claims().unwrap();
-        assert!(l.admissible, "rho d = {} vs delta {}", l.rho * d, l.delta);
-        assert!(l.rho * d > 1e-3 && l.rho * d < 0.03, "{}", l.rho * d);
-        // the ρ(d)·d of the E1 model never reaches δ = M_v·M_σ = 0.03
-        let big = ParamBox::new(0.6, 0.6, 0.0, 0.05).unwrap();
-        let (out, _) = lemma1_e1_best_radius(&Gains::PAPER, &big, &cfg, 14).unwrap();
-        if let Lemma1Outcome::Certified(c) = out {
-            assert!(!c.lemma1_claims().unwrap().admissible);
         }
     }
 }

@@ -11,6 +11,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+pub use crate::embedding::e1::E1Model;
 use crate::embedding::Embedding;
 use crate::model::{Gains, ParamBox};
 
@@ -21,8 +22,51 @@ pub const SCHEMA: &str = "slipcert-certificate/2";
 /// format: `slipcert-certificate/1` = Lemma 1 certificates on E0).
 pub const READABLE_SCHEMAS: &[&str] = &["slipcert-certificate/1", SCHEMA];
 
-/// Controller identifier: the Fierro–Lewis law (7).
-pub const CONTROLLER: &str = "fierro-lewis";
+/// The controller a certificate is about (JSON: `"fierro-lewis"`, the law (7)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Controller {
+    /// The Fierro–Lewis tracking law `v_x = v_ref + k1 e1`, `ω = ω_ref + k2 v_ref e2 + k3 e3`.
+    #[serde(rename = "fierro-lewis")]
+    FierroLewis,
+}
+
+/// Which kind of certificate (JSON `"method"`: `"lemma1"`, `"ellipsoid"`,
+/// `"lemma1-infeasibility"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Method {
+    /// Lemma 1 with a common quadratic Lyapunov function.
+    #[serde(rename = "lemma1")]
+    Lemma1,
+    /// An invariant attracting ellipsoid.
+    #[serde(rename = "ellipsoid")]
+    Ellipsoid,
+    /// A proof that no Lemma 1 certificate exists.
+    #[serde(rename = "lemma1-infeasibility")]
+    Lemma1Infeasibility,
+}
+
+impl Method {
+    /// The JSON name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Lemma1 => "lemma1",
+            Method::Ellipsoid => "ellipsoid",
+            Method::Lemma1Infeasibility => "lemma1-infeasibility",
+        }
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl PartialEq<&str> for Method {
+    fn eq(&self, other: &&str) -> bool {
+        self.name() == *other
+    }
+}
 
 /// Gains as stored in a certificate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -81,14 +125,71 @@ pub enum UnboundedLabel {
     Unbounded,
 }
 
-/// The claims of an invariant-ellipsoid certificate (DESIGN.md §4).
+/// What the ellipsoid is made small in (JSON: `"norm"`, `"e1"`, `"e2"`, `"e3"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Objective {
+    /// The radius of the smallest ball containing `E` (`1/sqrt(λ_min(P))`).
+    Norm,
+    /// The extent `sqrt((P⁻¹)_11)` of `E` along `e1`.
+    E1,
+    /// The extent along `e2`.
+    E2,
+    /// The extent along `e3`.
+    E3,
+}
+
+impl Objective {
+    /// The extent along `e_i` (`i` = 0, 1, 2).
+    ///
+    /// # Panics
+    /// For `i > 2`.
+    pub fn component(i: usize) -> Self {
+        [Objective::E1, Objective::E2, Objective::E3][i]
+    }
+
+    /// The component index of a component objective (`None` for the norm).
+    pub fn index(&self) -> Option<usize> {
+        match self {
+            Objective::Norm => None,
+            Objective::E1 => Some(0),
+            Objective::E2 => Some(1),
+            Objective::E3 => Some(2),
+        }
+    }
+
+    /// `norm`, `e1`, `e2` or `e3`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Objective::Norm => "norm",
+            Objective::E1 => "e1",
+            Objective::E2 => "e2",
+            Objective::E3 => "e3",
+        }
+    }
+
+    /// Parses `norm`, `e1`, `e2`, `e3`.
+    pub fn parse(s: &str) -> Option<Self> {
+        [Objective::Norm, Objective::E1, Objective::E2, Objective::E3]
+            .into_iter()
+            .find(|o| o.name() == s)
+    }
+}
+
+impl std::fmt::Display for Objective {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The claims of an invariant-ellipsoid certificate (docs/math.md §4).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EllipsoidClaims {
     /// Where the vertex inequalities hold (`"unbounded"` for E0).
     pub domain: Domain,
     /// What was minimized (`norm`, `e1`, `e2`, `e3`); informational.
-    pub objective: String,
+    pub objective: Objective,
     /// `P` of the ellipsoid `E = {eᵀPe ≤ 1}` (rows), symmetric.
     pub p: [[f64; 3]; 3],
     /// Decay rate: `V − 1 ≤ (V(t0) − 1) e^{−α (t − t0)}`.
@@ -108,76 +209,6 @@ pub struct EllipsoidClaims {
     /// E1 only: the factorization of `f` and the parameter intervals over `domain`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<E1Model>,
-}
-
-/// The E1 model a certificate was built on: the factorization and the sound parameter
-/// intervals over the certificate's domain (each re-derived exactly by `verify`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct E1Model {
-    /// `"bilinear"`, `"standard"`, `"moved-k3"` or `"moved-k3-skew"`.
-    pub factorization: String,
-    /// `[lo, hi]` per parameter the factorization uses (`v`, `omega`, `sigma`, `s`, `c`, …).
-    pub intervals: std::collections::BTreeMap<String, [f64; 2]>,
-}
-
-impl E1Model {
-    /// The model of a factorization and its intervals (only the used parameters are kept).
-    pub fn new(
-        f: crate::embedding::e1::Factorization,
-        iv: &crate::embedding::e1::E1Intervals,
-    ) -> Self {
-        E1Model {
-            factorization: f.name().to_string(),
-            intervals: f
-                .params()
-                .iter()
-                .map(|p| (p.name().to_string(), *iv.get(*p)))
-                .collect(),
-        }
-    }
-
-    /// The factorization and intervals, or why they are malformed.
-    pub fn parse(
-        &self,
-    ) -> Result<
-        (
-            crate::embedding::e1::Factorization,
-            crate::embedding::e1::E1Intervals,
-        ),
-        String,
-    > {
-        use crate::embedding::e1::{E1Intervals, Factorization};
-        let f = Factorization::ALL
-            .into_iter()
-            .find(|f| f.name() == self.factorization)
-            .ok_or_else(|| format!("unknown factorization \"{}\"", self.factorization))?;
-        let mut iv = E1Intervals::default();
-        for p in f.params() {
-            let v = self
-                .intervals
-                .get(p.name())
-                .ok_or_else(|| format!("missing interval \"{}\"", p.name()))?;
-            if !(v[0].is_finite() && v[1].is_finite() && v[0] <= v[1]) {
-                return Err(format!(
-                    "interval \"{}\" = {v:?} violates lo <= hi, finite",
-                    p.name()
-                ));
-            }
-            *iv.get_mut(*p) = *v;
-        }
-        if let Some(k) = self
-            .intervals
-            .keys()
-            .find(|k| !f.params().iter().any(|p| p.name() == k.as_str()))
-        {
-            return Err(format!(
-                "interval \"{k}\" is not a parameter of factorization {}",
-                f.name()
-            ));
-        }
-        Ok((f, iv))
-    }
 }
 
 /// Solver bookkeeping (informational; never used by `verify`).
@@ -206,7 +237,7 @@ pub struct Margins {
     pub lmi: Vec<f64>,
 }
 
-/// The claims of a Lemma 1 certificate (DESIGN.md §3).
+/// The claims of a Lemma 1 certificate (docs/math.md §3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Lemma1Claims {
@@ -247,6 +278,39 @@ pub struct Lemma1Claims {
     pub model: Option<E1Model>,
 }
 
+/// The claims of a proof that no common quadratic Lyapunov function exists for the vertices
+/// of the stated model (`"method": "lemma1-infeasibility"`, docs/math.md §3): Farkas
+/// multipliers `Z_j ⪰ 0`, one per vertex, with `Z_0 := Σ_j (A_j Z_j + Z_j A_jᵀ) ⪰ 0` and
+/// `Σ_j tr Z_j > 0` (checked exactly by `verify`; see [`crate::certificate::verify`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InfeasibilityClaims {
+    /// Where the vertex model holds (`"unbounded"` for E0, the model's box for E1).
+    pub domain: Domain,
+    /// `Z_j` (rows), one per vertex in the order of `vertices`, symmetric.
+    pub z: Vec<[[f64; 3]; 3]>,
+    /// The vertex matrices (rows), informational: `verify` recomputes them exactly.
+    pub vertices: Vec<[[f64; 3]; 3]>,
+    /// How well the solver's own ray met the conditions, in f64 (informational).
+    pub ray: RayInfo,
+    /// E1 only: the factorization of `f` and the parameter intervals over `domain`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<E1Model>,
+}
+
+/// The f64 quality of the solver's infeasibility ray, normalized to `max |Z| = 1`
+/// (informational; the exact check is `verify`'s).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RayInfo {
+    /// `tr Z_0 + Σ_j tr Z_j`.
+    pub trace: f64,
+    /// `‖Z_0 − Z_t − Σ_j (A_j Z_j + Z_j A_jᵀ)‖_max` of the solver's blocks.
+    pub residual: f64,
+    /// Smallest eigenvalue over all blocks.
+    pub min_eigenvalue: f64,
+}
+
 /// What was certified, tagged by `"method"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "method", rename_all = "lowercase")]
@@ -255,6 +319,9 @@ pub enum Claims {
     Lemma1(Lemma1Claims),
     /// An invariant attracting ellipsoid.
     Ellipsoid(EllipsoidClaims),
+    /// A proof that no Lemma 1 certificate (no CQLF) exists for the model's vertices.
+    #[serde(rename = "lemma1-infeasibility")]
+    Lemma1Infeasibility(InfeasibilityClaims),
 }
 
 /// A certificate as written to and read from JSON.
@@ -264,17 +331,17 @@ pub struct Certificate {
     pub schema: String,
     /// The slipcert version that wrote the file.
     pub tool_version: String,
-    /// Always [`CONTROLLER`].
-    pub controller: String,
+    /// The controller.
+    pub controller: Controller,
     /// Controller gains.
     pub gains: GainsJson,
     /// Parameter box Θ.
     #[serde(rename = "box")]
     pub param_box: BoxJson,
-    /// Embedding name (`"e0"`).
-    pub embedding: String,
+    /// The embedding (`"e0"`, `"e1"`).
+    pub embedding: Embedding,
     /// `"local"` for E0 (linearization) results, `"nonlinear"` for E1.
-    pub validity: String,
+    pub validity: crate::embedding::Validity,
     /// The claims.
     #[serde(flatten)]
     pub claims: Claims,
@@ -303,7 +370,7 @@ impl Certificate {
         Certificate {
             schema: SCHEMA.to_string(),
             tool_version: env!("CARGO_PKG_VERSION").to_string(),
-            controller: CONTROLLER.to_string(),
+            controller: Controller::FierroLewis,
             gains: GainsJson {
                 k1: gains.k1(),
                 k2: gains.k2(),
@@ -315,8 +382,8 @@ impl Certificate {
                 m_omega: pbox.m_omega(),
                 m_sigma: pbox.m_sigma(),
             },
-            embedding: embedding.name().to_string(),
-            validity: embedding.validity().to_string(),
+            embedding,
+            validity: embedding.validity(),
             claims,
             solver,
         }
@@ -338,11 +405,20 @@ impl Certificate {
         }
     }
 
-    /// `"lemma1"` or `"ellipsoid"`.
-    pub fn method(&self) -> &'static str {
+    /// The infeasibility claims, if this is a proof that no Lemma 1 certificate exists.
+    pub fn infeasibility_claims(&self) -> Option<&InfeasibilityClaims> {
         match &self.claims {
-            Claims::Lemma1(_) => "lemma1",
-            Claims::Ellipsoid(_) => "ellipsoid",
+            Claims::Lemma1Infeasibility(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// Which kind of certificate this is.
+    pub fn method(&self) -> Method {
+        match &self.claims {
+            Claims::Lemma1(_) => Method::Lemma1,
+            Claims::Ellipsoid(_) => Method::Ellipsoid,
+            Claims::Lemma1Infeasibility(_) => Method::Lemma1Infeasibility,
         }
     }
 
@@ -436,69 +512,4 @@ pub enum FormatError {
     /// A schema this version does not read.
     #[error("unsupported schema \"{0}\" (this slipcert reads slipcert-certificate/1 and /2)")]
     Schema(String),
-}
-
-/// Where a certificate's conclusions apply to initial errors.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Basin {
-    /// Every initial error (results on the linearization E0: *for the linearized system*).
-    Everywhere,
-    /// `‖e(t0)‖ < r` (Lemma 1).
-    Ball(f64),
-    /// `e(t0)ᵀ P e(t0) ≤ γ` with the certificate's `P` (ellipsoids on E1).
-    Level(f64),
-}
-
-/// What a certificate promises about trajectories, in f64 — the view simulations and
-/// falsification check against.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Guarantee {
-    /// `"lemma1"` or `"ellipsoid"`.
-    pub method: &'static str,
-    /// `"local"` (E0: a statement about the linearization) or `"nonlinear"`.
-    pub validity: String,
-    /// The box of inputs the guarantee assumes.
-    pub param_box: BoxJson,
-    /// The Lyapunov matrix `P` of `V = eᵀPe`.
-    pub p: [[f64; 3]; 3],
-    /// Ultimate bound on `‖e‖`: Lemma 1's `u_b` (only if admissible) or the ellipsoid radius.
-    pub norm_bound: Option<f64>,
-    /// Ultimate bounds on `|e_i|` (ellipsoids).
-    pub component_bounds: Option<[f64; 3]>,
-    /// For ellipsoids: `V(t) ≤ 1 + (V(t0) − 1)·exp(−α (t − t0))` along every admissible
-    /// trajectory starting in the basin; this is `α`.
-    pub alpha: Option<f64>,
-    /// Where initial errors must start.
-    pub basin: Basin,
-}
-
-impl Certificate {
-    /// The guarantee this certificate states (as f64 numbers; `verify` checks them exactly).
-    pub fn guarantee(&self) -> Guarantee {
-        match &self.claims {
-            Claims::Lemma1(c) => Guarantee {
-                method: "lemma1",
-                validity: self.validity.clone(),
-                param_box: self.param_box,
-                p: c.p,
-                norm_bound: c.admissible.then_some(c.u_b),
-                component_bounds: None,
-                alpha: None,
-                basin: Basin::Ball(c.basin_radius),
-            },
-            Claims::Ellipsoid(c) => Guarantee {
-                method: "ellipsoid",
-                validity: self.validity.clone(),
-                param_box: self.param_box,
-                p: c.p,
-                norm_bound: Some(c.radius),
-                component_bounds: Some(c.component_bounds),
-                alpha: Some(c.alpha),
-                basin: match c.basin_gamma {
-                    Level::Value(g) => Basin::Level(g),
-                    Level::Unbounded(_) => Basin::Everywhere,
-                },
-            },
-        }
-    }
 }
