@@ -1,6 +1,7 @@
 //! The one integration-test binary: drives the real `slipcert` executable, and holds the
 //! library tests that need several layers at once (`table2`: simulation and analysis).
 
+mod architecture;
 mod certify;
 mod common;
 mod falsify;

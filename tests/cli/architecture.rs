@@ -1,0 +1,280 @@
+//! The dependency rule of the library, checked on the source: imports run one way,
+//!
+//! ```text
+//! model → exact, interval → embedding → lmi → certificate → analysis → (binary) cli
+//! ```
+//!
+//! with `ode` (imports nothing of the crate), `sim` (model, ode) and `plot` (nothing) beside,
+//! and no circle of files. Test code (`#[cfg(test)]` items, `tests.rs` files) is exempt.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+/// The modules each top-level module may import (besides itself).
+fn allowed(module: &str) -> Option<&'static [&'static str]> {
+    Some(match module {
+        "model" | "ode" | "plot" => &[],
+        "exact" => &["model"],
+        "interval" => &["model", "exact"],
+        "embedding" => &["model", "exact", "interval"],
+        "lmi" => &["model", "exact", "interval", "embedding"],
+        "certificate" => &["model", "exact", "interval", "embedding", "lmi"],
+        "sim" => &["model", "ode"],
+        "analysis" => &[
+            "model",
+            "exact",
+            "interval",
+            "embedding",
+            "lmi",
+            "certificate",
+            "ode",
+            "sim",
+        ],
+        _ => return None,
+    })
+}
+
+fn src() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
+}
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let p = entry.unwrap().path();
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// The library files (not the binary's `main.rs` and `cli/`, not test files), relative to `src/`.
+fn library_files() -> Vec<PathBuf> {
+    let mut all = Vec::new();
+    rust_files(&src(), &mut all);
+    let mut out: Vec<PathBuf> = all
+        .into_iter()
+        .map(|p| p.strip_prefix(src()).unwrap().to_path_buf())
+        .filter(|p| {
+            let s = p.to_string_lossy();
+            !(s == "main.rs"
+                || s.starts_with("cli/")
+                || p.file_name().is_some_and(|n| n == "tests.rs")
+                || p.components().any(|c| c.as_os_str() == "tests"))
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+/// The source with comment lines and `#[cfg(test)]` items (a `mod x;` line, or a braced
+/// block) removed.
+fn without_tests(text: &str) -> String {
+    let mut out = String::new();
+    let mut lines = text.lines().peekable();
+    while let Some(line) = lines.next() {
+        if line.trim_start().starts_with("//") {
+            continue; // comments and doc links are no imports
+        }
+        if line.trim() != "#[cfg(test)]" {
+            out.push_str(line);
+            out.push('\n');
+            continue;
+        }
+        // skip the item the attribute applies to
+        let mut depth: i64 = 0;
+        let mut opened = false;
+        for item in lines.by_ref() {
+            for ch in item.chars() {
+                match ch {
+                    '{' => {
+                        depth += 1;
+                        opened = true;
+                    }
+                    '}' => depth -= 1,
+                    _ => {}
+                }
+            }
+            if (opened && depth <= 0) || (!opened && item.trim_end().ends_with(';')) {
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// The module path (`["certificate", "lemma1"]`) a file defines.
+fn module_of(file: &Path) -> Vec<String> {
+    let mut parts: Vec<String> = file
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect();
+    let last = parts.pop().unwrap();
+    let stem = last.trim_end_matches(".rs");
+    if stem != "mod" && stem != "lib" {
+        parts.push(stem.to_string());
+    }
+    parts
+}
+
+/// Every `crate::a::b…` and `super::…` path in the code, resolved to absolute module paths.
+fn imported_paths(file: &Path, code: &str) -> Vec<Vec<String>> {
+    let here = module_of(file);
+    let mut out = Vec::new();
+    let bytes: Vec<char> = code.chars().collect();
+    let mut i = 0;
+    while i < bytes.len() {
+        let rest: String = bytes[i..bytes.len().min(i + 7)].iter().collect();
+        let boundary = i == 0 || !(bytes[i - 1].is_alphanumeric() || bytes[i - 1] == '_');
+        if boundary && (rest.starts_with("crate::") || rest.starts_with("super::")) {
+            let mut j = i;
+            let mut path = String::new();
+            while j < bytes.len()
+                && (bytes[j].is_alphanumeric() || bytes[j] == '_' || bytes[j] == ':')
+            {
+                path.push(bytes[j]);
+                j += 1;
+            }
+            let segs: Vec<&str> = path.split("::").filter(|s| !s.is_empty()).collect();
+            let mut abs: Vec<String> = Vec::new();
+            let mut k = 0;
+            if segs.first() == Some(&"crate") {
+                k = 1;
+            } else {
+                // `super` climbs from this file's module (in a mod.rs: from its folder's module)
+                abs = here.clone();
+                while segs.get(k) == Some(&"super") {
+                    abs.pop();
+                    k += 1;
+                }
+            }
+            abs.extend(segs[k..].iter().map(|s| s.to_string()));
+            out.push(abs);
+            i = j;
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+/// The library file a module path lands in (the longest prefix that is a file).
+fn file_of(path: &[String], files: &BTreeSet<PathBuf>) -> Option<PathBuf> {
+    for n in (1..=path.len()).rev() {
+        let base: PathBuf = path[..n].iter().collect();
+        for cand in [base.with_extension("rs"), base.join("mod.rs")] {
+            if files.contains(&cand) {
+                return Some(cand);
+            }
+        }
+    }
+    None
+}
+
+#[test]
+fn library_imports_run_one_way_and_form_no_circle() {
+    let files = library_files();
+    let set: BTreeSet<PathBuf> = files.iter().cloned().collect();
+    let mut wrong = Vec::new();
+    let mut edges: BTreeMap<PathBuf, BTreeSet<PathBuf>> = BTreeMap::new();
+    for f in &files {
+        if f == Path::new("lib.rs") {
+            continue;
+        }
+        let code = without_tests(&std::fs::read_to_string(src().join(f)).unwrap());
+        let me = module_of(f);
+        let top = me[0].clone();
+        let Some(ok) = allowed(&top) else {
+            wrong.push(format!(
+                "{}: top-level module `{top}` has no place in the order",
+                f.display()
+            ));
+            continue;
+        };
+        for p in imported_paths(f, &code) {
+            let Some(target_top) = p.first() else {
+                continue;
+            };
+            if *target_top != top && !ok.contains(&target_top.as_str()) {
+                wrong.push(format!(
+                    "{}: imports crate::{} (a `{top}` file may import only {ok:?})",
+                    f.display(),
+                    p.join("::")
+                ));
+            }
+            if let Some(t) = file_of(&p, &set) {
+                // a face (mod.rs) naming its own children is a re-export, not a dependency
+                let face_of_child = f.file_name().is_some_and(|n| n == "mod.rs")
+                    && t.starts_with(f.parent().unwrap());
+                if t != *f && !face_of_child {
+                    edges.entry(f.clone()).or_default().insert(t);
+                }
+            }
+        }
+    }
+    // circles of files: depth-first search for a back edge
+    fn visit(
+        n: &PathBuf,
+        edges: &BTreeMap<PathBuf, BTreeSet<PathBuf>>,
+        state: &mut BTreeMap<PathBuf, u8>,
+        stack: &mut Vec<PathBuf>,
+        circles: &mut Vec<String>,
+    ) {
+        state.insert(n.clone(), 1);
+        stack.push(n.clone());
+        for m in edges.get(n).into_iter().flatten() {
+            match state.get(m).copied().unwrap_or(0) {
+                0 => visit(m, edges, state, stack, circles),
+                1 => {
+                    let from = stack.iter().position(|x| x == m).unwrap();
+                    let names: Vec<String> = stack[from..]
+                        .iter()
+                        .map(|p| p.display().to_string())
+                        .collect();
+                    circles.push(format!("circle: {} -> {}", names.join(" -> "), m.display()));
+                }
+                _ => {}
+            }
+        }
+        stack.pop();
+        state.insert(n.clone(), 2);
+    }
+    let mut state = BTreeMap::new();
+    let mut circles = Vec::new();
+    for f in &files {
+        if state.get(f).copied().unwrap_or(0) == 0 {
+            visit(f, &edges, &mut state, &mut Vec::new(), &mut circles);
+        }
+    }
+    wrong.extend(circles);
+    assert!(
+        wrong.is_empty(),
+        "the dependency rule is broken:\n{}",
+        wrong.join("\n")
+    );
+}
+
+#[test]
+fn the_checker_sees_a_wrong_import() {
+    // the checker itself must catch what it is for
+    let code = "use crate::certificate::exact::Q;\nfn f() { crate::embedding::e1::x(); }\n";
+    let paths = imported_paths(Path::new("embedding/e1.rs"), code);
+    assert_eq!(paths[0], ["certificate", "exact", "Q"]);
+    assert!(!allowed("embedding").unwrap().contains(&"certificate"));
+    let stripped = without_tests(
+        "use crate::a::B;\n#[cfg(test)]\nmod tests {\n    use crate::sim::X;\n}\nfn g() {}\n",
+    );
+    assert!(!stripped.contains("sim"));
+    assert!(stripped.contains("fn g"));
+    let stripped = without_tests(
+        "/// see [`crate::cli::x`]\n#[cfg(test)]\nmod tests;\nuse crate::model::Gains;\n",
+    );
+    assert!(!stripped.contains("cli"));
+    assert!(stripped.contains("model"));
+    let sup = imported_paths(
+        Path::new("certificate/ellipsoid/search.rs"),
+        "use super::super::format::X;",
+    );
+    assert_eq!(sup[0], ["certificate", "format", "X"]);
+}
