@@ -82,6 +82,9 @@ pub fn bisect<E>(
     let (mut a, mut b) = (lo, hi);
     while b - a > rel_tol * hi.abs().max(f64::MIN_POSITIVE) {
         let m = 0.5 * (a + b);
+        if !(a < m && m < b) {
+            break; // a and b are adjacent floats: the bracket cannot shrink further
+        }
         if record(m, &mut out)? {
             a = m;
         } else {
@@ -94,6 +97,23 @@ pub fn bisect<E>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A tolerance below the float spacing (`frontier --tol 1e-16`) used to loop for ever once
+    /// the bracket's ends were adjacent floats.
+    #[test]
+    fn a_tolerance_finer_than_f64_still_ends() {
+        let f = bisect(0.0, 1.0, 1e-300, |x| {
+            Ok::<_, ()>(if x <= 0.3 {
+                Probe::Certified
+            } else {
+                Probe::Refuted
+            })
+        })
+        .unwrap();
+        let (c, r) = (f.certified.unwrap(), f.refuted.unwrap());
+        assert_eq!(c.next_up(), r);
+        assert!(f.probes < 1100, "{} probes", f.probes);
+    }
 
     #[test]
     fn brackets_a_threshold() {
