@@ -1,19 +1,17 @@
 //! Timing of the certificate pipelines.
 //!
-//! Lemma 1 for the box μ = 0.1, M_v = 0.6, M_ω = 0.7, M_σ = 0.1: one SDP solve (data update
-//! and solve), the whole search (`certify`: existence SDP, κ search, back-off, exact
-//! self-check), `verify` alone, and the whole `slipcert certify` process. Then the invariant
+//! Lemma 1 for the box μ = 0.1, M_v = 0.6, M_ω = 0.7, M_σ = 0.1: the whole search
+//! (`certify`: existence SDP, κ search, back-off, exact self-check), `verify` alone, and the whole `slipcert certify` process. Then the invariant
 //! ellipsoid on E0 (straight box of simulation II) and on E1 (straight box v_ref = 0.6,
 //! M_σ = 0.05: domain iteration and α searches included, plus export and exact check).
 //! Run: `cargo run --release --example bench_certify`.
 
 use std::time::Instant;
 
-use nalgebra::DMatrix;
-use slipcert::certificate::lemma1::{certify, KappaSdp, Lemma1Config, Lemma1Outcome};
-use slipcert::certificate::verify_certificate;
-use slipcert::embedding::{Embedding, VertexModel};
-use slipcert::model::{Gains, ParamBox};
+use slipcert::{
+    certify, certify_ellipsoid, verify, EllipsoidConfig, EllipsoidOutcome, Embedding, Gains,
+    Lemma1Config, Lemma1Outcome, ParamBox,
+};
 
 fn stats(mut v: Vec<f64>) -> (f64, f64) {
     v.sort_by(f64::total_cmp);
@@ -37,31 +35,15 @@ fn main() {
         record_time: false,
         ..Lemma1Config::default()
     };
-    let verts: Vec<DMatrix<f64>> = VertexModel::E0
-        .build(&gains, &pbox)
-        .unwrap()
-        .vertices
-        .iter()
-        .map(|a| DMatrix::from_fn(3, 3, |i, j| a[(i, j)]))
-        .collect();
-    let mut sdp = KappaSdp::new(verts, 50.0).unwrap();
-    let mut k = 0.0f64;
-    let (min, med) = time(200, || {
-        k += 1.0;
-        sdp.solve(40.0 + (k % 20.0)).unwrap()
-    });
-    println!(
-        "one SDP solve (fixed-kappa, data update + solve): min {min:.3} ms, median {med:.3} ms"
-    );
-
     let (min, med) = time(50, || certify(&gains, &pbox, &cfg).unwrap());
     let cert = match certify(&gains, &pbox, &cfg).unwrap() {
         Lemma1Outcome::Certified(c) => c,
         other => panic!("{other:?}"),
     };
     println!(
-        "whole search (certify: existence + kappa search + back-off + exact self-check, {} SDP solves): min {min:.2} ms, median {med:.2} ms",
-        cert.solver.solves
+        "whole search (certify: existence + kappa search + back-off + exact self-check, {} SDP solves): min {min:.2} ms, median {med:.2} ms (at most {:.3} ms per solve)",
+        cert.solver.solves,
+        min / f64::from(cert.solver.solves)
     );
     let base = Lemma1Config {
         kappa_steps: 2,
@@ -74,13 +56,12 @@ fn main() {
         min - bmin,
         med - bmed
     );
-    let (min, med) = time(50, || verify_certificate(&cert).unwrap());
+    let (min, med) = time(50, || verify(&cert).unwrap());
     println!(
         "verify (exact, {} claims): min {min:.2} ms, median {med:.2} ms",
-        verify_certificate(&cert).unwrap().checks.len()
+        verify(&cert).unwrap().checks.len()
     );
 
-    use slipcert::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
     for (name, emb, ms) in [("E0", Embedding::E0, 0.1), ("E1", Embedding::E1, 0.05)] {
         let b = ParamBox::new(0.6, 0.6, 0.0, ms).unwrap();
         let ec = EllipsoidConfig {

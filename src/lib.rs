@@ -67,6 +67,40 @@
 //! (bisection on `M_σ`), the straight-line equilibria of §8 and the falsifier that attacks a
 //! certificate with admissible adversarial slip; `plot` (feature `plot`) draws SVG figures. The command line lives in the
 //! binary (`src/main.rs`, feature `cli`): the library knows no clap, stdout or exit codes.
+//!
+//! The mathematics in full, with the notation the code uses, is `docs/math.md` in the
+//! repository; the code cites it as `docs/math.md §N`.
+//!
+//! ## Using the library
+//!
+//! The entry points are re-exported here: [`certify`] (Lemma 1) and [`certify_ellipsoid`]
+//! search a certificate, [`verify`] re-checks one exactly, [`simulate`] runs a scenario and
+//! [`falsify`] attacks a certificate with adversarial slip. Outcome and error enums are
+//! `#[non_exhaustive]`: match them with a wildcard arm.
+//!
+//! Certify the linearization (E0) on a small box with Lemma 1, then re-check the
+//! certificate from its JSON:
+//!
+//! ```
+//! use slipcert::{certify, verify, Certificate, Gains, Lemma1Config, Lemma1Outcome, ParamBox};
+//!
+//! let gains = Gains::PAPER;
+//! // Θ = [μ, M_v] × [−M_ω, M_ω] × [−M_σ, M_σ]
+//! let pbox = ParamBox::new(0.1, 0.6, 0.7, 0.1)?;
+//! let cfg = Lemma1Config { record_time: false, ..Lemma1Config::default() };
+//! let Lemma1Outcome::Certified(cert) = certify(&gains, &pbox, &cfg)? else {
+//!     panic!("this box has a common quadratic Lyapunov function");
+//! };
+//! let g = cert.guarantee();
+//! assert_eq!(g.method, "lemma1");
+//! assert_eq!(g.validity, "local"); // E0 speaks about the linearization
+//!
+//! // what a reader of the file does: parse it and re-derive every claim exactly
+//! let text = cert.to_json();
+//! let report = verify(&Certificate::from_json(&text)?)?;
+//! assert!(report.is_valid());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![warn(missing_docs)]
 
 // The BLAS/LAPACK symbols Clarabel's PSD cone calls come from this crate; naming it
@@ -84,3 +118,15 @@ pub mod ode;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod sim;
+
+pub use analysis::falsify::{falsify, FalsifyConfig, FalsifyError, FalsifyReport, Verdict};
+pub use certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
+pub use certificate::format::{CertificateFile, FormatError, Objective};
+pub use certificate::verify::VerifyError;
+pub use certificate::{
+    certify, verify_certificate as verify, Certificate, CertificateError, Guarantee, Lemma1Config,
+    Lemma1Domain, Lemma1Outcome, VerifyReport,
+};
+pub use embedding::Embedding;
+pub use model::{Gains, ParamBox};
+pub use sim::{simulate, Sampling, Scenario, SimConfig, SimError, SimResult};

@@ -9,6 +9,7 @@ use crate::model::InvalidValue;
 
 /// Bad input to a certificate search, typed by the layer that refused it.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum CertificateError {
     /// A setting or box value breaks its rule (e.g. `0 < beta < 1`).
     #[error(transparent)]

@@ -505,6 +505,7 @@ impl CertificateFile {
 
 /// Why a certificate file could not be read.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum FormatError {
     /// Not JSON, or a field is missing or of the wrong type.
     #[error("malformed certificate: {0}")]

@@ -98,6 +98,7 @@ impl VerifyReport {
 /// A certificate whose inputs are malformed (not a failed claim: the question cannot be
 /// asked). The CLI maps this to exit code 2.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum VerifyError {
     /// An input value breaks its rule (gains, box, a non-finite number).
     #[error("invalid certificate input: {0}")]

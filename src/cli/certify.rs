@@ -268,6 +268,7 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
                 format!("Lemma 1: inconclusive (neither a certificate nor a checked proof that none exists): {reason}"),
                 None,
             ),
+            other => anyhow::bail!("unknown Lemma 1 outcome {other:?}"),
         });
     }
     if matches!(args.method, Method::Ellipsoid | Method::Both) {
@@ -295,6 +296,7 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
                 format!("ellipsoid: inconclusive (solver failure): {reason}"),
                 None,
             ),
+            other => anyhow::bail!("unknown ellipsoid outcome {other:?}"),
         });
     }
     let certs: Vec<Certificate> = found

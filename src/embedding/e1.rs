@@ -142,6 +142,7 @@ impl E1Domain {
 
 /// A domain or input that violates a documented rule of E1.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum E1Error {
     /// A value that breaks a rule (not finite, or out of its range, e.g. `d_i >= 0`).
     #[error(transparent)]

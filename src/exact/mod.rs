@@ -54,6 +54,7 @@ pub type Q = num_rational::BigRational;
 
 /// A violated precondition of an exact computation.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum ExactError {
     /// An `f64` input is NaN or ±∞, which is no rational number.
     #[error("{value} is not a finite number: only finite f64 values are rationals")]

@@ -39,6 +39,7 @@ use thiserror::Error;
 
 /// A malformed LMI problem or a solver that could not be set up.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum LmiError {
     /// A coefficient matrix is not symmetric.
     #[error("constraint {constraint}: coefficient matrix is not symmetric at ({row}, {col})")]
@@ -443,7 +444,7 @@ fn check_symmetric(ci: usize, m: &DMatrix<f64>) -> Result<(), LmiError> {
 
 /// Appends Clarabel's `svec(M)`: upper triangle column by column, off-diagonals ×√2
 /// (the symmetrized value `(M_ij + M_ji)/√2` is used).
-pub fn svec_into(m: &DMatrix<f64>, out: &mut Vec<f64>) {
+pub(crate) fn svec_into(m: &DMatrix<f64>, out: &mut Vec<f64>) {
     let n = m.nrows();
     for col in 0..n {
         for row in 0..=col {
@@ -457,7 +458,7 @@ pub fn svec_into(m: &DMatrix<f64>, out: &mut Vec<f64>) {
 }
 
 /// Inverse of [`svec_into`] for one block of order `n`.
-pub fn smat(n: usize, s: &[f64]) -> DMatrix<f64> {
+pub(crate) fn smat(n: usize, s: &[f64]) -> DMatrix<f64> {
     let mut m = DMatrix::zeros(n, n);
     let mut k = 0;
     for col in 0..n {

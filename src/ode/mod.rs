@@ -132,6 +132,7 @@ impl AddAssign for Stats {
 
 /// Why an integration could not be carried out.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum OdeError {
     /// An [`Options`] field violates its rule.
     #[error("invalid ODE options: {what} (got {value})")]

@@ -34,6 +34,7 @@ use thiserror::Error;
 /// the value and the rule it breaks. (A diverging robot is an *outcome*, not an error: see
 /// [`SimResult::diverged`].)
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum SimError {
     /// A number that must be finite is NaN or infinite.
     #[error("{name} = {value} is not a finite number")]

@@ -150,6 +150,7 @@ impl Default for FalsifyConfig {
 
 /// Bad input to [`falsify`]: every message names the value and the rule it breaks.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum FalsifyError {
     /// A configuration value that breaks its rule.
     #[error("{name} = {value} violates the rule {rule}")]

@@ -72,6 +72,7 @@ impl Default for EllipsoidConfig {
 
 /// Why no ellipsoid certificate was found (none of these is a proof that none exists).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum NotFound {
     /// No `α` in `(0, α_max)` gave a feasible SDP (E0).
     NoAlpha {
@@ -121,6 +122,7 @@ impl std::fmt::Display for NotFound {
 
 /// Result of an ellipsoid certificate search. Outcomes, not errors.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum EllipsoidOutcome {
     /// An exactly verified certificate.
     Certified(Box<crate::certificate::Certificate>),

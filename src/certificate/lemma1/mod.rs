@@ -38,7 +38,7 @@ pub mod search;
 mod tests;
 
 pub use best_radius::{best_radius, BEST_RADIUS_STEPS};
-pub use search::{best_rho, KappaSdp, RhoSearch};
+pub use search::{best_rho, RhoSearch};
 
 /// Relative flatness of ρ over the last four κ probes at which the κ search stops.
 pub const KAPPA_FLAT: f64 = 1e-5;
@@ -119,6 +119,7 @@ pub struct NoCqlf {
 
 /// Result of a Lemma 1 search. Outcomes, not errors.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Lemma1Outcome {
     /// A certificate that has passed the exact check.
     Certified(Box<Certificate>),

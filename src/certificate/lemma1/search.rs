@@ -9,7 +9,7 @@ use super::{Infeasibility, KAPPA_FLAT};
 
 /// The fixed-κ quality SDP `max c3 s.t. I ⪯ P ⪯ κI, A_jᵀP + PA_j ⪯ −c3 I`, set up once in
 /// Clarabel; each [`KappaSdp::solve`] only replaces the data (κ enters `b`).
-pub struct KappaSdp {
+pub(crate) struct KappaSdp {
     solver: SdpSolver,
     vertices: Vec<DMatrix<f64>>,
     solves: u32,
