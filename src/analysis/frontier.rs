@@ -209,9 +209,9 @@ mod nonlinear_frontier_tests {
     use crate::embedding::Embedding;
     use crate::model::{Gains, ParamBox};
 
-    /// Issue 4: the largest M_σ with a nonlinear (E1 ellipsoid) certificate for the straight
-    /// lines at 0.6 and 0.3 m/s and for the reference (18) box, by bisection (printed with
-    /// `--nocapture`). Each bracket is a certified value below a value where the search failed.
+    /// The largest M_σ with a nonlinear (E1 ellipsoid) certificate for the straight lines at
+    /// 0.6 and 0.3 m/s and for the reference (18) box, by bisection: each bracket is a
+    /// certified value below a value where the search failed (the values are in the README).
     #[test]
     fn largest_m_sigma_with_a_nonlinear_certificate() {
         let cfg = EllipsoidConfig {
@@ -233,10 +233,6 @@ mod nonlinear_frontier_tests {
             ("reference (18) box", ParamBox::paper(), 0.01),
         ] {
             let f = largest_m_sigma_ellipsoid(&Gains::PAPER, &b, &cfg, hi, 0.02).unwrap();
-            println!(
-                "{name}: nonlinear certificate up to M_sigma = {:?}, search fails from {:?} ({} probes)",
-                f.certified, f.not_found, f.probes
-            );
             let c = f.certified.expect("some M_sigma is certified");
             let nf = f.not_found.expect("the search fails somewhere below hi");
             assert!(c < nf && nf - c <= 0.02 * hi + 1e-12, "{name}: {f:?}");

@@ -1,7 +1,10 @@
-//! Analyses built on certificates and simulations: admissibility frontiers.
+//! Analyses built on certificates and simulations.
+//!
+//! - [`frontier`]: admissibility frontiers (bisection on `M_σ` for the largest box with a
+//!   certificate).
 //!
 //! - [`equilibrium`]: equilibria on a straight reference with constant slip, their Jacobian,
-//!   eigenvalues and stability (DESIGN.md §8).
+//!   eigenvalues and stability (docs/math.md §8).
 //! - [`falsify`]: adversarial simulations that try to break a certificate's bounds.
 //! - [`paper`]: the paper's reproduction (simulations, Table 2, equilibria, certificates) as a
 //!   serializable report.

@@ -1,4 +1,4 @@
-//! `slipcert certify`: search a Lemma 1 certificate for a box and export it.
+//! `slipcert certify`: search Lemma 1 and/or invariant-ellipsoid certificates for a box and export them.
 
 use std::path::PathBuf;
 use std::process::ExitCode;

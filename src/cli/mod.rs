@@ -28,7 +28,8 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Search a Lemma 1 certificate (common quadratic Lyapunov function) for a box.
+    /// Search certificates for a box: Lemma 1 (common quadratic Lyapunov function), an
+    /// invariant ellipsoid, or both (`--method`); proofs that none exists are checked too.
     Certify(certify::CertifyArgs),
     /// Re-check a certificate file exactly (rational arithmetic).
     Verify(verify::VerifyArgs),

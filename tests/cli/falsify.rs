@@ -204,7 +204,7 @@ fn help_says_falsify_does_not_verify() {
     );
 }
 
-/// Issue 4: trajectories of the real (nonlinear) robot from the certified basin of the committed
+/// Trajectories of the real (nonlinear) robot from the certified basin of the committed
 /// E1 certificate, under admissible adversarial slip, stay inside every certified bound.
 #[test]
 fn nonlinear_certificate_holds_under_adversarial_slip() {

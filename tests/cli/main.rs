@@ -1,9 +1,11 @@
 //! The one integration-test binary: drives the real `slipcert` executable, and holds the
-//! library tests that need several layers at once (`table2`: simulation and analysis).
+//! library tests that need several layers at once (`table2`: simulation and analysis;
+//! `ellipsoid`: certificates against equilibria and simulations).
 
 mod architecture;
 mod certify;
 mod common;
+mod ellipsoid;
 mod falsify;
 mod paper;
 mod simulate;
