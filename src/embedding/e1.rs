@@ -3,8 +3,7 @@
 //!
 //! # What is claimed
 //!
-//! Let `D` be an [`E1Domain`] (a box `|e_i| ≤ d_i` with `d3 < π`, or an ellipsoid
-//! `{eᵀPe ≤ γ}` with `P ≻ 0` whose `e3`-extent is `< π`), Θ the parameter box of
+//! Let `D` be an [`E1Domain`] (a box `|e_i| ≤ d_i` with `d3 < π`), Θ the parameter box of
 //! [`ParamBox`], and `F` a [`Factorization`]. For the intervals `I` returned by
 //! [`e1_intervals`] (or any intervals accepted by [`check_intervals_exact`]) and the
 //! vertex matrices `A_j` built from them by [`e1_vertices`] / [`e1_vertices_exact`]:
@@ -30,7 +29,7 @@
 //!    rationals from the domain with bounds on the proven side (below) and rounded outward to
 //!    f64 ([`exact::to_f64_down`], [`exact::to_f64_up`]); [`check_intervals_exact`] re-derives them exactly.
 //!    * A parameter `a + cᵀe` with `c` fixed ranges over `a ± h_D(c)`, where the support
-//!      function is `h_D(c) = Σ |c_i| d_i` on the box and `sqrt(γ cᵀP⁻¹c)` on the ellipsoid.
+//!      function is `h_D(c) = Σ |c_i| d_i` on the box.
 //!      For `Ω − ω_ref = k2 v e2 + k3 e3` the direction `c(v) = (0, k2 v, k3)` depends on `v`;
 //!      `v ↦ h_D(c(v))` is convex (a support function of an affine function of `v`), so its
 //!      maximum over `[μ, M_v]` is attained at `v ∈ {μ, M_v}`, and both ends are taken.
@@ -38,8 +37,7 @@
 //!      `s ∈ [s(d3), 1]`; the lower end is [`exact::sinc_lower`] at a rational `D3 ≥ d3`.
 //!      `c(x)` is odd and `|c|` is **not** monotone on `[0, π)` (it peaks at `x ≈ 2.331`), so
 //!      `|c| ≤ sup_{0≤x≤D3} (1 − cos x)/x`, bounded by
-//!      [`exact::one_minus_cos_over_x_sup_upper`]. On the ellipsoid `D3` is
-//!      `sqrt_upper(γ (P⁻¹)_33)`, the exact `e3`-extent rounded up.
+//!      [`exact::one_minus_cos_over_x_sup_upper`].
 //!    * Products are bounded by their signs: `v > 0`, `s ≤ 1`, so `v s ∈ [min(μ s_lo, M_v s_lo),
 //!      M_v]` and `|v c| ≤ M_v c_hi`.
 //! 3. *Vertex hull.* Every entry of `Ã_F` is *multi-affine* in the factorization's parameters
@@ -76,20 +74,13 @@ mod tests;
 // Domains
 // ---------------------------------------------------------------------------------------------
 
-/// A domain of the error `e` on which an E1 model is built. Both kinds are symmetric
-/// (`−D = D`), compact and convex.
+/// A domain of the error `e` on which an E1 model is built: symmetric (`−D = D`), compact
+/// and convex. The certificate searches use boxes only (the E1 domain iteration of the
+/// ellipsoid search grows and shrinks a box; Lemma 1's ball lies in its box).
 #[derive(Debug, Clone, PartialEq)]
 pub enum E1Domain {
     /// The box `|e_i| ≤ d_i` (`d_i ≥ 0`, finite, `d3 < π`).
     Box([f64; 3]),
-    /// The ellipsoid `{e : eᵀPe ≤ γ}` with `P` exactly symmetric positive definite, `γ > 0`,
-    /// and `e3`-extent `sqrt(γ (P⁻¹)_33) < π`.
-    Ellipsoid {
-        /// The shape matrix `P ≻ 0`.
-        p: Matrix3<f64>,
-        /// The level `γ > 0`.
-        gamma: f64,
-    },
 }
 
 impl E1Domain {
@@ -99,25 +90,8 @@ impl E1Domain {
         E1Domain::Box([d; 3])
     }
 
-    /// The Euclidean ball `‖e‖ ≤ d` as the ellipsoid `{eᵀe ≤ γ}` with `γ` the smallest f64
-    /// `≥ d²` (so the ellipsoid contains the ball). Tighter than [`E1Domain::ball`] for
-    /// parameters that mix components (`Ω`: `d·sqrt((k2 v)² + k3²)` instead of `(k2 v + k3) d`).
-    ///
-    /// # Errors
-    /// `d` is negative or not finite.
-    pub fn euclidean_ball(d: f64) -> Result<Self, E1Error> {
-        let q = qf("d", d)?;
-        if d < 0.0 {
-            return Err(InvalidValue::new("d", d, "d >= 0").into());
-        }
-        Ok(E1Domain::Ellipsoid {
-            p: Matrix3::identity(),
-            gamma: to_f64_up(&(&q * &q)),
-        })
-    }
-
-    /// Half-widths of the smallest box containing the domain, each rounded up: `d_i` itself
-    /// for a box, `sqrt(γ (P⁻¹)_ii)` (computed exactly, rounded up) for an ellipsoid.
+    /// Half-widths of the smallest box containing the domain, each rounded up (`d_i` for a
+    /// box).
     ///
     /// # Errors
     /// The domain violates one of its rules (see [`E1Domain`]).
@@ -135,7 +109,6 @@ impl E1Domain {
     pub fn contains(&self, e: &Vector3<f64>) -> bool {
         match self {
             E1Domain::Box(d) => (0..3).all(|i| e[i].abs() <= d[i]),
-            E1Domain::Ellipsoid { p, gamma } => (e.transpose() * p * e)[0] <= *gamma,
         }
     }
 }
@@ -147,20 +120,6 @@ pub enum E1Error {
     /// A value that breaks a rule (not finite, or out of its range, e.g. `d_i >= 0`).
     #[error(transparent)]
     Invalid(#[from] InvalidValue),
-    /// The ellipsoid matrix is not exactly symmetric.
-    #[error("ellipsoid matrix P is not symmetric at ({row}, {col})")]
-    NotSymmetric {
-        /// Row of the first asymmetric entry.
-        row: usize,
-        /// Its column.
-        col: usize,
-    },
-    /// The ellipsoid matrix is not positive definite (exact test).
-    #[error("ellipsoid matrix P is not positive definite (exact LDLᵀ pivot {index} is not > 0)")]
-    NotPositiveDefinite {
-        /// 1-based index of the first non-positive pivot.
-        index: usize,
-    },
     /// The heading extent of the domain reaches π: `sin e3 / e3` is no longer bounded away
     /// from 0 and the model is useless (and its bounds are proven only below π).
     #[error("heading extent d3 = {d3} violates the rule d3 < π")]
@@ -189,7 +148,6 @@ fn qf(name: &'static str, x: f64) -> Result<Q, E1Error> {
 /// The domain in exact rationals, validated.
 enum QDomain {
     Box([Q; 3]),
-    Ellipsoid { pinv: QMat, gamma: Q },
 }
 
 impl QDomain {
@@ -206,32 +164,6 @@ impl QDomain {
                 }
                 QDomain::Box(out)
             }
-            E1Domain::Ellipsoid { p, gamma } => {
-                let g = qf("gamma", *gamma)?;
-                if !g.is_positive() {
-                    return Err(InvalidValue::new("gamma", *gamma, "gamma > 0").into());
-                }
-                let mut entries = Vec::with_capacity(9);
-                for i in 0..3 {
-                    for j in 0..3 {
-                        entries.push(qf("P entry", p[(i, j)])?);
-                    }
-                }
-                let pq = QMat::from_vec(3, 3, entries)?;
-                if let Some((row, col)) = pq.first_asymmetry() {
-                    return Err(E1Error::NotSymmetric { row, col });
-                }
-                match exact::check_positive_definite(&pq)? {
-                    exact::Definiteness::PositiveDefinite { .. } => {}
-                    exact::Definiteness::NotPositiveDefinite { index, .. } => {
-                        return Err(E1Error::NotPositiveDefinite { index: index + 1 })
-                    }
-                }
-                QDomain::Ellipsoid {
-                    pinv: pq.inverse()?,
-                    gamma: g,
-                }
-            }
         };
         let d3 = dom.half_width_upper(2)?;
         if d3 >= exact::pi_lower() {
@@ -242,35 +174,17 @@ impl QDomain {
         Ok(dom)
     }
 
-    /// `γ cᵀP⁻¹c` (ellipsoid only): the square of the support function.
-    fn support_sq(pinv: &QMat, gamma: &Q, c: &[Q; 3]) -> Q {
-        let mut s = Q::zero();
-        for i in 0..3 {
-            for j in 0..3 {
-                s += &c[i] * pinv.get(i, j) * &c[j];
-            }
-        }
-        s * gamma
-    }
-
-    /// A rational `≥ h_D(c) = max_{e∈D} cᵀe` (exact on the box, `sqrt_upper` on the
-    /// ellipsoid).
+    /// A rational `≥ h_D(c) = max_{e∈D} cᵀe` (exact on the box).
     fn support_upper(&self, c: &[Q; 3]) -> Result<Q, E1Error> {
         match self {
             QDomain::Box(d) => Ok((0..3).map(|i| c[i].abs() * &d[i]).sum()),
-            QDomain::Ellipsoid { pinv, gamma } => {
-                Ok(exact::sqrt_upper(&Self::support_sq(pinv, gamma, c))?)
-            }
         }
     }
 
-    /// Whether `h_D(c) ≤ b`, decided exactly (on the ellipsoid by `b ≥ 0 ∧ b² ≥ γ cᵀP⁻¹c`).
+    /// Whether `h_D(c) ≤ b`, decided exactly.
     fn support_le(&self, c: &[Q; 3], b: &Q) -> bool {
         match self {
             QDomain::Box(d) => (0..3).map(|i| c[i].abs() * &d[i]).sum::<Q>() <= *b,
-            QDomain::Ellipsoid { pinv, gamma } => {
-                !b.is_negative() && Self::support_sq(pinv, gamma, c) <= b * b
-            }
         }
     }
 
@@ -854,8 +768,7 @@ pub struct IntervalCheck {
 /// of `factorization` use and checks that the stated interval contains it: two claims (lower
 /// and upper end) per parameter, in the order of [`Factorization::params`], preceded by one
 /// claim that the domain is valid. Uses only exact arithmetic and proven-side bounds
-/// (`sinc_lower`, `one_minus_cos_over_x_sup_upper`, `sqrt_upper` for the ellipsoid's
-/// `e3`-extent, exact `P⁻¹` and squared support comparisons `(u − a)² ≥ γ cᵀP⁻¹c`); never an
+/// (`sinc_lower`, `one_minus_cos_over_x_sup_upper`, exact support comparisons); never an
 /// f64 eigen-solver or the SDP solver. If every claim passes, the module's inclusion holds
 /// for the stated intervals.
 pub fn check_intervals_exact(

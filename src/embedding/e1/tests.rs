@@ -15,11 +15,6 @@ impl Rng {
     fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
     }
-    fn gauss(&mut self) -> f64 {
-        let u1 = self.uniform(f64::MIN_POSITIVE, 1.0);
-        let u2 = self.uniform(0.0, 1.0);
-        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-    }
     /// Uniform in the closed interval, with the ends themselves drawn 1/8 of the time each.
     fn with_ends(&mut self, lo: f64, hi: f64) -> f64 {
         match self.next_u64() % 8 {
@@ -42,34 +37,10 @@ fn straight_boxes() -> Vec<ParamBox> {
     ]
 }
 
-/// A random SPD matrix (exactly symmetric) and the level that gives heading extent `d3`.
-fn random_ellipsoid(rng: &mut Rng, d3: f64) -> E1Domain {
-    let m = Matrix3::from_fn(|_, _| rng.gauss());
-    let p = m * m.transpose() + Matrix3::identity() * 0.2;
-    let p = (p + p.transpose()) * 0.5;
-    let pinv = p.try_inverse().unwrap();
-    let gamma = d3 * d3 / pinv[(2, 2)];
-    E1Domain::Ellipsoid { p, gamma }
-}
-
-/// A sample of `e` in the domain: uniform in the volume, on the boundary (ellipsoid, shrunk
-/// by 1e-12), or a corner of the box.
+/// A sample of `e` in the domain: uniform in the box, or one of its corners.
 fn sample_e(rng: &mut Rng, dom: &E1Domain) -> Vector3<f64> {
     match dom {
         E1Domain::Box(d) => Vector3::from_fn(|i, _| rng.with_ends(-d[i], d[i])),
-        E1Domain::Ellipsoid { p, gamma } => {
-            let mut u = Vector3::from_fn(|_, _| rng.gauss());
-            u /= u.norm();
-            let r = if rng.next_u64().is_multiple_of(4) {
-                1.0 - 1e-12
-            } else {
-                rng.uniform(0.0, 1.0).cbrt()
-            };
-            // e = sqrt(γ) L⁻ᵀ u with P = L Lᵀ gives eᵀPe = γ‖u‖².
-            let l = p.cholesky().unwrap().l();
-            let lt_inv = l.transpose().try_inverse().unwrap();
-            lt_inv * u * (r * gamma.sqrt())
-        }
     }
 }
 
@@ -101,20 +72,18 @@ fn hull_weights(f: Factorization, iv: &E1Intervals, x: &E1Params<f64>) -> Option
     Some(w)
 }
 
-fn domains(rng: &mut Rng) -> Vec<E1Domain> {
+fn domains() -> Vec<E1Domain> {
     vec![
         E1Domain::ball(0.02),
         E1Domain::ball(0.3),
         E1Domain::Box([0.4, 0.1, 1.2]),
         E1Domain::Box([0.5, 0.5, 3.0]),
-        random_ellipsoid(rng, 0.25),
-        random_ellipsoid(rng, 2.8),
     ]
 }
 
 /// (a) f(θ, e) = Ã(θ, e) e, the parameters lie in their intervals, and Ã is the multilinear
-/// convex combination of the listed vertices — for every factorization, on boxes and
-/// ellipsoids, with box corners, ellipsoid boundary points and corners of Θ among the samples.
+/// convex combination of the listed vertices — for every factorization, on boxes, with box
+/// corners and corners of Θ among the samples.
 #[test]
 fn factorization_is_exact_and_inside_the_vertex_hull() {
     let mut rng = Rng(11);
@@ -123,7 +92,7 @@ fn factorization_is_exact_and_inside_the_vertex_hull() {
     let mut boxes = straight_boxes();
     boxes.push(general_box());
     boxes.push(ParamBox::paper());
-    for doms in [domains(&mut rng)] {
+    for doms in [domains()] {
         for dom in &doms {
             for b in &boxes {
                 for fac in Factorization::ALL {
@@ -223,59 +192,6 @@ fn intervals_are_outward_and_tight() {
     }
 }
 
-/// (b) Ellipsoid ranges are the support functions `sqrt(γ cᵀP⁻¹c)` (compared with an f64
-/// evaluation) and far tighter than the bounding box for `Ω`.
-#[test]
-fn ellipsoid_ranges_are_support_functions() {
-    let mut rng = Rng(5);
-    let gains = Gains::PAPER;
-    let b = general_box();
-    for _ in 0..20 {
-        let d3 = rng.uniform(0.05, 2.5);
-        let dom = random_ellipsoid(&mut rng, d3);
-        let E1Domain::Ellipsoid { p, gamma } = &dom else {
-            unreachable!()
-        };
-        let pinv = p.try_inverse().unwrap();
-        let bb = dom.bounding_box().unwrap();
-        for i in 0..3 {
-            let di = (gamma * pinv[(i, i)]).sqrt();
-            assert!(
-                bb[i] >= di * (1.0 - 1e-14) && bb[i] <= di * (1.0 + 1e-13),
-                "{i}: {} vs {di}",
-                bb[i]
-            );
-        }
-        let iv = e1_intervals(&gains, &b, &dom, Factorization::Standard).unwrap();
-        let h = |c: Vector3<f64>| (gamma * (c.transpose() * pinv * c)[0]).sqrt();
-        let w = b.m_omega()
-            + h(Vector3::new(0.0, gains.k2() * b.m_v(), gains.k3())).max(h(Vector3::new(
-                0.0,
-                gains.k2() * b.mu(),
-                gains.k3(),
-            )));
-        assert!(
-            (iv.omega[1] - w).abs() <= 1e-13 * w,
-            "{} vs {w}",
-            iv.omega[1]
-        );
-        let boxed = e1_intervals(&gains, &b, &E1Domain::Box(bb), Factorization::Standard).unwrap();
-        assert!(iv.omega[1] <= boxed.omega[1]);
-        // sampled Ω values actually come close to the end (the support is attained)
-        let mut best = f64::NEG_INFINITY;
-        for _ in 0..4000 {
-            let e = sample_e(&mut rng, &dom);
-            let th = Theta {
-                v_ref: b.m_v(),
-                omega_ref: b.m_omega(),
-                sigma: 0.0,
-            };
-            best = best.max(E1Params::at(&gains, &th, &e).omega);
-        }
-        assert!(best <= iv.omega[1] && best > b.m_omega() + 0.8 * (iv.omega[1] - b.m_omega()));
-    }
-}
-
 fn claim_index(fac: Factorization, p: E1Param, upper: bool) -> usize {
     let k = fac.params().iter().position(|&q| q == p).unwrap();
     1 + 2 * k + usize::from(upper)
@@ -285,11 +201,10 @@ fn claim_index(fac: Factorization, p: E1Param, upper: bool) -> usize {
 /// domain kind.
 #[test]
 fn exact_check_accepts_computed_intervals() {
-    let mut rng = Rng(3);
     let gains = Gains::PAPER;
     let mut boxes = straight_boxes();
     boxes.push(general_box());
-    for dom in domains(&mut rng) {
+    for dom in domains() {
         for b in &boxes {
             for fac in Factorization::ALL {
                 let iv = e1_intervals(&gains, b, &dom, fac).unwrap();
@@ -304,14 +219,13 @@ fn exact_check_accepts_computed_intervals() {
 }
 
 /// (c) Shrinking either end of parameter `p` by 1e-9 (relative) makes exactly the claim for
-/// that end fail, on a box and on an ellipsoid, for every factorization that uses `p`.
+/// that end fail, on two boxes, for every factorization that uses `p`.
 fn shrink_is_rejected(p: E1Param) {
-    let mut rng = Rng(17);
     let gains = Gains::PAPER;
     let b = general_box();
     let doms = [
         E1Domain::Box([0.1, 0.05, 0.4]),
-        random_ellipsoid(&mut rng, 0.3),
+        E1Domain::Box([0.2, 0.3, 0.3]),
     ];
     let mut tested = 0;
     for dom in &doms {
@@ -559,48 +473,5 @@ fn invalid_domains_are_errors_naming_the_rule() {
     assert_eq!(
         err(E1Domain::Box([0.1, f64::NAN, 0.1])),
         "d2 = NaN is not a finite number"
-    );
-    let p = Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
-    assert_eq!(
-        err(E1Domain::Ellipsoid { p, gamma: 0.1 }),
-        "ellipsoid matrix P is not positive definite (exact LDLᵀ pivot 2 is not > 0)"
-    );
-    let p = Matrix3::new(1.0, 0.1, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
-    assert_eq!(
-        err(E1Domain::Ellipsoid { p, gamma: 0.1 }),
-        "ellipsoid matrix P is not symmetric at (0, 1)"
-    );
-    let p = Matrix3::identity();
-    assert_eq!(
-        err(E1Domain::Ellipsoid { p, gamma: 0.0 }),
-        "gamma = 0 violates the rule gamma > 0"
-    );
-    // e3 extent sqrt(10) > π
-    assert!(err(E1Domain::Ellipsoid { p, gamma: 10.0 }).starts_with("heading extent d3 = 3.162"));
-}
-
-#[test]
-fn euclidean_ball_contains_the_ball_and_is_tighter_than_the_box() {
-    let gains = Gains::PAPER;
-    let b = straight_boxes()[0];
-    for d in [0.01, 0.1, 0.3, 1.0 / 3.0] {
-        let E1Domain::Ellipsoid { p, gamma } = E1Domain::euclidean_ball(d).unwrap() else {
-            panic!()
-        };
-        assert_eq!(p, Matrix3::identity());
-        let dq = exact::q(d).unwrap();
-        assert!(
-            exact::q(gamma).unwrap() >= &dq * &dq && gamma <= d * d * (1.0 + 2.0 * f64::EPSILON)
-        );
-        let dom = E1Domain::euclidean_ball(d).unwrap();
-        let ell = e1_intervals(&gains, &b, &dom, Factorization::Bilinear).unwrap();
-        let bx = e1_intervals(&gains, &b, &E1Domain::ball(d), Factorization::Bilinear).unwrap();
-        let w = d * ((gains.k2() * b.m_v()).powi(2) + gains.k3().powi(2)).sqrt();
-        assert!((ell.omega[1] - w).abs() < 1e-14 && ell.omega[1] < bx.omega[1]);
-        assert!(ell.s[0] <= bx.s[0] && ell.s[0] > bx.s[0] - 1e-15);
-    }
-    assert_eq!(
-        E1Domain::euclidean_ball(-1.0).unwrap_err().to_string(),
-        "d = -1 violates the rule d >= 0"
     );
 }
