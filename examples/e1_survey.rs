@@ -2,8 +2,7 @@
 //! straight-line boxes, and how large is Lemma 1's admissible `δ = sup_d ρ(d)·d`?
 //!
 //! For each box (gains k1 = 1, k2 = 22, k3 = 0.8), each factorization and each ball radius
-//! `d`, the E1 vertices are built on the ball domain — as the box `|e_i| ≤ d` ("box") and as
-//! the Euclidean ball itself ("ball") — and
+//! `d`, the E1 vertices are built on the box `|e_i| ≤ d` (which contains the ball) and
 //! the first two stages of the Lemma 1 search ([`best_rho`]: the existence SDP, then the
 //! golden-section κ search for the largest `ρ = (c3/c4)·sqrt(c1/c2)`) run on its vertices
 //! (f64 estimates: not backed off, not verified).
@@ -56,10 +55,7 @@ fn main() {
         .map(|k| 0.005 * (620f64).powf(k as f64 / 32.0))
         .collect();
     type DomainOf = fn(f64) -> E1Domain;
-    let kinds: [(&str, DomainOf); 2] = [
-        ("box", E1Domain::ball),
-        ("ball", |d| E1Domain::euclidean_ball(d).expect("d >= 0")),
-    ];
+    let kinds: [(&str, DomainOf); 1] = [("box", E1Domain::ball)];
     for b in &boxes {
         let e0 = survey(&e0_vertices(&gains, b));
         println!(
