@@ -12,8 +12,10 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 pub use crate::embedding::e1::E1Model;
-use crate::embedding::Embedding;
+use crate::embedding::{Embedding, Validity};
 use crate::model::{Gains, ParamBox};
+
+pub use super::shell::basis::Basis;
 
 /// The schema identifier this version writes.
 pub const SCHEMA: &str = "slipcert-certificate/2";
@@ -31,7 +33,7 @@ pub enum Controller {
 }
 
 /// Which kind of certificate (JSON `"method"`: `"lemma1"`, `"ellipsoid"`,
-/// `"lemma1-infeasibility"`).
+/// `"lemma1-infeasibility"`, `"shell"`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Method {
     /// Lemma 1 with a common quadratic Lyapunov function.
@@ -43,6 +45,9 @@ pub enum Method {
     /// A proof that no Lemma 1 certificate exists.
     #[serde(rename = "lemma1-infeasibility")]
     Lemma1Infeasibility,
+    /// `V = z(e)ᵀPz(e)` proven on the true dynamics by branch and bound (docs/math.md §9).
+    #[serde(rename = "shell")]
+    Shell,
 }
 
 impl Method {
@@ -52,6 +57,7 @@ impl Method {
             Method::Lemma1 => "lemma1",
             Method::Ellipsoid => "ellipsoid",
             Method::Lemma1Infeasibility => "lemma1-infeasibility",
+            Method::Shell => "shell",
         }
     }
 }
@@ -65,6 +71,73 @@ impl std::fmt::Display for Method {
 impl PartialEq<&str> for Method {
     fn eq(&self, other: &&str) -> bool {
         self.name() == *other
+    }
+}
+
+/// The `"embedding"` of a certificate: the polytopic model its inequalities were proven on
+/// (`"e0"`, `"e1"`, as [`Embedding`]), or `"none"` — no polytope at all: the inequality was
+/// proven on the true dynamics `f` itself (shell certificates, docs/math.md §9). A separate
+/// type from [`Embedding`] so that the searches, which need a polytope, cannot be handed
+/// `"none"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CertEmbedding {
+    /// [`Embedding::E0`].
+    E0,
+    /// [`Embedding::E1`].
+    E1,
+    /// No polytope: proven on the true dynamics (JSON `"none"`).
+    #[serde(rename = "none")]
+    NoPolytope,
+}
+
+impl CertEmbedding {
+    /// The polytopic model, `None` for [`CertEmbedding::NoPolytope`].
+    pub fn polytope(&self) -> Option<Embedding> {
+        match self {
+            CertEmbedding::E0 => Some(Embedding::E0),
+            CertEmbedding::E1 => Some(Embedding::E1),
+            CertEmbedding::NoPolytope => None,
+        }
+    }
+
+    /// `"e0"`, `"e1"` or `"none"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            CertEmbedding::E0 => "e0",
+            CertEmbedding::E1 => "e1",
+            CertEmbedding::NoPolytope => "none",
+        }
+    }
+
+    /// The validity label results on this model carry (`"nonlinear"` for `"none"`: the true
+    /// dynamics).
+    pub fn validity(&self) -> Validity {
+        match self.polytope() {
+            Some(e) => e.validity(),
+            None => Validity::Nonlinear,
+        }
+    }
+}
+
+impl From<Embedding> for CertEmbedding {
+    fn from(e: Embedding) -> Self {
+        match e {
+            Embedding::E0 => CertEmbedding::E0,
+            Embedding::E1 => CertEmbedding::E1,
+        }
+    }
+}
+
+impl PartialEq<Embedding> for CertEmbedding {
+    fn eq(&self, other: &Embedding) -> bool {
+        self.polytope() == Some(*other)
+    }
+}
+
+impl std::fmt::Display for CertEmbedding {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -311,6 +384,60 @@ pub struct RayInfo {
     pub min_eigenvalue: f64,
 }
 
+/// The claims of a shell certificate (`"method": "shell"`, docs/math.md §9): `V = z(e)ᵀPz(e)`
+/// over the named `basis`, with `ψ = ∇V·(f + Bw) + α (V − 1) ≤ 0` on the shell
+/// `{1 ≤ V ≤ γ_b} ∩ R` for every θ in the box (`w = −v_ref σ`), and `V > γ_b` on `∂R`.
+/// Hence `{V ≤ γ_b} ∩ R` is invariant, `V(t) − 1 ≤ (V(t0) − 1) e^{−α (t − t0)}` while `V ≥ 1`,
+/// and `{V ≤ 1} ∩ R` (inside `‖e‖ ≤ radius`, `|e_i| ≤ component_bounds[i]`) is invariant and
+/// attracting. `verify` re-proves all of it from these numbers alone.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShellClaims {
+    /// The basis `z(e)` by name (`quadratic`, `lifted`, `trig`, `quartic`).
+    pub basis: Basis,
+    /// `P` (`dim × dim` rows), symmetric, `P ⪰ 0`.
+    pub p: Vec<Vec<f64>>,
+    /// Decay rate `α > 0`.
+    pub alpha: f64,
+    /// `w̄ ≥ M_v M_σ`, the bound on `|w| = |v_ref σ|` (the proof itself uses `w = −v_ref σ`
+    /// at the corners of the box, which `|w| ≤ w̄` covers).
+    pub w_bar: f64,
+    /// Basin level `γ_b > 1`.
+    pub gamma_b: f64,
+    /// Half-widths `r` of the proven region `R = Π [−r_i, r_i]`.
+    pub region: [f64; 3],
+    /// Sound upper bound of `‖e‖` over `{V ≤ 1} ∩ R`.
+    pub radius: f64,
+    /// Sound upper bounds of `|e_i|` over `{V ≤ 1} ∩ R`.
+    pub component_bounds: [f64; 3],
+    /// The proof's statistics (informational; `verify` re-runs the proof).
+    pub proof: ShellProof,
+}
+
+/// Statistics of the branch-and-bound proof behind a shell certificate (informational,
+/// except `verify_max_cells`, the cell budget `verify` grants the re-proof).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShellProof {
+    /// Cells of the shell branch and bound.
+    pub cells: u64,
+    /// Cells of the proof of `V > γ_b` on the faces of `R`.
+    pub region_cells: u64,
+    /// Cells of the four sublevel-set bounds.
+    pub bound_cells: u64,
+    /// The worst certified upper bound of ψ over the proven cells (`≤ 0`).
+    pub margin: f64,
+    /// The largest sampled `ψ` at shell cell centres (a lower estimate of `max ψ`; `null` if
+    /// none was sampled).
+    pub sampled_max: Option<f64>,
+    /// Wall-clock seconds of the proof; `null` when timings were off (`--reproducible`).
+    pub time_s: Option<f64>,
+    /// The cell budget of `verify`'s re-proof (shell and each sublevel bound).
+    pub verify_max_cells: u64,
+    /// The relative tolerance of the sublevel-set bounds.
+    pub bound_tolerance: f64,
+}
+
 /// What was certified, tagged by `"method"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "method", rename_all = "lowercase")]
@@ -322,6 +449,8 @@ pub enum Claims {
     /// A proof that no Lemma 1 certificate (no CQLF) exists for the model's vertices.
     #[serde(rename = "lemma1-infeasibility")]
     Lemma1Infeasibility(InfeasibilityClaims),
+    /// `V = z(e)ᵀPz(e)` proven on the true dynamics (docs/math.md §9).
+    Shell(ShellClaims),
 }
 
 /// A certificate as written to and read from JSON.
@@ -338,9 +467,9 @@ pub struct Certificate {
     /// Parameter box Θ.
     #[serde(rename = "box")]
     pub param_box: BoxJson,
-    /// The embedding (`"e0"`, `"e1"`).
-    pub embedding: Embedding,
-    /// `"local"` for E0 (linearization) results, `"nonlinear"` for E1.
+    /// The embedding (`"e0"`, `"e1"`; `"none"` for shell certificates).
+    pub embedding: CertEmbedding,
+    /// `"local"` for E0 (linearization) results, `"nonlinear"` for E1 and shell certificates.
     pub validity: crate::embedding::Validity,
     /// The claims.
     #[serde(flatten)]
@@ -382,10 +511,31 @@ impl Certificate {
                 m_omega: pbox.m_omega(),
                 m_sigma: pbox.m_sigma(),
             },
-            embedding,
+            embedding: embedding.into(),
             validity: embedding.validity(),
             claims,
             solver,
+        }
+    }
+
+    /// Header of a shell certificate (embedding `"none"`, validity `"nonlinear"`).
+    pub fn shell_header(
+        gains: &Gains,
+        pbox: &ParamBox,
+        claims: ShellClaims,
+        solver: SolverInfo,
+    ) -> Self {
+        let mut c = Self::header(gains, pbox, Embedding::E0, Claims::Shell(claims), solver);
+        c.embedding = CertEmbedding::NoPolytope;
+        c.validity = Validity::Nonlinear;
+        c
+    }
+
+    /// The shell claims, if this is a shell certificate.
+    pub fn shell_claims(&self) -> Option<&ShellClaims> {
+        match &self.claims {
+            Claims::Shell(c) => Some(c),
+            _ => None,
         }
     }
 
@@ -419,6 +569,7 @@ impl Certificate {
             Claims::Lemma1(_) => Method::Lemma1,
             Claims::Ellipsoid(_) => Method::Ellipsoid,
             Claims::Lemma1Infeasibility(_) => Method::Lemma1Infeasibility,
+            Claims::Shell(_) => Method::Shell,
         }
     }
 

@@ -25,6 +25,6 @@ pub mod verify;
 
 pub use error::CertificateError;
 pub use format::Certificate;
-pub use guarantee::{Basin, Guarantee};
+pub use guarantee::{Basin, Guarantee, Lyapunov};
 pub use lemma1::{certify, Lemma1Config, Lemma1Domain, Lemma1Outcome};
 pub use verify::{verify_certificate, VerifyReport};

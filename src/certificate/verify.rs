@@ -10,6 +10,11 @@
 //! All matrix inequalities of a certificate are checked *strictly* (positive definiteness),
 //! which is stronger than the non-strict statements of Lemma 1.
 //!
+//! Shell certificates (`"method": "shell"`, docs/math.md §9) are re-proven by the interval
+//! branch and bound of [`crate::certificate::shell::bnb`] — outward-rounded, not exact
+//! rationals, but every enclosure is rigorous — together with exact checks of `P`, `α`, `γ_b`
+//! and `w̄` (module `shell` of this file's folder; [`SHELL_VERIFY`]).
+//!
 //! # Proofs that no Lemma 1 certificate exists
 //!
 //! Lemma 1's existence SDP (docs/math.md §3) asks for `P` and `t` with
@@ -43,12 +48,20 @@
 use thiserror::Error;
 
 use super::format::{
-    Certificate, Claims, Domain, E1Model, EllipsoidClaims, InfeasibilityClaims, Lemma1Claims, Level,
+    CertEmbedding, Certificate, Claims, Domain, E1Model, EllipsoidClaims, InfeasibilityClaims,
+    Lemma1Claims, Level,
 };
 use crate::embedding::e1::{check_intervals_exact, e1_vertices, e1_vertices_exact, E1Domain};
 use crate::embedding::{box_corners, e0_vertex, e0_vertices, Embedding};
 use crate::exact::{self, QMat, Q};
 use crate::model::{Gains, InvalidValue, ParamBox};
+
+mod shell;
+
+/// What `verify` does with a shell certificate, in one sentence (for reports).
+pub const SHELL_VERIFY: &str = "P symmetric and P ⪰ 0 exactly, w̄ ≥ M_v·M_σ, α > 0, γ_b > 1 \
+exactly; V > γ_b on ∂R and ψ ≤ 0 on the shell re-proven by interval branch and bound within the \
+stated cell budget; the stated bounds ≥ the sound bounds of {V ≤ 1} ∩ R recomputed";
 
 /// One checked claim.
 #[derive(Debug, Clone, PartialEq)]
@@ -130,11 +143,27 @@ pub fn verify_certificate(cert: &Certificate) -> Result<VerifyReport, VerifyErro
             embedding.validity()
         ),
     );
+    let polytope = || {
+        embedding.polytope().ok_or_else(|| {
+            VerifyError::Input(format!(
+                "a {} certificate needs a polytopic embedding (e0 or e1), not \"none\"",
+                cert.method()
+            ))
+        })
+    };
     match &cert.claims {
-        Claims::Lemma1(c) => verify_lemma1(&gains, &pbox, embedding, c, &mut report)?,
-        Claims::Ellipsoid(c) => verify_ellipsoid(&gains, &pbox, embedding, c, &mut report)?,
+        Claims::Lemma1(c) => verify_lemma1(&gains, &pbox, polytope()?, c, &mut report)?,
+        Claims::Ellipsoid(c) => verify_ellipsoid(&gains, &pbox, polytope()?, c, &mut report)?,
         Claims::Lemma1Infeasibility(c) => {
-            verify_infeasibility(&gains, &pbox, embedding, c, &mut report)?
+            verify_infeasibility(&gains, &pbox, polytope()?, c, &mut report)?
+        }
+        Claims::Shell(c) => {
+            report.push(
+                "a shell certificate uses no polytope",
+                embedding == CertEmbedding::NoPolytope,
+                format!("embedding \"{embedding}\" (must be \"none\")"),
+            );
+            shell::verify_shell_claims(&gains, &pbox, c, &mut report)?
         }
     }
     Ok(report)

@@ -90,6 +90,9 @@ fn basin_json(b: &Basin) -> Value {
         Basin::Everywhere => json!({"kind": "everywhere"}),
         Basin::Ball(r) => json!({"kind": "ball", "radius": num(*r)}),
         Basin::Level(g) => json!({"kind": "level", "gamma": num(*g)}),
+        Basin::Shell { gamma_b, region } => {
+            json!({"kind": "shell", "gamma": num(*gamma_b), "region": arr(region)})
+        }
     }
 }
 
@@ -101,6 +104,10 @@ fn basin_text(b: &Basin, cfg: &FalsifyConfig) -> String {
         ),
         Basin::Ball(r) => format!("|e(0)| < {r}"),
         Basin::Level(g) => format!("e(0)'P e(0) <= {g}"),
+        Basin::Shell { gamma_b, region } => format!(
+            "V(e(0)) <= {gamma_b} and |e_i(0)| <= [{}, {}, {}]",
+            region[0], region[1], region[2]
+        ),
     }
 }
 

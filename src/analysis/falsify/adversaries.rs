@@ -4,7 +4,11 @@
 use nalgebra::Matrix3;
 
 use crate::model::{linearization, Gains, ParamBox, Theta};
-use crate::sim::{FeedbackLaw, Quadratic, ReferenceProfile, SlipProfile};
+use std::sync::Arc;
+
+use crate::certificate::Lyapunov;
+use crate::sim::slip::worst_sigma;
+use crate::sim::{FeedbackLaw, Quadratic, ReferenceProfile, SlipProfile, SlipState};
 
 /// The quadratic whose growth a [`Adversary::WorstCase`] adversary maximizes (as a
 /// [`Quadratic`] of the simulator: [`Target::quadratic`]).
@@ -116,6 +120,42 @@ impl Adversary {
                 dwell,
             },
             Adversary::Constant { sigma } => SlipProfile::Constant(sigma),
+        }
+    }
+
+    /// [`Adversary::slip`] for a certificate whose `V` may be over a basis: the worst case for
+    /// [`Target::CertificateV`] with a basis `V` is the zero-order-hold feedback
+    /// `σ = ±M_σ` maximizing `∇V(e)·ė` (σ enters `ė2` only, through `−σ v_x`, so the sign is that
+    /// of `−∂V/∂e2 · v_x`, [`crate::sim::slip::worst_sigma`]); everything else is
+    /// [`Adversary::slip`] with the quadratic `p`.
+    pub fn slip_for(
+        &self,
+        m_sigma: f64,
+        v: &Lyapunov,
+        p: &Matrix3<f64>,
+        gains: &Gains,
+        dt_hold: f64,
+    ) -> SlipProfile {
+        match (*self, v) {
+            (
+                Adversary::WorstCase {
+                    target: Target::CertificateV,
+                },
+                Lyapunov::Basis { .. },
+            ) => {
+                let v = v.clone();
+                SlipProfile::Feedback {
+                    hold: dt_hold,
+                    law: FeedbackLaw::Custom {
+                        name: "worst-case(cert-V)".into(),
+                        law: Arc::new(move |s: &SlipState| {
+                            worst_sigma(v.gradient(&s.e)[1], s.v_x, m_sigma)
+                        }),
+                        bound: Some(m_sigma),
+                    },
+                }
+            }
+            _ => self.slip(m_sigma, p, gains, dt_hold),
         }
     }
 

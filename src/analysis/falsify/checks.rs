@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Serialize, Serializer};
 
 use super::{FalsifyConfig, FalsifyError};
-use crate::certificate::{Basin, Guarantee};
+use crate::certificate::{Basin, Guarantee, Lyapunov};
 use crate::model::ParamBox;
 use crate::ode::OdeError;
 use crate::sim::{posture_error, Observer, RobotSystem};
@@ -102,6 +102,9 @@ impl Serialize for StopReason {
 /// The guarantee in the form the checks use.
 #[derive(Debug, Clone)]
 pub(super) struct Prepared {
+    /// The certificate's `V`.
+    pub(super) lyapunov: Lyapunov,
+    /// `P` of a quadratic `V` (zero for a basis `V`, where it is not used).
     pub(super) p: Matrix3<f64>,
     /// `L⁻ᵀ` with `P = LLᵀ`: `e = L⁻ᵀ u` has `eᵀPe = ‖u‖²`.
     pub(super) l_inv_t: Matrix3<f64>,
@@ -124,6 +127,14 @@ enum Kind {
         u_b: Option<f64>,
         kappa: f64,
     },
+    /// A shell certificate (`V = z(e)ᵀPz(e)`): the attraction envelope as for ellipsoids; the
+    /// norm and component bounds hold on `{V ≤ 1} ∩ R`, so they are checked at samples where the
+    /// certified envelope (or `V` itself) is `≤ 1`.
+    Shell {
+        alpha: f64,
+        radius: f64,
+        components: [f64; 3],
+    },
 }
 
 fn positive_finite(what: &str, x: f64) -> Result<f64, FalsifyError> {
@@ -140,7 +151,11 @@ impl Prepared {
     pub(super) fn new(g: &Guarantee) -> Result<Self, FalsifyError> {
         let b = &g.param_box;
         let pbox = ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma)?;
-        let p = Matrix3::from_fn(|i, j| g.p[i][j]);
+        let q = match &g.lyapunov {
+            Lyapunov::Quadratic(q) => q,
+            Lyapunov::Basis { basis, p } => return Self::new_shell(g, pbox, *basis, p),
+        };
+        let p = Matrix3::from_fn(|i, j| q[i][j]);
         if p.iter().any(|x| !x.is_finite()) {
             return Err(FalsifyError::Guarantee("P has a non-finite entry".into()));
         }
@@ -194,8 +209,14 @@ impl Prepared {
             Basin::Level(gamma) => {
                 positive_finite("basin level", gamma)?;
             }
+            Basin::Shell { .. } => {
+                return Err(FalsifyError::Guarantee(
+                    "a shell basin needs a basis V (not eᵀPe)".into(),
+                ))
+            }
         }
         Ok(Prepared {
+            lyapunov: g.lyapunov.clone(),
             p,
             l_inv_t,
             lam_max,
@@ -207,8 +228,57 @@ impl Prepared {
         })
     }
 
+    /// A shell guarantee: `V` over a basis, basin `{V ≤ γ_b} ∩ R`.
+    fn new_shell(
+        g: &Guarantee,
+        pbox: ParamBox,
+        basis: crate::certificate::shell::Basis,
+        p: &[f64],
+    ) -> Result<Self, FalsifyError> {
+        let n = basis.dim();
+        if p.len() != n * n || p.iter().any(|x| !x.is_finite()) {
+            return Err(FalsifyError::Guarantee(format!(
+                "P of the {} basis must be {n}×{n} finite numbers",
+                basis.name()
+            )));
+        }
+        let alpha = positive_finite("alpha", g.alpha.unwrap_or(f64::NAN))?;
+        let radius = positive_finite("norm bound", g.norm_bound.unwrap_or(f64::NAN))?;
+        let components = g.component_bounds.unwrap_or([f64::NAN; 3]);
+        for x in components {
+            positive_finite("component bound", x)?;
+        }
+        let Basin::Shell { gamma_b, region } = g.basin else {
+            return Err(FalsifyError::Guarantee(
+                "a basis V needs a shell basin {V ≤ γ_b} ∩ R".into(),
+            ));
+        };
+        positive_finite("basin level", gamma_b)?;
+        for r in region {
+            positive_finite("region half-width", r)?;
+        }
+        Ok(Prepared {
+            lyapunov: g.lyapunov.clone(),
+            p: Matrix3::zeros(),
+            l_inv_t: Matrix3::zeros(),
+            lam_max: 0.0,
+            kind: Kind::Shell {
+                alpha,
+                radius,
+                components,
+            },
+            basin: g.basin,
+            m_sigma: pbox.m_sigma(),
+            pbox,
+            binding: g.validity != "local",
+        })
+    }
+
     pub(super) fn v(&self, e: &Vector3<f64>) -> f64 {
-        e.dot(&(self.p * e))
+        match self.lyapunov {
+            Lyapunov::Quadratic(_) => e.dot(&(self.p * e)),
+            Lyapunov::Basis { .. } => self.lyapunov.value(&[e[0], e[1], e[2]]),
+        }
     }
 }
 
@@ -287,9 +357,38 @@ impl<'a> Checker<'a> {
             return false;
         }
         self.max_norm = self.max_norm.max(norm);
+        let (rel, eps) = (self.cfg.rel_tol, self.cfg.state_tol);
+        if let Kind::Shell {
+            alpha,
+            radius,
+            components,
+        } = self.prep.kind
+        {
+            let v = self.prep.lyapunov.value(e);
+            let grad = self.prep.lyapunov.gradient(e);
+            self.excess *= (-alpha * (t - self.last_t)).exp();
+            let bound = 1.0 + self.excess;
+            // first-order slack of V for an error ε in e, doubled for the curvature
+            let slack = 2.0 * Vector3::new(grad[0], grad[1], grad[2]).norm() * eps;
+            if v > bound * (1.0 + rel) + slack {
+                self.record(Claim::Attraction, t, v, bound, e);
+            }
+            if self.excess == 0.0 || v <= 1.0 {
+                if norm > radius * (1.0 + rel) + eps {
+                    self.record(Claim::NormBound, t, norm, radius, e);
+                }
+                for i in 0..3 {
+                    if e[i].abs() > components[i] * (1.0 + rel) + eps {
+                        self.record(Claim::ComponentBound(i), t, e[i].abs(), components[i], e);
+                    }
+                }
+            }
+            self.excess = self.excess.min((v - 1.0).max(0.0));
+            self.late(t, norm, e, v);
+            return true;
+        }
         let pe = self.prep.p * ev;
         let v = ev.dot(&pe);
-        let (rel, eps) = (self.cfg.rel_tol, self.cfg.state_tol);
         match self.prep.kind {
             Kind::Ellipsoid {
                 alpha,
@@ -326,14 +425,21 @@ impl<'a> Checker<'a> {
                     let inside = match self.prep.basin {
                         Basin::Ball(r) => norm < r,
                         Basin::Level(gamma) => v <= gamma,
-                        Basin::Everywhere => true,
+                        Basin::Everywhere | Basin::Shell { .. } => true,
                     };
                     if inside {
                         self.min_norm_in_basin = self.min_norm_in_basin.min(norm);
                     }
                 }
             }
+            Kind::Shell { .. } => unreachable!("handled above"),
         }
+        self.late(t, norm, e, v);
+        true
+    }
+
+    /// Records the late-window maxima of one sample and its time.
+    fn late(&mut self, t: f64, norm: f64, e: &[f64; 3], v: f64) {
         self.last_t = t;
         if t >= self.late_start {
             self.late_samples += 1;
@@ -346,7 +452,6 @@ impl<'a> Checker<'a> {
             }
             self.late_max_v = self.late_max_v.max(v);
         }
-        true
     }
 
     /// The current norm bound (for reporting a divergence).
@@ -354,6 +459,7 @@ impl<'a> Checker<'a> {
         match self.prep.kind {
             Kind::Ellipsoid { radius, .. } => radius.map(|r| r * (1.0 + self.excess).sqrt()),
             Kind::Lemma1 { u_b, kappa } => u_b.map(|u| (kappa * self.min_norm_in_basin).max(u)),
+            Kind::Shell { radius, .. } => (self.excess == 0.0).then_some(radius),
         }
     }
 }

@@ -5,7 +5,7 @@ use super::trials::unit;
 use super::*;
 use crate::analysis::equilibrium::straight_line;
 use crate::certificate::format::CertificateFile;
-use crate::certificate::Basin;
+use crate::certificate::{Basin, Lyapunov};
 use crate::model::{error_rhs, Theta};
 use crate::sim::{posture_error, SlipState};
 
@@ -65,7 +65,8 @@ fn postures_invert_the_error_map() {
 #[test]
 fn worst_sigma_maximizes_the_growth_of_v() {
     let g = ellipsoid_06();
-    let p = Matrix3::from_fn(|i, j| g.p[i][j]);
+    let q = g.lyapunov.quadratic().unwrap();
+    let p = Matrix3::from_fn(|i, j| q[i][j]);
     let gains = Gains::PAPER;
     let m = 0.3;
     let mut decisive = 0;
@@ -310,7 +311,10 @@ fn a_wrong_nonlinear_certificate_is_caught() {
     // robot: the resonant adversaries drive V far above 1.
     let gains = Gains::PAPER;
     let mut g = ellipsoid_06();
-    for row in g.p.iter_mut() {
+    let Lyapunov::Quadratic(q) = &mut g.lyapunov else {
+        panic!()
+    };
+    for row in q.iter_mut() {
         for x in row.iter_mut() {
             *x *= 100.0;
         }
@@ -400,14 +404,14 @@ fn bad_configuration_and_guarantee_are_rejected() {
     let e = falsify(&gains, &g, &quick(1, -1.0), &no_progress).unwrap_err();
     assert_eq!(e.to_string(), "t_end = -1 violates the rule t_end > 0");
     let mut bad = g.clone();
-    bad.p[0][0] = -1.0;
+    set_p(&mut bad, 0, 0, -1.0);
     let e = falsify(&gains, &bad, &quick(1, 1.0), &no_progress).unwrap_err();
     assert_eq!(
         e.to_string(),
         "unusable guarantee: P is not positive definite"
     );
     let mut bad = g.clone();
-    bad.p[0][1] = 5.0;
+    set_p(&mut bad, 0, 1, 5.0);
     let e = falsify(&gains, &bad, &quick(1, 1.0), &no_progress).unwrap_err();
     assert_eq!(e.to_string(), "unusable guarantee: P is not symmetric");
     let mut bad = g;
@@ -455,4 +459,11 @@ fn varying_references_stay_in_the_box_and_every_trial_reaches_t_end() {
     let rep = falsify(&Gains::PAPER, &g, &cfg, &no_progress).unwrap();
     assert!(rep.stopped.is_empty(), "stopped: {:?}", rep.stopped);
     assert!(rep.trials.iter().all(|r| r.t_reached == 200.0));
+}
+
+fn set_p(g: &mut Guarantee, i: usize, j: usize, x: f64) {
+    let Lyapunov::Quadratic(q) = &mut g.lyapunov else {
+        panic!("a quadratic V")
+    };
+    q[i][j] = x;
 }

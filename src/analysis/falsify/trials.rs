@@ -219,11 +219,79 @@ fn initial_error(prep: &Prepared, cfg: &FalsifyConfig, start: Start, seed: u64) 
         _ => unit(seed, 13).cbrt() * (1.0 - 1e-9),
     };
     let e = match prep.basin {
+        Basin::Shell { gamma_b, region } => {
+            return shell_initial_error(prep, gamma_b, &region, &d, start, frac, seed)
+        }
         Basin::Ball(r) => d * (r * frac),
         Basin::Level(gamma) => prep.l_inv_t * d * (gamma.sqrt() * frac),
         Basin::Everywhere => prep.l_inv_t * d * (cfg.everywhere_scale * frac),
     };
     [e[0], e[1], e[2]]
+}
+
+/// `e0` in a shell basin `{V ≤ γ_b} ∩ R` (target level `γ_b (1 − 1e−9)`, so that rounding
+/// keeps it inside): along the ray from 0 in direction `d`, the first crossing of the level (or
+/// of `∂R`, refined by bisection) for a boundary start, a fraction `frac` of it for an interior
+/// one. If `V(0)` itself is above the level, uniform points of `R` are drawn until one is in
+/// the basin (`0` if none of 1000 is).
+fn shell_initial_error(
+    prep: &Prepared,
+    gamma_b: f64,
+    region: &[f64; 3],
+    d: &Vector3<f64>,
+    start: Start,
+    frac: f64,
+    seed: u64,
+) -> [f64; 3] {
+    let level = gamma_b * (1.0 - 1e-9);
+    let v = |e: &[f64; 3]| prep.lyapunov.value(e);
+    let inside = |e: &[f64; 3]| (0..3).all(|i| e[i].abs() <= region[i]) && v(e) <= level;
+    if v(&[0.0; 3]) > level {
+        for k in 0..1000 {
+            let e = [0, 1, 2].map(|i| region[i] * (2.0 * unit(seed, 20 + 3 * k + i as u64) - 1.0));
+            if inside(&e) {
+                return e;
+            }
+        }
+        return [0.0; 3];
+    }
+    if start == Start::Zero {
+        return [0.0; 3];
+    }
+    let at = |s: f64| [d[0] * s, d[1] * s, d[2] * s];
+    let s_max = (0..3)
+        .filter(|&i| d[i] != 0.0)
+        .map(|i| region[i] / d[i].abs())
+        .fold(f64::INFINITY, f64::min)
+        * (1.0 - 1e-12);
+    let steps = 400;
+    let mut lo = 0.0;
+    let mut hi = None;
+    for k in 1..=steps {
+        let s = s_max * k as f64 / steps as f64;
+        if inside(&at(s)) {
+            lo = s;
+        } else {
+            hi = Some(s);
+            break;
+        }
+    }
+    if let Some(mut hi) = hi {
+        for _ in 0..50 {
+            let m = 0.5 * (lo + hi);
+            if inside(&at(m)) {
+                lo = m;
+            } else {
+                hi = m;
+            }
+        }
+    }
+    let s = if start == Start::Boundary {
+        lo
+    } else {
+        lo * frac
+    };
+    at(s)
 }
 
 /// Runs one trial (public for tests and benchmarks of single trajectories).
@@ -253,7 +321,7 @@ pub(super) fn run_trial(
     let reference = trial.reference.profile(&prep.pbox);
     let slip = trial
         .adversary
-        .slip(prep.m_sigma, &prep.p, gains, cfg.dt_hold);
+        .slip_for(prep.m_sigma, &prep.lyapunov, &prep.p, gains, cfg.dt_hold);
     let (q_ref, q_pos) = postures_for_error(&trial.e0);
     let mut y = [q_ref[0], q_ref[1], q_ref[2], q_pos[0], q_pos[1], q_pos[2]];
     let mut stats = Stats::default();

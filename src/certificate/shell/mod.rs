@@ -14,9 +14,11 @@
 
 pub mod basis;
 pub mod bnb;
+pub mod export;
 
 pub use basis::{Basis, ShellCandidate, ShellError};
 pub use bnb::{
     find_region, lin_bound_region, sublevel_bounds, verify_shell, verify_shell_in_region,
     BnbOptions, Counterexample, ShellReport, SublevelBounds, Verdict,
 };
+pub use export::{export, ShellExport};

@@ -1,0 +1,214 @@
+//! The re-proof of a shell certificate (docs/math.md §9), independent of the search that
+//! produced it: from the stated basis, `P`, `α`, `γ_b`, region `R`, gains and box alone.
+//!
+//! 1. `P` has the basis' shape, is exactly symmetric and `P ⪰ 0` (rational LDLᵀ);
+//! 2. `α > 0`, `γ_b > 1`, `w̄ ≥ M_v·M_σ` (exact), `R`'s half-widths positive, the stated bounds
+//!    `≥ 0`;
+//! 3. [`verify_shell_in_region`] on the stated `R`: `V > γ_b` on the six faces and `ψ ≤ 0` on
+//!    the shell, within [`ShellProof::verify_max_cells`] cells. A counterexample refutes; an
+//!    exhausted budget is "not verified (budget)" — a failed check, never a pass;
+//! 4. [`sublevel_bounds`] of `{V ≤ 1} ∩ R` recomputed (same budget and tolerance): the stated
+//!    `radius` and `component_bounds` must be at least those sound bounds.
+
+use super::{qf, VerifyError, VerifyReport};
+use crate::certificate::format::{ShellClaims, ShellProof};
+use crate::certificate::shell::basis::ShellCandidate;
+use crate::certificate::shell::bnb::{
+    sublevel_bounds, verify_shell_in_region, BnbOptions, Verdict,
+};
+use crate::exact::{self, QMat};
+use crate::model::{Gains, ParamBox};
+
+/// The branch-and-bound limits `verify` uses for a certificate's stated proof settings.
+pub(crate) fn verify_options(proof: &ShellProof) -> BnbOptions {
+    BnbOptions {
+        max_cells: proof.verify_max_cells,
+        bound_max_cells: proof.verify_max_cells,
+        bound_tolerance: proof.bound_tolerance,
+        max_counterexamples: 1,
+        ..BnbOptions::default()
+    }
+}
+
+fn check_exact_le(report: &mut VerifyReport, claim: &str, lhs: f64, rhs: f64, strict: bool) {
+    // f64 comparisons are exact comparisons of the rationals the numbers denote.
+    let ok = if strict { lhs < rhs } else { lhs <= rhs };
+    let op = if strict { "<" } else { "≤" };
+    let detail = if ok {
+        format!("{lhs:e} {op} {rhs:e}")
+    } else {
+        format!("fails: {lhs:e} is not {op} {rhs:e}")
+    };
+    report.push(claim, ok, detail);
+}
+
+/// Checks `c` for `gains` and `pbox` into `report` (module docs). `Err` for malformed input
+/// (a `P` of the wrong shape, a non-finite number, a tolerance outside `(0, 1)`).
+pub(super) fn verify_shell_claims(
+    gains: &Gains,
+    pbox: &ParamBox,
+    c: &ShellClaims,
+    report: &mut VerifyReport,
+) -> Result<(), VerifyError> {
+    let n = c.basis.dim();
+    if c.p.len() != n || c.p.iter().any(|row| row.len() != n) {
+        return Err(VerifyError::Input(format!(
+            "P of the {} basis must be {n} rows of {n} numbers",
+            c.basis.name()
+        )));
+    }
+    let flat: Vec<f64> = c.p.iter().flatten().copied().collect();
+    let mut pq = QMat::zeros(n, n);
+    for (k, x) in flat.iter().enumerate() {
+        pq.set(k / n, k % n, qf(*x, "p")?);
+    }
+    for (name, x) in [
+        ("alpha", c.alpha),
+        ("w_bar", c.w_bar),
+        ("gamma_b", c.gamma_b),
+        ("radius", c.radius),
+    ] {
+        qf(x, name)?;
+    }
+    for x in c.region.iter().chain(&c.component_bounds) {
+        qf(*x, "region / component bound")?;
+    }
+    let tol = c.proof.bound_tolerance;
+    if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
+        return Err(VerifyError::Input(format!(
+            "proof.bound_tolerance = {tol} must be in (0, 1)"
+        )));
+    }
+    let sym = pq.is_symmetric();
+    report.push(
+        "P is symmetric",
+        sym,
+        match pq.first_asymmetry() {
+            None => "exactly".to_string(),
+            Some((i, j)) => format!(
+                "P[{i}][{j}] = {} but P[{j}][{i}] = {}",
+                c.p[i][j], c.p[j][i]
+            ),
+        },
+    );
+    if sym {
+        match exact::check_positive_semidefinite(&pq) {
+            Ok(exact::Semidefiniteness::PositiveSemidefinite { rank }) => {
+                report.push("P ⪰ 0", true, format!("positive semidefinite, rank {rank}"))
+            }
+            Ok(exact::Semidefiniteness::NotPositiveSemidefinite { minor, determinant }) => report
+                .push(
+                    "P ⪰ 0",
+                    false,
+                    format!(
+                        "not positive semidefinite: the principal minor on {minor:?} is {}",
+                        exact::fmt_q(&determinant)
+                    ),
+                ),
+            Err(e) => report.push("P ⪰ 0", false, e.to_string()),
+        }
+    }
+    check_exact_le(report, "alpha > 0", 0.0, c.alpha, true);
+    check_exact_le(report, "gamma_b > 1", 1.0, c.gamma_b, true);
+    let mv_ms = qf(pbox.m_v(), "m_v")? * qf(pbox.m_sigma(), "m_sigma")?;
+    let wq = qf(c.w_bar, "w_bar")?;
+    report.push(
+        "w_bar ≥ M_v·M_σ",
+        wq >= mv_ms,
+        format!(
+            "{} {} M_v·M_σ = {} (exact)",
+            c.w_bar,
+            if wq >= mv_ms { "≥" } else { "<" },
+            exact::fmt_q(&mv_ms)
+        ),
+    );
+    let region_ok = c.region.iter().all(|&r| r > 0.0);
+    report.push(
+        "region half-widths > 0",
+        region_ok,
+        format!("R = ±{:?}", c.region),
+    );
+    let bounds_ok = c.radius >= 0.0 && c.component_bounds.iter().all(|&b| b >= 0.0);
+    report.push(
+        "bounds ≥ 0",
+        bounds_ok,
+        format!(
+            "radius {}, component bounds {:?}",
+            c.radius, c.component_bounds
+        ),
+    );
+    if !(sym && region_ok && c.alpha > 0.0 && c.gamma_b > 1.0) {
+        report.push(
+            "psi ≤ 0 on the shell (branch and bound)",
+            false,
+            "not attempted: the inputs above fail",
+        );
+        return Ok(());
+    }
+    let cand = ShellCandidate {
+        basis: c.basis,
+        p: flat,
+        alpha: c.alpha,
+        gamma_b: c.gamma_b,
+        gains: *gains,
+        pbox: *pbox,
+    };
+    let opts = verify_options(&c.proof);
+    let rep = verify_shell_in_region(&cand, &c.region, &opts)
+        .map_err(|e| VerifyError::Input(e.to_string()))?;
+    let faces_ok = !matches!(&rep.verdict, Verdict::Inconclusive(m) if m.contains("∂R"));
+    report.push(
+        "V > gamma_b on the boundary of R (branch and bound over the faces)",
+        faces_ok,
+        format!("{} face cells", rep.region_cells),
+    );
+    if faces_ok {
+        let (ok, detail) = match &rep.verdict {
+            Verdict::Proven => (
+                true,
+                format!(
+                    "proven on {} cells (margin {:.3e}, budget {}) in {:.2} s",
+                    rep.cells, rep.margin, opts.max_cells, rep.time_s
+                ),
+            ),
+            Verdict::Counterexample(x) => (
+                false,
+                format!(
+                    "refuted: psi(theta, e) ∈ [{:.3e}, {:.3e}] > 0 at e = {:?}, theta = ({}, {}, {}), V ∈ [{}, {}]",
+                    x.psi.lo, x.psi.hi, x.e, x.theta.v_ref, x.theta.omega_ref, x.theta.sigma, x.v.lo, x.v.hi
+                ),
+            ),
+            Verdict::Inconclusive(why) if why.contains("budget") => (
+                false,
+                format!("not verified (budget): {why} after {:.2} s", rep.time_s),
+            ),
+            Verdict::Inconclusive(why) => (false, format!("not verified: {why}")),
+        };
+        report.push(
+            "psi = grad V·(f + Bw) + alpha (V − 1) ≤ 0 on {1 ≤ V ≤ gamma_b} ∩ R at every corner of the box (branch and bound)",
+            ok,
+            detail,
+        );
+    }
+    let b = sublevel_bounds(c.basis, &cand.p, &c.region, 1.0, tol, opts.bound_max_cells);
+    check_exact_le(
+        report,
+        "radius ≥ sound bound of max |e| over {V ≤ 1} ∩ R",
+        b.radius,
+        c.radius,
+        false,
+    );
+    for i in 0..3 {
+        check_exact_le(
+            report,
+            &format!(
+                "component_bounds[{i}] ≥ sound bound of max |e{}| over {{V ≤ 1}} ∩ R",
+                i + 1
+            ),
+            b.component_bounds[i],
+            c.component_bounds[i],
+            false,
+        );
+    }
+    Ok(())
+}
