@@ -17,6 +17,10 @@
 //! with off-diagonal entries multiplied by `√2`, so that `⟨svec X, svec Y⟩ = tr(XY)`.
 //! Order-1 constraints become one `NonnegativeConeT` row each.
 //!
+//! Scalar linear inequalities `c + Σ_v a_v x_v ≥ 0` added with [`LmiProblem::linear_geq`]
+//! (cheap to build in the thousands: no matrix per term) are placed after all matrix
+//! constraints, as one `NonnegativeConeT(k)` block with `b = c` and column entries `−a_v`.
+//!
 //! The sparsity pattern of `A` depends only on *which* variables appear in *which*
 //! constraint (coefficients that happen to be zero are stored explicitly), so a problem
 //! rebuilt with new numbers and the same structure can be loaded into an existing solver
@@ -296,7 +300,24 @@ impl MatExpr {
 pub struct LmiProblem {
     n_vars: usize,
     constraints: Vec<MatExpr>,
+    linear: Vec<LinearRow>,
     objective: BTreeMap<ScalarVar, f64>,
+}
+
+/// One scalar inequality `constant + Σ_v a_v x_v ≥ 0` (see [`LmiProblem::linear_geq`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearRow {
+    /// The constant `c`.
+    pub constant: f64,
+    /// The terms `(x_v, a_v)`, variables strictly increasing.
+    pub terms: Vec<(ScalarVar, f64)>,
+}
+
+impl LinearRow {
+    /// Value of `c + Σ a_v x_v` at `x`.
+    pub fn eval(&self, x: &[f64]) -> f64 {
+        self.constant + self.terms.iter().map(|(v, a)| a * x[v.0]).sum::<f64>()
+    }
 }
 
 impl LmiProblem {
@@ -336,6 +357,29 @@ impl LmiProblem {
     pub fn nsd(&mut self, f: MatExpr) -> &mut Self {
         self.constraints.push(f.scaled(-1.0));
         self
+    }
+
+    /// Adds the scalar constraint `constant + Σ a_v x_v ≥ 0`. Repeated variables are summed;
+    /// the structure (which variables appear) is what is given, zeros included. These rows
+    /// come after every matrix constraint in the compiled problem (module docs).
+    pub fn linear_geq(&mut self, constant: f64, terms: &[(ScalarVar, f64)]) -> &mut Self {
+        let mut t: Vec<(ScalarVar, f64)> = terms.to_vec();
+        t.sort_by_key(|(v, _)| *v);
+        t.dedup_by(|b, a| {
+            if a.0 == b.0 {
+                a.1 += b.1;
+                true
+            } else {
+                false
+            }
+        });
+        self.linear.push(LinearRow { constant, terms: t });
+        self
+    }
+
+    /// The linear rows added with [`LmiProblem::linear_geq`], in order.
+    pub fn linear_rows(&self) -> &[LinearRow] {
+        &self.linear
     }
 
     /// Adds `coef·x` to the objective (which is minimized).
@@ -382,7 +426,35 @@ impl LmiProblem {
             });
             row0 += len;
         }
-        let m = row0;
+        for (li, r) in self.linear.iter().enumerate() {
+            let ci = self.constraints.len() + li;
+            if !r.constant.is_finite() {
+                return Err(LmiError::NotFinite {
+                    constraint: ci,
+                    value: r.constant,
+                });
+            }
+            b.push(r.constant);
+            for &(v, a) in &r.terms {
+                if v.0 >= self.n_vars {
+                    return Err(LmiError::Dimension(format!(
+                        "linear row {li} uses variable {} of {}",
+                        v.0, self.n_vars
+                    )));
+                }
+                if !a.is_finite() {
+                    return Err(LmiError::NotFinite {
+                        constraint: ci,
+                        value: a,
+                    });
+                }
+                cols[v.0].push((row0 + li, -a));
+            }
+        }
+        if !self.linear.is_empty() {
+            cones.push(SupportedConeT::NonnegativeConeT(self.linear.len()));
+        }
+        let m = row0 + self.linear.len();
         let mut colptr = Vec::with_capacity(self.n_vars + 1);
         let mut rowval = Vec::new();
         let mut nzval = Vec::new();
@@ -809,6 +881,50 @@ mod tests {
                 out.value(t)
             );
         }
+    }
+
+    /// Linear rows give the same optimum as the equivalent 1×1 matrix constraints, and
+    /// repeated variables in one row are summed.
+    #[test]
+    fn linear_rows_match_order_one_constraints() {
+        let c = DMatrix::from_row_slice(3, 3, &[2.0, 1.0, 0.0, 1.0, 2.0, 1.0, 0.0, 1.0, 2.0]);
+        let lmin = c.symmetric_eigenvalues().min();
+        let build = |linear: bool| {
+            let mut p = LmiProblem::new();
+            let t = p.scalar();
+            let u = p.scalar();
+            p.psd(MatExpr::constant(c.clone()).plus(&MatExpr::scalar_times(
+                t,
+                -DMatrix::identity(3, 3),
+            )));
+            // t + u ≤ lmin − 0.25 and u ≥ 0.5 (so t ≤ lmin − 0.75)
+            if linear {
+                p.linear_geq(lmin - 0.25, &[(t, -0.5), (u, -1.0), (t, -0.5)]);
+                p.linear_geq(-0.5, &[(u, 1.0)]);
+            } else {
+                p.psd(
+                    MatExpr::scalar_times(t, -DMatrix::identity(1, 1))
+                        .plus(&MatExpr::scalar_times(u, -DMatrix::identity(1, 1)))
+                        .plus(&MatExpr::identity(1, lmin - 0.25)),
+                );
+                p.psd(
+                    MatExpr::scalar_times(u, DMatrix::identity(1, 1))
+                        .plus(&MatExpr::identity(1, -0.5)),
+                );
+            }
+            p.minimize_term(t, -1.0);
+            let out = solve(&p).unwrap();
+            assert!(out.status.is_solved(), "{:?}", out.status);
+            assert_eq!(p.linear_rows().len(), if linear { 2 } else { 0 });
+            if linear {
+                assert_eq!(p.linear_rows()[0].terms.len(), 2);
+                assert!(p.linear_rows()[0].eval(&out.x) > -1e-7);
+            }
+            out.value(t)
+        };
+        let (a, b) = (build(true), build(false));
+        assert!((a - (lmin - 0.75)).abs() < 1e-7, "{a}");
+        assert!((a - b).abs() < 1e-7);
     }
 
     /// min tr X s.t. AᵀX + XA + Q ⪯ 0 is attained at the Lyapunov solution
