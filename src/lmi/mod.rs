@@ -893,10 +893,10 @@ mod tests {
             let mut p = LmiProblem::new();
             let t = p.scalar();
             let u = p.scalar();
-            p.psd(MatExpr::constant(c.clone()).plus(&MatExpr::scalar_times(
-                t,
-                -DMatrix::identity(3, 3),
-            )));
+            p.psd(
+                MatExpr::constant(c.clone())
+                    .plus(&MatExpr::scalar_times(t, -DMatrix::identity(3, 3))),
+            );
             // t + u ≤ lmin − 0.25 and u ≥ 0.5 (so t ≤ lmin − 0.75)
             if linear {
                 p.linear_geq(lmin - 0.25, &[(t, -0.5), (u, -1.0), (t, -0.5)]);

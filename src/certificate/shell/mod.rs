@@ -10,10 +10,12 @@
 //!
 //! * [`basis`] — the named bases, `V`, `∇V`, `∇²V`, the dynamics for every scalar type, the
 //!   candidate type;
-//! * [`bnb`] — the rigorous branch-and-bound verifier and the sound bounds of `{V ≤ 1} ∩ R`.
+//! * [`bnb`] — the rigorous branch-and-bound verifier and the sound bounds of `{V ≤ 1} ∩ R`;
+//! * [`search`] — the counterexample-guided SDP search that produces candidates.
 
 pub mod basis;
 pub mod bnb;
+pub mod search;
 
 pub use basis::{Basis, ShellCandidate, ShellError};
 pub use bnb::{
