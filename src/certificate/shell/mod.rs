@@ -19,6 +19,6 @@ pub mod search;
 
 pub use basis::{Basis, ShellCandidate, ShellError};
 pub use bnb::{
-    sublevel_bounds, verify_shell, verify_shell_in_region, BnbOptions, Counterexample, ShellReport,
-    SublevelBounds, Verdict,
+    find_region, lin_bound_region, sublevel_bounds, verify_shell, verify_shell_in_region,
+    BnbOptions, Counterexample, ShellReport, SublevelBounds, Verdict,
 };
