@@ -15,6 +15,7 @@
 
 pub mod basis;
 pub mod bnb;
+pub mod continuation;
 pub mod search;
 
 pub use basis::{Basis, ShellCandidate, ShellError};

@@ -1,0 +1,644 @@
+//! Homotopy search for shell certificates, every accepted step proven by the rigorous
+//! verifier [`verify_shell`] (issue 8, item 2; `docs/math.md §9`).
+//!
+//! # Why a homotopy
+//!
+//! An SDP fitted to samples of a shell that it is free to move fits the samples and gets steep
+//! between them; the shell moves, counterexamples chase it. Here the shell cannot move far:
+//! each step starts from a candidate that is already **proven** (for a box Θ), and solves
+//!
+//! ```text
+//! maximize   s + w_t · t / t_prev
+//! subject to ψ_P(θ_j, e_k) ≤ −s·α        every corner θ_j of the new box Θ', every sample e_k
+//!            m ≤ s ≤ s_max
+//!            |P̃_ij − P̃_prev,ij| ≤ ρ      (trust region, P = S P̃ S, S = diag(1/rms z_i))
+//!            P − t·E_lin ⪰ 0
+//! ```
+//!
+//! with the samples `e_k` fixed on the previous candidate's extended shell
+//! `{1 − β ≤ V_prev ≤ γ_b (1 + β)}`, drawn along rays from the origin (directions scaled by the
+//! set's extent, a few points per ray stratified between the two crossings, so the shell is
+//! covered evenly). The trust region keeps the new shell inside the sampled band. The result
+//! is handed to [`verify_shell`]; its counterexamples are added to the samples and the step
+//! repeated, and a step that still fails is retried with half the trust region, then with
+//! another α, then with half the step in `M_σ`. A quadratic seed (an E1 ellipsoid, whose
+//! certificate already gives `V̇ ≤ −α (V − 1)` on a box that contains `{V ≤ γ_b}`) can be
+//! lifted into a richer basis ([`lift`]) by putting its matrix into the `e`-block.
+//!
+//! After the target `M_σ` is reached, the same step at fixed Θ with `w_t = 1` shrinks the
+//! bound `1/√t` ([`shrink`]). Nothing here claims anything a verifier did not prove; a budget
+//! that ends is "none found", never "none exists".
+
+use std::time::Instant;
+
+use nalgebra::DMatrix;
+
+use super::basis::{self, Basis, ShellCandidate};
+use super::bnb::{verify_shell, BnbOptions, ShellReport, Verdict};
+use super::search::SearchError;
+use crate::lmi::{LmiProblem, MatExpr, ScalarVar, SdpSolver, SdpStatus};
+use crate::model::{ParamBox, Theta};
+
+/// Options of [`continuation`] and [`shrink`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContinuationOptions {
+    /// Rays of the sampler.
+    pub rays: usize,
+    /// Points per ray (stratified between the crossings of the band's two levels).
+    pub points_per_ray: usize,
+    /// Band extension `β`: samples in `{1 − β ≤ V_prev ≤ γ_b (1 + β)}`.
+    pub beta: f64,
+    /// Least sampled margin `m` (fraction of α).
+    pub margin: f64,
+    /// Most sampled margin rewarded by the objective (fraction of α).
+    pub margin_cap: f64,
+    /// Weight of the bound `t / t_prev` in the objective during the `M_σ` homotopy.
+    pub bound_weight: f64,
+    /// Initial trust region `ρ` (in the scaled entries `P̃`).
+    pub rho: f64,
+    /// Smallest trust region tried before the step in `M_σ` is halved.
+    pub min_rho: f64,
+    /// Initial step `h` in `M_σ`.
+    pub step: f64,
+    /// Smallest step tried before giving up.
+    pub min_step: f64,
+    /// Rounds of "add the verifier's counterexamples and re-solve" per trust region.
+    pub cex_rounds: usize,
+    /// Multipliers of the previous α tried when a step fails (the first is used first).
+    pub alpha_factors: Vec<f64>,
+    /// Budget of SDP solves for the whole run.
+    pub max_solves: usize,
+    /// Options of the rigorous verifier.
+    pub bnb: BnbOptions,
+}
+
+impl Default for ContinuationOptions {
+    fn default() -> Self {
+        ContinuationOptions {
+            rays: 1500,
+            points_per_ray: 3,
+            beta: 0.05,
+            margin: 0.02,
+            margin_cap: 0.3,
+            bound_weight: 0.05,
+            rho: 0.05,
+            min_rho: 0.005,
+            step: 0.01,
+            min_step: 0.001,
+            cex_rounds: 3,
+            alpha_factors: vec![1.0, 0.7, 1.4],
+            max_solves: 400,
+            bnb: BnbOptions {
+                max_cells: 3_000_000,
+                max_counterexamples: 64,
+                ..BnbOptions::default()
+            },
+        }
+    }
+}
+
+/// A candidate with the verifier's report proving it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Proven {
+    /// The candidate (its box is the one proven).
+    pub candidate: ShellCandidate,
+    /// The verifier's report ([`Verdict::Proven`]).
+    pub report: ShellReport,
+}
+
+/// One attempted step (data, for the caller to print).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepRecord {
+    /// `M_σ` of the attempted box.
+    pub m_sigma: f64,
+    /// α of the attempt.
+    pub alpha: f64,
+    /// Trust region of the attempt.
+    pub rho: f64,
+    /// Samples in the SDP.
+    pub samples: usize,
+    /// SDP status name (`solved`, `primal_infeasible`, …).
+    pub sdp: &'static str,
+    /// Verifier verdict name (`proven`, `counterexample`, `inconclusive`), if it ran.
+    pub verdict: Option<&'static str>,
+    /// Verifier cells, if it ran.
+    pub cells: u64,
+    /// f64 bound `1/√t*` of the candidate, if any.
+    pub bound: f64,
+    /// Seconds (SDP + verifier).
+    pub time_s: f64,
+}
+
+/// What [`continuation`] / [`shrink`] return.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContinuationResult {
+    /// The best proven candidate: largest `M_σ` reached (for [`continuation`]) or smallest
+    /// bound (for [`shrink`]); the start if nothing better was proven.
+    pub best: Proven,
+    /// Whether the target was reached.
+    pub reached: bool,
+    /// Why it stopped, in words.
+    pub reason: String,
+    /// Every attempt.
+    pub trace: Vec<StepRecord>,
+    /// SDP solves.
+    pub solves: usize,
+    /// Wall-clock seconds.
+    pub time_s: f64,
+}
+
+/// The quadratic candidate `V = eᵀ P₃ e` of an ellipsoid certificate (`P₃`, α, basin level),
+/// on the box `pbox`.
+pub fn quadratic_seed(
+    p3: &[[f64; 3]; 3],
+    alpha: f64,
+    gamma_b: f64,
+    gains: &crate::model::Gains,
+    pbox: &ParamBox,
+) -> ShellCandidate {
+    let mut p = vec![0.0; 9];
+    for i in 0..3 {
+        for j in 0..3 {
+            // exact symmetry from the upper triangle
+            p[i * 3 + j] = p3[i.min(j)][i.max(j)];
+        }
+    }
+    ShellCandidate {
+        basis: Basis::Quadratic,
+        p,
+        alpha,
+        gamma_b,
+        gains: *gains,
+        pbox: *pbox,
+    }
+}
+
+/// The same `V` in a richer basis: the quadratic matrix goes into the `e`-block
+/// ([`Basis::linear_indices`]), zeros elsewhere. Only from [`Basis::Quadratic`] into a basis
+/// that contains `e` linearly (for [`Basis::Trig`] `e3` would become `sin e3`: a different V).
+pub fn lift(cand: &ShellCandidate, to: Basis) -> Result<ShellCandidate, SearchError> {
+    if cand.basis != Basis::Quadratic || !to.contains_e_linearly() {
+        return Err(SearchError::Input(format!(
+            "cannot lift a {} candidate into the {} basis",
+            cand.basis.name(),
+            to.name()
+        )));
+    }
+    let n = to.dim();
+    let l = to.linear_indices();
+    let mut p = vec![0.0; n * n];
+    for a in 0..3 {
+        for b in 0..3 {
+            p[l[a] * n + l[b]] = cand.p[a * 3 + b];
+        }
+    }
+    Ok(ShellCandidate {
+        basis: to,
+        p,
+        ..cand.clone()
+    })
+}
+
+/// Runs the verifier on `cand`; `Ok(Some)` when proven.
+pub fn prove(cand: &ShellCandidate, opts: &BnbOptions) -> Result<Option<Proven>, SearchError> {
+    let report = verify_shell(cand, opts).map_err(|e| SearchError::Input(e.to_string()))?;
+    Ok(matches!(report.verdict, Verdict::Proven).then(|| Proven {
+        candidate: cand.clone(),
+        report,
+    }))
+}
+
+fn with_m_sigma(pbox: &ParamBox, m_sigma: f64) -> Result<ParamBox, SearchError> {
+    pbox.with_m_sigma(m_sigma)
+        .map_err(|e| SearchError::Input(e.to_string()))
+}
+
+/// The homotopy in `M_σ` from a proven candidate towards `target_m_sigma` (module docs).
+/// Returns the proven candidate with the largest `M_σ` reached. `Err` for bad input or a
+/// solver breakdown (numerical trouble), never for "not found".
+pub fn continuation(
+    start: &Proven,
+    target_m_sigma: f64,
+    opts: &ContinuationOptions,
+) -> Result<ContinuationResult, SearchError> {
+    let t0 = Instant::now();
+    let mut best = start.clone();
+    let mut trace = Vec::new();
+    let mut solves = 0usize;
+    let mut h = opts.step;
+    let mut reason = String::new();
+    while best.candidate.pbox.m_sigma() < target_m_sigma {
+        if h < opts.min_step {
+            reason = format!(
+                "step in M_σ below {} at M_σ = {}",
+                opts.min_step,
+                best.candidate.pbox.m_sigma()
+            );
+            break;
+        }
+        if solves >= opts.max_solves {
+            reason = format!("budget of {} SDP solves spent", opts.max_solves);
+            break;
+        }
+        let s = (best.candidate.pbox.m_sigma() + h).min(target_m_sigma);
+        let pbox = with_m_sigma(&best.candidate.pbox, s)?;
+        match step(
+            &best,
+            &pbox,
+            opts.bound_weight,
+            opts,
+            &mut trace,
+            &mut solves,
+        )? {
+            Some(p) => {
+                best = p;
+                h *= 1.5;
+            }
+            None => h *= 0.5,
+        }
+    }
+    let reached = best.candidate.pbox.m_sigma() >= target_m_sigma;
+    if reached {
+        reason = "target reached".into();
+    }
+    Ok(ContinuationResult {
+        best,
+        reached,
+        reason,
+        trace,
+        solves,
+        time_s: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// At fixed Θ, repeats the step with the bound as objective (`w_t = 1`) while it proves a
+/// smaller `1/√t*`, at most `rounds` accepted steps; returns the proven candidate with the
+/// smallest bound. `reached` is true when the bound is at most `target_bound`.
+pub fn shrink(
+    start: &Proven,
+    target_bound: f64,
+    rounds: usize,
+    opts: &ContinuationOptions,
+) -> Result<ContinuationResult, SearchError> {
+    let t0 = Instant::now();
+    let mut best = start.clone();
+    let mut trace = Vec::new();
+    let mut solves = 0usize;
+    let mut reason = format!("{rounds} rounds done");
+    let mut bound = lin_bound(&best.candidate);
+    for _ in 0..rounds {
+        if bound <= target_bound {
+            break;
+        }
+        if solves >= opts.max_solves {
+            reason = format!("budget of {} SDP solves spent", opts.max_solves);
+            break;
+        }
+        let pbox = best.candidate.pbox;
+        match step(&best, &pbox, 1.0, opts, &mut trace, &mut solves)? {
+            Some(p) => {
+                let b = lin_bound(&p.candidate);
+                let gain = bound - b;
+                best = p;
+                bound = b;
+                if gain < 1e-3 * bound {
+                    reason = "the bound stopped improving".into();
+                    break;
+                }
+            }
+            None => {
+                reason = "no further step proven".into();
+                break;
+            }
+        }
+    }
+    let reached = bound <= target_bound;
+    Ok(ContinuationResult {
+        best,
+        reached,
+        reason,
+        trace,
+        solves,
+        time_s: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// One step from `prev` to the box `pbox`: trust regions from `opts.rho` down to
+/// `opts.min_rho`, α factors, counterexample rounds. `Ok(None)` when nothing was proven.
+fn step(
+    prev: &Proven,
+    pbox: &ParamBox,
+    bound_weight: f64,
+    opts: &ContinuationOptions,
+    trace: &mut Vec<StepRecord>,
+    solves: &mut usize,
+) -> Result<Option<Proven>, SearchError> {
+    let pc = &prev.candidate;
+    let base = band_samples(pc, opts);
+    if base.is_empty() {
+        return Err(SearchError::Input(
+            "no sample on the previous candidate's shell (is V(0) < 1?)".into(),
+        ));
+    }
+    let t_prev = lin_t(pc).unwrap_or(1.0);
+    for &af in &opts.alpha_factors {
+        let alpha = pc.alpha * af;
+        let mut rho = opts.rho;
+        while rho >= opts.min_rho {
+            let mut pts = base.clone();
+            for _ in 0..opts.cex_rounds.max(1) {
+                if *solves >= opts.max_solves {
+                    return Ok(None);
+                }
+                let ts = Instant::now();
+                *solves += 1;
+                let sdp = solve_step(pc, pbox, alpha, rho, bound_weight, t_prev, &pts, opts)?;
+                let Some(p) = sdp.p else {
+                    trace.push(StepRecord {
+                        m_sigma: pbox.m_sigma(),
+                        alpha,
+                        rho,
+                        samples: pts.len(),
+                        sdp: sdp.status,
+                        verdict: None,
+                        cells: 0,
+                        bound: f64::NAN,
+                        time_s: ts.elapsed().as_secs_f64(),
+                    });
+                    break;
+                };
+                let cand = ShellCandidate {
+                    basis: pc.basis,
+                    p,
+                    alpha,
+                    gamma_b: pc.gamma_b,
+                    gains: pc.gains,
+                    pbox: *pbox,
+                };
+                let report = verify_shell(&cand, &opts.bnb)
+                    .map_err(|e| SearchError::Input(e.to_string()))?;
+                trace.push(StepRecord {
+                    m_sigma: pbox.m_sigma(),
+                    alpha,
+                    rho,
+                    samples: pts.len(),
+                    sdp: sdp.status,
+                    verdict: Some(report.verdict.name()),
+                    cells: report.cells,
+                    bound: lin_bound(&cand),
+                    time_s: ts.elapsed().as_secs_f64(),
+                });
+                match report.verdict {
+                    Verdict::Proven => {
+                        return Ok(Some(Proven {
+                            candidate: cand,
+                            report,
+                        }))
+                    }
+                    Verdict::Counterexample(_) => {
+                        pts.extend(report.counterexamples.iter().map(|c| c.e));
+                    }
+                    Verdict::Inconclusive(_) => break,
+                }
+            }
+            rho *= 0.5;
+        }
+    }
+    Ok(None)
+}
+
+struct StepSdp {
+    status: &'static str,
+    p: Option<Vec<f64>>,
+}
+
+/// The SDP of the module docs.
+#[allow(clippy::too_many_arguments)]
+fn solve_step(
+    prev: &ShellCandidate,
+    pbox: &ParamBox,
+    alpha: f64,
+    rho: f64,
+    bound_weight: f64,
+    t_prev: f64,
+    pts: &[[f64; 3]],
+    opts: &ContinuationOptions,
+) -> Result<StepSdp, SearchError> {
+    let basis = prev.basis;
+    let n = basis.dim();
+    let zs: Vec<Vec<f64>> = pts.iter().map(|e| basis.eval(e)).collect();
+    // P = S P̃ S, S = diag(s), s_i = 1/rms(z_i) over the samples
+    let s: Vec<f64> = (0..n)
+        .map(|i| {
+            let ms = zs.iter().map(|z| z[i] * z[i]).sum::<f64>() / zs.len() as f64;
+            if ms > 0.0 {
+                1.0 / ms.sqrt()
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let mut prob = LmiProblem::new();
+    let pv = prob.symmetric(n);
+    let t = prob.scalar();
+    let marg = prob.scalar();
+    let mut e_lin = DMatrix::zeros(n, n);
+    for i in basis.linear_indices() {
+        e_lin[(i, i)] = 1.0 / (s[i] * s[i]);
+    }
+    prob.psd(MatExpr::sym(&pv).plus(&MatExpr::scalar_times(t, -e_lin)));
+    prob.minimize_term(marg, -1.0);
+    prob.minimize_term(t, -bound_weight / t_prev);
+    // m ≤ s ≤ s_max
+    prob.linear_geq(-opts.margin, &[(marg, 1.0)]);
+    prob.linear_geq(opts.margin_cap, &[(marg, -1.0)]);
+    // trust region on P̃
+    for i in 0..n {
+        for j in i..n {
+            let prev_t = prev.p[i * n + j] / (s[i] * s[j]);
+            prob.linear_geq(rho - prev_t, &[(pv.entry(i, j), 1.0)]);
+            prob.linear_geq(rho + prev_t, &[(pv.entry(i, j), -1.0)]);
+        }
+    }
+    let corners = distinct_corners(pbox);
+    let mut terms: Vec<(ScalarVar, f64)> = Vec::with_capacity(n * (n + 1) / 2 + 1);
+    for e in pts {
+        for th in &corners {
+            let m = basis::psi_coefficients(basis, &prev.gains, th, alpha, e);
+            terms.clear();
+            for i in 0..n {
+                for j in i..n {
+                    let c = if i == j {
+                        m[i * n + i]
+                    } else {
+                        m[i * n + j] + m[j * n + i]
+                    };
+                    terms.push((pv.entry(i, j), -c * s[i] * s[j]));
+                }
+            }
+            // α − ⟨P, M⟩ − s α ≥ 0, normalised
+            terms.push((marg, -alpha));
+            let norm = terms
+                .iter()
+                .map(|(_, a)| a * a)
+                .sum::<f64>()
+                .sqrt()
+                .max(1e-300);
+            for (_, a) in terms.iter_mut() {
+                *a /= norm;
+            }
+            prob.linear_geq(alpha / norm, &terms);
+        }
+    }
+    let out = SdpSolver::new(&prob.compile()?)?.solve();
+    match out.status {
+        SdpStatus::Solved { .. } => {}
+        SdpStatus::PrimalInfeasible { .. } => {
+            return Ok(StepSdp {
+                status: "primal_infeasible",
+                p: None,
+            })
+        }
+        SdpStatus::DualInfeasible { .. } => {
+            return Ok(StepSdp {
+                status: "dual_infeasible",
+                p: None,
+            })
+        }
+        SdpStatus::NumericalTrouble { reason } => {
+            return Err(SearchError::Solver {
+                status: reason,
+                alpha,
+            })
+        }
+    }
+    let pt = out.sym_value(&pv);
+    let mut p = vec![0.0; n * n];
+    for i in 0..n {
+        for j in i..n {
+            let x = s[i] * pt[(i, j)] * s[j];
+            p[i * n + j] = x;
+            p[j * n + i] = x;
+        }
+    }
+    Ok(StepSdp {
+        status: "solved",
+        p: Some(p),
+    })
+}
+
+fn distinct_corners(pbox: &ParamBox) -> Vec<Theta> {
+    let mut out: Vec<Theta> = Vec::new();
+    for th in pbox.corners() {
+        if !out.contains(&th) {
+            out.push(th);
+        }
+    }
+    out
+}
+
+/// `t* = max{t : P − t E_lin ⪰ 0}` (f64 eigenvalue bisection), `None` if no `t > 0`.
+fn lin_t(c: &ShellCandidate) -> Option<f64> {
+    let n = c.basis.dim();
+    let p = DMatrix::from_row_slice(n, n, &c.p);
+    let idx = c.basis.linear_indices();
+    let scale = p.abs().max().max(f64::MIN_POSITIVE);
+    let ok = |t: f64| {
+        let mut m = p.clone();
+        for &i in &idx {
+            m[(i, i)] -= t;
+        }
+        m.symmetric_eigenvalues().min() >= -1e-12 * scale
+    };
+    let mut hi = idx.iter().map(|&i| p[(i, i)]).fold(f64::INFINITY, f64::min);
+    if !(hi > 0.0) || !ok(0.0) {
+        return None;
+    }
+    if ok(hi) {
+        return Some(hi);
+    }
+    let mut lo = 0.0;
+    for _ in 0..60 {
+        let m = 0.5 * (lo + hi);
+        if ok(m) {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    (lo > 0.0).then_some(lo)
+}
+
+/// `1/√t*` (f64; `∞` without a `t* > 0`): the ball containing `{V ≤ 1}` for bases that
+/// contain `e` linearly. Sound bounds come from [`super::bnb::sublevel_bounds`].
+pub fn lin_bound(c: &ShellCandidate) -> f64 {
+    lin_t(c).map_or(f64::INFINITY, |t| 1.0 / t.sqrt())
+}
+
+/// Deterministic samples of `{1 − β ≤ V ≤ γ_b (1 + β)}` of `c` along rays from 0: directions
+/// from a Fibonacci sphere scaled by the set's extent along the axes, `points_per_ray`
+/// stratified points between the first crossing of `1 − β` and of `γ_b (1 + β)`.
+pub fn band_samples(c: &ShellCandidate, opts: &ContinuationOptions) -> Vec<[f64; 3]> {
+    let lo = 1.0 - opts.beta;
+    let hi = c.gamma_b * (1.0 + opts.beta);
+    let v = |e: &[f64; 3]| basis::v_value(c.basis, &c.p, e);
+    if v(&[0.0; 3]) >= lo {
+        return Vec::new();
+    }
+    // first crossing of `level` along u from 0 (march, then bisect)
+    let cross = |u: &[f64; 3], level: f64| -> Option<f64> {
+        let at = |s: f64| [s * u[0], s * u[1], s * u[2]];
+        let (mut a, mut h) = (0.0, 1e-3);
+        while a < 20.0 {
+            let b = a + h;
+            if v(&at(b)) > level {
+                let (mut l, mut r) = (a, b);
+                for _ in 0..40 {
+                    let m = 0.5 * (l + r);
+                    if v(&at(m)) > level {
+                        r = m;
+                    } else {
+                        l = m;
+                    }
+                }
+                return Some(0.5 * (l + r));
+            }
+            a = b;
+            h = (h * 1.1).min(0.02);
+        }
+        None
+    };
+    let mut ext = [0.0f64; 3];
+    for a in 0..3 {
+        for sg in [-1.0, 1.0] {
+            let mut u = [0.0; 3];
+            u[a] = sg;
+            ext[a] = ext[a].max(cross(&u, hi).unwrap_or(1.0));
+        }
+    }
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let k = opts.points_per_ray.max(1);
+    let mut out = Vec::with_capacity(opts.rays * k);
+    for i in 0..opts.rays {
+        let y = 1.0 - 2.0 * (i as f64 + 0.5) / opts.rays as f64;
+        let rad = (1.0 - y * y).sqrt();
+        let th = golden * i as f64;
+        let d = [rad * th.cos() * ext[0], y * ext[1], rad * th.sin() * ext[2]];
+        let (Some(s0), Some(s1)) = (cross(&d, lo), cross(&d, hi)) else {
+            continue;
+        };
+        // stratified, with a per-ray offset from the golden ratio
+        let off = (i as f64 * 0.618_033_988_749_895).fract();
+        for j in 0..k {
+            let f = (j as f64 + off) / k as f64;
+            let s = s0 + (s1 - s0) * f;
+            out.push([s * d[0], s * d[1], s * d[2]]);
+        }
+        // the exact crossings too (the shell's faces)
+        if k >= 2 {
+            out.push([s0 * d[0], s0 * d[1], s0 * d[2]]);
+            out.push([s1 * d[0], s1 * d[1], s1 * d[2]]);
+        }
+    }
+    out
+}
