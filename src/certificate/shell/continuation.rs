@@ -40,7 +40,7 @@ use crate::lmi::{LmiProblem, MatExpr, ScalarVar, SdpSolver, SdpStatus};
 use crate::model::{ParamBox, Theta};
 
 /// Options of [`continuation`] and [`shrink`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct ContinuationOptions {
     /// Rays of the sampler.
     pub rays: usize,
@@ -70,6 +70,12 @@ pub struct ContinuationOptions {
     pub max_solves: usize,
     /// Options of the rigorous verifier.
     pub bnb: BnbOptions,
+    /// Guard rows: `V ≤ 1 − β/2` at inner points, `V ≥ γ_b (1 + β/2)` at outer points of the
+    /// rays, `e·∇V ≥ 0` at the band samples (the new shell stays where the samples are).
+    /// Not used for [`Basis::Quadratic`], whose sublevel sets are ellipsoids already.
+    pub guards: bool,
+    /// Called with every [`StepRecord`] as it is made (development; `None` in the library).
+    pub progress: Option<fn(&StepRecord)>,
 }
 
 impl Default for ContinuationOptions {
@@ -93,6 +99,8 @@ impl Default for ContinuationOptions {
                 max_counterexamples: 64,
                 ..BnbOptions::default()
             },
+            guards: true,
+            progress: None,
         }
     }
 }
@@ -334,7 +342,8 @@ fn step(
     solves: &mut usize,
 ) -> Result<Option<Proven>, SearchError> {
     let pc = &prev.candidate;
-    let base = band_samples(pc, opts);
+    let band = band_samples(pc, opts);
+    let base = band.shell.clone();
     if base.is_empty() {
         return Err(SearchError::Input(
             "no sample on the previous candidate's shell (is V(0) < 1?)".into(),
@@ -344,7 +353,7 @@ fn step(
     for &af in &opts.alpha_factors {
         let alpha = pc.alpha * af;
         let mut rho = opts.rho;
-        while rho >= opts.min_rho {
+        'rho: while rho >= opts.min_rho {
             let mut pts = base.clone();
             for _ in 0..opts.cex_rounds.max(1) {
                 if *solves >= opts.max_solves {
@@ -352,20 +361,35 @@ fn step(
                 }
                 let ts = Instant::now();
                 *solves += 1;
-                let sdp = solve_step(pc, pbox, alpha, rho, bound_weight, t_prev, &pts, opts)?;
+                let sdp = solve_step(
+                    pc,
+                    pbox,
+                    alpha,
+                    rho,
+                    bound_weight,
+                    t_prev,
+                    &pts,
+                    &band,
+                    opts,
+                )?;
                 let Some(p) = sdp.p else {
-                    trace.push(StepRecord {
-                        m_sigma: pbox.m_sigma(),
-                        alpha,
-                        rho,
-                        samples: pts.len(),
-                        sdp: sdp.status,
-                        verdict: None,
-                        cells: 0,
-                        bound: f64::NAN,
-                        time_s: ts.elapsed().as_secs_f64(),
-                    });
-                    break;
+                    record(
+                        opts,
+                        trace,
+                        StepRecord {
+                            m_sigma: pbox.m_sigma(),
+                            alpha,
+                            rho,
+                            samples: pts.len(),
+                            sdp: sdp.status,
+                            verdict: None,
+                            cells: 0,
+                            bound: f64::NAN,
+                            time_s: ts.elapsed().as_secs_f64(),
+                        },
+                    );
+                    // a smaller trust region is a subset: infeasible too
+                    break 'rho;
                 };
                 let cand = ShellCandidate {
                     basis: pc.basis,
@@ -377,17 +401,21 @@ fn step(
                 };
                 let report = verify_shell(&cand, &opts.bnb)
                     .map_err(|e| SearchError::Input(e.to_string()))?;
-                trace.push(StepRecord {
-                    m_sigma: pbox.m_sigma(),
-                    alpha,
-                    rho,
-                    samples: pts.len(),
-                    sdp: sdp.status,
-                    verdict: Some(report.verdict.name()),
-                    cells: report.cells,
-                    bound: lin_bound(&cand),
-                    time_s: ts.elapsed().as_secs_f64(),
-                });
+                record(
+                    opts,
+                    trace,
+                    StepRecord {
+                        m_sigma: pbox.m_sigma(),
+                        alpha,
+                        rho,
+                        samples: pts.len(),
+                        sdp: sdp.status,
+                        verdict: Some(report.verdict.name()),
+                        cells: report.cells,
+                        bound: lin_bound(&cand),
+                        time_s: ts.elapsed().as_secs_f64(),
+                    },
+                );
                 match report.verdict {
                     Verdict::Proven => {
                         return Ok(Some(Proven {
@@ -407,6 +435,13 @@ fn step(
     Ok(None)
 }
 
+fn record(opts: &ContinuationOptions, trace: &mut Vec<StepRecord>, r: StepRecord) {
+    if let Some(f) = opts.progress {
+        f(&r);
+    }
+    trace.push(r);
+}
+
 struct StepSdp {
     status: &'static str,
     p: Option<Vec<f64>>,
@@ -422,6 +457,7 @@ fn solve_step(
     bound_weight: f64,
     t_prev: f64,
     pts: &[[f64; 3]],
+    band: &Band,
     opts: &ContinuationOptions,
 ) -> Result<StepSdp, SearchError> {
     let basis = prev.basis;
@@ -462,6 +498,74 @@ fn solve_step(
     }
     let corners = distinct_corners(pbox);
     let mut terms: Vec<(ScalarVar, f64)> = Vec::with_capacity(n * (n + 1) / 2 + 1);
+    // guards: the new shell stays inside the sampled band along each ray, V grows outward
+    if opts.guards && basis != Basis::Quadratic {
+        let v_terms = |e: &[f64; 3], sign: f64, terms: &mut Vec<(ScalarVar, f64)>| {
+            let z = basis.eval(e);
+            terms.clear();
+            for i in 0..n {
+                for j in i..n {
+                    let c = if i == j {
+                        z[i] * z[i]
+                    } else {
+                        2.0 * z[i] * z[j]
+                    };
+                    terms.push((pv.entry(i, j), sign * c * s[i] * s[j]));
+                }
+            }
+            let norm = terms
+                .iter()
+                .map(|(_, a)| a * a)
+                .sum::<f64>()
+                .sqrt()
+                .max(1e-300);
+            for (_, a) in terms.iter_mut() {
+                *a /= norm;
+            }
+            norm
+        };
+        let lo = 1.0 - opts.beta / 2.0;
+        let hi = prev.gamma_b * (1.0 + opts.beta / 2.0);
+        for e in &band.inner {
+            // lo − V(e) ≥ 0
+            let norm = v_terms(e, -1.0, &mut terms);
+            prob.linear_geq(lo / norm, &terms);
+        }
+        for e in &band.outer {
+            // V(e) − hi ≥ 0
+            let norm = v_terms(e, 1.0, &mut terms);
+            prob.linear_geq(-hi / norm, &terms);
+        }
+        for e in pts {
+            // e·∇V = 2 zᵀ P (J_z e) ≥ 0
+            let (z, jz) = basis.jacobian(e);
+            let y: Vec<f64> = jz
+                .iter()
+                .map(|r| r[0] * e[0] + r[1] * e[1] + r[2] * e[2])
+                .collect();
+            terms.clear();
+            for i in 0..n {
+                for j in i..n {
+                    let c = if i == j {
+                        2.0 * z[i] * y[i]
+                    } else {
+                        2.0 * (z[i] * y[j] + y[i] * z[j])
+                    };
+                    terms.push((pv.entry(i, j), c * s[i] * s[j]));
+                }
+            }
+            let norm = terms
+                .iter()
+                .map(|(_, a)| a * a)
+                .sum::<f64>()
+                .sqrt()
+                .max(1e-300);
+            for (_, a) in terms.iter_mut() {
+                *a /= norm;
+            }
+            prob.linear_geq(0.0, &terms);
+        }
+    }
     for e in pts {
         for th in &corners {
             let m = basis::psi_coefficients(basis, &prev.gains, th, alpha, e);
@@ -578,12 +682,13 @@ pub fn lin_bound(c: &ShellCandidate) -> f64 {
 /// Deterministic samples of `{1 − β ≤ V ≤ γ_b (1 + β)}` of `c` along rays from 0: directions
 /// from a Fibonacci sphere scaled by the set's extent along the axes, `points_per_ray`
 /// stratified points between the first crossing of `1 − β` and of `γ_b (1 + β)`.
-pub fn band_samples(c: &ShellCandidate, opts: &ContinuationOptions) -> Vec<[f64; 3]> {
+pub fn band_samples(c: &ShellCandidate, opts: &ContinuationOptions) -> Band {
     let lo = 1.0 - opts.beta;
     let hi = c.gamma_b * (1.0 + opts.beta);
     let v = |e: &[f64; 3]| basis::v_value(c.basis, &c.p, e);
+    let mut band = Band::default();
     if v(&[0.0; 3]) >= lo {
-        return Vec::new();
+        return band;
     }
     // first crossing of `level` along u from 0 (march, then bisect)
     let cross = |u: &[f64; 3], level: f64| -> Option<f64> {
@@ -618,7 +723,7 @@ pub fn band_samples(c: &ShellCandidate, opts: &ContinuationOptions) -> Vec<[f64;
     }
     let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
     let k = opts.points_per_ray.max(1);
-    let mut out = Vec::with_capacity(opts.rays * k);
+    let out = &mut band.shell;
     for i in 0..opts.rays {
         let y = 1.0 - 2.0 * (i as f64 + 0.5) / opts.rays as f64;
         let rad = (1.0 - y * y).sqrt();
@@ -639,6 +744,113 @@ pub fn band_samples(c: &ShellCandidate, opts: &ContinuationOptions) -> Vec<[f64;
             out.push([s0 * d[0], s0 * d[1], s0 * d[2]]);
             out.push([s1 * d[0], s1 * d[1], s1 * d[2]]);
         }
+        for f in [0.5, 1.0] {
+            band.inner
+                .push([f * s0 * d[0], f * s0 * d[1], f * s0 * d[2]]);
+        }
+        for f in [1.0, 1.3] {
+            band.outer
+                .push([f * s1 * d[0], f * s1 * d[1], f * s1 * d[2]]);
+        }
     }
-    out
+    band
+}
+
+/// Samples of a band ([`band_samples`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Band {
+    /// Points of the extended shell `{1 − β ≤ V_prev ≤ γ_b (1 + β)}`.
+    pub shell: Vec<[f64; 3]>,
+    /// Points with `V_prev ≤ 1 − β` (on the inner crossing and half-way to 0).
+    pub inner: Vec<[f64; 3]>,
+    /// Points with `V_prev ≥ γ_b (1 + β)` (on the outer crossing and 30% beyond).
+    pub outer: Vec<[f64; 3]>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Gains;
+
+    /// The committed E1 ellipsoid certificate on the straight 0.6 m/s line, M_σ = 0.05.
+    fn e1_seed() -> ShellCandidate {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/certificates/e1-both-straight-v0.6-msigma0.05.json"
+        );
+        let doc: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let c = doc["certificates"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["method"] == "ellipsoid")
+            .unwrap();
+        let mut p3 = [[0.0; 3]; 3];
+        for (i, row) in p3.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = c["p"][i][j].as_f64().unwrap();
+            }
+        }
+        let pbox = ParamBox::new(0.6, 0.6, 0.0, 0.05).unwrap();
+        quadratic_seed(
+            &p3,
+            c["alpha"].as_f64().unwrap(),
+            c["basin_gamma"].as_f64().unwrap(),
+            &Gains::PAPER,
+            &pbox,
+        )
+    }
+
+    fn coarse() -> ContinuationOptions {
+        ContinuationOptions {
+            rays: 400,
+            points_per_ray: 3,
+            max_solves: 12,
+            ..ContinuationOptions::default()
+        }
+    }
+
+    #[test]
+    fn the_committed_e1_ellipsoid_is_a_proven_shell_candidate() {
+        let seed = e1_seed();
+        let p = prove(&seed, &coarse().bnb)
+            .unwrap()
+            .expect("E1 seed proven");
+        assert!(p.report.margin <= 0.0);
+        assert!(p.report.region.is_some());
+    }
+
+    #[test]
+    fn one_homotopy_step_on_the_line_is_proven() {
+        let start = prove(&e1_seed(), &coarse().bnb).unwrap().unwrap();
+        let res = continuation(&start, 0.06, &coarse()).unwrap();
+        assert!(res.reached, "{}: {:?}", res.reason, res.trace);
+        assert_eq!(res.best.candidate.pbox.m_sigma(), 0.06);
+        assert!(matches!(res.best.report.verdict, Verdict::Proven));
+        // and the verifier agrees when re-run from scratch
+        let again = verify_shell(&res.best.candidate, &coarse().bnb).unwrap();
+        assert!(matches!(again.verdict, Verdict::Proven));
+    }
+
+    #[test]
+    fn nothing_is_proven_on_the_box_of_simulation_iv() {
+        let mut seed = e1_seed();
+        seed.pbox = ParamBox::new(0.6, 0.6, 0.0, 1.0).unwrap();
+        let opts = coarse();
+        assert!(prove(&seed, &opts.bnb).unwrap().is_none());
+        let start = prove(&e1_seed(), &opts.bnb).unwrap().unwrap();
+        let res = continuation(
+            &start,
+            1.0,
+            &ContinuationOptions {
+                step: 0.95,
+                min_step: 0.5,
+                ..opts
+            },
+        )
+        .unwrap();
+        assert!(!res.reached);
+        assert!(res.best.candidate.pbox.m_sigma() < 1.0);
+    }
 }
