@@ -10,11 +10,16 @@
 //!
 //! * [`basis`] — the named bases, `V`, `∇V`, `∇²V`, the dynamics for every scalar type, the
 //!   candidate type;
-//! * [`bnb`] — the rigorous branch-and-bound verifier and the sound bounds of `{V ≤ 1} ∩ R`.
+//! * [`bnb`] — the rigorous branch-and-bound verifier and the sound bounds of `{V ≤ 1} ∩ R`;
+//! * [`search`] — the counterexample-guided SDP search that produces candidates;
+//! * [`continuation`] — homotopy in `M_σ` from a proven candidate;
+//! * [`export`](mod@export) — a proven candidate written as a `"method": "shell"` certificate.
 
 pub mod basis;
 pub mod bnb;
+pub mod continuation;
 pub mod export;
+pub mod search;
 
 pub use basis::{Basis, ShellCandidate, ShellError};
 pub use bnb::{
