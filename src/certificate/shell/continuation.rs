@@ -181,6 +181,36 @@ pub fn quadratic_seed(
     }
 }
 
+/// The quadratic seed from the E1 ellipsoid certificate of `pbox`
+/// ([`crate::certificate::ellipsoid::certify_ellipsoid`] with embedding E1; its exactly
+/// verified `V̇ ≤ −α (V − 1)` holds on a box containing `{V ≤ γ_basin}`). `Ok(None)` when E1
+/// certifies nothing on this box (or gives no finite basin level).
+pub fn e1_seed(
+    gains: &crate::model::Gains,
+    pbox: &ParamBox,
+) -> Result<Option<ShellCandidate>, SearchError> {
+    use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
+    use crate::certificate::file::{Claims, Level};
+    let cfg = EllipsoidConfig {
+        embedding: crate::embedding::Embedding::E1,
+        ..EllipsoidConfig::default()
+    };
+    let out = certify_ellipsoid(gains, pbox, &cfg).map_err(|e| SearchError::Input(e.to_string()))?;
+    let EllipsoidOutcome::Certified(cert) = out else {
+        return Ok(None);
+    };
+    let Claims::Ellipsoid(cl) = &cert.claims else {
+        return Ok(None);
+    };
+    let Level::Value(gamma) = cl.basin_gamma else {
+        return Ok(None);
+    };
+    if !(gamma > 1.0) {
+        return Ok(None);
+    }
+    Ok(Some(quadratic_seed(&cl.p, cl.alpha, gamma, gains, pbox)))
+}
+
 /// The same `V` in a richer basis: the quadratic matrix goes into the `e`-block
 /// ([`Basis::linear_indices`]), zeros elsewhere. Only from [`Basis::Quadratic`] into a basis
 /// that contains `e` linearly (for [`Basis::Trig`] `e3` would become `sin e3`: a different V).
@@ -655,7 +685,7 @@ fn lin_t(c: &ShellCandidate) -> Option<f64> {
         m.symmetric_eigenvalues().min() >= -1e-12 * scale
     };
     let mut hi = idx.iter().map(|&i| p[(i, i)]).fold(f64::INFINITY, f64::min);
-    if !(hi > 0.0) || !ok(0.0) {
+    if hi.is_nan() || hi <= 0.0 || !ok(0.0) {
         return None;
     }
     if ok(hi) {
