@@ -190,7 +190,7 @@ pub fn e1_seed(
     pbox: &ParamBox,
 ) -> Result<Option<ShellCandidate>, SearchError> {
     use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
-    use crate::certificate::file::{Claims, Level};
+    use crate::certificate::format::{Claims, Level};
     let cfg = EllipsoidConfig {
         embedding: crate::embedding::Embedding::E1,
         ..EllipsoidConfig::default()
