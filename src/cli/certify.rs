@@ -1,4 +1,7 @@
-//! `slipcert certify`: search a Lemma 1 certificate for a box and export it.
+//! `slipcert certify`: search a Lemma 1 certificate for a box and export it; with
+//! `--nonlinear`, shell certificates on the true dynamics ([`nonlinear`]).
+
+mod nonlinear;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -79,6 +82,14 @@ pub struct CertifyArgs {
     /// Leave solve times out (null) so that the same input gives a byte-identical file.
     #[arg(long)]
     pub reproducible: bool,
+    /// Shell certificates V = z(e)ᵀPz(e) proven on the true dynamics, one per basis (quartic,
+    /// trig, lifted, quadratic); replaces --method. --out writes the one with the smallest ‖e‖
+    /// bound.
+    #[arg(long)]
+    pub nonlinear: bool,
+    /// With --nonlinear: rounds of bound shrinking per basis (each an SDP and a proof).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub shrink: usize,
 }
 
 /// `--domain`: a radius or a box.
@@ -231,6 +242,9 @@ enum Found {
 /// for bad input or I/O.
 pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
     let (gains, pbox) = args.model.model()?;
+    if args.nonlinear {
+        return nonlinear::run(args, &gains, &pbox);
+    }
     let mut found = Vec::new();
     if matches!(args.method, Method::Lemma1 | Method::Both) {
         let cfg = Lemma1Config {
@@ -364,7 +378,9 @@ pub fn run(args: &CertifyArgs) -> anyhow::Result<ExitCode> {
 
 /// Prints the human summary of any certificate.
 pub fn print_certificate(cert: &Certificate) {
-    if cert.lemma1_claims().is_some() {
+    if cert.shell_claims().is_some() {
+        nonlinear::print_shell(cert);
+    } else if cert.lemma1_claims().is_some() {
         print_summary(cert);
     } else if cert.ellipsoid_claims().is_some() {
         print_ellipsoid(cert);

@@ -195,7 +195,8 @@ pub fn e1_seed(
         embedding: crate::embedding::Embedding::E1,
         ..EllipsoidConfig::default()
     };
-    let out = certify_ellipsoid(gains, pbox, &cfg).map_err(|e| SearchError::Input(e.to_string()))?;
+    let out =
+        certify_ellipsoid(gains, pbox, &cfg).map_err(|e| SearchError::Input(e.to_string()))?;
     let EllipsoidOutcome::Certified(cert) = out else {
         return Ok(None);
     };
