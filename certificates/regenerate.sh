@@ -26,4 +26,8 @@ out=certificates
 # No Lemma 1 certificate exists for the paper's full box (M_v = 1.0425 as in the paper, M_σ = 1): the
 # exactly checked Farkas proof that no CQLF exists for its E0 vertices (certify exits 1: no certificate).
 "$bin" certify --mv 1.0425 --reproducible --out "$out/e0-lemma1-infeasible-paper-box-msigma1.json" >/dev/null || [ $? -eq 1 ]
+# A shell certificate on the true dynamics (docs/math.md §9): straight line at 0.6 m/s, |σ| ≤ 0.08, beyond
+# the E1 ellipsoid's reach (≈ 0.056): the E1 seed at M_σ = 0.04 carried to 0.08 by the homotopy in M_σ, proven
+# by branch and bound; re-proven by verify in ~0.2 s.
+"$bin" certify --nonlinear --mu 0.6 --mv 0.6 --momega 0 --msigma 0.08 --reproducible --out "$out/shell-quadratic-straight-v0.6-msigma0.08.json" >/dev/null
 echo "regenerated: $(ls "$out"/*.json | wc -l) certificates"

@@ -6,5 +6,6 @@ mod certify;
 mod common;
 mod falsify;
 mod paper;
+mod shell;
 mod simulate;
 mod table2;

@@ -1,0 +1,155 @@
+//! Shell certificates (`"method": "shell"`, docs/math.md §9) through the real binary: the
+//! committed one re-verifies and survives falsification, tampered copies fail `verify` with
+//! exit 1, a malformed one exits 2, and `certify --nonlinear` runs end to end.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use crate::common::{code, run, stdout, tmp};
+
+fn committed() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("certificates/shell-quadratic-straight-v0.6-msigma0.08.json")
+}
+
+fn load() -> Value {
+    serde_json::from_str(&std::fs::read_to_string(committed()).unwrap()).unwrap()
+}
+
+fn write(dir: &Path, name: &str, v: &Value) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, serde_json::to_string_pretty(v).unwrap()).unwrap();
+    p
+}
+
+fn scale(v: &mut Value, f: f64) {
+    *v = Value::from(v.as_f64().unwrap() * f);
+}
+
+#[test]
+fn the_committed_shell_certificate_verifies_quickly() {
+    let t = std::time::Instant::now();
+    let o = run(&["verify", committed().to_str().unwrap()]);
+    let s = stdout(&o);
+    assert_eq!(code(&o), 0, "{s}");
+    assert!(s.contains("proven on"), "{s}");
+    assert!(
+        t.elapsed().as_secs_f64() < 5.0,
+        "verify took {:?}",
+        t.elapsed()
+    );
+}
+
+#[test]
+fn tampered_shell_certificates_fail_verify_with_exit_1() {
+    let d = tmp("shell-tamper");
+    type Edit = fn(&mut Value);
+    let cases: Vec<(&str, Edit, &str)> = vec![
+        ("alpha", |v| scale(&mut v["alpha"], 3.0), "psi"),
+        ("p-entry", |v| scale(&mut v["p"][1][1], 0.8), ""),
+        (
+            "p-asym",
+            |v| scale(&mut v["p"][0][1], 1.5),
+            "P is symmetric",
+        ),
+        ("gamma", |v| scale(&mut v["gamma_b"], 1.5), "boundary of R"),
+        (
+            "region",
+            |v| scale(&mut v["region"][1], 0.5),
+            "boundary of R",
+        ),
+        ("radius", |v| scale(&mut v["radius"], 0.9), "radius"),
+        (
+            "component",
+            |v| scale(&mut v["component_bounds"][2], 0.9),
+            "component_bounds[2]",
+        ),
+        ("box", |v| scale(&mut v["box"]["m_sigma"], 1.5), "w_bar"),
+        (
+            "negative",
+            |v| v["component_bounds"][0] = Value::from(-1.0),
+            "bounds ≥ 0",
+        ),
+        (
+            "budget",
+            |v| v["proof"]["verify_max_cells"] = Value::from(10),
+            "budget",
+        ),
+    ];
+    for (name, edit, needle) in cases {
+        let mut v = load();
+        edit(&mut v);
+        let p = write(&d, &format!("{name}.json"), &v);
+        let o = run(&["verify", p.to_str().unwrap()]);
+        let s = stdout(&o);
+        assert_eq!(code(&o), 1, "{name}: {s}");
+        let failed: Vec<&str> = s.lines().filter(|l| l.starts_with("FAIL")).collect();
+        assert!(
+            failed.iter().any(|l| l.contains(needle)),
+            "{name}: no failed check mentions {needle:?}: {failed:?}"
+        );
+    }
+}
+
+#[test]
+fn a_malformed_shell_certificate_exits_2() {
+    let d = tmp("shell-malformed");
+    let mut v = load();
+    v["p"].as_array_mut().unwrap().pop();
+    let p = write(&d, "short-p.json", &v);
+    let o = run(&["verify", p.to_str().unwrap()]);
+    assert_eq!(code(&o), 2, "{}", stdout(&o));
+}
+
+#[test]
+fn falsify_runs_on_a_shell_certificate() {
+    let o = run(&[
+        "falsify",
+        "--cert",
+        committed().to_str().unwrap(),
+        "--trials",
+        "30",
+        "--t-end",
+        "40",
+        "--quiet",
+        "--json",
+    ]);
+    let s = stdout(&o);
+    assert_eq!(code(&o), 0, "{s}");
+    let v: Value = serde_json::from_str(&s).unwrap();
+    let c = &v["certificates"][0];
+    assert_eq!(c["method"], "shell");
+    assert_eq!(c["embedding"], "none");
+    assert_eq!(c["certified"]["basin"]["kind"], "shell");
+    assert_eq!(c["verdict"], "held");
+}
+
+#[test]
+fn certify_nonlinear_reports_every_basis_and_writes_a_certificate_that_verifies() {
+    let d = tmp("shell-certify");
+    let out = d.join("shell.json");
+    let o = run(&[
+        "certify",
+        "--nonlinear",
+        "--mu",
+        "0.6",
+        "--mv",
+        "0.6",
+        "--momega",
+        "0",
+        "--msigma",
+        "0.05",
+        "--reproducible",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let s = stdout(&o);
+    assert_eq!(code(&o), 0, "{s}");
+    for b in ["quartic", "trig", "lifted", "quadratic"] {
+        assert!(s.lines().any(|l| l.trim_start().starts_with(b)), "{b}: {s}");
+    }
+    assert!(s.contains("certified: ‖e‖ ≤"), "{s}");
+    let o = run(&["verify", out.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stdout(&o));
+}
