@@ -467,3 +467,44 @@ fn set_p(g: &mut Guarantee, i: usize, j: usize, x: f64) {
     };
     q[i][j] = x;
 }
+
+const SHELL_08: &str =
+    include_str!("../../../certificates/shell-quadratic-straight-v0.6-msigma0.08.json");
+
+fn shell_08() -> Guarantee {
+    CertificateFile::from_json(SHELL_08).unwrap().certificates[0].guarantee()
+}
+
+#[test]
+fn shell_initial_errors_lie_in_the_basin_and_the_certificate_holds() {
+    let g = shell_08();
+    let Basin::Shell { gamma_b, region } = g.basin else {
+        panic!("a shell basin")
+    };
+    let cfg = FalsifyConfig {
+        trials: 30,
+        t_end: 40.0,
+        late_window: 10.0,
+        ..FalsifyConfig::default()
+    };
+    for t in trials(&Gains::PAPER, &g, &cfg).unwrap() {
+        assert!(g.lyapunov.value(&t.e0) <= gamma_b, "{:?}", t.e0);
+        assert!((0..3).all(|i| t.e0[i].abs() <= region[i]));
+    }
+    let rep = falsify(&Gains::PAPER, &g, &cfg, &|| {}).unwrap();
+    assert_eq!(rep.verdict, Verdict::Held);
+}
+
+#[test]
+fn a_wrong_shell_certificate_is_caught() {
+    let mut g = shell_08();
+    g.norm_bound = g.norm_bound.map(|r| r * 0.3);
+    let cfg = FalsifyConfig {
+        trials: 10,
+        t_end: 40.0,
+        late_window: 10.0,
+        ..FalsifyConfig::default()
+    };
+    let rep = falsify(&Gains::PAPER, &g, &cfg, &|| {}).unwrap();
+    assert_eq!(rep.verdict, Verdict::Broken);
+}

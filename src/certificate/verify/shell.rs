@@ -212,3 +212,77 @@ pub(super) fn verify_shell_claims(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::certificate::format::{CertEmbedding, Certificate, Claims};
+    use crate::certificate::verify::verify_certificate;
+
+    const SHELL: &str =
+        include_str!("../../../certificates/shell-quadratic-straight-v0.6-msigma0.08.json");
+
+    fn cert() -> Certificate {
+        Certificate::from_json(SHELL).unwrap()
+    }
+
+    fn claims(c: &mut Certificate) -> &mut crate::certificate::format::ShellClaims {
+        match &mut c.claims {
+            Claims::Shell(s) => s,
+            _ => panic!("a shell certificate"),
+        }
+    }
+
+    fn first_failure(c: &Certificate) -> String {
+        let r = verify_certificate(c).unwrap();
+        assert!(!r.is_valid());
+        r.first_failure().unwrap()
+    }
+
+    #[test]
+    fn the_committed_certificate_is_valid_and_round_trips() {
+        let c = cert();
+        assert_eq!(c.embedding, CertEmbedding::NoPolytope);
+        assert_eq!(c.to_json(), SHELL);
+        assert!(verify_certificate(&c).unwrap().is_valid());
+    }
+
+    #[test]
+    fn tampering_fails_and_an_exhausted_budget_is_not_verified() {
+        let mut c = cert();
+        claims(&mut c).alpha *= 3.0;
+        assert!(first_failure(&c).starts_with("psi"));
+        let mut c = cert();
+        claims(&mut c).gamma_b *= 1.5;
+        assert!(first_failure(&c).contains("boundary of R"));
+        let mut c = cert();
+        claims(&mut c).radius *= 0.9;
+        assert!(first_failure(&c).starts_with("radius"));
+        let mut c = cert();
+        c.param_box.m_sigma *= 1.5;
+        assert!(first_failure(&c).starts_with("w_bar"));
+        let mut c = cert();
+        claims(&mut c).proof.verify_max_cells = 10;
+        assert!(first_failure(&c).contains("not verified (budget)"));
+    }
+
+    #[test]
+    fn malformed_shell_input_is_an_error_and_a_polytope_method_needs_a_polytope() {
+        let mut c = cert();
+        claims(&mut c).p.pop();
+        assert!(verify_certificate(&c).is_err());
+        let mut c = cert();
+        claims(&mut c).proof.bound_tolerance = 0.0;
+        assert!(verify_certificate(&c).is_err());
+        let mut e1 = crate::certificate::format::CertificateFile::from_json(include_str!(
+            "../../../certificates/e1-both-straight-v0.6-msigma0.05.json"
+        ))
+        .unwrap()
+        .certificates[0]
+            .clone();
+        e1.embedding = CertEmbedding::NoPolytope;
+        assert!(verify_certificate(&e1).is_err());
+        let mut c = cert();
+        c.embedding = CertEmbedding::E0;
+        assert!(!verify_certificate(&c).unwrap().is_valid());
+    }
+}
