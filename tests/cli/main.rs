@@ -8,5 +8,6 @@ mod common;
 mod ellipsoid;
 mod falsify;
 mod paper;
+mod shell;
 mod simulate;
 mod table2;
