@@ -4,7 +4,8 @@
 //! the verifier's cells / margin / time, and the search time.
 //!
 //! `cargo run --release --example shell_search [--case NAME] [--trace] [--shrink N]
-//!  [--rays N]`   (cases: line0.6, II, V, paper18)
+//!  [--rays N] [--lift]`
+//! (`--lift`: when the quadratic class stalls, lift into the quartic basis and continue)   (cases: line0.6, II, V, paper18)
 
 use slipcert::certificate::shell::bnb::sublevel_bounds;
 use slipcert::certificate::shell::continuation::{
@@ -67,6 +68,7 @@ fn main() {
     let mut opts = ContinuationOptions::default();
     let mut only: Option<String> = None;
     let mut shrink_rounds = 8;
+    let mut lift_on_stall = false;
     let mut i = 0;
     while i < args.len() {
         match args[i].as_str() {
@@ -82,6 +84,7 @@ fn main() {
                 opts.rays = args[i + 1].parse().expect("--rays N");
                 i += 1;
             }
+            "--lift" => lift_on_stall = true,
             "--trace" => opts.progress = Some(|s| eprintln!("  {s:?}")),
             s => panic!("unknown argument {s}"),
         }
@@ -154,6 +157,21 @@ fn main() {
             }
         };
         report(case, &res, t0.elapsed().as_secs_f64());
+        let mut res = res;
+        if !res.reached && lift_on_stall {
+            // the quadratic class stalled: the same V in the quartic basis, continue there
+            if let Ok(q) = lift(&res.best.candidate, Basis::Quartic) {
+                if let Ok(Some(pq)) = prove(&q, &opts.bnb) {
+                    match continuation(&pq, case.target, &opts) {
+                        Ok(r) => {
+                            report(case, &r, t0.elapsed().as_secs_f64());
+                            res = r;
+                        }
+                        Err(e) => println!("{:8} error: {e}", case.name),
+                    }
+                }
+            }
+        }
         if res.reached && case.target_bound.is_finite() && shrink_rounds > 0 {
             match shrink(&res.best, case.target_bound, shrink_rounds, &opts) {
                 Ok(r2) => report(case, &r2, t0.elapsed().as_secs_f64()),

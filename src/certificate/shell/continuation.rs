@@ -25,7 +25,7 @@
 //! certificate already gives `V̇ ≤ −α (V − 1)` on a box that contains `{V ≤ γ_b}`) can be
 //! lifted into a richer basis ([`lift`]) by putting its matrix into the `e`-block.
 //!
-//! After the target `M_σ` is reached, the same step at fixed Θ with `w_t = 1` shrinks the
+//! After the target `M_σ` is reached, the same step at fixed Θ with the bound as the main objective shrinks the
 //! bound `1/√t` ([`shrink`]). Nothing here claims anything a verifier did not prove; a budget
 //! that ends is "none found", never "none exists".
 
@@ -195,7 +195,8 @@ pub fn e1_seed(
         embedding: crate::embedding::Embedding::E1,
         ..EllipsoidConfig::default()
     };
-    let out = certify_ellipsoid(gains, pbox, &cfg).map_err(|e| SearchError::Input(e.to_string()))?;
+    let out =
+        certify_ellipsoid(gains, pbox, &cfg).map_err(|e| SearchError::Input(e.to_string()))?;
     let EllipsoidOutcome::Certified(cert) = out else {
         return Ok(None);
     };
@@ -309,7 +310,10 @@ pub fn continuation(
     })
 }
 
-/// At fixed Θ, repeats the step with the bound as objective (`w_t = 1`) while it proves a
+/// Weight of `t / t_prev` in [`shrink`]: the bound dominates the margin term.
+const SHRINK_WEIGHT: f64 = 100.0;
+
+/// At fixed Θ, repeats the step with the bound as objective (`w_t` = [`SHRINK_WEIGHT`]) while it proves a
 /// smaller `1/√t*`, at most `rounds` accepted steps; returns the proven candidate with the
 /// smallest bound. `reached` is true when the bound is at most `target_bound`.
 pub fn shrink(
@@ -333,13 +337,13 @@ pub fn shrink(
             break;
         }
         let pbox = best.candidate.pbox;
-        match step(&best, &pbox, 1.0, opts, &mut trace, &mut solves)? {
+        match step(&best, &pbox, SHRINK_WEIGHT, opts, &mut trace, &mut solves)? {
             Some(p) => {
                 let b = lin_bound(&p.candidate);
                 let gain = bound - b;
                 best = p;
                 bound = b;
-                if gain < 1e-3 * bound {
+                if gain < 1e-4 * bound {
                     reason = "the bound stopped improving".into();
                     break;
                 }
