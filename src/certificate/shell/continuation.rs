@@ -206,7 +206,7 @@ pub fn e1_seed(
     let Level::Value(gamma) = cl.basin_gamma else {
         return Ok(None);
     };
-    if !(gamma > 1.0) {
+    if gamma.is_nan() || gamma <= 1.0 {
         return Ok(None);
     }
     Ok(Some(quadratic_seed(&cl.p, cl.alpha, gamma, gains, pbox)))

@@ -294,6 +294,8 @@ pub struct SearchStats {
     pub wall_time_s: f64,
     /// α probes that ended on a solver failure (numerical trouble).
     pub solver_failures: u32,
+    /// One line per SDP + check when [`SearchOptions::trace`] is set (data, not printed).
+    pub trace: Vec<String>,
 }
 
 /// A candidate the check accepted.
@@ -582,11 +584,11 @@ fn run_alpha(
                 vmin = vmin.min(v);
                 vmax = vmax.max(v);
             }
-            eprintln!(
+            stats.trace.push(format!(
                 "  own samples: max psi {wmax:.4}, V in [{vmin:.3}, {vmax:.3}], V(0) {:.3}",
                 ev.v(&[0.0; 3])
-            );
-            eprintln!(
+            ));
+            stats.trace.push(format!(
                 "alpha {alpha:.4} it {it}: {} points, {} rows, t {:.4} (bound {:.4}), solve {:.2} s ({} ipm its, {}), check {:.2} s: {}{}",
                 pts.len(),
                 problem.linear_rows().len(),
@@ -611,7 +613,7 @@ fn run_alpha(
                     }
                     _ => String::new(),
                 }
-            );
+            ));
         }
         match verdict {
             v @ (CheckVerdict::Proven | CheckVerdict::NoCounterexample) => {
