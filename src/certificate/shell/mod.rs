@@ -11,7 +11,11 @@
 //! * [`basis`] — the named bases, `V`, `∇V`, `∇²V`, the dynamics for every scalar type, the
 //!   candidate type;
 //! * [`bnb`] — the rigorous branch-and-bound verifier and the sound bounds of `{V ≤ 1} ∩ R`;
-//! * [`search`] — the counterexample-guided SDP search that produces candidates.
+//! * [`continuation`] — the homotopy search: from a proven candidate (an E1 ellipsoid seed),
+//!   step `M_σ` with fixed band samples and a trust region, every accepted step proven by
+//!   [`verify_shell`]; then shrink the bound at fixed Θ. The search to use;
+//! * [`search`] — the earlier counterexample-guided SDP search with a free-moving shell
+//!   (development and falsification; it finds no candidate on the paper's boxes).
 
 pub mod basis;
 pub mod bnb;
