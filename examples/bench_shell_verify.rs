@@ -1,4 +1,4 @@
-//! Timing of the shell verifier (`certificate::shell::bnb`, issue 8).
+//! Timing of the shell verifier (`certificate::shell::bnb`).
 //!
 //! Candidates made without the search: the E0 invariant ellipsoid of least `|e2|` extent on the
 //! straight box `μ = M_v = 0.6`, `M_ω = 0`, `M_σ = 0.02`, scaled by `1/1.1`, `α` halved,

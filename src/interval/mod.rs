@@ -1,5 +1,5 @@
 //! Outward-rounded f64 interval arithmetic, enclosures of sin and cos that hold whatever
-//! libm returns, and forward-mode dual numbers (issue 8; `docs/math.md §9`).
+//! libm returns, and forward-mode dual numbers (`docs/math.md §9`).
 //!
 //! # Intervals
 //!

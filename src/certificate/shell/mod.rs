@@ -1,5 +1,5 @@
 //! Certificates `V = z(e)ᵀ P z(e)` on the true (nonlinear) dynamics, no polytope
-//! (issue 8; `docs/math.md §9`).
+//! (`docs/math.md §9`).
 //!
 //! For a candidate `V`, rate `α > 0` and basin level `γ_b > 1`, the claim is
 //! `ψ(θ, e) = ∇V(e)·(f(θ, e) + B w(θ)) + α (V(e) − 1) ≤ 0` on the shell
@@ -11,8 +11,11 @@
 //! * [`basis`] — the named bases, `V`, `∇V`, `∇²V`, the dynamics for every scalar type, the
 //!   candidate type;
 //! * [`bnb`] — the rigorous branch-and-bound verifier and the sound bounds of `{V ≤ 1} ∩ R`;
-//! * [`search`] — the counterexample-guided SDP search that produces candidates;
-//! * [`continuation`] — homotopy in `M_σ` from a proven candidate;
+//! * [`continuation`] — the homotopy search: from a proven candidate (an E1 ellipsoid seed),
+//!   step `M_σ` with fixed band samples and a trust region, every accepted step proven by
+//!   [`verify_shell`]; then shrink the bound at fixed Θ. The search to use;
+//! * [`search`] — the earlier counterexample-guided SDP search with a free-moving shell
+//!   (development and falsification; it finds no candidate on the paper's boxes).
 //! * [`export`](mod@export) — a proven candidate written as a `"method": "shell"` certificate.
 
 pub mod basis;
