@@ -10,7 +10,7 @@ use proptest::prelude::*;
 /// The objective is `|e2|`: the E0 ellipsoid of least radius is so thin in `e1` that the
 /// nonlinear push `k2 v e2²` on `e1` breaks it on the true dynamics already at `M_σ = 0.005`
 /// (the verifier finds counterexamples), while the one of least `|e2|` extent survives to
-/// `M_σ = 0.02` (measured with `explore_e0_candidates`).
+/// `M_σ = 0.02` (measured by an exploration over M_σ ∈ {1e-4 … 0.05}, scales and α).
 pub(crate) fn e0_ellipsoid(pbox: &ParamBox) -> (Matrix3<f64>, f64) {
     let gains = Gains::PAPER;
     let verts = crate::embedding::e0_vertices(&gains, pbox);
@@ -468,51 +468,6 @@ proptest! {
             Verdict::Proven => dense_check(&cand, &rep.region.unwrap(), None),
             Verdict::Counterexample(c) => check_counterexample(&cand, c),
             Verdict::Inconclusive(_) => {}
-        }
-    }
-}
-
-/// Exploration (run with --ignored --nocapture): which E0 ellipsoids the verifier proves.
-#[test]
-#[ignore]
-fn explore_e0_candidates() {
-    let gains = Gains::PAPER;
-    for m_sigma in [1e-4, 5e-4, 2e-3, 0.005, 0.02, 0.05] {
-        let pbox = straight(0.6, m_sigma);
-        let verts = crate::embedding::e0_vertices(&gains, &pbox);
-        for obj in [
-            Objective::Norm,
-            Objective::component(0),
-            Objective::component(1),
-        ] {
-            let (p, a) = match search(&verts, pbox.delta(), obj, 24).unwrap() {
-                EllipsoidSearch::Found(s) => (s.p, s.alpha),
-                _ => continue,
-            };
-            for scale in [1.0 / 1.1, 1.0 / 1.5, 1.0 / 3.0] {
-                for af in [0.2, 0.5, 1.0] {
-                    let cand = ShellCandidate {
-                        basis: Basis::Quadratic,
-                        p: sym_vec(&p, scale),
-                        alpha: a * af,
-                        gamma_b: 1.2,
-                        gains,
-                        pbox,
-                    };
-                    let rep = verify_shell(
-                        &cand,
-                        &BnbOptions {
-                            max_cells: 2_000_000,
-                            ..Default::default()
-                        },
-                    )
-                    .unwrap();
-                    eprintln!(
-                        "Mσ {m_sigma} {} scale {scale:.3} α {:.4}: {} cells {} margin {:.3e} t {:.2}",
-                        obj.name(), cand.alpha, rep.verdict.name(), rep.cells, rep.margin, rep.time_s
-                    );
-                }
-            }
         }
     }
 }
