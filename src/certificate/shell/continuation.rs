@@ -35,9 +35,31 @@ use nalgebra::DMatrix;
 
 use super::basis::{self, Basis, ShellCandidate};
 use super::bnb::{verify_shell, BnbOptions, ShellReport, Verdict};
-use super::search::SearchError;
-use crate::lmi::{LmiProblem, MatExpr, ScalarVar, SdpSolver, SdpStatus};
+use thiserror::Error;
+
+use crate::lmi::{LmiError, LmiProblem, MatExpr, ScalarVar, SdpSolver, SdpStatus};
 use crate::model::{ParamBox, Theta};
+
+/// Bad input or a numerical breakdown of the continuation (an infeasible SDP is not an error: it
+/// is recorded in the trace and the step is retried smaller).
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum SearchError {
+    /// An option or argument outside its range.
+    #[error("invalid search input: {0}")]
+    Input(String),
+    /// The SDP was malformed (a bug) or Clarabel could not be set up.
+    #[error(transparent)]
+    Lmi(#[from] LmiError),
+    /// The solver stopped without an answer.
+    #[error("the SDP solver failed ({status}) at alpha = {alpha}")]
+    Solver {
+        /// Clarabel's status.
+        status: &'static str,
+        /// The α of the failing solve.
+        alpha: f64,
+    },
+}
 
 /// Options of [`continuation`] and [`shrink`].
 #[derive(Debug, Clone)]

@@ -13,16 +13,16 @@
 //! * [`bnb`] — the rigorous branch-and-bound verifier and the sound bounds of `{V ≤ 1} ∩ R`;
 //! * [`continuation`] — the homotopy search: from a proven candidate (an E1 ellipsoid seed),
 //!   step `M_σ` with fixed band samples and a trust region, every accepted step proven by
-//!   [`verify_shell`]; then shrink the bound at fixed Θ. The search to use;
-//! * [`search`] — the earlier counterexample-guided SDP search with a free-moving shell
-//!   (development and falsification; it finds no candidate on the paper's boxes).
+//!   [`verify_shell`], the verifier's counterexamples added as samples; then shrink the bound
+//!   at fixed Θ. (A first design with a free-moving shell and an E0 seed found no candidate on
+//!   the paper's boxes: each SDP fitted its samples and grew steep between them, and the E0
+//!   ellipsoid is not valid on the true dynamics even at M_σ = 0.005.)
 //! * [`export`](mod@export) — a proven candidate written as a `"method": "shell"` certificate.
 
 pub mod basis;
 pub mod bnb;
 pub mod continuation;
 pub mod export;
-pub mod search;
 
 pub use basis::{Basis, ShellCandidate, ShellError};
 pub use bnb::{
