@@ -235,8 +235,14 @@ pub fn run(args: &CertifyArgs, gains: &Gains, pbox: &ParamBox) -> anyhow::Result
             match o {
                 KindOutcome::Certified(c) => {
                     let s = shell(c);
+                    // without --shrink a richer basis holds the quadratic's own V (its lift)
+                    let lifted = if args.shrink == 0 && *b != Basis::Quadratic {
+                        "; the quadratic's V written in this basis (--shrink N to improve it)"
+                    } else {
+                        ""
+                    };
                     println!(
-                        "  {:<9} certified: ‖e‖ ≤ {:.6e}, |e_i| ≤ [{:.6e}, {:.6e}, {:.6e}] (α = {:.4e}, γ_b = {:.4e})",
+                        "  {:<9} certified: ‖e‖ ≤ {:.6e}, |e_i| ≤ [{:.6e}, {:.6e}, {:.6e}] (α = {:.4e}, γ_b = {:.4e}{lifted})",
                         b.name(),
                         s.radius,
                         s.component_bounds[0],
