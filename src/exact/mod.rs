@@ -371,7 +371,7 @@ pub fn w_bar_up(m_v: f64, m_sigma: f64) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     /// `w_bar_up` is never below the exact product, stays within a few ulps of it, and
     /// falls back to the exact rounding up when the f64 product underflows.
     #[test]
@@ -408,6 +408,14 @@ mod tests {
         /// Uniform in [lo, hi).
         pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
             lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+        }
+        /// Uniform in the closed interval, with the ends themselves drawn 1/8 of the time each.
+        pub fn with_ends(&mut self, lo: f64, hi: f64) -> f64 {
+            match self.next_u64() % 8 {
+                0 => lo,
+                1 => hi,
+                _ => self.uniform(lo, hi),
+            }
         }
     }
 

@@ -2,28 +2,7 @@ use super::*;
 use crate::embedding::e0_vertices;
 use crate::model::{f as model_f, Theta};
 
-/// Deterministic splitmix64 stream.
-struct Rng(u64);
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-    }
-    /// Uniform in the closed interval, with the ends themselves drawn 1/8 of the time each.
-    fn with_ends(&mut self, lo: f64, hi: f64) -> f64 {
-        match self.next_u64() % 8 {
-            0 => lo,
-            1 => hi,
-            _ => self.uniform(lo, hi),
-        }
-    }
-}
+use crate::exact::tests::Rng;
 
 fn general_box() -> ParamBox {
     ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap()
