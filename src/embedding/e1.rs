@@ -764,6 +764,10 @@ pub struct IntervalCheck {
     pub detail: String,
 }
 
+/// What the first interval check states: the domain is a box whose heading extent is below π
+/// (where `sin e3 / e3` is decreasing and the bounds of docs/math.md §2 hold).
+const DOMAIN_CLAIM: &str = "domain is valid (a box with heading extent < π)";
+
 /// Re-derives, in exact rational arithmetic, the sound range of every parameter the vertices
 /// of `factorization` use and checks that the stated interval contains it: two claims (lower
 /// and upper end) per parameter, in the order of [`Factorization::params`], preceded by one
@@ -782,8 +786,7 @@ pub fn check_intervals_exact(
     let der = match Derivation::new(gains, pbox, domain) {
         Ok(d) => {
             out.push(IntervalCheck {
-                claim: "domain is valid (P ≻ 0 exactly for an ellipsoid; heading extent < π)"
-                    .into(),
+                claim: DOMAIN_CLAIM.into(),
                 passed: true,
                 detail: format!(
                     "heading extent ≤ {}",
@@ -797,8 +800,7 @@ pub fn check_intervals_exact(
         }
         Err(e) => {
             out.push(IntervalCheck {
-                claim: "domain is valid (P ≻ 0 exactly for an ellipsoid; heading extent < π)"
-                    .into(),
+                claim: DOMAIN_CLAIM.into(),
                 passed: false,
                 detail: e.to_string(),
             });
