@@ -414,6 +414,12 @@ pub struct ShellClaims {
     pub proof: ShellProof,
 }
 
+/// The largest [`ShellProof::verify_max_cells`] `verify` grants (2 million cells: the
+/// default budget of the sublevel-set bounds, and what every committed shell certificate
+/// asks). A larger request is malformed input: the re-proof's time and memory grow with the
+/// budget (about 3.5 µs and 40 bytes per cell here), and the number comes from the file.
+pub const MAX_VERIFY_CELLS: u64 = 2_000_000;
+
 /// Statistics of the branch-and-bound proof behind a shell certificate (informational,
 /// except `verify_max_cells`, the cell budget `verify` grants the re-proof).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -583,9 +589,7 @@ impl Certificate {
     /// Parses one certificate. Errors name what is wrong (unreadable JSON, missing or
     /// mistyped field, unsupported schema).
     pub fn from_json(text: &str) -> Result<Self, FormatError> {
-        let v: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| FormatError::Json(e.to_string()))?;
-        Self::from_value(v)
+        Self::from_value(parse_strict(text)?)
     }
 
     fn from_value(v: serde_json::Value) -> Result<Self, FormatError> {
@@ -602,6 +606,126 @@ fn check_schema(v: &serde_json::Value) -> Result<(), FormatError> {
     }
 }
 
+/// The keys of a certificate set file (`{"schema": …, "certificates": [ … ]}`); any other key
+/// is refused: a claim next to the list would otherwise pass unchecked.
+pub const SET_KEYS: &[&str] = &["schema", "certificates"];
+
+/// The largest magnitude of a number in a certificate file (`1e100`).
+///
+/// Rule: every number in a certificate is `0` or has magnitude in
+/// [`MIN_MAGNITUDE`]`..=`[`MAX_MAGNITUDE`]. No certificate slipcert writes comes near these
+/// limits (its numbers describe a robot: gains, speeds, slip, Lyapunov matrices), while numbers
+/// far outside them only serve to make the exact rationals of `verify` thousands of bits long
+/// (a denormal `5e-324` is a 1074-bit fraction): refused up front, before any arithmetic.
+pub const MAX_MAGNITUDE: f64 = 1e100;
+
+/// The smallest magnitude of a nonzero number in a certificate file (`1e-100`; see
+/// [`MAX_MAGNITUDE`]).
+pub const MIN_MAGNITUDE: f64 = 1e-100;
+
+/// The largest certificate file `verify` reads (4 MiB; the largest slipcert writes is a few
+/// tens of kB).
+pub const MAX_FILE_BYTES: u64 = 4 << 20;
+
+/// Parses JSON text into a value, refusing what `serde_json` alone would accept silently: a
+/// key that occurs twice in one object (`serde_json` keeps the last, a reader keeping the
+/// first would see another claim) and numbers outside the magnitude rule of
+/// [`MAX_MAGNITUDE`]. Nesting depth is bounded by `serde_json`'s recursion limit (128).
+pub fn parse_strict(text: &str) -> Result<serde_json::Value, FormatError> {
+    serde_json::from_str::<StrictValue>(text)
+        .map(|v| v.0)
+        .map_err(|e| FormatError::Json(e.to_string()))
+}
+
+/// A JSON value read by [`parse_strict`]'s rules.
+struct StrictValue(serde_json::Value);
+
+impl<'de> Deserialize<'de> for StrictValue {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(StrictVisitor)
+    }
+}
+
+struct StrictVisitor;
+
+fn check_magnitude<E: serde::de::Error>(x: f64) -> Result<f64, E> {
+    let a = x.abs();
+    if x == 0.0 || (MIN_MAGNITUDE..=MAX_MAGNITUDE).contains(&a) {
+        Ok(x)
+    } else {
+        Err(E::custom(format!(
+            "number {x:e} violates the rule: every number is 0 or has magnitude in [{MIN_MAGNITUDE:e}, {MAX_MAGNITUDE:e}]"
+        )))
+    }
+}
+
+impl<'de> serde::de::Visitor<'de> for StrictVisitor {
+    type Value = StrictValue;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a JSON value")
+    }
+
+    fn visit_bool<E>(self, b: bool) -> Result<StrictValue, E> {
+        Ok(StrictValue(b.into()))
+    }
+
+    fn visit_i64<E: serde::de::Error>(self, x: i64) -> Result<StrictValue, E> {
+        check_magnitude::<E>(x as f64)?;
+        Ok(StrictValue(x.into()))
+    }
+
+    fn visit_u64<E: serde::de::Error>(self, x: u64) -> Result<StrictValue, E> {
+        check_magnitude::<E>(x as f64)?;
+        Ok(StrictValue(x.into()))
+    }
+
+    fn visit_f64<E: serde::de::Error>(self, x: f64) -> Result<StrictValue, E> {
+        let x = check_magnitude::<E>(x)?;
+        serde_json::Number::from_f64(x)
+            .map(|n| StrictValue(serde_json::Value::Number(n)))
+            .ok_or_else(|| E::custom(format!("number {x} is not finite")))
+    }
+
+    fn visit_str<E>(self, s: &str) -> Result<StrictValue, E> {
+        Ok(StrictValue(s.into()))
+    }
+
+    fn visit_string<E>(self, s: String) -> Result<StrictValue, E> {
+        Ok(StrictValue(s.into()))
+    }
+
+    fn visit_unit<E>(self) -> Result<StrictValue, E> {
+        Ok(StrictValue(serde_json::Value::Null))
+    }
+
+    fn visit_none<E>(self) -> Result<StrictValue, E> {
+        Ok(StrictValue(serde_json::Value::Null))
+    }
+
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<StrictValue, A::Error> {
+        let mut v = Vec::new();
+        while let Some(StrictValue(x)) = seq.next_element()? {
+            v.push(x);
+        }
+        Ok(StrictValue(serde_json::Value::Array(v)))
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<StrictValue, A::Error> {
+        let mut m = serde_json::Map::new();
+        while let Some(k) = map.next_key::<String>()? {
+            if m.contains_key(&k) {
+                return Err(serde::de::Error::custom(format!(
+                    "duplicate key `{k}` (each key may occur once per object)"
+                )));
+            }
+            let StrictValue(x) = map.next_value()?;
+            m.insert(k, x);
+        }
+        Ok(StrictValue(serde_json::Value::Object(m)))
+    }
+}
+
 /// A certificate file: one certificate, or several (`--method both`) written as
 /// `{"schema": …, "certificates": [ … ]}`.
 #[derive(Debug, Clone, PartialEq)]
@@ -613,11 +737,18 @@ pub struct CertificateFile {
 impl CertificateFile {
     /// Parses a file holding one certificate or a set.
     pub fn from_json(text: &str) -> Result<Self, FormatError> {
-        let v: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| FormatError::Json(e.to_string()))?;
+        let v = parse_strict(text)?;
         check_schema(&v)?;
         match v.get("certificates") {
             Some(serde_json::Value::Array(list)) => {
+                if let Some(k) = v
+                    .as_object()
+                    .and_then(|m| m.keys().find(|k| !SET_KEYS.contains(&k.as_str())))
+                {
+                    return Err(FormatError::Json(format!(
+                        "unknown key `{k}` in a certificate set (a set holds only `schema` and `certificates`)"
+                    )));
+                }
                 if list.is_empty() {
                     return Err(FormatError::Json("empty `certificates` list".into()));
                 }
@@ -664,4 +795,89 @@ pub enum FormatError {
     /// A schema this version does not read.
     #[error("unsupported schema \"{0}\" (this slipcert reads slipcert-certificate/1 and /2)")]
     Schema(String),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const E0_BOTH: &str = include_str!("../../certificates/e0-both-straight-v0.6-msigma0.1.json");
+    const SINGLE: &str = include_str!("../../certificates/e0-lemma1-sim2-box.json");
+
+    fn json_err(r: Result<CertificateFile, FormatError>) -> String {
+        match r {
+            Err(FormatError::Json(m)) => m,
+            other => panic!("expected a malformed-JSON error, got {other:?}"),
+        }
+    }
+
+    /// Issue 10: `serde_json` keeps the last of two equal keys (`"admissible": true, …,
+    /// "admissible": false` read as false); a reader keeping the first saw another claim.
+    #[test]
+    fn duplicate_keys_are_refused_at_any_depth() {
+        let top = SINGLE.replacen(
+            "\"admissible\": false,",
+            "\"admissible\": true,\n  \"admissible\": false,",
+            1,
+        );
+        assert_ne!(top, SINGLE);
+        let m = json_err(CertificateFile::from_json(&top));
+        assert!(m.contains("duplicate key `admissible`"), "{m}");
+        let nested = SINGLE.replacen(
+            "\"m_sigma\": 0.1",
+            "\"m_sigma\": 0.2,\n    \"m_sigma\": 0.1",
+            1,
+        );
+        assert_ne!(nested, SINGLE);
+        let m = json_err(CertificateFile::from_json(&nested));
+        assert!(
+            m.contains("duplicate key `m_sigma`") && m.contains("line"),
+            "{m}"
+        );
+        assert!(CertificateFile::from_json(SINGLE).is_ok());
+    }
+
+    /// Issue 10: a set file with a claim next to its list verified, the claim unread.
+    #[test]
+    fn a_set_file_holds_only_schema_and_certificates() {
+        let extra = E0_BOTH.replacen("{\n", "{\n  \"admissible\": true,\n", 1);
+        let m = json_err(CertificateFile::from_json(&extra));
+        assert!(
+            m.contains("unknown key `admissible` in a certificate set"),
+            "{m}"
+        );
+        // and an unknown key inside one certificate names it
+        let inner = SINGLE.replacen("{\n", "{\n  \"u_b_2\": 1.0,\n", 1);
+        let m = json_err(CertificateFile::from_json(&inner));
+        assert!(m.contains("unknown field `u_b_2`"), "{m}");
+        assert_eq!(
+            CertificateFile::from_json(E0_BOTH)
+                .unwrap()
+                .certificates
+                .len(),
+            2
+        );
+    }
+
+    /// Issue 10: a 2.7 KB certificate with entries from 5e-324 to 1e308 stalled `verify` for
+    /// 15 s in exact arithmetic on 2000-bit rationals; such magnitudes are refused up front.
+    #[test]
+    fn absurd_magnitudes_are_refused_by_a_stated_rule() {
+        for bad in ["5e-324", "1e308", "-1e101", "1e-101"] {
+            let t = SINGLE.replacen("\"beta\": 0.9", &format!("\"beta\": {bad}"), 1);
+            let m = json_err(CertificateFile::from_json(&t));
+            assert!(m.contains("magnitude in [1e-100, 1e100]"), "{bad}: {m}");
+        }
+        for ok in ["1e-100", "1e100", "0", "-0.0"] {
+            let t = SINGLE.replacen("\"beta\": 0.9", &format!("\"beta\": {ok}"), 1);
+            assert!(CertificateFile::from_json(&t).is_ok(), "{ok}");
+        }
+    }
+
+    #[test]
+    fn deep_nesting_is_an_error_not_a_stack_overflow() {
+        let deep = format!("{}{}", "[".repeat(100_000), "]".repeat(100_000));
+        let m = json_err(CertificateFile::from_json(&deep));
+        assert!(m.contains("recursion limit"), "{m}");
+    }
 }

@@ -79,7 +79,19 @@ pub struct Check {
 pub struct VerifyReport {
     /// All checks performed.
     pub checks: Vec<Check>,
+    /// Eigenvalue brackets computed so far (at most [`MAX_BRACKETS`] per certificate).
+    brackets: u32,
 }
+
+/// How many failing matrix inequalities of one certificate get an eigenvalue bracket in their
+/// report (the first one). The bracket is a bisection of exact LDLᵀ factorizations (60
+/// halvings) and costs far more than the decision itself; a hostile file with many failing
+/// LMIs would otherwise stall `verify`. The others report the failing LDLᵀ pivot only.
+pub const MAX_BRACKETS: u32 = 1;
+
+/// The largest entry, in bits (numerator plus denominator), of a matrix that gets an
+/// eigenvalue bracket; a larger one reports "bracket not computed".
+pub const MAX_BRACKET_BITS: u64 = 4096;
 
 impl VerifyReport {
     /// True when every check passed.
@@ -265,13 +277,25 @@ fn check_pd(report: &mut VerifyReport, claim: String, m: &QMat) {
             );
         }
         Ok(exact::Definiteness::NotPositiveDefinite { index, pivot }) => {
-            let how = match exact::min_eigenvalue_bracket(m, 60) {
-                Ok(br) => format!(
-                    "; smallest eigenvalue in [{}, {}]",
-                    exact::fmt_q(&br.lo),
-                    exact::fmt_q(&br.hi)
-                ),
-                Err(_) => String::new(),
+            let bits = m
+                .as_slice()
+                .iter()
+                .map(|x| x.numer().bits() + x.denom().bits())
+                .max()
+                .unwrap_or(0);
+            let how = if report.brackets >= MAX_BRACKETS || bits > MAX_BRACKET_BITS {
+                "; eigenvalue bracket not computed (only for the first failing inequality)"
+                    .to_string()
+            } else {
+                report.brackets += 1;
+                match exact::min_eigenvalue_bracket(m, 60) {
+                    Ok(br) => format!(
+                        "; smallest eigenvalue in [{}, {}]",
+                        exact::fmt_q(&br.lo),
+                        exact::fmt_q(&br.hi)
+                    ),
+                    Err(_) => String::new(),
+                }
             };
             report.push(
                 claim,
@@ -315,16 +339,31 @@ fn check_le(report: &mut VerifyReport, claim: &str, lhs: &Q, rhs: &Q, strict: bo
     report.push(claim, ok, detail);
 }
 
-/// Compares the listed (informational) vertices with their f64 recomputation.
+/// Compares the listed (informational) vertices with their f64 recomputation, as sets of
+/// exact matrices: the order of the list does not matter, nor `-0.0` against `0.0` (the same
+/// rational). Returns, when they match, the index of each listed vertex among the recomputed.
 fn check_listed_vertices(
     report: &mut VerifyReport,
     f: &[nalgebra::Matrix3<f64>],
     listed: &[[[f64; 3]; 3]],
-) {
-    let ok = listed.len() == f.len()
-        && f.iter()
-            .zip(listed)
-            .all(|(a, l)| (0..3).all(|i| (0..3).all(|j| a[(i, j)].to_bits() == l[i][j].to_bits())));
+) -> Option<Vec<usize>> {
+    // `x + 0.0` maps -0.0 to 0.0 and leaves every other f64 alone: equal bits ⇔ equal rationals
+    let key = |m: [[f64; 3]; 3]| m.map(|r| r.map(|x| (x + 0.0).to_bits()));
+    let mut recomputed: Vec<_> = f
+        .iter()
+        .map(|a| key(crate::certificate::format::rows(a)))
+        .collect();
+    let listed_keys: Vec<_> = listed.iter().map(|m| key(*m)).collect();
+    let perm: Option<Vec<usize>> = listed_keys
+        .iter()
+        .map(|l| recomputed.iter().position(|r| r == l))
+        .collect();
+    recomputed.sort_unstable();
+    recomputed.dedup();
+    let mut l_sorted = listed_keys.clone();
+    l_sorted.sort_unstable();
+    l_sorted.dedup();
+    let ok = listed.len() == f.len() && l_sorted == recomputed && perm.is_some();
     report.push(
         "listed vertex matrices are those of the stated gains and box",
         ok,
@@ -334,6 +373,11 @@ fn check_listed_vertices(
             "the listed vertices differ from the ones recomputed from gains and box".to_string()
         },
     );
+    if ok {
+        perm
+    } else {
+        None
+    }
 }
 
 /// `P` as an exact matrix; pushes the symmetry check and returns `None` if it fails.
@@ -397,22 +441,24 @@ fn verify_infeasibility(
         }
     }
     let verts = model_vertices(embedding, gains, pbox, &c.domain, c.model.as_ref(), report)?;
-    check_listed_vertices(report, &verts.f64, &c.vertices);
-    if c.z.len() != verts.exact.len() {
+    // Z_j pairs with the j-th *listed* vertex (whatever order the list has)
+    let exact: Vec<QMat> = match check_listed_vertices(report, &verts.f64, &c.vertices) {
+        Some(perm) if verts.f64.len() == verts.exact.len() => {
+            perm.iter().map(|&i| verts.exact[i].clone()).collect()
+        }
+        _ => verts.exact.clone(),
+    };
+    if c.z.len() != exact.len() {
         report.push(
             "one multiplier Z_j per vertex",
             false,
-            format!(
-                "{} multipliers for {} vertices",
-                c.z.len(),
-                verts.exact.len()
-            ),
+            format!("{} multipliers for {} vertices", c.z.len(), exact.len()),
         );
         return Ok(());
     }
     let mut z0 = QMat::zeros(3, 3);
     let mut trace = Q::from_integer(0.into());
-    for (k, (a, zr)) in verts.exact.iter().zip(&c.z).enumerate() {
+    for (k, (a, zr)) in exact.iter().zip(&c.z).enumerate() {
         let mut z = QMat::zeros(3, 3);
         for (i, row) in zr.iter().enumerate() {
             for (j, x) in row.iter().enumerate() {
@@ -549,6 +595,12 @@ fn verify_ellipsoid(
             }
             for i in 0..3 {
                 let b = qf(c.component_bounds[i], "component_bounds")?;
+                // b_i² ≥ (P⁻¹)_ii alone would certify |e_i| ≤ −b_i
+                report.push(
+                    format!("component_bounds[{i}] > 0"),
+                    b > zero,
+                    format!("component_bounds[{i}] = {}", c.component_bounds[i]),
+                );
                 check_le(
                     report,
                     &format!("component_bounds[{i}]² ≥ (P⁻¹)_{i}{i}"),
@@ -658,6 +710,10 @@ fn verify_lemma1(
         &qf(c.delta, "delta")?,
         false,
     );
+    let positive = |report: &mut VerifyReport, name: &str, x: f64| {
+        report.push(format!("{name} > 0"), x > 0.0, format!("{name} = {x}"));
+    };
+    positive(report, "delta_max", c.delta_max);
     check_le(
         report,
         "delta_max ≤ rho·beta·d",
@@ -674,27 +730,43 @@ fn verify_lemma1(
             true,
         );
     }
+    // An ultimate bound is reached in finite time. u_b = 0 only as a limit: accepted exactly
+    // when M_v·M_σ = 0, and then read as exponential stability (docs/math.md §3).
+    report.push(
+        "u_b > 0, or u_b = 0 with M_v·M_σ = 0 (exponential stability: e(t) → 0 at decay_rate, 0 only as a limit)",
+        c.u_b > 0.0 || (c.u_b == 0.0 && delta_exact == zero),
+        format!("u_b = {}, M_v·M_σ = {}", c.u_b, exact::fmt_q(&delta_exact)),
+    );
+    // Not admissible: Lemma 1 promises nothing for this slip; the numbers are still checked
+    // (they are what the lemma would give on a domain where it applies), and say so.
+    let unheld = if c.admissible {
+        ""
+    } else {
+        " (not admissible: no guarantee, the number only)"
+    };
     // u_b ≥ δ/(ρβ)  ⇔  δ ≤ u_b ρ β
     check_le(
         report,
-        "u_b ≥ M_v·M_σ/(rho·beta)",
+        &format!("u_b ≥ M_v·M_σ/(rho·beta){unheld}"),
         &delta_exact,
         &(&qf(c.u_b, "u_b")? * &rho * &beta),
         false,
     );
     // basin ≤ sqrt(c1/c2) d  ⇔  basin² c2 ≤ c1 d²
     let basin = qf(c.basin_radius, "basin_radius")?;
+    positive(report, "basin_radius", c.basin_radius);
     check_le(
         report,
-        "basin_radius ≤ sqrt(c1/c2)·d",
+        &format!("basin_radius ≤ sqrt(c1/c2)·d{unheld}"),
         &(&basin * &basin * &c2),
         &(&c1 * &qd * &qd),
         false,
     );
     // γ ≤ (1 − β) c3 / (2 c2)  ⇔  2 c2 γ ≤ (1 − β) c3
+    positive(report, "decay_rate", c.decay_rate);
     check_le(
         report,
-        "decay_rate ≤ (1 − beta)·c3/(2 c2)",
+        &format!("decay_rate ≤ (1 − beta)·c3/(2 c2){unheld}"),
         &(&two * &c2 * &qf(c.decay_rate, "decay_rate")?),
         &((&one - &beta) * &c3),
         false,
@@ -825,7 +897,7 @@ mod tests {
             let mut c = cert();
             edit(claims(&mut c));
             assert!(
-                failed(&c).contains(&name.to_string()),
+                failed(&c).iter().any(|f| f.starts_with(name)),
                 "{name}: {:?}",
                 failed(&c)
             );
@@ -860,5 +932,171 @@ mod tests {
             Err(super::super::format::FormatError::Schema(_))
         ));
         assert!(Certificate::from_json("not json").is_err());
+    }
+
+    const E0_BOTH: &str = include_str!("../../certificates/e0-both-straight-v0.6-msigma0.1.json");
+    const E1_BOTH: &str = include_str!("../../certificates/e1-both-straight-v0.6-msigma0.05.json");
+    const INFEASIBLE: &str =
+        include_str!("../../certificates/e0-lemma1-infeasible-paper-box-msigma1.json");
+
+    fn committed(text: &str, method: &str) -> Certificate {
+        super::super::format::CertificateFile::from_json(text)
+            .unwrap()
+            .certificates
+            .into_iter()
+            .find(|c| c.method() == method)
+            .unwrap()
+    }
+
+    fn ellipsoid(c: &mut Certificate) -> &mut EllipsoidClaims {
+        match &mut c.claims {
+            Claims::Ellipsoid(e) => e,
+            _ => unreachable!("an ellipsoid certificate"),
+        }
+    }
+
+    /// Issue 10: `b_i² ≥ (P⁻¹)_ii` alone certified `|e1| ≤ −0.07`.
+    #[test]
+    fn negated_component_bounds_fail_e0_and_e1() {
+        for text in [E0_BOTH, E1_BOTH] {
+            let mut c = committed(text, "ellipsoid");
+            assert!(verify_certificate(&c).unwrap().is_valid());
+            let e = ellipsoid(&mut c);
+            e.component_bounds = e.component_bounds.map(|b| -b);
+            let f = failed(&c);
+            assert_eq!(
+                f,
+                (0..3)
+                    .map(|i| format!("component_bounds[{i}] > 0"))
+                    .collect::<Vec<_>>()
+            );
+            let mut c = committed(text, "ellipsoid");
+            ellipsoid(&mut c).radius *= -1.0;
+            assert_eq!(failed(&c), vec!["radius > 0".to_string()]);
+        }
+    }
+
+    /// Issue 10: negative `basin_radius`, `delta_max`, `decay_rate` were "valid" (each only
+    /// had an upper bound).
+    #[test]
+    fn negative_basin_radius_delta_max_and_decay_rate_fail() {
+        for (name, edit) in [
+            (
+                "basin_radius > 0",
+                (|l: &mut Lemma1Claims| l.basin_radius *= -1.0) as fn(&mut Lemma1Claims),
+            ),
+            ("delta_max > 0", |l| l.delta_max *= -1.0),
+            ("decay_rate > 0", |l| l.decay_rate *= -1.0),
+        ] {
+            let mut c = cert();
+            edit(claims(&mut c));
+            assert_eq!(failed(&c), vec![name.to_string()]);
+        }
+    }
+
+    /// Issue 10: `u_b = 0` is an ultimate bound only as a limit; accepted exactly when
+    /// `M_v·M_σ = 0` (exponential stability), never otherwise, and a negative one fails.
+    #[test]
+    fn zero_ultimate_bound_only_for_zero_slip() {
+        let b = ParamBox::new(0.1, 0.6, 0.7, 0.0).unwrap();
+        let cfg = Lemma1Config {
+            record_time: false,
+            ..Lemma1Config::default()
+        };
+        let Lemma1Outcome::Certified(c0) = certify(&Gains::PAPER, &b, &cfg).unwrap() else {
+            panic!("M_σ = 0 is certified")
+        };
+        let l = c0.lemma1_claims().unwrap();
+        assert_eq!(l.u_b, 0.0);
+        assert!(l.admissible);
+        let r = verify_certificate(&c0).unwrap();
+        assert!(r.is_valid(), "{:?}", r.first_failure());
+        assert!(r
+            .checks
+            .iter()
+            .any(|c| c.claim.contains("exponential stability")));
+        let mut c = cert();
+        claims(&mut c).u_b = 0.0;
+        assert!(failed(&c)[0].starts_with("u_b > 0, or u_b = 0 with M_v·M_σ = 0"));
+        let mut c = *c0;
+        claims(&mut c).u_b = -1.0;
+        assert!(failed(&c)[0].starts_with("u_b > 0"));
+    }
+
+    /// Issue 10: vertices were compared bit for bit, so a reordered list or `-0.0` for `0.0`
+    /// failed a true certificate; they are sets of exact matrices.
+    #[test]
+    fn vertices_are_a_set_of_exact_matrices() {
+        for (text, method) in [
+            (E0_BOTH, "lemma1"),
+            (E0_BOTH, "ellipsoid"),
+            (E1_BOTH, "lemma1"),
+            (E1_BOTH, "ellipsoid"),
+            (INFEASIBLE, "lemma1-infeasibility"),
+        ] {
+            let c = committed(text, method);
+            let mut v = match &c.claims {
+                Claims::Lemma1(l) => l.vertices.clone(),
+                Claims::Ellipsoid(e) => e.vertices.clone(),
+                Claims::Lemma1Infeasibility(i) => i.vertices.clone(),
+                Claims::Shell(_) => unreachable!(),
+            };
+            v.reverse();
+            for m in v.iter_mut() {
+                for x in m.iter_mut().flatten() {
+                    if *x == 0.0 {
+                        *x = -*x;
+                    }
+                }
+            }
+            let mut t = c.clone();
+            match &mut t.claims {
+                Claims::Lemma1(l) => l.vertices = v.clone(),
+                Claims::Ellipsoid(e) => e.vertices = v.clone(),
+                Claims::Lemma1Infeasibility(i) => {
+                    // Z_j pairs with the j-th listed vertex: reverse them together
+                    i.vertices = v.clone();
+                    i.z.reverse();
+                }
+                Claims::Shell(_) => unreachable!(),
+            }
+            let r = verify_certificate(&t).unwrap();
+            assert!(r.is_valid(), "{method}: {:?}", r.first_failure());
+            // a vertex that is not one of the model's still fails
+            let mut bad = t.clone();
+            match &mut bad.claims {
+                Claims::Lemma1(l) => l.vertices[0][2][2] += 1.0,
+                Claims::Ellipsoid(e) => e.vertices[0][2][2] += 1.0,
+                Claims::Lemma1Infeasibility(i) => i.vertices[0][2][2] += 1.0,
+                Claims::Shell(_) => unreachable!(),
+            }
+            assert!(failed(&bad).contains(
+                &"listed vertex matrices are those of the stated gains and box".to_string()
+            ));
+        }
+        // the infeasibility proof pairs Z_j with the listed order: reversing the vertices
+        // alone must change the proof (it pairs other Z_j with other vertices)
+        let mut c = committed(INFEASIBLE, "lemma1-infeasibility");
+        if let Claims::Lemma1Infeasibility(i) = &mut c.claims {
+            i.vertices.reverse();
+        }
+        assert!(!verify_certificate(&c).unwrap().is_valid());
+    }
+
+    /// Issue 10: every failing LMI got a 60-step exact bisection; only the first one does.
+    #[test]
+    fn only_the_first_failing_inequality_gets_an_eigenvalue_bracket() {
+        let mut c = cert();
+        claims(&mut c).c3 *= 100.0;
+        let r = verify_certificate(&c).unwrap();
+        let lmis: Vec<_> = r
+            .failures()
+            .filter(|f| f.claim.starts_with("vertex "))
+            .collect();
+        assert!(lmis.len() > 1);
+        assert!(lmis[0].detail.contains("smallest eigenvalue in ["));
+        assert!(lmis[1..]
+            .iter()
+            .all(|f| f.detail.contains("bracket not computed")));
     }
 }

@@ -504,24 +504,28 @@ pub fn print_summary(cert: &Certificate) {
             "no (Lemma 1 does not apply with this d and beta)"
         }
     );
-    println!("ultimate bound u_b = {:.6e}", c.u_b);
-    if !c.admissible {
+    if c.admissible {
+        println!("ultimate bound u_b = {:.6e}", c.u_b);
         println!(
-            "  (δ < ρβd needs d > u_b = {:.6e}; for this linearization any such d may be chosen)",
+            "basin ‖e(t0)‖ < {:.6e}   decay rate gamma = {:.6e}",
+            c.basin_radius, c.decay_rate
+        );
+    } else {
+        println!(
+            "no guarantee for this slip: not admissible, so the file's u_b = {:.6e}, basin {:.6e} and decay rate {:.6e} do not hold",
+            c.u_b, c.basin_radius, c.decay_rate
+        );
+        println!(
+            "  (they would hold on a domain with δ < ρβd needs d > δ/(ρβ) = {:.6e}; for this linearization any such d may be chosen)",
             c.u_b
         );
     }
-    println!(
-        "basin ‖e(t0)‖ < {:.6e}   decay rate gamma = {:.6e}",
-        c.basin_radius, c.decay_rate
-    );
     print_solver(cert);
 }
 
 /// Reads a certificate file holding one certificate or a set (shared with `verify`).
 pub fn read_certificates(path: &std::path::Path) -> anyhow::Result<CertificateFile> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = super::io::read_text_limited(path, slipcert::certificate::format::MAX_FILE_BYTES)?;
     CertificateFile::from_json(&text).with_context(|| format!("{}", path.display()))
 }
 

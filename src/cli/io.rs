@@ -71,6 +71,34 @@ fn replace_regular(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
+/// Reads the text file at `path`, at most `max_bytes` of it (a larger file, or an endless
+/// device such as `/dev/zero`, is refused without reading past the limit), and requires UTF-8.
+pub fn read_text_limited(path: &Path, max_bytes: u64) -> anyhow::Result<String> {
+    use std::io::Read;
+    let fail = || format!("cannot read {}", path.display());
+    if std::fs::metadata(path).is_ok_and(|m| m.is_dir()) {
+        bail!("cannot read {}: it is a folder", path.display());
+    }
+    let f = std::fs::File::open(path).with_context(fail)?;
+    let mut bytes = Vec::new();
+    f.take(max_bytes + 1)
+        .read_to_end(&mut bytes)
+        .with_context(fail)?;
+    if bytes.len() as u64 > max_bytes {
+        bail!(
+            "{}: larger than {max_bytes} bytes, the limit for this file",
+            path.display()
+        );
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        anyhow::anyhow!(
+            "{}: not UTF-8 text (invalid byte at offset {})",
+            path.display(),
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -137,6 +165,29 @@ mod tests {
             .unwrap()
             .file_type()
             .is_fifo());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn reading_is_bounded_and_needs_utf8() {
+        let dir = scratch("read");
+        let p = dir.join("x.json");
+        std::fs::write(&p, b"0123456789").unwrap();
+        assert_eq!(read_text_limited(&p, 10).unwrap(), "0123456789");
+        let e = read_text_limited(&p, 9).unwrap_err().to_string();
+        assert!(e.contains("larger than 9 bytes"), "{e}");
+        std::fs::write(&p, b"ab\xffcd").unwrap();
+        let e = read_text_limited(&p, 10).unwrap_err().to_string();
+        assert!(e.contains("not UTF-8") && e.contains("offset 2"), "{e}");
+        // an endless device is cut at the limit, not read to the end
+        let e = read_text_limited(Path::new("/dev/zero"), 1000)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("larger than 1000 bytes"), "{e}");
+        assert!(read_text_limited(&dir, 10)
+            .unwrap_err()
+            .to_string()
+            .contains("folder"));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

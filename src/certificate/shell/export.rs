@@ -23,7 +23,8 @@ pub enum ShellExport {
 }
 
 /// Proves `cand` with `opts` and writes the certificate (module docs). `verify_max_cells` of the
-/// written proof is `max(2 × the cells used, opts.bound_max_cells)`, capped by `opts.max_cells`.
+/// written proof is `max(2 × the cells used, opts.bound_max_cells)`, capped by `opts.max_cells`
+/// and by [`crate::certificate::format::MAX_VERIFY_CELLS`] (what `verify` grants at most).
 /// `Err` only for a malformed candidate.
 pub fn export(cand: &ShellCandidate, opts: &BnbOptions) -> Result<ShellExport, ShellError> {
     let rep = verify_shell(cand, opts)?;
@@ -39,7 +40,8 @@ pub fn export(cand: &ShellCandidate, opts: &BnbOptions) -> Result<ShellExport, S
     };
     let verify_max_cells = (2 * rep.cells.max(rep.region_cells))
         .max(opts.bound_max_cells)
-        .min(opts.max_cells.max(opts.bound_max_cells));
+        .min(opts.max_cells.max(opts.bound_max_cells))
+        .min(crate::certificate::format::MAX_VERIFY_CELLS);
     let b = sublevel_bounds(
         cand.basis,
         &cand.p,

@@ -5,7 +5,8 @@
 //! 2. `α > 0`, `γ_b > 1`, `w̄ ≥ M_v·M_σ` (exact), `R`'s half-widths positive, the stated bounds
 //!    `≥ 0`;
 //! 3. [`verify_shell_in_region`] on the stated `R`: `V > γ_b` on the six faces and `ψ ≤ 0` on
-//!    the shell, within [`ShellProof::verify_max_cells`] cells. A counterexample refutes; an
+//!    the shell, within [`ShellProof::verify_max_cells`] cells (at most
+//!    [`crate::certificate::format::MAX_VERIFY_CELLS`]; a larger budget is refused as malformed input). A counterexample refutes; an
 //!    exhausted budget is "not verified (budget)" — a failed check, never a pass;
 //! 4. [`sublevel_bounds`] of `{V ≤ 1} ∩ R` recomputed (same budget and tolerance): the stated
 //!    `radius` and `component_bounds` must be at least those sound bounds.
@@ -72,6 +73,13 @@ pub(super) fn verify_shell_claims(
     }
     for x in c.region.iter().chain(&c.component_bounds) {
         qf(*x, "region / component bound")?;
+    }
+    if c.proof.verify_max_cells > crate::certificate::format::MAX_VERIFY_CELLS {
+        return Err(VerifyError::Input(format!(
+            "proof.verify_max_cells = {} exceeds the limit {} of verify's re-proof",
+            c.proof.verify_max_cells,
+            crate::certificate::format::MAX_VERIFY_CELLS
+        )));
     }
     let tol = c.proof.bound_tolerance;
     if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
@@ -273,6 +281,12 @@ mod tests {
         let mut c = cert();
         claims(&mut c).proof.bound_tolerance = 0.0;
         assert!(verify_certificate(&c).is_err());
+        // issue 10: the budget came from the file uncapped (20 million cells took 64 s and
+        // 830 MB); above the stated limit it is refused before any work
+        let mut c = cert();
+        claims(&mut c).proof.verify_max_cells = crate::certificate::format::MAX_VERIFY_CELLS + 1;
+        let e = verify_certificate(&c).unwrap_err().to_string();
+        assert!(e.contains("exceeds the limit 2000000"), "{e}");
         let mut e1 = crate::certificate::format::CertificateFile::from_json(include_str!(
             "../../../certificates/e1-both-straight-v0.6-msigma0.05.json"
         ))
