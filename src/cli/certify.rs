@@ -201,8 +201,20 @@ impl ObjectiveArg {
 impl ModelArgs {
     /// The validated gains and box.
     pub fn model(&self) -> anyhow::Result<(Gains, ParamBox)> {
-        let gains = Gains::new(self.k1, self.k2, self.k3)?;
+        use super::args::model_value;
         let mv = self.mv.unwrap_or(ParamBox::paper().m_v());
+        for (name, x) in [
+            ("k1", self.k1),
+            ("k2", self.k2),
+            ("k3", self.k3),
+            ("mu", self.mu),
+            ("m_v", mv),
+            ("m_omega", self.momega),
+            ("m_sigma", self.msigma),
+        ] {
+            model_value(name, x)?;
+        }
+        let gains = Gains::new(self.k1, self.k2, self.k3)?;
         let pbox = ParamBox::new(self.mu, mv, self.momega, self.msigma)?;
         Ok((gains, pbox))
     }

@@ -37,7 +37,7 @@ pub struct FalsifyArgs {
     #[arg(long, value_name = "FILE")]
     pub cert: PathBuf,
     /// Number of trajectories per certificate.
-    #[arg(long, default_value_t = 200, value_name = "N")]
+    #[arg(long, default_value_t = 200, value_name = "N", allow_negative_numbers = true, value_parser = super::args::parse_count)]
     pub trials: usize,
     /// Length of each simulation (s).
     #[arg(
@@ -48,7 +48,7 @@ pub struct FalsifyArgs {
     )]
     pub t_end: f64,
     /// Seed of the random choices (initial errors, random slip and references).
-    #[arg(long, default_value_t = 0, value_name = "S")]
+    #[arg(long, default_value_t = 0, value_name = "S", allow_negative_numbers = true, value_parser = super::args::parse_seed)]
     pub seed: u64,
     /// Piecewise-constant random references (v_ref, omega_ref) in the box instead of constant ones.
     #[arg(long)]
@@ -395,6 +395,7 @@ pub fn run(a: &FalsifyArgs) -> anyhow::Result<ExitCode> {
         ..FalsifyConfig::default()
     };
     cfg.validate()?;
+    super::args::within("--t-end", a.t_end, super::args::MAX_T_END, "t_end (s)")?;
     let file = super::certify::read_certificates(&a.cert)?;
     let count = file.certificates.len();
     let label = |i: usize| {

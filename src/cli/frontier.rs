@@ -14,14 +14,14 @@ pub struct FrontierArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     /// Upper end of the M_σ search interval [default: the box's M_σ].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = super::args::parse_positive)]
     pub max: Option<f64>,
     /// Which certificate must exist: Lemma 1 (existence is decided: infeasibility is a
     /// proof) or the invariant ellipsoid (a failed search is not a proof).
     #[arg(long, value_enum, default_value_t = FrontierMethod::Lemma1)]
     pub method: FrontierMethod,
     /// Relative width of the final bracket.
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true, value_parser = super::args::parse_positive)]
     pub tol: f64,
     /// Print one JSON object.
     #[arg(long)]
@@ -44,6 +44,7 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
     if !(hi.is_finite() && hi > 0.0) {
         anyhow::bail!("--max {hi} violates the rule max > 0 and finite");
     }
+    super::args::model_value("--max", hi)?;
     if !(args.tol.is_finite() && args.tol > 0.0 && args.tol < 1.0) {
         anyhow::bail!("--tol {} violates the rule 0 < tol < 1", args.tol);
     }

@@ -4,6 +4,7 @@
 //! 1 = the answer is no (no certificate exists, a claim fails, a bound was broken),
 //! 2 = bad input or I/O error (one line on stderr naming the value and the rule).
 
+mod args;
 mod certify;
 mod falsify;
 mod frontier;
@@ -47,6 +48,7 @@ pub enum Command {
 /// Parses the command line, runs the subcommand and maps the outcome to an exit code.
 /// Errors (bad input, I/O) print one line `error: …` on stderr and exit 2.
 pub fn main() -> ExitCode {
+    quiet_on_closed_stdout();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -57,10 +59,7 @@ pub fn main() -> ExitCode {
                     ExitCode::SUCCESS
                 }
                 _ => {
-                    // clap's own message is several lines; keep the first (it names the value and the rule).
-                    let msg = e.to_string();
-                    let line = msg.lines().next().unwrap_or("invalid arguments");
-                    eprintln!("{line}");
+                    eprintln!("{}", clap_one_line(&e.to_string()));
                     ExitCode::from(2)
                 }
             };
@@ -73,6 +72,44 @@ pub fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// clap's message in one line: its lines joined (a missing argument is named on the second
+/// line: "the following required arguments were not provided:" / "<FILE>"), without the usage
+/// and "For more information" hints.
+fn clap_one_line(msg: &str) -> String {
+    let parts: Vec<&str> = msg
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.starts_with("Usage:"))
+        .filter(|l| {
+            !l.is_empty() && !l.starts_with("tip:") && !l.starts_with("For more information")
+        })
+        .collect();
+    if parts.is_empty() {
+        "error: invalid arguments".to_string()
+    } else {
+        parts.join(" ")
+    }
+}
+
+/// Writing to a closed pipe (`slipcert paper | head -1`) makes `println!` panic with "failed
+/// printing to stdout: Broken pipe": the reader has what it wanted, so exit quietly (code 0,
+/// as ripgrep) instead of printing a panic. Any other panic keeps the default report.
+fn quiet_on_closed_stdout() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.contains("failed printing to stdout") && msg.contains("Broken pipe") {
+            std::process::exit(0);
+        }
+        default(info);
+    }));
 }
 
 /// Flattens an error chain into one line: `outer: inner: …`.

@@ -105,7 +105,8 @@ pub fn parse_reference(s: &str) -> anyhow::Result<ReferenceProfile> {
         return Ok(ReferenceProfile::Constant { v, omega });
     }
     if let Some(path) = s.strip_prefix("file:") {
-        let text = std::fs::read_to_string(path)
+        // a reference table of at most 64 MiB (a million knots is about 40 MB)
+        let text = super::io::read_text_limited(Path::new(path), 64 << 20)
             .with_context(|| format!("cannot read reference file {path}"))?;
         let tab =
             TableProfile::parse_csv(&text).with_context(|| format!("reference file {path}"))?;
@@ -213,7 +214,48 @@ pub fn config_from_args(a: &SimulateArgs) -> anyhow::Result<(Option<Scenario>, S
         cfg.options.atol = r;
     }
     cfg.validate()?;
+    check_sizes(&cfg, a)?;
     Ok((scenario, cfg))
+}
+
+/// The sizes that scale time or memory, against their stated limits ([`super::args`]),
+/// before any work: simulated time, output samples, slip pieces, sinusoid periods. (The
+/// window's dense samples, every 1 ms, are bounded by the simulated time.)
+fn check_sizes(cfg: &SimConfig, a: &SimulateArgs) -> anyhow::Result<()> {
+    use super::args::{within, MAX_PERIODS, MAX_PIECES, MAX_SAMPLES, MAX_T_END};
+    within("t_end", cfg.t_end, MAX_T_END, "t_end (s)")?;
+    if !(a.csv_step.is_finite() && a.csv_step > 0.0) {
+        bail!("--csv-step {} violates the rule csv-step > 0", a.csv_step);
+    }
+    if a.csv.is_some() || a.svg.is_some() || a.svg_dir.is_some() {
+        within(
+            "t_end / csv-step",
+            cfg.t_end / a.csv_step,
+            MAX_SAMPLES,
+            "the number of output samples",
+        )?;
+    }
+    match cfg.slip {
+        SlipProfile::RandomPiecewise { dwell, .. } => {
+            if !(dwell.is_finite() && dwell > 0.0) {
+                bail!("--slip random dwell {dwell} violates the rule dwell > 0");
+            }
+            within(
+                "t_end / dwell",
+                cfg.t_end / dwell,
+                MAX_PIECES,
+                "the number of random slip pieces",
+            )?;
+        }
+        SlipProfile::Sinusoid { frequency, .. } => within(
+            "|frequency| · t_end",
+            frequency.abs() * cfg.t_end,
+            MAX_PERIODS,
+            "the number of slip periods",
+        )?,
+        _ => {}
+    }
+    Ok(())
 }
 
 fn num(x: f64) -> Value {

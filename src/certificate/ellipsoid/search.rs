@@ -190,21 +190,36 @@ pub fn search_with(
             statuses: vec!["a vertex matrix is not Hurwitz"],
         });
     }
+    let scaled = !(1e-3..=1e3).contains(&w_bar);
     let mut sdp = AlphaSdp {
         solver: None,
         vertices: vertices
             .iter()
             .map(|a| DMatrix::from_fn(3, 3, |i, j| a[(i, j)]))
             .collect(),
-        w_bar,
+        // Outside w̄ ∈ [1e-3, 1e3] the SDP is solved for w̄ = 1 and its P scaled by 1/w̄²:
+        // scaling P by c = 1/w̄² scales every vertex LMI [[AᵀP + PA + αP, PB], [BᵀP, −α/w̄²]]
+        // (taken at w̄ = 1) by c, so both problems have the same solutions, but −α/w̄² =
+        // −α·10²⁰ (M_σ = 1e-10) left the solver with no feasible point (issue 10: "none
+        // found" below M_σ = 1e-10). Inside the range the SDP is left as it was, so the
+        // certificates of ordinary boxes stay byte-identical.
+        w_bar: if scaled { 1.0 } else { w_bar },
         objective,
     };
+    let unscale = if scaled { 1.0 / (w_bar * w_bar) } else { 1.0 };
+    if !unscale.is_finite() {
+        return Ok(EllipsoidSearch::NotFound {
+            tried: 0,
+            statuses: vec!["w_bar too small to scale P by 1/w_bar² in f64"],
+        });
+    }
     let mut best: Option<EllipsoidSolution> = None;
     let mut statuses: Vec<&'static str> = Vec::new();
     let (mut solves, mut iterations, mut time) = (0u32, 0u32, 0.0f64);
     let mut eval = |log_a: f64, best: &mut Option<EllipsoidSolution>| -> Result<f64, LmiError> {
         let alpha = log_a.exp();
         let (out, pm, _) = sdp.solve(alpha)?;
+        let pm = pm * unscale;
         solves += 1;
         iterations += out.iterations;
         time += out.solve_time_s;
@@ -277,6 +292,24 @@ pub fn back_off(p: &Matrix3<f64>, alpha: f64, m: f64) -> (Matrix3<f64>, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Issue 10: the straight-line E0 search said "none found" for M_σ ≤ 1e-10 (w̄ = 6e-11)
+    /// but certified 1e-8; the ellipsoid scales with w̄, so tiny slip must work as well.
+    #[test]
+    fn tiny_slip_finds_the_scaled_ellipsoid() {
+        let a = Matrix3::from_diagonal(&nalgebra::Vector3::new(-1.5, -2.0, -3.0));
+        for w_bar in [6e-11, 1e-6, 1e4] {
+            let sol = match search(&[a], w_bar, Objective::Norm, 40).unwrap() {
+                EllipsoidSearch::Found(s) => s,
+                other => panic!("{w_bar}: {other:?}"),
+            };
+            assert!(
+                (sol.bound / (w_bar / 2.0) - 1.0).abs() < 1e-3,
+                "{w_bar}: {}",
+                sol.bound
+            );
+        }
+    }
 
     /// For A = diag(−a1, −a2, −a3), B = e2 and |w| ≤ w̄, the smallest invariant ellipsoid
     /// has extent w̄/a2 along e2 (α = a2, p2 = a2²/w̄²), which is also the smallest ball
