@@ -551,7 +551,9 @@ fn verify_ellipsoid(
         check_pd(
             report,
             format!(
-                "vertex {} LMI: [[A_{k}ᵀP + PA_{k} + αP, PB], [BᵀP, −α/w̄²]] ≺ 0",
+                "vertex {} LMI: [[A_{}ᵀP + PA_{} + αP, PB], [BᵀP, −α/w̄²]] ≺ 0",
+                k + 1,
+                k + 1,
                 k + 1
             ),
             &m.neg(),
@@ -684,7 +686,7 @@ fn verify_lemma1(
         let m = lyap.neg().sub(&i3.scale(&c3)).expect("3×3");
         check_pd(
             report,
-            format!("vertex {} LMI: A_{k}ᵀP + PA_{k} ≺ −c3 I", k + 1),
+            format!("vertex {} LMI: A_{}ᵀP + PA_{} ≺ −c3 I", k + 1, k + 1, k + 1),
             &m,
         );
     }

@@ -147,3 +147,123 @@ fn a_closed_stdout_ends_quietly() {
     );
     assert_eq!(o.status.code(), Some(0), "{err}");
 }
+
+/// One case of the committed hostile corpus (tests/data/bad-certificates/manifest.json,
+/// written by its generate.py from the committed certificates).
+#[derive(serde::Deserialize)]
+struct Case {
+    file: String,
+    exit: i32,
+    reason: String,
+    what: String,
+}
+
+/// The time bound per file (generous: the slowest measured is about 0.2 s on 2 busy cores;
+/// the issue's target is 1 s).
+const PER_FILE: Duration = Duration::from_secs(2);
+
+/// Runs `verify` on `path`; checks exit code, the one-line reason and the time bound.
+/// Returns the time taken.
+fn check_verify(path: &str, exit: i32, reason: &str, what: &str) -> Duration {
+    let t = Instant::now();
+    let o = run(&["verify", path]);
+    let took = t.elapsed();
+    let (out, err) = (stdout(&o), stderr(&o));
+    assert_eq!(code(&o), exit, "{path} ({what}): {out}{err}");
+    let line = match exit {
+        0 => out.lines().last().unwrap_or("").to_string(),
+        1 => out
+            .lines()
+            .find(|l| l.starts_with("FAIL"))
+            .unwrap_or("")
+            .to_string(),
+        _ => {
+            assert_eq!(err.trim_end().lines().count(), 1, "{path}: {err:?}");
+            assert!(out.is_empty(), "{path}: stdout {out:?}");
+            err.trim_end().to_string()
+        }
+    };
+    assert!(
+        line.contains(reason),
+        "{path} ({what}): {line:?} lacks {reason:?}"
+    );
+    if exit != 2 {
+        assert!(err.is_empty(), "{path}: stderr {err:?}");
+    }
+    assert!(took < PER_FILE, "{path} ({what}) took {took:?}");
+    took
+}
+
+/// Issue 10, item 2: every claim key of every method tampered false (exit 1) and true
+/// (exit 0), sets, duplicate keys, non-UTF-8, deep nesting, future schemas, the stall
+/// (exit 2); each file's exit code, one-line reason and time.
+#[test]
+fn bad_certificate_corpus() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/bad-certificates");
+    let cases: Vec<Case> =
+        serde_json::from_str(&std::fs::read_to_string(format!("{dir}/manifest.json")).unwrap())
+            .unwrap();
+    assert!(cases.len() >= 40, "{} cases", cases.len());
+    for prefix in [
+        "lemma1-e0",
+        "lemma1-e1",
+        "ellipsoid-e0",
+        "ellipsoid-e1",
+        "infeasibility",
+        "shell",
+        "set-",
+    ] {
+        for exit in [0, 1] {
+            assert!(
+                cases
+                    .iter()
+                    .any(|c| c.file.starts_with(prefix) && c.exit == exit),
+                "no {prefix} case with exit {exit}"
+            );
+        }
+    }
+    // every file of the folder is a case (a stale file from an older generator fails here)
+    let listed: std::collections::BTreeSet<_> = cases.iter().map(|c| c.file.clone()).collect();
+    for f in crate::common::listing(std::path::Path::new(dir)) {
+        if !["generate.py", "manifest.json"].contains(&f.as_str()) {
+            assert!(listed.contains(&f), "{f} is not in the manifest");
+        }
+    }
+    let mut worst = (Duration::ZERO, String::new());
+    for c in &cases {
+        let took = check_verify(&format!("{dir}/{}", c.file), c.exit, &c.reason, &c.what);
+        if took > worst.0 {
+            worst = (took, c.file.clone());
+        }
+    }
+    eprintln!(
+        "bad-certificate corpus: {} files, slowest {:?} ({})",
+        cases.len(),
+        worst.0,
+        worst.1
+    );
+}
+
+/// Issue 10: the whole file was read whatever its size; now at most 4 MiB (files too large
+/// to commit, made here).
+#[test]
+fn huge_and_endless_certificate_files_are_cut_at_the_read_limit() {
+    let dir = tmp("hostile-huge");
+    let huge = dir.join("huge.json");
+    let limit = slipcert::certificate::format::MAX_FILE_BYTES as usize;
+    std::fs::write(&huge, vec![b' '; limit + 1]).unwrap();
+    check_verify(
+        huge.to_str().unwrap(),
+        2,
+        "larger than 4194304 bytes",
+        "4 MiB + 1 of spaces",
+    );
+    check_verify(
+        "/dev/zero",
+        2,
+        "larger than 4194304 bytes",
+        "an endless device",
+    );
+    check_verify(dir.to_str().unwrap(), 2, "it is a folder", "a folder");
+    let _ = std::fs::remove_dir_all(&dir);
+}
