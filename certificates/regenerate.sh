@@ -14,6 +14,9 @@ out=certificates
 "$bin" certify --msigma 0.53125 --reproducible --out "$out/e0-lemma1-paper-box-msigma0.53125.json" >/dev/null
 # Simulation II's box: reference (18), σ = 0.1.
 "$bin" certify --msigma 0.1 --reproducible --out "$out/e0-lemma1-sim2-box.json" >/dev/null
+# An admissible Lemma 1 certificate (the others are not: δ ≥ ρβd, so they state no u_b and no basin):
+# straight-ish driving at up to 0.6 m/s, |σ| ≤ 0.005 (δ = 0.003 < ρβd ≈ 0.0066).
+"$bin" certify --mu 0.1 --mv 0.6 --momega 0.7 --msigma 0.005 --reproducible --out "$out/e0-lemma1-admissible-mv0.6-msigma0.005.json" >/dev/null
 # Simulation V's box: straight line at v_ref = 0.3, σ = 0.5.
 "$bin" certify --mu 0.3 --mv 0.3 --momega 0 --msigma 0.5 --reproducible --out "$out/e0-lemma1-sim5-box.json" >/dev/null
 # Straight-line boxes of simulations II (v_ref = 0.6, σ = 0.1) and V (v_ref = 0.3, σ = 0.5):

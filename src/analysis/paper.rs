@@ -372,8 +372,8 @@ impl From<&ParamBox> for BoxBounds {
 pub enum Lemma1Result {
     /// Exactly verified.
     Certified {
-        /// Ultimate bound `u_b`.
-        u_b: f64,
+        /// Ultimate bound `u_b`; `None` when not admissible (Lemma 1 promises no bound).
+        u_b: Option<f64>,
         /// The admissible perturbation bound `ρ`.
         rho: f64,
         /// File of the certificate ([`FoundCertificate::file`]).

@@ -336,10 +336,13 @@ pub struct Lemma1Claims {
     pub delta_max: f64,
     /// Whether `M_v M_σ < ρ β d` (Lemma 1 applies).
     pub admissible: bool,
-    /// Ultimate bound `u_b ≥ δ / (ρ β)`.
-    pub u_b: f64,
-    /// Certified basin `‖e(t0)‖ < basin_radius ≤ sqrt(c1/c2) d`.
-    pub basin_radius: f64,
+    /// Ultimate bound `u_b ≥ δ / (ρ β)`; `null` when not `admissible` (Lemma 1 then
+    /// promises no bound; schema /1 files stored the number anyway, `verify` checks it as
+    /// "the number only").
+    pub u_b: Option<f64>,
+    /// Certified basin `‖e(t0)‖ < basin_radius ≤ sqrt(c1/c2) d`; `null` when not
+    /// `admissible` (as `u_b`).
+    pub basin_radius: Option<f64>,
     /// Decay rate `γ ≤ (1 − β) c3 / (2 c2)`.
     pub decay_rate: f64,
     /// The vertex matrices (rows), informational: `verify` recomputes them exactly.
@@ -349,6 +352,26 @@ pub struct Lemma1Claims {
     /// E1 only: the factorization of `f` and the parameter intervals over `domain`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<E1Model>,
+}
+
+impl Lemma1Claims {
+    /// Lemma 1's domain radius `d` (the ball's radius; for a box `min d_i`); `None` for an
+    /// unbounded domain (no Lemma 1 certificate has one).
+    pub fn radius(&self) -> Option<f64> {
+        match self.domain {
+            Domain::Ball(d) => Some(d),
+            Domain::Box(b) => Some(b[0].min(b[1]).min(b[2])),
+            Domain::Unbounded => None,
+        }
+    }
+
+    /// `sqrt(c1/c2)·d`, rounded down: the ball Lemma 1's basin is when the certificate is
+    /// admissible (for a non-admissible one a ball of no promise, e.g. where `falsify`
+    /// starts its trials).
+    pub fn lyapunov_ball(&self) -> f64 {
+        let d = self.radius().unwrap_or(0.0);
+        (self.c1 / self.c2).sqrt() * d * (1.0 - 8.0 * f64::EPSILON)
+    }
 }
 
 /// The claims of a proof that no common quadratic Lyapunov function exists for the vertices
@@ -576,6 +599,27 @@ impl Certificate {
             Claims::Ellipsoid(_) => Method::Ellipsoid,
             Claims::Lemma1Infeasibility(_) => Method::Lemma1Infeasibility,
             Claims::Shell(_) => Method::Shell,
+        }
+    }
+
+    /// The keys of this certificate that are informational, not claims: `verify` reads them
+    /// (every key must be known) but checks nothing about them (issue 10: no claim key may
+    /// pass silently, so these are named in its output).
+    pub fn informational_keys(&self) -> &'static [&'static str] {
+        match &self.claims {
+            Claims::Lemma1(_) => &["tool_version", "solver", "margins"],
+            Claims::Ellipsoid(_) => &["tool_version", "solver", "objective", "backoff"],
+            Claims::Lemma1Infeasibility(_) => &["tool_version", "solver", "ray"],
+            Claims::Shell(_) => &[
+                "tool_version",
+                "solver",
+                "proof.cells",
+                "proof.region_cells",
+                "proof.bound_cells",
+                "proof.margin",
+                "proof.sampled_max",
+                "proof.time_s",
+            ],
         }
     }
 

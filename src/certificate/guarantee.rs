@@ -109,10 +109,15 @@ impl Certificate {
                 validity: self.validity.to_string(),
                 param_box: self.param_box,
                 lyapunov: Lyapunov::Quadratic(c.p),
-                norm_bound: c.admissible.then_some(c.u_b),
+                norm_bound: c.u_b.filter(|_| c.admissible),
                 component_bounds: None,
                 alpha: None,
-                basin: Basin::Ball(c.basin_radius),
+                // not admissible: no basin is promised; the Lyapunov ball is where trials start
+                basin: Basin::Ball(
+                    c.basin_radius
+                        .filter(|_| c.admissible)
+                        .unwrap_or_else(|| c.lyapunov_ball()),
+                ),
             },
             Claims::Ellipsoid(c) => Guarantee {
                 method: "ellipsoid",

@@ -56,6 +56,8 @@ use crate::embedding::{box_corners, e0_vertex, e0_vertices, Embedding};
 use crate::exact::{self, QMat, Q};
 use crate::model::{Gains, InvalidValue, ParamBox};
 
+#[cfg(test)]
+mod proptests;
 mod shell;
 
 /// What `verify` does with a shell certificate, in one sentence (for reports).
@@ -165,7 +167,10 @@ pub fn verify_certificate(cert: &Certificate) -> Result<VerifyReport, VerifyErro
         })
     };
     match &cert.claims {
-        Claims::Lemma1(c) => verify_lemma1(&gains, &pbox, polytope()?, c, &mut report)?,
+        Claims::Lemma1(c) => {
+            let legacy = cert.schema == super::format::READABLE_SCHEMAS[0];
+            verify_lemma1(&gains, &pbox, polytope()?, c, legacy, &mut report)?
+        }
         Claims::Ellipsoid(c) => verify_ellipsoid(&gains, &pbox, polytope()?, c, &mut report)?,
         Claims::Lemma1Infeasibility(c) => {
             verify_infeasibility(&gains, &pbox, polytope()?, c, &mut report)?
@@ -622,6 +627,7 @@ fn verify_lemma1(
     pbox: &ParamBox,
     embedding: Embedding,
     c: &Lemma1Claims,
+    legacy: bool,
     report: &mut VerifyReport,
 ) -> Result<(), VerifyError> {
     let d = match (embedding, c.domain) {
@@ -645,6 +651,21 @@ fn verify_lemma1(
             "beta = {} violates the rule 0 < beta < 1",
             c.beta
         )));
+    }
+    match (c.admissible, c.u_b.is_some() && c.basin_radius.is_some()) {
+        (true, false) => {
+            return Err(VerifyError::Input(
+                "an admissible Lemma 1 certificate states u_b and basin_radius (numbers, not null)"
+                    .into(),
+            ))
+        }
+        (false, _) if !legacy && (c.u_b.is_some() || c.basin_radius.is_some()) => {
+            return Err(VerifyError::Input(
+                "u_b and basin_radius are null when admissible is false (Lemma 1 then promises no bound)"
+                    .into(),
+            ))
+        }
+        _ => {}
     }
     let qd = qf(d, "domain")?;
     let beta = qf(c.beta, "beta")?;
@@ -732,38 +753,43 @@ fn verify_lemma1(
             true,
         );
     }
-    // An ultimate bound is reached in finite time. u_b = 0 only as a limit: accepted exactly
-    // when M_v·M_σ = 0, and then read as exponential stability (docs/math.md §3).
-    report.push(
-        "u_b > 0, or u_b = 0 with M_v·M_σ = 0 (exponential stability: e(t) → 0 at decay_rate, 0 only as a limit)",
-        c.u_b > 0.0 || (c.u_b == 0.0 && delta_exact == zero),
-        format!("u_b = {}, M_v·M_σ = {}", c.u_b, exact::fmt_q(&delta_exact)),
-    );
-    // Not admissible: Lemma 1 promises nothing for this slip; the numbers are still checked
-    // (they are what the lemma would give on a domain where it applies), and say so.
+    // Not admissible: Lemma 1 promises nothing for this slip. Schema /2 files then state
+    // u_b and basin_radius as null; schema /1 files stored the numbers, which are still
+    // checked, labelled as no guarantee.
     let unheld = if c.admissible {
         ""
     } else {
         " (not admissible: no guarantee, the number only)"
     };
-    // u_b ≥ δ/(ρβ)  ⇔  δ ≤ u_b ρ β
-    check_le(
-        report,
-        &format!("u_b ≥ M_v·M_σ/(rho·beta){unheld}"),
-        &delta_exact,
-        &(&qf(c.u_b, "u_b")? * &rho * &beta),
-        false,
-    );
-    // basin ≤ sqrt(c1/c2) d  ⇔  basin² c2 ≤ c1 d²
-    let basin = qf(c.basin_radius, "basin_radius")?;
-    positive(report, "basin_radius", c.basin_radius);
-    check_le(
-        report,
-        &format!("basin_radius ≤ sqrt(c1/c2)·d{unheld}"),
-        &(&basin * &basin * &c2),
-        &(&c1 * &qd * &qd),
-        false,
-    );
+    if let Some(u_b) = c.u_b {
+        // An ultimate bound is reached in finite time. u_b = 0 only as a limit: accepted
+        // exactly when M_v·M_σ = 0, and then read as exponential stability (docs/math.md §3).
+        report.push(
+            "u_b > 0, or u_b = 0 with M_v·M_σ = 0 (exponential stability: e(t) → 0 at decay_rate, 0 only as a limit)",
+            u_b > 0.0 || (u_b == 0.0 && delta_exact == zero),
+            format!("u_b = {u_b}, M_v·M_σ = {}", exact::fmt_q(&delta_exact)),
+        );
+        // u_b ≥ δ/(ρβ)  ⇔  δ ≤ u_b ρ β
+        check_le(
+            report,
+            &format!("u_b ≥ M_v·M_σ/(rho·beta){unheld}"),
+            &delta_exact,
+            &(&qf(u_b, "u_b")? * &rho * &beta),
+            false,
+        );
+    }
+    if let Some(basin_radius) = c.basin_radius {
+        // basin ≤ sqrt(c1/c2) d  ⇔  basin² c2 ≤ c1 d²
+        let basin = qf(basin_radius, "basin_radius")?;
+        positive(report, "basin_radius", basin_radius);
+        check_le(
+            report,
+            &format!("basin_radius ≤ sqrt(c1/c2)·d{unheld}"),
+            &(&basin * &basin * &c2),
+            &(&c1 * &qd * &qd),
+            false,
+        );
+    }
     // γ ≤ (1 − β) c3 / (2 c2)  ⇔  2 c2 γ ≤ (1 − β) c3
     positive(report, "decay_rate", c.decay_rate);
     check_le(
@@ -781,8 +807,9 @@ mod tests {
     use super::*;
     use crate::certificate::lemma1::{certify, Lemma1Config, Lemma1Outcome};
 
+    /// An admissible Lemma 1 certificate (M_v·M_σ = 0.003 < ρβd ≈ 0.0066).
     fn cert() -> Certificate {
-        let b = ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap();
+        let b = ParamBox::new(0.1, 0.6, 0.7, 0.005).unwrap();
         match certify(
             &Gains::PAPER,
             &b,
@@ -887,9 +914,11 @@ mod tests {
                 "rho ≤ (c3/c4)·sqrt(c1/c2)",
                 (|l: &mut Lemma1Claims| l.rho *= 1.001) as fn(&mut Lemma1Claims),
             ),
-            ("u_b ≥ M_v·M_σ/(rho·beta)", |l| l.u_b *= 0.999),
+            ("u_b ≥ M_v·M_σ/(rho·beta)", |l| {
+                l.u_b = l.u_b.map(|x| x * 0.999)
+            }),
             ("basin_radius ≤ sqrt(c1/c2)·d", |l| {
-                l.basin_radius *= 1.001
+                l.basin_radius = l.basin_radius.map(|x| x * 1.001)
             }),
             ("decay_rate ≤ (1 − beta)·c3/(2 c2)", |l| {
                 l.decay_rate *= 1.001
@@ -985,7 +1014,8 @@ mod tests {
         for (name, edit) in [
             (
                 "basin_radius > 0",
-                (|l: &mut Lemma1Claims| l.basin_radius *= -1.0) as fn(&mut Lemma1Claims),
+                (|l: &mut Lemma1Claims| l.basin_radius = l.basin_radius.map(|x| -x))
+                    as fn(&mut Lemma1Claims),
             ),
             ("delta_max > 0", |l| l.delta_max *= -1.0),
             ("decay_rate > 0", |l| l.decay_rate *= -1.0),
@@ -1009,7 +1039,7 @@ mod tests {
             panic!("M_σ = 0 is certified")
         };
         let l = c0.lemma1_claims().unwrap();
-        assert_eq!(l.u_b, 0.0);
+        assert_eq!(l.u_b, Some(0.0));
         assert!(l.admissible);
         let r = verify_certificate(&c0).unwrap();
         assert!(r.is_valid(), "{:?}", r.first_failure());
@@ -1018,10 +1048,10 @@ mod tests {
             .iter()
             .any(|c| c.claim.contains("exponential stability")));
         let mut c = cert();
-        claims(&mut c).u_b = 0.0;
+        claims(&mut c).u_b = Some(0.0);
         assert!(failed(&c)[0].starts_with("u_b > 0, or u_b = 0 with M_v·M_σ = 0"));
         let mut c = *c0;
-        claims(&mut c).u_b = -1.0;
+        claims(&mut c).u_b = Some(-1.0);
         assert!(failed(&c)[0].starts_with("u_b > 0"));
     }
 
@@ -1100,5 +1130,34 @@ mod tests {
         assert!(lmis[1..]
             .iter()
             .all(|f| f.detail.contains("bracket not computed")));
+    }
+
+    /// Issue 10: a non-admissible Lemma 1 certificate stored u_b and basin_radius as if they
+    /// held; now they are null, and a number there (schema /2) is malformed.
+    #[test]
+    fn a_non_admissible_certificate_states_no_bound() {
+        let l1 = committed(E0_BOTH, "lemma1");
+        let l = l1.lemma1_claims().unwrap();
+        assert!(!l.admissible);
+        assert_eq!((l.u_b, l.basin_radius), (None, None));
+        assert!(l1.to_json().contains("\"u_b\": null"));
+        assert!(verify_certificate(&l1).unwrap().is_valid());
+        let mut c = l1.clone();
+        claims(&mut c).u_b = Some(100.0);
+        let e = verify_certificate(&c).unwrap_err().to_string();
+        assert!(e.contains("null when admissible is false"), "{e}");
+        let mut c = cert();
+        claims(&mut c).basin_radius = None;
+        let e = verify_certificate(&c).unwrap_err().to_string();
+        assert!(e.contains("states u_b and basin_radius"), "{e}");
+        // schema /1 files stored the numbers: still read, checked and labelled
+        let old = Certificate::from_json(include_str!("../../tests/data/schema1-lemma1-e0.json"))
+            .unwrap();
+        let r = verify_certificate(&old).unwrap();
+        assert!(r.is_valid(), "{:?}", r.first_failure());
+        assert!(r
+            .checks
+            .iter()
+            .any(|c| c.claim.contains("not admissible: no guarantee")));
     }
 }

@@ -203,6 +203,9 @@ impl ModelArgs {
     pub fn model(&self) -> anyhow::Result<(Gains, ParamBox)> {
         use super::args::model_value;
         let mv = self.mv.unwrap_or(ParamBox::paper().m_v());
+        // the model's own rules first (signs, finiteness, μ ≤ M_v), then the magnitudes
+        let gains = Gains::new(self.k1, self.k2, self.k3)?;
+        let pbox = ParamBox::new(self.mu, mv, self.momega, self.msigma)?;
         for (name, x) in [
             ("k1", self.k1),
             ("k2", self.k2),
@@ -214,8 +217,6 @@ impl ModelArgs {
         ] {
             model_value(name, x)?;
         }
-        let gains = Gains::new(self.k1, self.k2, self.k3)?;
-        let pbox = ParamBox::new(self.mu, mv, self.momega, self.msigma)?;
         Ok((gains, pbox))
     }
 
@@ -516,21 +517,23 @@ pub fn print_summary(cert: &Certificate) {
             "no (Lemma 1 does not apply with this d and beta)"
         }
     );
-    if c.admissible {
-        println!("ultimate bound u_b = {:.6e}", c.u_b);
-        println!(
-            "basin ‖e(t0)‖ < {:.6e}   decay rate gamma = {:.6e}",
-            c.basin_radius, c.decay_rate
-        );
-    } else {
-        println!(
-            "no guarantee for this slip: not admissible, so the file's u_b = {:.6e}, basin {:.6e} and decay rate {:.6e} do not hold",
-            c.u_b, c.basin_radius, c.decay_rate
-        );
-        println!(
-            "  (they would hold on a domain with δ < ρβd needs d > δ/(ρβ) = {:.6e}; for this linearization any such d may be chosen)",
-            c.u_b
-        );
+    match (c.admissible, c.u_b, c.basin_radius) {
+        (true, Some(u_b), Some(basin)) => {
+            println!("ultimate bound u_b = {u_b:.6e}");
+            println!(
+                "basin ‖e(t0)‖ < {basin:.6e}   decay rate gamma = {:.6e}",
+                c.decay_rate
+            );
+        }
+        _ => {
+            println!(
+                "no ultimate bound and no basin for this slip: Lemma 1 does not apply (δ ≥ ρβd)"
+            );
+            println!(
+                "  (δ < ρβd needs d > δ/(ρβ) = {:.6e}; for this linearization any such d may be chosen)",
+                c.delta / (c.rho * c.beta)
+            );
+        }
     }
     print_solver(cert);
 }

@@ -265,7 +265,14 @@ fn equilibria_text(rep: &PaperReport) -> String {
 /// Lemma 1's result in a few words.
 pub fn lemma1_text(o: &Lemma1Result) -> String {
     match o {
-        Lemma1Result::Certified { u_b, rho, .. } => format!("u_b = {u_b:.3e} (rho = {rho:.3e})"),
+        Lemma1Result::Certified {
+            u_b: Some(u_b),
+            rho,
+            ..
+        } => format!("u_b = {u_b:.3e} (rho = {rho:.3e})"),
+        Lemma1Result::Certified { u_b: None, rho, .. } => {
+            format!("CQLF, not admissible: no bound (rho = {rho:.3e})")
+        }
         Lemma1Result::NoCertificate => "no CQLF exists (infeasible)".to_string(),
         Lemma1Result::Inconclusive { .. } => "inconclusive (solver)".to_string(),
     }

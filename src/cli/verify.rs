@@ -30,26 +30,26 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<ExitCode> {
                 anyhow::anyhow!("{}: certificates[{i}]: {e}", args.file.display())
             }
         })?;
-        reports.push((cert.method(), cert.embedding, r));
+        reports.push((cert.method(), cert.embedding, r, cert.informational_keys()));
     }
-    let valid = reports.iter().all(|(_, _, r)| r.is_valid());
+    let valid = reports.iter().all(|(_, _, r, _)| r.is_valid());
     if args.json {
         let list: Vec<_> = reports
             .iter()
-            .map(|(m, e, r)| {
+            .map(|(m, e, r, info)| {
                 let checks: Vec<_> = r
                     .checks
                     .iter()
                     .map(|c| serde_json::json!({"claim": c.claim, "passed": c.passed, "detail": c.detail}))
                     .collect();
-                serde_json::json!({"method": m, "embedding": e, "valid": r.is_valid(), "checks": checks})
+                serde_json::json!({"method": m, "embedding": e, "valid": r.is_valid(), "checks": checks, "informational": info})
             })
             .collect();
         let v = serde_json::json!({"file": args.file.display().to_string(), "valid": valid, "certificates": list});
         println!("{v}");
     } else {
         let (mut total, mut failed) = (0, 0);
-        for (m, e, r) in &reports {
+        for (m, e, r, info) in &reports {
             if reports.len() > 1 {
                 println!("— {m} certificate ({e})");
             }
@@ -61,6 +61,10 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<ExitCode> {
                     c.detail
                 );
             }
+            println!(
+                "info informational, not claims (not checked): {}",
+                info.join(", ")
+            );
             total += r.checks.len();
             failed += r.failures().count();
         }

@@ -129,7 +129,10 @@ fn e0_ellipsoid_is_ten_times_tighter_than_lemma1_on_straight_boxes() {
         "e0-both-straight-v0.6-msigma0.1.json",
         "e0-both-straight-v0.3-msigma0.5.json",
     ] {
-        let u_b = committed_one(file, "lemma1").lemma1_claims().unwrap().u_b;
+        // not admissible (u_b null): δ/(ρβ), the bound Lemma 1 gives on a domain d > δ/(ρβ)
+        let l = committed_one(file, "lemma1");
+        let l = l.lemma1_claims().unwrap();
+        let u_b = l.u_b.unwrap_or(l.delta / (l.rho * l.beta));
         let r = committed_one(file, "ellipsoid")
             .ellipsoid_claims()
             .unwrap()

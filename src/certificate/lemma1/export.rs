@@ -175,6 +175,8 @@ fn export(
     let delta_max = down(rho * beta * d);
     let u_b = up(delta / (rho * beta));
     let basin_radius = down((c1 / c2).sqrt() * d);
+    // not admissible: Lemma 1 promises no bound and no basin; the file says null
+    let admissible = delta < delta_max;
     let decay_rate = down((1.0 - beta) * c3 / (2.0 * c2));
     let lmi_margins: Vec<f64> = verts
         .iter()
@@ -195,9 +197,9 @@ fn export(
             rho,
             delta,
             delta_max,
-            admissible: delta < delta_max,
-            u_b,
-            basin_radius,
+            admissible,
+            u_b: admissible.then_some(u_b),
+            basin_radius: admissible.then_some(basin_radius),
             decay_rate,
             vertices: verts.iter().map(rows).collect(),
             margins: Margins {

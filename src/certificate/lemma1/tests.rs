@@ -97,7 +97,10 @@ fn straight_slow_box_is_certified_and_verifies() {
     // ρ is the certified quantity: recompute from the constants
     let rho = c.c3 / c.c4 * (c.c1 / c.c2).sqrt();
     assert!(c.rho <= rho && c.rho > 0.999 * rho);
-    assert!((c.u_b * c.rho * c.beta - b.delta()).abs() < 1e-12 * c.u_b.max(1.0));
+    let u_b = c.delta / (c.rho * c.beta);
+    assert_eq!(c.u_b.is_some(), c.admissible);
+    assert!(c.u_b.is_none_or(|x| x >= u_b && x <= u_b * (1.0 + 1e-12)));
+    assert!((u_b * c.rho * c.beta - b.delta()).abs() < 1e-12 * u_b.max(1.0));
 }
 
 /// ρ is scale-free in P and the κ search is golden section: a finer search must not

@@ -36,7 +36,8 @@ def member(doc, method):
     return copy.deepcopy(next(c for c in doc["certificates"] if c["method"] == method))
 
 
-L1_E0 = load("e0-lemma1-sim2-box.json")
+L1_E0 = load("e0-lemma1-admissible-mv0.6-msigma0.005.json")  # admissible: states u_b, basin
+L1_E0_NOT = load("e0-lemma1-sim2-box.json")  # not admissible: u_b and basin_radius null
 BOTH_E0 = load("e0-both-straight-v0.6-msigma0.1.json")
 BOTH_E1 = load("e1-both-straight-v0.6-msigma0.05.json")
 INFEASIBLE = load("e0-lemma1-infeasible-paper-box-msigma1.json")
@@ -90,13 +91,25 @@ for tag, base in [("e0", L1_E0), ("e1", L1_E1)]:
     t("delta-max-inflated", 1, "delta_max ≤ rho·beta·d", "delta_max above rho·beta·d",
       setitem(["delta_max"], lambda x: x * 1.01))
     t("delta-max-negative", 1, "delta_max > 0", "a negative delta_max", setitem(["delta_max"], lambda x: -x))
-    t("admissible-true", 1, "admissible: M_v·M_σ < rho·beta·d", "admissible claimed where δ ≥ ρβd",
-      setitem(["admissible"], True))
-    t("u-b-deflated", 1, "u_b ≥ M_v·M_σ/(rho·beta)", "u_b below δ/(ρβ)", setitem(["u_b"], lambda x: x * 0.5))
-    t("u-b-zero", 1, "u_b > 0, or u_b = 0 with M_v·M_σ = 0", "u_b = 0 with slip", setitem(["u_b"], 0.0))
-    t("basin-inflated", 1, "basin_radius ≤ sqrt(c1/c2)·d", "basin above sqrt(c1/c2) d",
-      setitem(["basin_radius"], lambda x: x * 1.01))
-    t("basin-negative", 1, "basin_radius > 0", "a negative basin radius", setitem(["basin_radius"], lambda x: -x))
+    if base["admissible"]:
+        t("u-b-deflated", 1, "u_b ≥ M_v·M_σ/(rho·beta)", "u_b below δ/(ρβ)", setitem(["u_b"], lambda x: x * 0.5))
+        t("u-b-zero", 1, "u_b > 0, or u_b = 0 with M_v·M_σ = 0", "u_b = 0 with slip", setitem(["u_b"], 0.0))
+        t("basin-inflated", 1, "basin_radius ≤ sqrt(c1/c2)·d", "basin above sqrt(c1/c2) d",
+          setitem(["basin_radius"], lambda x: x * 1.01))
+        t("basin-negative", 1, "basin_radius > 0", "a negative basin radius",
+          setitem(["basin_radius"], lambda x: -x))
+        t("u-b-null", 2, "states u_b and basin_radius", "admissible, u_b null", setitem(["u_b"], None))
+        t("admissible-false", 0, "valid", "admissible dropped with u_b and basin (weaker)",
+          lambda d: d.update(admissible=False, u_b=None, basin_radius=None))
+    else:
+        t("admissible-true", 2, "states u_b and basin_radius", "admissible claimed, no bound stated",
+          setitem(["admissible"], True))
+        t("admissible-true-with-bounds", 1, "admissible: M_v·M_σ < rho·beta·d",
+          "admissible claimed where δ ≥ ρβd, with u_b and basin",
+          lambda d: d.update(admissible=True, u_b=2 * d["delta"] / (d["rho"] * d["beta"]),
+                             basin_radius=1e-3))
+        t("u-b-stated", 2, "null when admissible is false", "a u_b where Lemma 1 promises none",
+          setitem(["u_b"], 25.0))
     t("decay-inflated", 1, "decay_rate ≤ (1 − beta)·c3/(2 c2)", "decay rate above its formula",
       setitem(["decay_rate"], lambda x: x * 1.01))
     t("decay-negative", 1, "decay_rate > 0", "a negative decay rate", setitem(["decay_rate"], lambda x: -x))
@@ -105,6 +118,7 @@ for tag, base in [("e0", L1_E0), ("e1", L1_E1)]:
     # E1: the stated intervals no longer contain the parameters' ranges, checked first
     t("box-widened", 1, "listed vertex matrices" if tag == "e0" else "sigma lower end",
       "M_σ raised: other vertices", setitem(["box", "m_sigma"], lambda x: x * 2.0))
+    t("delta-max-deflated", 0, "valid", "delta_max halved (weaker)", setitem(["delta_max"], lambda x: x / 2))
     t("gains-changed", 1, "listed vertex matrices" if tag == "e0" else "omega lower end",
       "k2 changed: other vertices",
       setitem(["gains", "k2"], lambda x: x + 1.0))
@@ -114,7 +128,7 @@ for tag, base in [("e0", L1_E0), ("e1", L1_E1)]:
       setitem(["validity"], "nonlinear" if tag == "e0" else "local"))
     # ... and changes that keep every claim true
     t("weaker-bounds", 0, "valid", "u_b larger, basin/decay/delta_max smaller (weaker claims)",
-      lambda d: d.update(u_b=d["u_b"] * 2, basin_radius=d["basin_radius"] / 2,
+      lambda d: d.update(u_b=d["u_b"] and d["u_b"] * 2, basin_radius=d["basin_radius"] and d["basin_radius"] / 2,
                          decay_rate=d["decay_rate"] / 2, delta_max=d["delta_max"] / 2))
     t("vertices-reordered", 0, "valid", "vertex list reversed, 0.0 written -0.0",
       lambda d: d.update(vertices=[[[(-0.0 if x == 0 else x) for x in r] for r in m]
@@ -229,7 +243,7 @@ s["certificates"] = s["certificates"] * 3
 add("set-repeated.json", s, 0, "valid", "the same members three times")
 
 # ---- the format -----------------------------------------------------------------------------------
-single = text(L1_E0).decode("utf-8")
+single = text(L1_E0_NOT).decode("utf-8")
 add("duplicate-key-top.json", single.replace('"admissible": false,', '"admissible": true,\n  "admissible": false,', 1),
     2, "duplicate key `admissible`", "admissible twice (serde_json kept the last)")
 add("duplicate-key-nested.json", single.replace('"m_sigma": 0.1', '"m_sigma": 0.2,\n    "m_sigma": 0.1', 1),
