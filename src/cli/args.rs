@@ -65,13 +65,16 @@ pub fn within(name: &str, x: f64, limit: f64, what: &str) -> anyhow::Result<()> 
     }
 }
 
-/// A count (`--trials`): a positive integer. Parses negative numbers too, to name the rule.
-pub fn parse_count(s: &str) -> Result<usize, String> {
+/// `falsify --trials`: an integer; negative numbers parse too, to name the rule
+/// `1 <= trials <= MAX_TRIALS` (whose other end the falsifier's own validation checks).
+pub fn parse_trials(s: &str) -> Result<usize, String> {
+    let max = slipcert::analysis::falsify::MAX_TRIALS;
+    let rule = || format!("trials = {s} violates the rule 1 <= trials <= {max}");
     match s.trim().parse::<i128>() {
-        Ok(n) if n >= 1 => usize::try_from(n).map_err(|_| format!("{s} is too large")),
-        Ok(_) => Err(format!("{s} violates the rule: an integer ≥ 1")),
+        Ok(n) if n >= 0 => usize::try_from(n).map_err(|_| rule()),
+        Ok(_) => Err(rule()),
         Err(_) => Err(format!(
-            "{s:?} is not an integer (the rule: an integer ≥ 1)"
+            "{s:?} is not an integer (the rule: 1 <= trials <= {max})"
         )),
     }
 }
@@ -113,10 +116,13 @@ mod tests {
 
     #[test]
     fn counts_seeds_and_positives_reject_negatives_with_the_rule() {
-        assert_eq!(parse_count("3"), Ok(3));
-        assert!(parse_count("-1").unwrap_err().contains("≥ 1"));
-        assert!(parse_count("0").unwrap_err().contains("≥ 1"));
-        assert!(parse_count("x").unwrap_err().contains("not an integer"));
+        assert_eq!(parse_trials("3"), Ok(3));
+        assert_eq!(
+            parse_trials("-1").unwrap_err(),
+            "trials = -1 violates the rule 1 <= trials <= 1000000"
+        );
+        assert_eq!(parse_trials("0"), Ok(0)); // refused by the falsifier's own rule
+        assert!(parse_trials("x").unwrap_err().contains("not an integer"));
         assert_eq!(parse_seed("18446744073709551615"), Ok(u64::MAX));
         assert!(parse_seed("-1").unwrap_err().contains("0..="));
         assert!(parse_seed("18446744073709551616")

@@ -37,7 +37,7 @@ pub struct FalsifyArgs {
     #[arg(long, value_name = "FILE")]
     pub cert: PathBuf,
     /// Number of trajectories per certificate.
-    #[arg(long, default_value_t = 200, value_name = "N", allow_negative_numbers = true, value_parser = super::args::parse_count)]
+    #[arg(long, default_value_t = 200, value_name = "N", allow_negative_numbers = true, value_parser = super::args::parse_trials)]
     pub trials: usize,
     /// Length of each simulation (s).
     #[arg(

@@ -224,10 +224,9 @@ pub fn config_from_args(a: &SimulateArgs) -> anyhow::Result<(Option<Scenario>, S
 fn check_sizes(cfg: &SimConfig, a: &SimulateArgs) -> anyhow::Result<()> {
     use super::args::{within, MAX_PERIODS, MAX_PIECES, MAX_SAMPLES, MAX_T_END};
     within("t_end", cfg.t_end, MAX_T_END, "t_end (s)")?;
-    if !(a.csv_step.is_finite() && a.csv_step > 0.0) {
-        bail!("--csv-step {} violates the rule csv-step > 0", a.csv_step);
-    }
-    if a.csv.is_some() || a.svg.is_some() || a.svg_dir.is_some() {
+    // (a csv-step ≤ 0 is the simulator's to refuse, with its own rule)
+    let sampled = a.csv.is_some() || a.svg.is_some() || a.svg_dir.is_some();
+    if sampled && a.csv_step > 0.0 {
         within(
             "t_end / csv-step",
             cfg.t_end / a.csv_step,

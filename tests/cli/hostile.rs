@@ -33,7 +33,7 @@ fn negative_max_tol_trials_seed_name_the_rule() {
     );
     refused(
         &["falsify", "--cert", SIM5, "--trials", "-1"],
-        "-1 violates the rule: an integer ≥ 1",
+        "trials = -1 violates the rule 1 <= trials <= 1000000",
     );
     refused(
         &["falsify", "--cert", SIM5, "--seed", "-1"],

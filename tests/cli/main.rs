@@ -5,6 +5,7 @@
 mod architecture;
 mod certify;
 mod common;
+mod determinism;
 mod ellipsoid;
 mod falsify;
 mod hostile;
