@@ -443,6 +443,11 @@ pub struct ShellClaims {
 /// budget (about 3.5 µs and 40 bytes per cell here), and the number comes from the file.
 pub const MAX_VERIFY_CELLS: u64 = 2_000_000;
 
+/// The smallest [`ShellProof::bound_tolerance`] `verify` accepts (`1e-4`; the search writes
+/// `1e-3`). The sublevel-set bounds refine until within the tolerance: at `1e-9` the four of
+/// them used the whole budget (7.5 s for 2 million cells), at `1e-4` 0.65 s.
+pub const MIN_BOUND_TOLERANCE: f64 = 1e-4;
+
 /// Statistics of the branch-and-bound proof behind a shell certificate (informational,
 /// except `verify_max_cells`, the cell budget `verify` grants the re-proof).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -6,10 +6,12 @@
 //!    `≥ 0`;
 //! 3. [`verify_shell_in_region`] on the stated `R`: `V > γ_b` on the six faces and `ψ ≤ 0` on
 //!    the shell, within [`ShellProof::verify_max_cells`] cells (at most
-//!    [`crate::certificate::format::MAX_VERIFY_CELLS`]; a larger budget is refused as malformed input). A counterexample refutes; an
-//!    exhausted budget is "not verified (budget)" — a failed check, never a pass;
-//! 4. [`sublevel_bounds`] of `{V ≤ 1} ∩ R` recomputed (same budget and tolerance): the stated
-//!    `radius` and `component_bounds` must be at least those sound bounds.
+//!    [`crate::certificate::format::MAX_VERIFY_CELLS`]; a larger budget is refused as
+//!    malformed input, which bounds the re-proof's time and memory). A counterexample refutes;
+//!    an exhausted budget is "not verified (budget)" — a failed check, never a pass;
+//! 4. [`sublevel_bounds`] of `{V ≤ 1} ∩ R` recomputed (same budget and tolerance, at least
+//!    [`crate::certificate::format::MIN_BOUND_TOLERANCE`]): the stated `radius` and
+//!    `component_bounds` must be at least those sound bounds.
 
 use super::{qf, VerifyError, VerifyReport};
 use crate::certificate::format::{ShellClaims, ShellProof};
@@ -82,9 +84,10 @@ pub(super) fn verify_shell_claims(
         )));
     }
     let tol = c.proof.bound_tolerance;
-    if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
+    let min_tol = crate::certificate::format::MIN_BOUND_TOLERANCE;
+    if !(tol.is_finite() && (min_tol..1.0).contains(&tol)) {
         return Err(VerifyError::Input(format!(
-            "proof.bound_tolerance = {tol} must be in (0, 1)"
+            "proof.bound_tolerance = {tol} violates the rule {min_tol:e} <= bound_tolerance < 1"
         )));
     }
     let sym = pq.is_symmetric();
@@ -287,6 +290,14 @@ mod tests {
         claims(&mut c).proof.verify_max_cells = crate::certificate::format::MAX_VERIFY_CELLS + 1;
         let e = verify_certificate(&c).unwrap_err().to_string();
         assert!(e.contains("exceeds the limit 2000000"), "{e}");
+        // and a tolerance so fine that the four sublevel bounds used the whole budget (7.5 s)
+        let mut c = cert();
+        claims(&mut c).proof.bound_tolerance = 1e-9;
+        let e = verify_certificate(&c).unwrap_err().to_string();
+        assert!(
+            e.contains("violates the rule 1e-4 <= bound_tolerance < 1"),
+            "{e}"
+        );
         let mut e1 = crate::certificate::format::CertificateFile::from_json(include_str!(
             "../../../certificates/e1-both-straight-v0.6-msigma0.05.json"
         ))

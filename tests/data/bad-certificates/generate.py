@@ -224,6 +224,10 @@ t("informational-changed", 0, "valid", "proof statistics (informational)",
 t("budget-uncapped", 2, "exceeds the limit 2000000", "verify_max_cells = 20 million (64 s, 830 MB)",
   setitem(["proof", "verify_max_cells"], 20000000))
 t("tolerance-zero", 2, "bound_tolerance", "bound_tolerance = 0", setitem(["proof", "bound_tolerance"], 0.0))
+t("tolerance-tiny", 2, "violates the rule 1e-4 <= bound_tolerance < 1", "bound_tolerance = 1e-9 (7.5 s)",
+  setitem(["proof", "bound_tolerance"], 1e-9))
+t("alpha-raised-still-true", 0, "valid", "alpha ×1.1: still proven (the stated α is not tight)",
+  setitem(["alpha"], lambda x: x * 1.1))
 t("p-wrong-shape", 2, "must be", "P of the wrong size", lambda d: d["p"].pop())
 
 # ---- sets ----------------------------------------------------------------------------------------
