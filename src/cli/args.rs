@@ -12,10 +12,11 @@ use anyhow::bail;
 /// coefficient NaN is not finite").
 pub const MAX_MODEL_VALUE: f64 = 1e6;
 
-/// Smallest magnitude of a nonzero gain or box bound: `1e-9`. Below it the certificate's
-/// numbers (an ellipsoid of size `M_v·M_σ`, its `P` of size `1/(M_v·M_σ)²`) leave the range
-/// `verify` reads (every number `0` or of magnitude in `[1e-100, 1e100]`).
-pub const MIN_MODEL_VALUE: f64 = 1e-9;
+/// Smallest magnitude of a nonzero gain or box bound: `1e-20`. Below it the certificate's
+/// numbers (an ellipsoid of size `M_v·M_σ`, its `P` of size `1/(M_v·M_σ)²`) approach the edge
+/// of the range `verify` reads (every number `0` or of magnitude in `[1e-100, 1e100]`);
+/// `--msigma 1e-20` is certified (Lemma 1 and ellipsoid), `1e-300` gave a NaN in the SDP.
+pub const MIN_MODEL_VALUE: f64 = 1e-20;
 
 /// Largest simulated time of `simulate` and of each `falsify` trial: `1e4` s.
 pub const MAX_T_END: f64 = 1e4;
@@ -107,10 +108,10 @@ mod tests {
     fn model_values_outside_the_range_name_the_rule() {
         assert_eq!(model_value("m_sigma", 0.0).unwrap(), 0.0);
         assert_eq!(model_value("m_v", 1e6).unwrap(), 1e6);
-        assert_eq!(model_value("m_v", -1e-9).unwrap(), -1e-9);
+        assert_eq!(model_value("m_v", -1e-20).unwrap(), -1e-20);
         for x in [1e308, 1e-300, 1.0000001e6, f64::NAN, f64::INFINITY] {
             let e = model_value("m_v", x).unwrap_err().to_string();
-            assert!(e.starts_with("m_v = ") && e.contains("[1e-9, 1e6]"), "{e}");
+            assert!(e.starts_with("m_v = ") && e.contains("[1e-20, 1e6]"), "{e}");
         }
     }
 

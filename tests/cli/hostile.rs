@@ -88,12 +88,12 @@ fn absurd_magnitudes_of_gains_and_box_name_the_value() {
     ] {
         refused(
             &["certify", flag, "1e308"],
-            &format!("{name} = 1e308 violates the rule: 0 or magnitude in [1e-9, 1e6]"),
+            &format!("{name} = 1e308 violates the rule: 0 or magnitude in [1e-20, 1e6]"),
         );
     }
     refused(
         &["frontier", "--max", "1e308"],
-        "--max = 1e308 violates the rule: 0 or magnitude in [1e-9, 1e6]",
+        "--max = 1e308 violates the rule: 0 or magnitude in [1e-20, 1e6]",
     );
     refused(
         &["certify", "--msigma", "1e-300", "--method", "ellipsoid"],
@@ -101,7 +101,8 @@ fn absurd_magnitudes_of_gains_and_box_name_the_value() {
     );
 }
 
-/// Issue 10: the straight-line E0 ellipsoid search said "none found" for M_σ ≤ 1e-10.
+/// Issue 10: the straight-line E0 ellipsoid search said "none found" for M_σ ≤ 1e-10 (1e-20
+/// is the smallest M_σ the CLI takes).
 #[test]
 fn tiny_slip_gets_an_ellipsoid_that_verifies() {
     let dir = tmp("hostile-tiny");
@@ -115,7 +116,7 @@ fn tiny_slip_gets_an_ellipsoid_that_verifies() {
         "--momega",
         "0",
         "--msigma",
-        "1e-9",
+        "1e-20",
         "--method",
         "ellipsoid",
         "--reproducible",
