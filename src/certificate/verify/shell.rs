@@ -87,7 +87,7 @@ pub(super) fn verify_shell_claims(
     let min_tol = crate::certificate::format::MIN_BOUND_TOLERANCE;
     if !(tol.is_finite() && (min_tol..1.0).contains(&tol)) {
         return Err(VerifyError::Input(format!(
-            "proof.bound_tolerance = {tol} violates the rule {min_tol:e} <= bound_tolerance < 1"
+            "proof.bound_tolerance = {tol:e} violates the rule {min_tol:e} <= bound_tolerance < 1"
         )));
     }
     let sym = pq.is_symmetric();
