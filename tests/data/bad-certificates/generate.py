@@ -49,8 +49,11 @@ L1_E1 = member(BOTH_E1, "lemma1")
 cases = []  # (file name, bytes, exit, reason, what)
 
 
-def text(doc):
-    return (json.dumps(doc, indent=2, ensure_ascii=False) + "\n").encode("utf-8")
+def text(doc, pretty=False):
+    """Compact JSON (the corpus stays small); pretty for the cases edited as text."""
+    if pretty:
+        return (json.dumps(doc, indent=2, ensure_ascii=False) + "\n").encode("utf-8")
+    return (json.dumps(doc, ensure_ascii=False, separators=(",", ":")) + "\n").encode("utf-8")
 
 
 def add(name, data, code, reason, what):
@@ -247,12 +250,12 @@ s["certificates"] = s["certificates"] * 3
 add("set-repeated.json", s, 0, "valid", "the same members three times")
 
 # ---- the format -----------------------------------------------------------------------------------
-single = text(L1_E0_NOT).decode("utf-8")
+single = text(L1_E0_NOT, pretty=True).decode("utf-8")
 add("duplicate-key-top.json", single.replace('"admissible": false,', '"admissible": true,\n  "admissible": false,', 1),
     2, "duplicate key `admissible`", "admissible twice (serde_json kept the last)")
 add("duplicate-key-nested.json", single.replace('"m_sigma": 0.1', '"m_sigma": 0.2,\n    "m_sigma": 0.1', 1),
     2, "duplicate key `m_sigma`", "m_sigma twice inside box")
-add("duplicate-key-set.json", text(BOTH_E0).decode("utf-8").replace('"schema"', '"schema": "x",\n  "schema"', 1),
+add("duplicate-key-set.json", text(BOTH_E0, pretty=True).decode("utf-8").replace('"schema"', '"schema": "x",\n  "schema"', 1),
     2, "duplicate key `schema`", "schema twice at the top of a set")
 tamper(L1_E0, "unknown-key-top.json", 2, "unknown field `ultimate_bound`", "an unread claim key",
        setitem(["ultimate_bound"], 0.001))
