@@ -268,3 +268,45 @@ fn huge_and_endless_certificate_files_are_cut_at_the_read_limit() {
     check_verify(dir.to_str().unwrap(), 2, "it is a folder", "a folder");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The committed corpus is what its generator makes from today's committed certificates
+/// (so it tracks the schema and the certificates: regenerate with
+/// `python3 tests/data/bad-certificates/generate.py` after either changes). Needs `python3`;
+/// without one it says so and checks nothing.
+#[test]
+fn bad_certificate_corpus_is_what_its_generator_makes() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/bad-certificates");
+    let out = tmp("corpus-regenerated");
+    let made = std::process::Command::new("python3")
+        .arg(format!("{dir}/generate.py"))
+        .arg(&out)
+        .output();
+    let Ok(made) = made else {
+        eprintln!("no python3: the corpus was not regenerated");
+        return;
+    };
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    let committed = crate::common::listing(std::path::Path::new(dir));
+    let fresh = crate::common::listing(&out);
+    assert_eq!(
+        committed
+            .iter()
+            .filter(|f| *f != "generate.py")
+            .collect::<Vec<_>>(),
+        fresh.iter().collect::<Vec<_>>(),
+        "the corpus files differ from the generator's: regenerate it"
+    );
+    for f in &fresh {
+        let a = std::fs::read(format!("{dir}/{f}")).unwrap();
+        let b = std::fs::read(out.join(f)).unwrap();
+        assert!(
+            a == b,
+            "{f} differs from the generator's output: regenerate the corpus"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -306,22 +306,26 @@ add("stall-e1-in-range-x3.json", {"schema": BOTH_E1["schema"], "certificates": [
 
 
 def main():
+    # an optional folder argument writes the corpus there (the test compares it with the
+    # committed one); by default the corpus is rewritten in place
+    out = sys.argv[1] if len(sys.argv) > 1 else HERE
+    os.makedirs(out, exist_ok=True)
     keep = {"generate.py"}
-    for f in os.listdir(HERE):
+    for f in os.listdir(out):
         if f not in keep:
-            os.remove(os.path.join(HERE, f))
+            os.remove(os.path.join(out, f))
     names = set()
     manifest = []
     for name, data, code, reason, what in cases:
         assert name not in names, name
         names.add(name)
-        with open(os.path.join(HERE, name), "wb") as f:
+        with open(os.path.join(out, name), "wb") as f:
             f.write(data)
         manifest.append({"file": name, "exit": code, "reason": reason, "what": what})
-    with open(os.path.join(HERE, "manifest.json"), "w", encoding="utf-8") as f:
+    with open(os.path.join(out, "manifest.json"), "w", encoding="utf-8") as f:
         json.dump(manifest, f, indent=1, ensure_ascii=False)
         f.write("\n")
-    print(f"wrote {len(manifest)} cases to {os.path.relpath(HERE, ROOT)}", file=sys.stderr)
+    print(f"wrote {len(manifest)} cases to {out}", file=sys.stderr)
 
 
 if __name__ == "__main__":
