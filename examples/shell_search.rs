@@ -4,25 +4,63 @@
 //! the verifier's cells / margin / time, and the search time.
 //!
 //! `cargo run --release --example shell_search [--case NAME] [--trace] [--shrink N]
-//!  [--rays N] [--lift]`
-//! (`--lift`: when the quadratic class stalls, lift into the quartic basis and continue)   (cases: line0.6, II, V, paper18)
+//!  [--rays N] [--lift] [--target M] [--no-active-set] [--out DIR]`
+//! (cases: line0.6, II, V, paper18; `--lift`: when the quadratic class stalls, lift into the
+//! quartic basis and continue; `--target M`: the `M_σ` to reach instead of the case's;
+//! `--out DIR`: export the last proven candidate of each case as a certificate file
+//! `DIR/shell-<basis>-<box>-msigma<M_σ>.json`, with no wall-clock field, so the search and the
+//! file are reproducible; `--no-active-set`: every sampled row in every SDP.)
 
+use slipcert::certificate::format::{CertificateFile, Claims};
 use slipcert::certificate::shell::bnb::sublevel_bounds;
 use slipcert::certificate::shell::continuation::{
     continuation, e1_seed, lift, prove, shrink, ContinuationOptions, ContinuationResult, Proven,
 };
-use slipcert::certificate::shell::Basis;
+use slipcert::certificate::shell::{export, Basis, ShellExport};
 use slipcert::model::{Gains, ParamBox};
 use std::time::Instant;
 
 /// name, seed box (E1 certifies it), target M_σ, whether to shrink the bound there, target
 /// bound, steady state to contain (straight line: (v, σ)).
+#[derive(Clone, Copy)]
 struct Case {
     name: &'static str,
     seed_box: ParamBox,
     target: f64,
     target_bound: f64,
     steady: Option<(f64, f64)>,
+    /// the box's part of the certificate file name
+    file_box: &'static str,
+}
+
+/// Exports `p` (the verifier re-proves it, `verify` re-checks the written file) into `dir`.
+fn write_certificate(case: &Case, p: &Proven, dir: &str, opts: &ContinuationOptions) {
+    let c = &p.candidate;
+    let t = Instant::now();
+    match export(c, &opts.bnb) {
+        Ok(ShellExport::Certified(mut cert)) => {
+            if let Claims::Shell(s) = &mut cert.claims {
+                s.proof.time_s = None;
+            }
+            let name = format!(
+                "{dir}/shell-{}-{}-msigma{}.json",
+                c.basis.name(),
+                case.file_box,
+                c.pbox.m_sigma()
+            );
+            let file = CertificateFile {
+                certificates: vec![*cert],
+            };
+            std::fs::write(&name, file.to_json()).expect("write the certificate");
+            println!(
+                "{:8} written {name} (export {:.1} s)",
+                case.name,
+                t.elapsed().as_secs_f64()
+            );
+        }
+        Ok(other) => println!("{:8} export failed: {other:?}", case.name),
+        Err(e) => println!("{:8} export error: {e}", case.name),
+    }
 }
 
 fn report(case: &Case, res: &ContinuationResult, t: f64) {
@@ -69,6 +107,8 @@ fn main() {
     let mut only: Option<String> = None;
     let mut shrink_rounds = 8;
     let mut lift_on_stall = false;
+    let mut target: Option<f64> = None;
+    let mut out_dir: Option<String> = None;
     let mut i = 0;
     while i < args.len() {
         match args[i].as_str() {
@@ -84,6 +124,15 @@ fn main() {
                 opts.rays = args[i + 1].parse().expect("--rays N");
                 i += 1;
             }
+            "--target" => {
+                target = Some(args[i + 1].parse().expect("--target M"));
+                i += 1;
+            }
+            "--out" => {
+                out_dir = Some(args[i + 1].clone());
+                i += 1;
+            }
+            "--no-active-set" => opts.active_set = false,
             "--lift" => lift_on_stall = true,
             "--trace" => opts.progress = Some(|s| eprintln!("  {s:?}")),
             s => panic!("unknown argument {s}"),
@@ -99,6 +148,7 @@ fn main() {
             target: 0.2,
             target_bound: f64::INFINITY,
             steady: None,
+            file_box: "straight-v0.6",
         },
         Case {
             name: "II",
@@ -106,6 +156,7 @@ fn main() {
             target: 0.1,
             target_bound: 0.54,
             steady: Some((0.6, 0.1)),
+            file_box: "straight-v0.6",
         },
         Case {
             name: "V",
@@ -113,6 +164,7 @@ fn main() {
             target: 0.5,
             target_bound: 2.0,
             steady: Some((0.3, 0.5)),
+            file_box: "straight-v0.3",
         },
         Case {
             name: "paper18",
@@ -120,6 +172,7 @@ fn main() {
             target: 0.05,
             target_bound: f64::INFINITY,
             steady: None,
+            file_box: "paper-box",
         },
     ];
     for case in &cases {
@@ -127,6 +180,10 @@ fn main() {
             continue;
         }
         let t0 = Instant::now();
+        let case = &Case {
+            target: target.unwrap_or(case.target),
+            ..*case
+        };
         let seed = match e1_seed(&gains, &case.seed_box) {
             Ok(Some(s)) => s,
             Ok(None) => {
@@ -172,19 +229,28 @@ fn main() {
                 }
             }
         }
+        let mut last = res.best.clone();
         if res.reached && case.target_bound.is_finite() && shrink_rounds > 0 {
-            match shrink(&res.best, case.target_bound, shrink_rounds, &opts) {
-                Ok(r2) => report(case, &r2, t0.elapsed().as_secs_f64()),
-                Err(e) => println!("{:8} shrink error: {e}", case.name),
-            }
-            // a richer class from the proven quadratic, then shrink again
-            if let Ok(q) = lift(&res.best.candidate, Basis::Quartic) {
-                if let Ok(Some(pq)) = prove(&q, &opts.bnb) {
-                    if let Ok(r3) = shrink(&pq, case.target_bound, shrink_rounds, &opts) {
+            // a richer class from the proven candidate (lifted if quadratic), then shrink
+            let start = if res.best.candidate.basis == Basis::Quadratic {
+                lift(&res.best.candidate, Basis::Quartic)
+                    .ok()
+                    .and_then(|q| prove(&q, &opts.bnb).ok().flatten())
+            } else {
+                Some(res.best.clone())
+            };
+            if let Some(pq) = start {
+                match shrink(&pq, case.target_bound, shrink_rounds, &opts) {
+                    Ok(r3) => {
                         report(case, &r3, t0.elapsed().as_secs_f64());
+                        last = r3.best;
                     }
+                    Err(e) => println!("{:8} shrink error: {e}", case.name),
                 }
             }
+        }
+        if let Some(dir) = &out_dir {
+            write_certificate(case, &last, dir, &opts);
         }
     }
 }

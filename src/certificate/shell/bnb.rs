@@ -798,4 +798,4 @@ fn best_first(
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -96,6 +96,9 @@ pub struct ContinuationOptions {
     /// rays, `e·∇V ≥ 0` at the band samples (the new shell stays where the samples are).
     /// Not used for [`Basis::Quadratic`], whose sublevel sets are ellipsoids already.
     pub guards: bool,
+    /// Enter the sampled rows by an active-set loop (the same SDP answer, far fewer rows per
+    /// solve; see `solve_step`). `false`: every row in every solve.
+    pub active_set: bool,
     /// Called with every [`StepRecord`] as it is made (development; `None` in the library).
     pub progress: Option<fn(&StepRecord)>,
 }
@@ -122,6 +125,7 @@ impl Default for ContinuationOptions {
                 ..BnbOptions::default()
             },
             guards: true,
+            active_set: true,
             progress: None,
         }
     }
@@ -157,6 +161,12 @@ pub struct StepRecord {
     pub bound: f64,
     /// Seconds (SDP + verifier).
     pub time_s: f64,
+    /// Seconds of the SDP (all active-set rounds).
+    pub sdp_s: f64,
+    /// Sampled rows in the last SDP solved (of all the rows of the step).
+    pub sdp_rows: usize,
+    /// SDP solves of the active-set loop.
+    pub sdp_rounds: usize,
 }
 
 /// What [`continuation`] / [`shrink`] return.
@@ -428,6 +438,7 @@ fn step(
                     &band,
                     opts,
                 )?;
+                let sdp_s = ts.elapsed().as_secs_f64();
                 let Some(p) = sdp.p else {
                     record(
                         opts,
@@ -442,10 +453,17 @@ fn step(
                             cells: 0,
                             bound: f64::NAN,
                             time_s: ts.elapsed().as_secs_f64(),
+                            sdp_s,
+                            sdp_rows: sdp.rows_used,
+                            sdp_rounds: sdp.rounds,
                         },
                     );
                     // a smaller trust region is a subset: infeasible too
                     break 'rho;
+                };
+                // verify checks P ⪰ 0 exactly: prove (and later export) an exactly PSD P
+                let Some(p) = super::export::exactly_psd(&p, pc.basis.dim()) else {
+                    break;
                 };
                 let cand = ShellCandidate {
                     basis: pc.basis,
@@ -470,6 +488,9 @@ fn step(
                         cells: report.cells,
                         bound: lin_bound(&cand),
                         time_s: ts.elapsed().as_secs_f64(),
+                        sdp_s,
+                        sdp_rows: sdp.rows_used,
+                        sdp_rounds: sdp.rounds,
                     },
                 );
                 match report.verdict {
@@ -501,9 +522,72 @@ fn record(opts: &ContinuationOptions, trace: &mut Vec<StepRecord>, r: StepRecord
 struct StepSdp {
     status: &'static str,
     p: Option<Vec<f64>>,
+    /// The optimal objective (when solved; read by the tests).
+    #[cfg_attr(not(test), allow(dead_code))]
+    objective: f64,
+    /// Sampled rows in the last SDP solved (all rows without the active set).
+    rows_used: usize,
+    /// SDP solves of the active-set loop.
+    rounds: usize,
 }
 
-/// The SDP of the module docs.
+/// The sampled rows of the step SDP, dense: row `k` is
+/// `c0 + Σ_j a_j P̃_j + a_m s ≥ 0` over the scaled entries `P̃_j` (upper triangle, row by
+/// row) and the margin `s`; stored as `[c0, a_0 … a_{m−1}, a_m]`.
+struct Rows {
+    stride: usize,
+    data: Vec<f64>,
+}
+
+impl Rows {
+    fn new(m: usize) -> Rows {
+        Rows {
+            stride: m + 2,
+            data: Vec::new(),
+        }
+    }
+    fn len(&self) -> usize {
+        self.data.len() / self.stride
+    }
+    fn row(&self, k: usize) -> &[f64] {
+        &self.data[k * self.stride..(k + 1) * self.stride]
+    }
+    /// Appends `c0 + Σ a_j x_j + am·s ≥ 0` normalised by `‖(a, am)‖`.
+    fn push(&mut self, c0: f64, a: &[f64], am: f64) {
+        let norm = (a.iter().map(|x| x * x).sum::<f64>() + am * am)
+            .sqrt()
+            .max(1e-300);
+        self.data.push(c0 / norm);
+        self.data.extend(a.iter().map(|x| x / norm));
+        self.data.push(am / norm);
+    }
+    /// The row's value `c0 + a·x + am·s` at a point.
+    fn slack(&self, k: usize, x: &[f64], s: f64) -> f64 {
+        let r = self.row(k);
+        let m = self.stride - 2;
+        let mut acc = r[0] + r[m + 1] * s;
+        for j in 0..m {
+            acc += r[1 + j] * x[j];
+        }
+        acc
+    }
+}
+
+/// Active-set constants: rows kept at the start (the least slack under the previous
+/// candidate), the stride of the even cover added to them, rows added per round, the
+/// tolerance of the f64 check of all rows (they are normalised), and the rounds before the
+/// loop falls back to every row.
+const ACTIVE_INITIAL: usize = 1500;
+const ACTIVE_COVER: usize = 1000;
+const ACTIVE_ADD: usize = 1500;
+const ACTIVE_TOL: f64 = 1e-7;
+const ACTIVE_MAX_ROUNDS: usize = 12;
+
+/// The SDP of the module docs. With `opts.active_set` the sampled rows enter by an active-set
+/// loop: solve with the rows nearest to active under `prev` plus an even cover, check every
+/// row in f64 at the solution, add the violated ones, re-solve; the answer is the full-row
+/// SDP's (a relaxation whose optimum satisfies every row is optimal for all of them; an
+/// infeasible relaxation means an infeasible full problem).
 #[allow(clippy::too_many_arguments)]
 fn solve_step(
     prev: &ShellCandidate,
@@ -518,6 +602,7 @@ fn solve_step(
 ) -> Result<StepSdp, SearchError> {
     let basis = prev.basis;
     let n = basis.dim();
+    let m = n * (n + 1) / 2;
     let zs: Vec<Vec<f64>> = pts.iter().map(|e| basis.eval(e)).collect();
     // P = S P̃ S, S = diag(s), s_i = 1/rms(z_i) over the samples
     let s: Vec<f64> = (0..n)
@@ -530,67 +615,33 @@ fn solve_step(
             }
         })
         .collect();
-    let mut prob = LmiProblem::new();
-    let pv = prob.symmetric(n);
-    let t = prob.scalar();
-    let marg = prob.scalar();
-    let mut e_lin = DMatrix::zeros(n, n);
-    for i in basis.linear_indices() {
-        e_lin[(i, i)] = 1.0 / (s[i] * s[i]);
-    }
-    prob.psd(MatExpr::sym(&pv).plus(&MatExpr::scalar_times(t, -e_lin)));
-    prob.minimize_term(marg, -1.0);
-    prob.minimize_term(t, -bound_weight / t_prev);
-    // m ≤ s ≤ s_max
-    prob.linear_geq(-opts.margin, &[(marg, 1.0)]);
-    prob.linear_geq(opts.margin_cap, &[(marg, -1.0)]);
-    // trust region on P̃
-    for i in 0..n {
-        for j in i..n {
-            let prev_t = prev.p[i * n + j] / (s[i] * s[j]);
-            prob.linear_geq(rho - prev_t, &[(pv.entry(i, j), 1.0)]);
-            prob.linear_geq(rho + prev_t, &[(pv.entry(i, j), -1.0)]);
-        }
-    }
-    let corners = distinct_corners(pbox);
-    let mut terms: Vec<(ScalarVar, f64)> = Vec::with_capacity(n * (n + 1) / 2 + 1);
+    let pairs: Vec<(usize, usize)> = (0..n).flat_map(|i| (i..n).map(move |j| (i, j))).collect();
+    let mut rows = Rows::new(m);
+    let mut a = vec![0.0; m];
     // guards: the new shell stays inside the sampled band along each ray, V grows outward
     if opts.guards && basis != Basis::Quadratic {
-        let v_terms = |e: &[f64; 3], sign: f64, terms: &mut Vec<(ScalarVar, f64)>| {
+        let v_coefs = |e: &[f64; 3], sign: f64, a: &mut [f64]| {
             let z = basis.eval(e);
-            terms.clear();
-            for i in 0..n {
-                for j in i..n {
-                    let c = if i == j {
-                        z[i] * z[i]
-                    } else {
-                        2.0 * z[i] * z[j]
-                    };
-                    terms.push((pv.entry(i, j), sign * c * s[i] * s[j]));
-                }
+            for (k, &(i, j)) in pairs.iter().enumerate() {
+                let c = if i == j {
+                    z[i] * z[i]
+                } else {
+                    2.0 * z[i] * z[j]
+                };
+                a[k] = sign * c * s[i] * s[j];
             }
-            let norm = terms
-                .iter()
-                .map(|(_, a)| a * a)
-                .sum::<f64>()
-                .sqrt()
-                .max(1e-300);
-            for (_, a) in terms.iter_mut() {
-                *a /= norm;
-            }
-            norm
         };
         let lo = 1.0 - opts.beta / 2.0;
         let hi = prev.gamma_b * (1.0 + opts.beta / 2.0);
         for e in &band.inner {
             // lo − V(e) ≥ 0
-            let norm = v_terms(e, -1.0, &mut terms);
-            prob.linear_geq(lo / norm, &terms);
+            v_coefs(e, -1.0, &mut a);
+            rows.push(lo, &a, 0.0);
         }
         for e in &band.outer {
             // V(e) − hi ≥ 0
-            let norm = v_terms(e, 1.0, &mut terms);
-            prob.linear_geq(-hi / norm, &terms);
+            v_coefs(e, 1.0, &mut a);
+            rows.push(-hi, &a, 0.0);
         }
         for e in pts {
             // e·∇V = 2 zᵀ P (J_z e) ≥ 0
@@ -599,92 +650,158 @@ fn solve_step(
                 .iter()
                 .map(|r| r[0] * e[0] + r[1] * e[1] + r[2] * e[2])
                 .collect();
-            terms.clear();
-            for i in 0..n {
-                for j in i..n {
-                    let c = if i == j {
-                        2.0 * z[i] * y[i]
-                    } else {
-                        2.0 * (z[i] * y[j] + y[i] * z[j])
-                    };
-                    terms.push((pv.entry(i, j), c * s[i] * s[j]));
-                }
+            for (k, &(i, j)) in pairs.iter().enumerate() {
+                let c = if i == j {
+                    2.0 * z[i] * y[i]
+                } else {
+                    2.0 * (z[i] * y[j] + y[i] * z[j])
+                };
+                a[k] = c * s[i] * s[j];
             }
-            let norm = terms
-                .iter()
-                .map(|(_, a)| a * a)
-                .sum::<f64>()
-                .sqrt()
-                .max(1e-300);
-            for (_, a) in terms.iter_mut() {
-                *a /= norm;
-            }
-            prob.linear_geq(0.0, &terms);
+            rows.push(0.0, &a, 0.0);
         }
     }
+    let corners = distinct_corners(pbox);
     for e in pts {
         for th in &corners {
-            let m = basis::psi_coefficients(basis, &prev.gains, th, alpha, e);
+            let mc = basis::psi_coefficients(basis, &prev.gains, th, alpha, e);
+            for (k, &(i, j)) in pairs.iter().enumerate() {
+                let c = if i == j {
+                    mc[i * n + i]
+                } else {
+                    mc[i * n + j] + mc[j * n + i]
+                };
+                a[k] = -c * s[i] * s[j];
+            }
+            // α − ⟨P, M⟩ − s α ≥ 0
+            rows.push(alpha, &a, -alpha);
+        }
+    }
+    let total = rows.len();
+    let prev_scaled: Vec<f64> = pairs
+        .iter()
+        .map(|&(i, j)| prev.p[i * n + j] / (s[i] * s[j]))
+        .collect();
+    // the rows of the first solve
+    let mut active: Vec<usize> = if opts.active_set && total > ACTIVE_INITIAL + ACTIVE_COVER {
+        let mut order: Vec<(f64, usize)> = (0..total)
+            .map(|k| (rows.slack(k, &prev_scaled, opts.margin), k))
+            .collect();
+        order.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let mut pick = vec![false; total];
+        for &(_, k) in order.iter().take(ACTIVE_INITIAL) {
+            pick[k] = true;
+        }
+        let stride = total.div_ceil(ACTIVE_COVER);
+        for k in (0..total).step_by(stride) {
+            pick[k] = true;
+        }
+        (0..total).filter(|&k| pick[k]).collect()
+    } else {
+        (0..total).collect()
+    };
+    let mut in_set = vec![false; total];
+    for &k in &active {
+        in_set[k] = true;
+    }
+    let mut rounds = 0;
+    loop {
+        rounds += 1;
+        active.sort_unstable();
+        let mut prob = LmiProblem::new();
+        let pv = prob.symmetric(n);
+        let t = prob.scalar();
+        let marg = prob.scalar();
+        let vars: Vec<ScalarVar> = pairs.iter().map(|&(i, j)| pv.entry(i, j)).collect();
+        let mut e_lin = DMatrix::zeros(n, n);
+        for i in basis.linear_indices() {
+            e_lin[(i, i)] = 1.0 / (s[i] * s[i]);
+        }
+        prob.psd(MatExpr::sym(&pv).plus(&MatExpr::scalar_times(t, -e_lin)));
+        prob.minimize_term(marg, -1.0);
+        prob.minimize_term(t, -bound_weight / t_prev);
+        // m ≤ s ≤ s_max
+        prob.linear_geq(-opts.margin, &[(marg, 1.0)]);
+        prob.linear_geq(opts.margin_cap, &[(marg, -1.0)]);
+        // trust region on P̃
+        for (k, &v) in vars.iter().enumerate() {
+            prob.linear_geq(rho - prev_scaled[k], &[(v, 1.0)]);
+            prob.linear_geq(rho + prev_scaled[k], &[(v, -1.0)]);
+        }
+        let mut terms: Vec<(ScalarVar, f64)> = Vec::with_capacity(m + 1);
+        for &k in &active {
+            let r = rows.row(k);
             terms.clear();
-            for i in 0..n {
-                for j in i..n {
-                    let c = if i == j {
-                        m[i * n + i]
-                    } else {
-                        m[i * n + j] + m[j * n + i]
-                    };
-                    terms.push((pv.entry(i, j), -c * s[i] * s[j]));
+            terms.extend(vars.iter().zip(&r[1..=m]).map(|(&v, &c)| (v, c)));
+            if r[m + 1] != 0.0 {
+                terms.push((marg, r[m + 1]));
+            }
+            prob.linear_geq(r[0], &terms);
+        }
+        let out = SdpSolver::new(&prob.compile()?)?.solve();
+        let status = match out.status {
+            SdpStatus::Solved { .. } => "solved",
+            SdpStatus::PrimalInfeasible { .. } => "primal_infeasible",
+            SdpStatus::DualInfeasible { .. } => "dual_infeasible",
+            SdpStatus::NumericalTrouble { reason } => {
+                return Err(SearchError::Solver {
+                    status: reason,
+                    alpha,
+                })
+            }
+        };
+        if status != "solved" {
+            // a relaxation of the full problem is infeasible: so is the full problem
+            return Ok(StepSdp {
+                status,
+                p: None,
+                objective: f64::NAN,
+                rows_used: active.len(),
+                rounds,
+            });
+        }
+        let x: Vec<f64> = vars.iter().map(|&v| out.value(v)).collect();
+        let sm = out.value(marg);
+        if active.len() < total {
+            let mut viol: Vec<(f64, usize)> = (0..total)
+                .filter(|&k| !in_set[k])
+                .filter_map(|k| {
+                    let sl = rows.slack(k, &x, sm);
+                    (sl < -ACTIVE_TOL).then_some((sl, k))
+                })
+                .collect();
+            if !viol.is_empty() {
+                if rounds >= ACTIVE_MAX_ROUNDS {
+                    // give up on the loop: every row
+                    active = (0..total).collect();
+                    in_set.iter_mut().for_each(|b| *b = true);
+                } else {
+                    viol.sort_by(|p, q| p.0.total_cmp(&q.0).then(p.1.cmp(&q.1)));
+                    for &(_, k) in viol.iter().take(ACTIVE_ADD) {
+                        in_set[k] = true;
+                        active.push(k);
+                    }
                 }
+                continue;
             }
-            // α − ⟨P, M⟩ − s α ≥ 0, normalised
-            terms.push((marg, -alpha));
-            let norm = terms
-                .iter()
-                .map(|(_, a)| a * a)
-                .sum::<f64>()
-                .sqrt()
-                .max(1e-300);
-            for (_, a) in terms.iter_mut() {
-                *a /= norm;
+        }
+        let pt = out.sym_value(&pv);
+        let mut p = vec![0.0; n * n];
+        for i in 0..n {
+            for j in i..n {
+                let x = s[i] * pt[(i, j)] * s[j];
+                p[i * n + j] = x;
+                p[j * n + i] = x;
             }
-            prob.linear_geq(alpha / norm, &terms);
         }
+        return Ok(StepSdp {
+            status,
+            p: Some(p),
+            objective: out.objective,
+            rows_used: active.len(),
+            rounds,
+        });
     }
-    let out = SdpSolver::new(&prob.compile()?)?.solve();
-    match out.status {
-        SdpStatus::Solved { .. } => {}
-        SdpStatus::PrimalInfeasible { .. } => {
-            return Ok(StepSdp {
-                status: "primal_infeasible",
-                p: None,
-            })
-        }
-        SdpStatus::DualInfeasible { .. } => {
-            return Ok(StepSdp {
-                status: "dual_infeasible",
-                p: None,
-            })
-        }
-        SdpStatus::NumericalTrouble { reason } => {
-            return Err(SearchError::Solver {
-                status: reason,
-                alpha,
-            })
-        }
-    }
-    let pt = out.sym_value(&pv);
-    let mut p = vec![0.0; n * n];
-    for i in 0..n {
-        for j in i..n {
-            let x = s[i] * pt[(i, j)] * s[j];
-            p[i * n + j] = x;
-            p[j * n + i] = x;
-        }
-    }
-    Ok(StepSdp {
-        status: "solved",
-        p: Some(p),
-    })
 }
 
 fn distinct_corners(pbox: &ParamBox) -> Vec<Theta> {
@@ -887,6 +1004,58 @@ mod tests {
         // and the verifier agrees when re-run from scratch
         let again = verify_shell(&res.best.candidate, &coarse().bnb).unwrap();
         assert!(matches!(again.verdict, Verdict::Proven));
+    }
+
+    /// Both ways of solving one step SDP on the same data: `(active-set, all rows, rows)`.
+    fn both_ways(m_sigma: f64, margin: f64) -> (StepSdp, StepSdp, usize) {
+        let seed = e1_seed();
+        let opts = ContinuationOptions { margin, ..coarse() };
+        let band = band_samples(&seed, &opts);
+        let pbox = with_m_sigma(&seed.pbox, m_sigma).unwrap();
+        let t_prev = lin_t(&seed).unwrap();
+        let solve = |active_set: bool| {
+            let o = ContinuationOptions {
+                active_set,
+                ..opts.clone()
+            };
+            solve_step(
+                &seed,
+                &pbox,
+                seed.alpha,
+                o.rho,
+                o.bound_weight,
+                t_prev,
+                &band.shell,
+                &band,
+                &o,
+            )
+            .unwrap()
+        };
+        // ψ rows: every sample at both distinct corners of the straight box
+        (solve(true), solve(false), 2 * band.shell.len())
+    }
+
+    #[test]
+    fn the_active_set_loop_gives_the_full_row_sdp_answer() {
+        let (act, full, rows) = both_ways(0.06, coarse().margin);
+        assert_eq!((act.status, full.status), ("solved", "solved"));
+        assert_eq!(full.rows_used, rows);
+        assert_eq!(full.rounds, 1);
+        // far fewer rows, possibly several rounds, the same optimum
+        assert!(act.rows_used < rows, "{} of {rows}", act.rows_used);
+        let (a, f) = (act.objective, full.objective);
+        assert!((a - f).abs() <= 1e-6 * (1.0 + f.abs()), "{a} vs {f}");
+        let (pa, pf) = (act.p.unwrap(), full.p.unwrap());
+        let scale = pf.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let diff = pa
+            .iter()
+            .zip(&pf)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        assert!(diff <= 1e-3 * scale, "P differs by {diff} (scale {scale})");
+        // an infeasible twin: a margin of 29% of α on a box three times wider
+        let (act, full, _) = both_ways(0.15, 0.29);
+        assert_eq!(full.status, "primal_infeasible");
+        assert_eq!(act.status, full.status);
     }
 
     #[test]

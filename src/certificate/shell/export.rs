@@ -1,6 +1,8 @@
 //! A proven candidate made into a certificate (`"method": "shell"`, docs/math.md §9).
 //!
-//! [`export`] proves the candidate ([`verify_shell`]: region `R` and shell), computes the sound
+//! [`export`] first makes `P` exactly positive semidefinite if it is not ([`exactly_psd`]: an
+//! SDP solution is PSD only to the solver's tolerance, and `verify` checks `P ⪰ 0` in exact
+//! rationals), then proves **that** candidate ([`verify_shell`]: region `R` and shell), computes the sound
 //! bounds of `{V ≤ 1} ∩ R` ([`sublevel_bounds`]), states the numbers rounded in their sound
 //! direction (bounds one ulp up; `w̄` = [`crate::exact::w_bar_up`]), and re-checks the written
 //! certificate with the full `verify` ([`verify_certificate`]). Only a certificate that passes
@@ -26,6 +28,16 @@ pub enum ShellExport {
 /// written proof is `max(2 × the cells used, opts.bound_max_cells)`, capped by `opts.max_cells`.
 /// `Err` only for a malformed candidate.
 pub fn export(cand: &ShellCandidate, opts: &BnbOptions) -> Result<ShellExport, ShellError> {
+    cand.validate()?;
+    let n = cand.basis.dim();
+    let Some(p) = exactly_psd(&cand.p, n) else {
+        return Ok(ShellExport::Inconclusive(
+            "P is not positive semidefinite and no small shift of its diagonal makes it so".into(),
+        ));
+    };
+    // what is proven below, written and re-checked is this candidate, never the one before the shift
+    let shifted = ShellCandidate { p, ..cand.clone() };
+    let cand = &shifted;
     let rep = verify_shell(cand, opts)?;
     let r = match (&rep.verdict, rep.region) {
         (Verdict::Proven, Some(r)) => r,
@@ -48,7 +60,6 @@ pub fn export(cand: &ShellCandidate, opts: &BnbOptions) -> Result<ShellExport, S
         opts.bound_tolerance,
         verify_max_cells,
     );
-    let n = cand.basis.dim();
     let claims = ShellClaims {
         basis: cand.basis,
         p: cand.p.chunks(n).map(<[f64]>::to_vec).collect(),
@@ -91,6 +102,46 @@ pub fn export(cand: &ShellCandidate, opts: &BnbOptions) -> Result<ShellExport, S
             "the written certificate is malformed: {e}"
         ))),
     }
+}
+
+/// Largest relative diagonal shift [`exactly_psd`] tries (of `max |P_ij|`).
+const MAX_PSD_SHIFT: f64 = 1e-6;
+
+/// `P` itself when it is exactly positive semidefinite (rational LDLᵀ, as `verify` checks it),
+/// else `P + δ I` for the smallest `δ` of the sequence `δ_0 = 2·max(−λ_min, 0) + 10⁻¹⁴·max|P_ij|`
+/// (f64 eigenvalues), doubled, that passes the exact check; `None` if `δ` would exceed
+/// `10⁻⁶·max|P_ij|` (then `P` is not a rounding away from PSD). `p` is row-major,
+/// exactly symmetric, `n × n`. Adding `δ ‖z‖²` changes `V`: the caller must prove the returned
+/// matrix, not `p`.
+pub fn exactly_psd(p: &[f64], n: usize) -> Option<Vec<f64>> {
+    let is_psd = |m: &[f64]| -> bool {
+        crate::exact::QMat::from_f64_slice(n, n, m)
+            .ok()
+            .and_then(|q| crate::exact::check_positive_semidefinite(&q).ok())
+            .is_some_and(|s| s.holds())
+    };
+    if is_psd(p) {
+        return Some(p.to_vec());
+    }
+    let scale = p.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    if !(scale.is_finite() && scale > 0.0) {
+        return None;
+    }
+    let lmin = nalgebra::DMatrix::from_row_slice(n, n, p)
+        .symmetric_eigenvalues()
+        .min();
+    let mut delta = 2.0 * (-lmin).max(0.0) + 1e-14 * scale;
+    while delta <= MAX_PSD_SHIFT * scale {
+        let mut q = p.to_vec();
+        for i in 0..n {
+            q[i * n + i] += delta;
+        }
+        if is_psd(&q) {
+            return Some(q);
+        }
+        delta *= 2.0;
+    }
+    None
 }
 
 #[cfg(test)]
@@ -162,5 +213,60 @@ mod tests {
             export(&e0_candidate(0.05), &quick()).unwrap(),
             ShellExport::Refuted(_)
         ));
+    }
+
+    #[test]
+    fn exactly_psd_keeps_a_psd_p_repairs_rounding_and_rejects_an_indefinite_one() {
+        let n = 3;
+        let p = vec![2.0, 1.0, 0.0, 1.0, 2.0, 0.0, 0.0, 0.0, 0.0];
+        assert_eq!(exactly_psd(&p, n), Some(p.clone()));
+        let mut q = p.clone();
+        q[8] = -1e-13;
+        let r = exactly_psd(&q, n).expect("a rounding away from PSD");
+        assert_ne!(r, q);
+        let qm = crate::exact::QMat::from_f64_slice(n, n, &r).unwrap();
+        assert!(crate::exact::check_positive_semidefinite(&qm)
+            .unwrap()
+            .holds());
+        // only the diagonal moves, by a rounding-sized amount
+        for k in 0..9 {
+            if k % 4 != 0 {
+                assert_eq!(r[k], q[k]);
+            } else {
+                assert!(r[k] >= q[k] && r[k] - q[k] <= 1e-6 * 2.0);
+            }
+        }
+        q[8] = -1e-3;
+        assert_eq!(exactly_psd(&q, n), None);
+    }
+
+    #[test]
+    fn export_proves_and_writes_the_repaired_p_not_the_rounded_one() {
+        // the quadratic written in the quartic basis with one monomial's diagonal slightly
+        // negative: P is not PSD (verify would refuse it), export shifts and re-proves
+        let q = e0_candidate(0.02);
+        let n = 10;
+        let mut p = crate::certificate::shell::bnb::tests::quartic_from_quadratic(&q.p, 1e-3);
+        p[5 * n + 5] = -1e-12;
+        let cand = ShellCandidate {
+            basis: Basis::Quartic,
+            p: p.clone(),
+            ..q
+        };
+        let pq = crate::exact::QMat::from_f64_slice(n, n, &p).unwrap();
+        assert!(!crate::exact::check_positive_semidefinite(&pq)
+            .unwrap()
+            .holds());
+        let ShellExport::Certified(cert) = export(&cand, &quick()).unwrap() else {
+            panic!("not certified")
+        };
+        let Claims::Shell(s) = &cert.claims else {
+            panic!()
+        };
+        let written: Vec<f64> = s.p.iter().flatten().copied().collect();
+        assert_ne!(written, p);
+        assert!(written[5 * n + 5] > 0.0);
+        // what is written is what verify proves
+        assert!(verify_certificate(&cert).unwrap().is_valid());
     }
 }
