@@ -4,9 +4,14 @@
 //! the verifier's cells / margin / time, and the search time.
 //!
 //! `cargo run --release --example shell_search [--case NAME] [--trace] [--shrink N]
-//!  [--rays N] [--lift] [--target M] [--no-active-set] [--out DIR]`
-//! (cases: line0.6, II, V, paper18; `--lift`: when the quadratic class stalls, lift into the
-//! quartic basis and continue; `--target M`: the `M_σ` to reach instead of the case's;
+//!  [--rays N] [--lift] [--lift-at M] [--reshape K] [--target M] [--no-active-set] [--out DIR]`
+//!
+//! Per case: (1) the quadratic homotopy from the E1 seed to the target `M_σ` (or to
+//! `--lift-at M`); (2) that V lifted into the quartic basis (with `--lift`, `--lift-at`, or on
+//! reaching a case with a bound target) and shrunk `--shrink N` rounds (towards the case's
+//! bound target at the target box); (3) if the target is not reached, the quartic homotopy to
+//! it, with `--reshape K` bound-shrinking steps at every box reached.
+//! (cases: line0.6, II, V, paper18; `--target M`: the `M_σ` to reach instead of the case's;
 //! `--out DIR`: export the last proven candidate of each case as a certificate file
 //! `DIR/shell-<basis>-<box>-msigma<M_σ>.json`, with no wall-clock field, so the search and the
 //! file are reproducible; `--no-active-set`: every sampled row in every SDP.)
@@ -108,6 +113,8 @@ fn main() {
     let mut shrink_rounds = 8;
     let mut lift_on_stall = false;
     let mut target: Option<f64> = None;
+    let mut lift_at: Option<f64> = None;
+    let mut reshape_rounds = 0;
     let mut out_dir: Option<String> = None;
     let mut i = 0;
     while i < args.len() {
@@ -130,6 +137,14 @@ fn main() {
             }
             "--out" => {
                 out_dir = Some(args[i + 1].clone());
+                i += 1;
+            }
+            "--lift-at" => {
+                lift_at = Some(args[i + 1].parse().expect("--lift-at M"));
+                i += 1;
+            }
+            "--reshape" => {
+                reshape_rounds = args[i + 1].parse().expect("--reshape K");
                 i += 1;
             }
             "--no-active-set" => opts.active_set = false,
@@ -206,7 +221,9 @@ fn main() {
                 continue;
             }
         };
-        let res = match continuation(&start, case.target, &opts) {
+        // phase 1: the quadratic to `lift_at` (or the target)
+        let m1 = lift_at.map_or(case.target, |m| m.min(case.target));
+        let res = match continuation(&start, m1, &opts) {
             Ok(r) => r,
             Err(e) => {
                 println!("{:8} error: {e}", case.name);
@@ -214,39 +231,42 @@ fn main() {
             }
         };
         report(case, &res, t0.elapsed().as_secs_f64());
-        let mut res = res;
-        if !res.reached && lift_on_stall {
-            // the quadratic class stalled: the same V in the quartic basis, continue there
-            if let Ok(q) = lift(&res.best.candidate, Basis::Quartic) {
-                if let Ok(Some(pq)) = prove(&q, &opts.bnb) {
-                    match continuation(&pq, case.target, &opts) {
-                        Ok(r) => {
-                            report(case, &r, t0.elapsed().as_secs_f64());
-                            res = r;
-                        }
-                        Err(e) => println!("{:8} error: {e}", case.name),
-                    }
-                }
+        let mut last = res.best.clone();
+        // phase 2: the same V in the quartic basis, shrunk (towards the case's bound when
+        // this is the target box, else as far as `--shrink` rounds go)
+        if lift_on_stall || lift_at.is_some() || (res.reached && case.target_bound.is_finite()) {
+            if let Some(pq) = lift(&last.candidate, Basis::Quartic)
+                .ok()
+                .and_then(|q| prove(&q, &opts.bnb).ok().flatten())
+            {
+                last = pq;
             }
         }
-        let mut last = res.best.clone();
-        if res.reached && case.target_bound.is_finite() && shrink_rounds > 0 {
-            // a richer class from the proven candidate (lifted if quadratic), then shrink
-            let start = if res.best.candidate.basis == Basis::Quadratic {
-                lift(&res.best.candidate, Basis::Quartic)
-                    .ok()
-                    .and_then(|q| prove(&q, &opts.bnb).ok().flatten())
-            } else {
-                Some(res.best.clone())
-            };
-            if let Some(pq) = start {
-                match shrink(&pq, case.target_bound, shrink_rounds, &opts) {
-                    Ok(r3) => {
-                        report(case, &r3, t0.elapsed().as_secs_f64());
-                        last = r3.best;
+        let at_target = last.candidate.pbox.m_sigma() >= case.target;
+        if shrink_rounds > 0 && last.candidate.basis != Basis::Quadratic {
+            let tb = if at_target { case.target_bound } else { 0.0 };
+            if tb.is_finite() {
+                match shrink(&last, tb, shrink_rounds, &opts) {
+                    Ok(r) => {
+                        report(case, &r, t0.elapsed().as_secs_f64());
+                        last = r.best;
                     }
                     Err(e) => println!("{:8} shrink error: {e}", case.name),
                 }
+            }
+        }
+        // phase 3: the quartic homotopy to the target, reshaping at every box
+        if !at_target && last.candidate.basis != Basis::Quadratic {
+            let o3 = ContinuationOptions {
+                reshape_rounds,
+                ..opts.clone()
+            };
+            match continuation(&last, case.target, &o3) {
+                Ok(r) => {
+                    report(case, &r, t0.elapsed().as_secs_f64());
+                    last = r.best;
+                }
+                Err(e) => println!("{:8} error: {e}", case.name),
             }
         }
         if let Some(dir) = &out_dir {

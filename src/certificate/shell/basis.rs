@@ -102,22 +102,109 @@ impl Basis {
         }
     }
 
-    /// `z(e)` and its Jacobian rows `∂z_i/∂e` (by forward-mode duals on [`Basis::eval`]).
+    /// The monomials of a polynomial basis, in the order of [`Basis::eval`] (`None` for
+    /// [`Basis::Trig`]). A test checks them against [`Basis::eval`].
+    fn monomials(&self) -> Option<&'static [Mono]> {
+        use Mono::{Lin, One, Quad};
+        match self {
+            Basis::Quadratic => Some(&[Lin(0), Lin(1), Lin(2)]),
+            Basis::Lifted => Some(&[
+                One,
+                Lin(0),
+                Lin(1),
+                Lin(2),
+                Quad(0, 2),
+                Quad(1, 2),
+                Quad(2, 2),
+            ]),
+            Basis::Trig => None,
+            Basis::Quartic => Some(&[
+                One,
+                Lin(0),
+                Lin(1),
+                Lin(2),
+                Quad(0, 0),
+                Quad(1, 1),
+                Quad(2, 2),
+                Quad(0, 1),
+                Quad(0, 2),
+                Quad(1, 2),
+            ]),
+        }
+    }
+
+    /// `z`, `J_z`, `∇²z` of a polynomial basis in closed form (monomials of degree ≤ 2: `J_z`
+    /// linear in `e`, `∇²z` constant), the same numbers the nested duals give without their
+    /// products of zeros and ones; `None` for [`Basis::Trig`].
+    fn poly_derivatives<T: Scalar>(&self, e: &[T; 3]) -> Option<BasisDerivatives<T>> {
+        let monos = self.monomials()?;
+        let zero = T::from_f64(0.0);
+        let one = T::from_f64(1.0);
+        let two = T::from_f64(2.0);
+        let n = monos.len();
+        let mut z = Vec::with_capacity(n);
+        let mut j = Vec::with_capacity(n);
+        let mut h = Vec::with_capacity(n);
+        for m in monos {
+            let mut jr = [zero; 3];
+            let mut hr = [[zero; 3]; 3];
+            match *m {
+                Mono::One => z.push(one),
+                Mono::Lin(a) => {
+                    z.push(e[a]);
+                    jr[a] = one;
+                }
+                Mono::Quad(a, b) if a == b => {
+                    z.push(e[a] * e[a]);
+                    jr[a] = two * e[a];
+                    hr[a][a] = two;
+                }
+                Mono::Quad(a, b) => {
+                    z.push(e[a] * e[b]);
+                    jr[a] = e[b];
+                    jr[b] = e[a];
+                    hr[a][b] = one;
+                    hr[b][a] = one;
+                }
+            }
+            j.push(jr);
+            h.push(hr);
+        }
+        Some((z, j, h))
+    }
+
+    /// `z(e)` and its Jacobian rows `∂z_i/∂e` (closed form for the polynomial bases, else by
+    /// forward-mode duals on [`Basis::eval`]).
     pub fn jacobian<T: Scalar>(&self, e: &[T; 3]) -> (Vec<T>, Vec<[T; 3]>) {
+        if let Some((z, j, _)) = self.poly_derivatives(e) {
+            return (z, j);
+        }
         let zd = self.eval(&Dual::variables(e));
         let z = zd.iter().map(|x| x.v).collect();
         let j = zd.iter().map(|x| x.d).collect();
         (z, j)
     }
 
-    /// `z(e)`, its Jacobian rows and the Hessians `∂²z_i/∂e²` (nested duals).
+    /// `z(e)`, its Jacobian rows and the Hessians `∂²z_i/∂e²` (closed form for the polynomial
+    /// bases, else nested duals on [`Basis::eval`]).
     pub fn second_derivatives<T: Scalar>(&self, e: &[T; 3]) -> BasisDerivatives<T> {
+        if let Some(d) = self.poly_derivatives(e) {
+            return d;
+        }
         let zd = self.eval(&Dual::<Dual<T>>::variables2(e));
         let z = zd.iter().map(|x| x.v.v).collect();
         let j = zd.iter().map(|x| x.v.d).collect();
         let h = zd.iter().map(|x| [x.d[0].d, x.d[1].d, x.d[2].d]).collect();
         (z, j, h)
     }
+}
+
+/// A monomial of a polynomial basis: `1`, `e_a` or `e_a e_b` (`a ≤ b`).
+#[derive(Debug, Clone, Copy)]
+enum Mono {
+    One,
+    Lin(usize),
+    Quad(usize, usize),
 }
 
 /// `(z, rows ∂z_i/∂e, Hessians ∂²z_i/∂e²)`, as returned by [`Basis::second_derivatives`].
@@ -174,6 +261,9 @@ fn grad_from<T: Scalar>(j: &[[T; 3]], y: &[T]) -> [T; 3] {
 
 /// `(V(e), ∇V(e), ∇²V(e))` with `∇²V = 2 J_zᵀ P J_z + 2 Σ_k (P z)_k ∇²z_k`.
 pub fn v_hessian<T: Scalar>(basis: Basis, p: &[f64], e: &[T; 3]) -> (T, [T; 3], [[T; 3]; 3]) {
+    if let Some(monos) = basis.monomials() {
+        return v_hessian_poly(monos, basis, p, e);
+    }
     let (z, j, h) = basis.second_derivatives(e);
     let n = z.len();
     let y = mat_vec(p, &z);
@@ -188,6 +278,71 @@ pub fn v_hessian<T: Scalar>(basis: Basis, p: &[f64], e: &[T; 3]) -> (T, [T; 3], 
             let mut acc = dot(&cols[a], &pc[b]);
             for k in 0..n {
                 acc = acc + y[k] * h[k][a][b];
+            }
+            hv[a][b] = two * acc;
+            hv[b][a] = hv[a][b];
+        }
+    }
+    (dot(&z, &y), g, hv)
+}
+
+/// [`v_hessian`] for a polynomial basis, skipping the terms that are zero by the monomials'
+/// structure (`∂z_k/∂e_a = 0` unless `z_k` contains `e_a`; `∂²z_k/∂e_a∂e_b = 0` unless
+/// `z_k = e_a e_b`): the same sums without their zero terms.
+fn v_hessian_poly<T: Scalar>(
+    monos: &[Mono],
+    basis: Basis,
+    p: &[f64],
+    e: &[T; 3],
+) -> (T, [T; 3], [[T; 3]; 3]) {
+    let (z, j, h) = basis
+        .poly_derivatives(e)
+        .expect("a polynomial basis has closed-form derivatives");
+    let n = z.len();
+    let y = mat_vec(p, &z);
+    let two = T::from_f64(2.0);
+    let zero = T::from_f64(0.0);
+    let has = |k: usize, a: usize| match monos[k] {
+        Mono::One => false,
+        Mono::Lin(b) => b == a,
+        Mono::Quad(b, c) => b == a || c == a,
+    };
+    // the monomials containing e_a
+    let nz: [Vec<usize>; 3] = [0, 1, 2].map(|a| (0..n).filter(|&k| has(k, a)).collect());
+    let mut g = [zero; 3];
+    // P c_a with c_a = (∂z_k/∂e_a)_k, over its nonzero entries only
+    let mut pc: [Vec<T>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    for a in 0..3 {
+        let mut acc = zero;
+        for (t, &k) in nz[a].iter().enumerate() {
+            let term = j[k][a] * y[k];
+            acc = if t == 0 { term } else { acc + term };
+        }
+        g[a] = two * acc;
+        pc[a] = (0..n)
+            .map(|i| {
+                let row = &p[i * n..(i + 1) * n];
+                let mut acc = zero;
+                for (t, &k) in nz[a].iter().enumerate() {
+                    let term = j[k][a].mul_f64(row[k]);
+                    acc = if t == 0 { term } else { acc + term };
+                }
+                acc
+            })
+            .collect();
+    }
+    let mut hv = [[zero; 3]; 3];
+    for a in 0..3 {
+        for b in a..3 {
+            let mut acc = zero;
+            for (t, &i) in nz[a].iter().enumerate() {
+                let term = j[i][a] * pc[b][i];
+                acc = if t == 0 { term } else { acc + term };
+            }
+            for k in 0..n {
+                if matches!(monos[k], Mono::Quad(c, d) if (c, d) == (a, b)) {
+                    acc = acc + y[k] * h[k][a][b];
+                }
             }
             hv[a][b] = two * acc;
             hv[b][a] = hv[a][b];
@@ -420,6 +575,44 @@ mod tests {
             let iv = error_rhs(&gains, &th, &e.map(Interval::point));
             for i in 0..3 {
                 assert!(iv[i].contains(model[i]) || (iv[i].mid() - model[i]).abs() < 1e-14);
+            }
+        }
+    }
+
+    #[test]
+    fn closed_form_derivatives_equal_the_nested_duals_of_eval() {
+        let mut rng = Rng(5);
+        for b in ALL_BASES {
+            let Some(_) = b.monomials() else {
+                assert_eq!(b, Basis::Trig);
+                continue;
+            };
+            for _ in 0..20 {
+                let e = [
+                    rng.uniform(-2.0, 2.0),
+                    rng.uniform(-2.0, 2.0),
+                    rng.uniform(-2.0, 2.0),
+                ];
+                let (z, j, h) = b.poly_derivatives(&e).unwrap();
+                let zd = b.eval(&Dual::<Dual<f64>>::variables2(&e));
+                assert_eq!(z, b.eval(&e), "{}", b.name());
+                for k in 0..z.len() {
+                    assert_eq!(z[k], zd[k].v.v);
+                    assert_eq!(j[k], zd[k].v.d, "{} J row {k}", b.name());
+                    assert_eq!(h[k], [zd[k].d[0].d, zd[k].d[1].d, zd[k].d[2].d]);
+                }
+                // interval enclosures contain the point values
+                let x = e.map(|c| Interval::new(c - 0.1, c + 0.1));
+                let (zi, ji, hi) = b.poly_derivatives(&x).unwrap();
+                for k in 0..z.len() {
+                    assert!(zi[k].contains(z[k]));
+                    for a in 0..3 {
+                        assert!(ji[k][a].contains(j[k][a]));
+                        for c in 0..3 {
+                            assert!(hi[k][a][c].contains(h[k][a][c]));
+                        }
+                    }
+                }
             }
         }
     }
