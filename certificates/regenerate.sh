@@ -30,4 +30,16 @@ out=certificates
 # the E1 ellipsoid's reach (≈ 0.056): the E1 seed at M_σ = 0.04 carried to 0.08 by the homotopy in M_σ, proven
 # by branch and bound; re-proven by verify in ~0.2 s.
 "$bin" certify --nonlinear --mu 0.6 --mv 0.6 --momega 0 --msigma 0.08 --reproducible --out "$out/shell-quadratic-straight-v0.6-msigma0.08.json" >/dev/null
+# Quartic shell certificates from the continuation search (examples/shell_search.rs; docs/math.md §9),
+# each exported by shell::export (proven, sound bounds, re-verified by verify) with no wall-clock field.
+# The search is deterministic (Clarabel, and a verifier whose result does not depend on the threads).
+cargo build --release --quiet --example shell_search
+ex=target/release/examples/shell_search
+if [ -n "${CARGO_TARGET_DIR:-}" ]; then ex="$CARGO_TARGET_DIR/release/examples/shell_search"; fi
+# Simulation II's box (straight 0.6 m/s, |σ| ≤ 0.1): the quadratic homotopy from the E1 seed at M_σ = 0.05,
+# lifted into the quartic basis and shrunk to ‖e‖ ≤ 0.54 (~1 min).
+"$ex" --case II --shrink 40 --out "$out" >/dev/null
+# Simulation V's box (straight 0.3 m/s, |σ| ≤ 0.5): the quadratic stalls at M_σ ≈ 0.417; lifted, the quartic
+# homotopy reaches 0.5, then one shrinking step (~30 s).
+"$ex" --case V --lift --shrink 8 --out "$out" >/dev/null
 echo "regenerated: $(ls "$out"/*.json | wc -l) certificates"

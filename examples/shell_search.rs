@@ -4,13 +4,16 @@
 //! the verifier's cells / margin / time, and the search time.
 //!
 //! `cargo run --release --example shell_search [--case NAME] [--trace] [--shrink N]
-//!  [--rays N] [--lift] [--lift-at M] [--reshape K] [--target M] [--no-active-set] [--out DIR]`
+//!  [--rays N] [--lift] [--lift-at M] [--reshape K] [--target M] [--no-active-set] [--out DIR]
+//!  [--rho R] [--margin M] [--alpha-factors a,b,…] [--max-solves N]`
+//! (the last four set the `ContinuationOptions` fields of the same names)
 //!
 //! Per case: (1) the quadratic homotopy from the E1 seed to the target `M_σ` (or to
 //! `--lift-at M`); (2) that V lifted into the quartic basis (with `--lift`, `--lift-at`, or on
 //! reaching a case with a bound target) and shrunk `--shrink N` rounds (towards the case's
-//! bound target at the target box); (3) if the target is not reached, the quartic homotopy to
-//! it, with `--reshape K` bound-shrinking steps at every box reached.
+//! bound target at the target box; before the target box only with `--lift-at`); (3) if the
+//! target is not reached, the quartic homotopy to it, with `--reshape K` bound-shrinking steps
+//! at every box reached; (4) at the target box, `--shrink N` rounds towards the case's bound.
 //! (cases: line0.6, II, V, paper18; `--target M`: the `M_σ` to reach instead of the case's;
 //! `--out DIR`: export the last proven candidate of each case as a certificate file
 //! `DIR/shell-<basis>-<box>-msigma<M_σ>.json`, with no wall-clock field, so the search and the
@@ -147,6 +150,25 @@ fn main() {
                 reshape_rounds = args[i + 1].parse().expect("--reshape K");
                 i += 1;
             }
+            "--rho" => {
+                opts.rho = args[i + 1].parse().expect("--rho R");
+                i += 1;
+            }
+            "--margin" => {
+                opts.margin = args[i + 1].parse().expect("--margin M");
+                i += 1;
+            }
+            "--max-solves" => {
+                opts.max_solves = args[i + 1].parse().expect("--max-solves N");
+                i += 1;
+            }
+            "--alpha-factors" => {
+                opts.alpha_factors = args[i + 1]
+                    .split(',')
+                    .map(|x| x.parse().expect("--alpha-factors a,b,c"))
+                    .collect();
+                i += 1;
+            }
             "--no-active-set" => opts.active_set = false,
             "--lift" => lift_on_stall = true,
             "--trace" => opts.progress = Some(|s| eprintln!("  {s:?}")),
@@ -243,7 +265,10 @@ fn main() {
             }
         }
         let at_target = last.candidate.pbox.m_sigma() >= case.target;
-        if shrink_rounds > 0 && last.candidate.basis != Basis::Quadratic {
+        if shrink_rounds > 0
+            && last.candidate.basis != Basis::Quadratic
+            && (at_target || lift_at.is_some())
+        {
             let tb = if at_target { case.target_bound } else { 0.0 };
             if tb.is_finite() {
                 match shrink(&last, tb, shrink_rounds, &opts) {
@@ -267,6 +292,17 @@ fn main() {
                     last = r.best;
                 }
                 Err(e) => println!("{:8} error: {e}", case.name),
+            }
+            // phase 4: at the target box, shrink towards the case's bound
+            let reached = last.candidate.pbox.m_sigma() >= case.target;
+            if reached && shrink_rounds > 0 && case.target_bound.is_finite() {
+                match shrink(&last, case.target_bound, shrink_rounds, &opts) {
+                    Ok(r) => {
+                        report(case, &r, t0.elapsed().as_secs_f64());
+                        last = r.best;
+                    }
+                    Err(e) => println!("{:8} shrink error: {e}", case.name),
+                }
             }
         }
         if let Some(dir) = &out_dir {

@@ -290,8 +290,10 @@ fn with_m_sigma(pbox: &ParamBox, m_sigma: f64) -> Result<ParamBox, SearchError> 
 }
 
 /// The homotopy in `M_σ` from a proven candidate towards `target_m_sigma` (module docs).
-/// Returns the proven candidate with the largest `M_σ` reached. `Err` for bad input or a
-/// solver breakdown (numerical trouble), never for "not found".
+/// Returns the proven candidate with the largest `M_σ` reached. `Err` for bad input, never for
+/// "not found"; a solver breakdown (numerical trouble) on one SDP ends that attempt — it is
+/// recorded in the trace under Clarabel's status name and the step is retried smaller, never
+/// read as infeasibility.
 pub fn continuation(
     start: &Proven,
     target_m_sigma: f64,
@@ -377,6 +379,7 @@ pub fn shrink(
     let mut bound = lin_bound(&best.candidate);
     for _ in 0..rounds {
         if bound <= target_bound {
+            reason = format!("bound {bound} ≤ target {target_bound}");
             break;
         }
         if solves >= opts.max_solves {
@@ -452,7 +455,34 @@ fn step(
                     &pts,
                     &band,
                     opts,
-                )?;
+                );
+                let sdp = match sdp {
+                    Ok(x) => x,
+                    // a solver breakdown on one SDP ends this attempt (recorded, never read as
+                    // infeasibility); the search goes on with a smaller trust region
+                    Err(SearchError::Solver { status, .. }) => {
+                        record(
+                            opts,
+                            trace,
+                            StepRecord {
+                                m_sigma: pbox.m_sigma(),
+                                alpha,
+                                rho,
+                                samples: pts.len(),
+                                sdp: status,
+                                verdict: None,
+                                cells: 0,
+                                bound: f64::NAN,
+                                time_s: ts.elapsed().as_secs_f64(),
+                                sdp_s: ts.elapsed().as_secs_f64(),
+                                sdp_rows: 0,
+                                sdp_rounds: 0,
+                            },
+                        );
+                        break;
+                    }
+                    Err(e) => return Err(e),
+                };
                 let sdp_s = ts.elapsed().as_secs_f64();
                 let Some(p) = sdp.p else {
                     record(

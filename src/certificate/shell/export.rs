@@ -269,4 +269,44 @@ mod tests {
         // what is written is what verify proves
         assert!(verify_certificate(&cert).unwrap().is_valid());
     }
+
+    /// Issue 8's bound targets, on the committed files (their proofs are re-run by
+    /// `tests/cli/certify.rs::committed_certificates_verify`): simulation II's box
+    /// `‖e‖ ≤ 0.54` (1.5× the falsifier's ≈ 0.36), V's box `‖e‖ ≤ 2.08` (2× its ≈ 1.04), every
+    /// component bound containing the steady state of the box (both signs of σ).
+    #[test]
+    fn committed_shell_certificates_meet_the_issue_8_bounds() {
+        use crate::certificate::format::CertificateFile;
+        for (file, v, sigma, max_radius) in [
+            ("shell-quartic-straight-v0.6-msigma0.1.json", 0.6, 0.1, 0.54),
+            ("shell-quartic-straight-v0.3-msigma0.5.json", 0.3, 0.5, 2.08),
+        ] {
+            let path = format!("{}/certificates/{file}", env!("CARGO_MANIFEST_DIR"));
+            let text = std::fs::read_to_string(&path).unwrap();
+            let f = CertificateFile::from_json(&text).unwrap();
+            let c = &f.certificates[0];
+            assert_eq!(
+                (
+                    c.param_box.mu,
+                    c.param_box.m_v,
+                    c.param_box.m_omega,
+                    c.param_box.m_sigma
+                ),
+                (v, v, 0.0, sigma)
+            );
+            let s = c.shell_claims().unwrap();
+            assert!(s.radius <= max_radius, "{file}: {}", s.radius);
+            for sg in [sigma, -sigma] {
+                let eq = crate::analysis::equilibrium::straight_line(&Gains::PAPER, v, sg).unwrap();
+                for i in 0..3 {
+                    assert!(
+                        eq.e[i].abs() <= s.component_bounds[i],
+                        "{file}: |e*_{i}| = {} > {}",
+                        eq.e[i].abs(),
+                        s.component_bounds[i]
+                    );
+                }
+            }
+        }
+    }
 }
