@@ -5,8 +5,8 @@
 //!
 //! `cargo run --release --example shell_search [--case NAME] [--trace] [--shrink N]
 //!  [--rays N] [--lift] [--lift-at M] [--reshape K] [--target M] [--no-active-set] [--out DIR]
-//!  [--rho R] [--margin M] [--alpha-factors a,b,…] [--max-solves N]`
-//! (the last four set the `ContinuationOptions` fields of the same names)
+//!  [--rho R] [--margin M] [--alpha-factors a,b,…] [--max-solves N] [--no-guards]`
+//! (the last five set the `ContinuationOptions` fields of the same names)
 //!
 //! Per case: (1) the quadratic homotopy from the E1 seed to the target `M_σ` (or to
 //! `--lift-at M`); (2) that V lifted into the quartic basis (with `--lift`, `--lift-at`, or on
@@ -169,6 +169,7 @@ fn main() {
                     .collect();
                 i += 1;
             }
+            "--no-guards" => opts.guards = false,
             "--no-active-set" => opts.active_set = false,
             "--lift" => lift_on_stall = true,
             "--trace" => opts.progress = Some(|s| eprintln!("  {s:?}")),
