@@ -4,7 +4,7 @@
 //! the verifier's cells / margin / time, and the search time.
 //!
 //! `cargo run --release --example shell_search [--case NAME] [--trace] [--shrink N]
-//!  [--rays N] [--lift] [--lift-at M] [--reshape K] [--target M] [--no-active-set] [--out DIR]
+//!  [--rays N] [--lift] [--lift-at M] [--target M] [--no-active-set] [--out DIR]
 //!  [--rho R] [--margin M] [--alpha-factors a,b,…] [--max-solves N] [--no-guards]`
 //! (the last five set the `ContinuationOptions` fields of the same names)
 //!
@@ -12,8 +12,10 @@
 //! `--lift-at M`); (2) that V lifted into the quartic basis (with `--lift`, `--lift-at`, or on
 //! reaching a case with a bound target) and shrunk `--shrink N` rounds (towards the case's
 //! bound target at the target box; before the target box only with `--lift-at`); (3) if the
-//! target is not reached, the quartic homotopy to it, with `--reshape K` bound-shrinking steps
-//! at every box reached; (4) at the target box, `--shrink N` rounds towards the case's bound.
+//! target is not reached, the quartic homotopy to it; (4) at the target box, `--shrink N`
+//! rounds towards the case's bound. (Measured and dropped: shrinking at every box of the
+//! homotopy — a V shrunk to its margin leaves no room for the next step: the 0.6 m/s line
+//! stalled at M_σ ≈ 0.13 that way; lifting early, at M_σ = 0.01 on the (18) box, stalled at 0.017.)
 //! (cases: line0.6, II, V, paper18; `--target M`: the `M_σ` to reach instead of the case's;
 //! `--out DIR`: export the last proven candidate of each case as a certificate file
 //! `DIR/shell-<basis>-<box>-msigma<M_σ>.json`, with no wall-clock field, so the search and the
@@ -117,7 +119,6 @@ fn main() {
     let mut lift_on_stall = false;
     let mut target: Option<f64> = None;
     let mut lift_at: Option<f64> = None;
-    let mut reshape_rounds = 0;
     let mut out_dir: Option<String> = None;
     let mut i = 0;
     while i < args.len() {
@@ -144,10 +145,6 @@ fn main() {
             }
             "--lift-at" => {
                 lift_at = Some(args[i + 1].parse().expect("--lift-at M"));
-                i += 1;
-            }
-            "--reshape" => {
-                reshape_rounds = args[i + 1].parse().expect("--reshape K");
                 i += 1;
             }
             "--rho" => {
@@ -283,11 +280,7 @@ fn main() {
         }
         // phase 3: the quartic homotopy to the target, reshaping at every box
         if !at_target && last.candidate.basis != Basis::Quadratic {
-            let o3 = ContinuationOptions {
-                reshape_rounds,
-                ..opts.clone()
-            };
-            match continuation(&last, case.target, &o3) {
+            match continuation(&last, case.target, &opts) {
                 Ok(r) => {
                     report(case, &r, t0.elapsed().as_secs_f64());
                     last = r.best;

@@ -99,10 +99,6 @@ pub struct ContinuationOptions {
     /// Enter the sampled rows by an active-set loop (the same SDP answer, far fewer rows per
     /// solve; see `solve_step`). `false`: every row in every solve.
     pub active_set: bool,
-    /// Accepted bound-shrinking steps ([`shrink`]'s step) at each `M_σ` the homotopy
-    /// reaches, before the next step in `M_σ`: a V reshaped around the new box's attractor
-    /// carries further than one stretched from the previous box. 0: none.
-    pub reshape_rounds: usize,
     /// Called with every [`StepRecord`] as it is made (development; `None` in the library).
     pub progress: Option<fn(&StepRecord)>,
 }
@@ -130,7 +126,6 @@ impl Default for ContinuationOptions {
             },
             guards: true,
             active_set: true,
-            reshape_rounds: 0,
             progress: None,
         }
     }
@@ -331,16 +326,6 @@ pub fn continuation(
             Some(p) => {
                 best = p;
                 h *= 1.5;
-                for _ in 0..opts.reshape_rounds {
-                    if solves >= opts.max_solves {
-                        break;
-                    }
-                    let pbox = best.candidate.pbox;
-                    match step(&best, &pbox, SHRINK_WEIGHT, opts, &mut trace, &mut solves)? {
-                        Some(p) if lin_bound(&p.candidate) < lin_bound(&best.candidate) => best = p,
-                        _ => break,
-                    }
-                }
             }
             None => h *= 0.5,
         }
