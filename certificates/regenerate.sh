@@ -44,7 +44,7 @@ if [ -n "${CARGO_TARGET_DIR:-}" ]; then ex="$CARGO_TARGET_DIR/release/examples/s
 "$ex" --case V --lift --shrink 8 --out "$out" >/dev/null
 # The straight 0.6 m/s line at M_σ = 0.2 (issue 8's target; the E1 ellipsoid reaches ≈ 0.056): the quadratic
 # homotopy stalls at M_σ ≈ 0.113; lifted, the quartic one with a wider trust region, α factors down to 0.5 and
-# 2000 rays reaches 0.2 (~9 min on 2 shared cores: 132 SDPs, each followed by a branch and bound).
+# 2000 rays reaches 0.2 (9–12 min on 2 shared cores: 132 SDPs, each followed by a branch and bound).
 "$ex" --case line0.6 --lift --shrink 0 --rho 0.1 --alpha-factors 1,0.7,1.4,0.5 --rays 2000 --out "$out" >/dev/null
 # The reference (18) box (0.1 ≤ v_ref ≤ 0.1 + 0.3π, |ω_ref| ≤ 0.7) at M_σ = 0.038 (E1 certifies below 0.0033):
 # the quadratic homotopy from the E1 seed at M_σ = 0.002 stalls at ≈ 0.0334; lifted, the quartic one (margin
