@@ -4,25 +4,73 @@
 //! the verifier's cells / margin / time, and the search time.
 //!
 //! `cargo run --release --example shell_search [--case NAME] [--trace] [--shrink N]
-//!  [--rays N] [--lift]`
-//! (`--lift`: when the quadratic class stalls, lift into the quartic basis and continue)   (cases: line0.6, II, V, paper18)
+//!  [--rays N] [--lift] [--lift-at M] [--target M] [--no-active-set] [--out DIR]
+//!  [--rho R] [--margin M] [--alpha-factors a,b,…] [--max-solves N] [--no-guards]`
+//! (the last five set the `ContinuationOptions` fields of the same names)
+//!
+//! Per case: (1) the quadratic homotopy from the E1 seed to the target `M_σ` (or to
+//! `--lift-at M`); (2) that V lifted into the quartic basis (with `--lift`, `--lift-at`, or on
+//! reaching a case with a bound target) and shrunk `--shrink N` rounds (towards the case's
+//! bound target at the target box; before the target box only with `--lift-at`); (3) if the
+//! target is not reached, the quartic homotopy to it; (4) at the target box, `--shrink N`
+//! rounds towards the case's bound. (Measured and dropped: shrinking at every box of the
+//! homotopy — a V shrunk to its margin leaves no room for the next step: the 0.6 m/s line
+//! stalled at M_σ ≈ 0.13 that way; lifting early, at M_σ = 0.01 on the (18) box, stalled at 0.017.)
+//! (cases: line0.6, II, V, paper18; `--target M`: the `M_σ` to reach instead of the case's;
+//! `--out DIR`: export the last proven candidate of each case as a certificate file
+//! `DIR/shell-<basis>-<box>-msigma<M_σ>.json`, with no wall-clock field, so the search and the
+//! file are reproducible; `--no-active-set`: every sampled row in every SDP.)
 
+use slipcert::certificate::format::{CertificateFile, Claims};
 use slipcert::certificate::shell::bnb::sublevel_bounds;
 use slipcert::certificate::shell::continuation::{
     continuation, e1_seed, lift, prove, shrink, ContinuationOptions, ContinuationResult, Proven,
 };
-use slipcert::certificate::shell::Basis;
+use slipcert::certificate::shell::{export, Basis, ShellExport};
 use slipcert::model::{Gains, ParamBox};
 use std::time::Instant;
 
 /// name, seed box (E1 certifies it), target M_σ, whether to shrink the bound there, target
 /// bound, steady state to contain (straight line: (v, σ)).
+#[derive(Clone, Copy)]
 struct Case {
     name: &'static str,
     seed_box: ParamBox,
     target: f64,
     target_bound: f64,
     steady: Option<(f64, f64)>,
+    /// the box's part of the certificate file name
+    file_box: &'static str,
+}
+
+/// Exports `p` (the verifier re-proves it, `verify` re-checks the written file) into `dir`.
+fn write_certificate(case: &Case, p: &Proven, dir: &str, opts: &ContinuationOptions) {
+    let c = &p.candidate;
+    let t = Instant::now();
+    match export(c, &opts.bnb) {
+        Ok(ShellExport::Certified(mut cert)) => {
+            if let Claims::Shell(s) = &mut cert.claims {
+                s.proof.time_s = None;
+            }
+            let name = format!(
+                "{dir}/shell-{}-{}-msigma{}.json",
+                c.basis.name(),
+                case.file_box,
+                c.pbox.m_sigma()
+            );
+            let file = CertificateFile {
+                certificates: vec![*cert],
+            };
+            std::fs::write(&name, file.to_json()).expect("write the certificate");
+            println!(
+                "{:8} written {name} (export {:.1} s)",
+                case.name,
+                t.elapsed().as_secs_f64()
+            );
+        }
+        Ok(other) => println!("{:8} export failed: {other:?}", case.name),
+        Err(e) => println!("{:8} export error: {e}", case.name),
+    }
 }
 
 fn report(case: &Case, res: &ContinuationResult, t: f64) {
@@ -69,6 +117,9 @@ fn main() {
     let mut only: Option<String> = None;
     let mut shrink_rounds = 8;
     let mut lift_on_stall = false;
+    let mut target: Option<f64> = None;
+    let mut lift_at: Option<f64> = None;
+    let mut out_dir: Option<String> = None;
     let mut i = 0;
     while i < args.len() {
         match args[i].as_str() {
@@ -84,6 +135,39 @@ fn main() {
                 opts.rays = args[i + 1].parse().expect("--rays N");
                 i += 1;
             }
+            "--target" => {
+                target = Some(args[i + 1].parse().expect("--target M"));
+                i += 1;
+            }
+            "--out" => {
+                out_dir = Some(args[i + 1].clone());
+                i += 1;
+            }
+            "--lift-at" => {
+                lift_at = Some(args[i + 1].parse().expect("--lift-at M"));
+                i += 1;
+            }
+            "--rho" => {
+                opts.rho = args[i + 1].parse().expect("--rho R");
+                i += 1;
+            }
+            "--margin" => {
+                opts.margin = args[i + 1].parse().expect("--margin M");
+                i += 1;
+            }
+            "--max-solves" => {
+                opts.max_solves = args[i + 1].parse().expect("--max-solves N");
+                i += 1;
+            }
+            "--alpha-factors" => {
+                opts.alpha_factors = args[i + 1]
+                    .split(',')
+                    .map(|x| x.parse().expect("--alpha-factors a,b,c"))
+                    .collect();
+                i += 1;
+            }
+            "--no-guards" => opts.guards = false,
+            "--no-active-set" => opts.active_set = false,
             "--lift" => lift_on_stall = true,
             "--trace" => opts.progress = Some(|s| eprintln!("  {s:?}")),
             s => panic!("unknown argument {s}"),
@@ -99,6 +183,7 @@ fn main() {
             target: 0.2,
             target_bound: f64::INFINITY,
             steady: None,
+            file_box: "straight-v0.6",
         },
         Case {
             name: "II",
@@ -106,6 +191,7 @@ fn main() {
             target: 0.1,
             target_bound: 0.54,
             steady: Some((0.6, 0.1)),
+            file_box: "straight-v0.6",
         },
         Case {
             name: "V",
@@ -113,6 +199,7 @@ fn main() {
             target: 0.5,
             target_bound: 2.0,
             steady: Some((0.3, 0.5)),
+            file_box: "straight-v0.3",
         },
         Case {
             name: "paper18",
@@ -120,6 +207,7 @@ fn main() {
             target: 0.05,
             target_bound: f64::INFINITY,
             steady: None,
+            file_box: "paper-box",
         },
     ];
     for case in &cases {
@@ -127,6 +215,10 @@ fn main() {
             continue;
         }
         let t0 = Instant::now();
+        let case = &Case {
+            target: target.unwrap_or(case.target),
+            ..*case
+        };
         let seed = match e1_seed(&gains, &case.seed_box) {
             Ok(Some(s)) => s,
             Ok(None) => {
@@ -149,7 +241,9 @@ fn main() {
                 continue;
             }
         };
-        let res = match continuation(&start, case.target, &opts) {
+        // phase 1: the quadratic to `lift_at` (or the target)
+        let m1 = lift_at.map_or(case.target, |m| m.min(case.target));
+        let res = match continuation(&start, m1, &opts) {
             Ok(r) => r,
             Err(e) => {
                 println!("{:8} error: {e}", case.name);
@@ -157,34 +251,56 @@ fn main() {
             }
         };
         report(case, &res, t0.elapsed().as_secs_f64());
-        let mut res = res;
-        if !res.reached && lift_on_stall {
-            // the quadratic class stalled: the same V in the quartic basis, continue there
-            if let Ok(q) = lift(&res.best.candidate, Basis::Quartic) {
-                if let Ok(Some(pq)) = prove(&q, &opts.bnb) {
-                    match continuation(&pq, case.target, &opts) {
-                        Ok(r) => {
-                            report(case, &r, t0.elapsed().as_secs_f64());
-                            res = r;
-                        }
-                        Err(e) => println!("{:8} error: {e}", case.name),
+        let mut last = res.best.clone();
+        // phase 2: the same V in the quartic basis, shrunk (towards the case's bound when
+        // this is the target box, else as far as `--shrink` rounds go)
+        if lift_on_stall || lift_at.is_some() || (res.reached && case.target_bound.is_finite()) {
+            if let Some(pq) = lift(&last.candidate, Basis::Quartic)
+                .ok()
+                .and_then(|q| prove(&q, &opts.bnb).ok().flatten())
+            {
+                last = pq;
+            }
+        }
+        let at_target = last.candidate.pbox.m_sigma() >= case.target;
+        if shrink_rounds > 0
+            && last.candidate.basis != Basis::Quadratic
+            && (at_target || lift_at.is_some())
+        {
+            let tb = if at_target { case.target_bound } else { 0.0 };
+            if tb.is_finite() {
+                match shrink(&last, tb, shrink_rounds, &opts) {
+                    Ok(r) => {
+                        report(case, &r, t0.elapsed().as_secs_f64());
+                        last = r.best;
                     }
+                    Err(e) => println!("{:8} shrink error: {e}", case.name),
                 }
             }
         }
-        if res.reached && case.target_bound.is_finite() && shrink_rounds > 0 {
-            match shrink(&res.best, case.target_bound, shrink_rounds, &opts) {
-                Ok(r2) => report(case, &r2, t0.elapsed().as_secs_f64()),
-                Err(e) => println!("{:8} shrink error: {e}", case.name),
+        // phase 3: the quartic homotopy to the target, reshaping at every box
+        if !at_target && last.candidate.basis != Basis::Quadratic {
+            match continuation(&last, case.target, &opts) {
+                Ok(r) => {
+                    report(case, &r, t0.elapsed().as_secs_f64());
+                    last = r.best;
+                }
+                Err(e) => println!("{:8} error: {e}", case.name),
             }
-            // a richer class from the proven quadratic, then shrink again
-            if let Ok(q) = lift(&res.best.candidate, Basis::Quartic) {
-                if let Ok(Some(pq)) = prove(&q, &opts.bnb) {
-                    if let Ok(r3) = shrink(&pq, case.target_bound, shrink_rounds, &opts) {
-                        report(case, &r3, t0.elapsed().as_secs_f64());
+            // phase 4: at the target box, shrink towards the case's bound
+            let reached = last.candidate.pbox.m_sigma() >= case.target;
+            if reached && shrink_rounds > 0 && case.target_bound.is_finite() {
+                match shrink(&last, case.target_bound, shrink_rounds, &opts) {
+                    Ok(r) => {
+                        report(case, &r, t0.elapsed().as_secs_f64());
+                        last = r.best;
                     }
+                    Err(e) => println!("{:8} shrink error: {e}", case.name),
                 }
             }
+        }
+        if let Some(dir) = &out_dir {
+            write_certificate(case, &last, dir, &opts);
         }
     }
 }
