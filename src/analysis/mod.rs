@@ -5,6 +5,8 @@
 //!
 //! - [`equilibrium`]: equilibria on a straight reference with constant slip, their Jacobian,
 //!   eigenvalues and stability (docs/math.md §8).
+//! - [`stability`]: the stability boundary (Hopf points) along σ or `v_ref`, the stability map
+//!   over a `(v_ref, σ)` grid, and what the simulator does past the boundary.
 //! - [`falsify`]: adversarial simulations that try to break a certificate's bounds.
 //! - [`paper`]: the paper's reproduction (simulations, Table 2, equilibria, certificates) as a
 //!   serializable report.
@@ -13,3 +15,4 @@ pub mod equilibrium;
 pub mod falsify;
 pub mod frontier;
 pub mod paper;
+pub mod stability;

@@ -292,7 +292,7 @@ impl From<Stability> for StabilityKind {
             Stability::StableNode => StabilityKind::StableNode,
             Stability::StableFocus => StabilityKind::StableFocus,
             Stability::UnstableFocus => StabilityKind::UnstableFocus,
-            Stability::Unstable => StabilityKind::Unstable,
+            Stability::UnstableNode | Stability::Saddle => StabilityKind::Unstable,
             Stability::Marginal => StabilityKind::Marginal,
         }
     }
