@@ -5,11 +5,13 @@
 //! 2 = bad input or I/O error (one line on stderr naming the value and the rule).
 
 mod certify;
+mod equilibrium;
 mod falsify;
 mod frontier;
 mod io;
 mod paper;
 mod simulate;
+mod stability_map;
 mod verify;
 
 use std::process::ExitCode;
@@ -42,6 +44,12 @@ pub enum Command {
     /// Reproduce the paper: five simulations, Table 2 side by side, all figures, equilibria,
     /// certificates; writes report.html, report.json, table2.csv and the certificates too.
     Paper(paper::PaperArgs),
+    /// Every equilibrium on a straight reference with constant slip (eigenvalues, kind, what the
+    /// simulator does near it); --critical: the stability boundary along σ or v_ref.
+    Equilibrium(equilibrium::EquilibriumArgs),
+    /// Stability of the straight-line equilibrium over a (v_ref, σ) grid, the Hopf curve, the
+    /// paper's operating points.
+    StabilityMap(stability_map::StabilityMapArgs),
 }
 
 /// Parses the command line, runs the subcommand and maps the outcome to an exit code.
@@ -93,5 +101,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<ExitCode> {
         Command::Simulate(a) => simulate::run(a),
         Command::Paper(a) => paper::run(a),
         Command::Falsify(a) => falsify::run(a),
+        Command::Equilibrium(a) => equilibrium::run(a),
+        Command::StabilityMap(a) => stability_map::run(a),
     }
 }

@@ -6,6 +6,8 @@
 //! fonts at build or run time. Output is deterministic: the same input gives the same bytes.
 //! Non-finite points are skipped.
 
+pub mod map;
+
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;

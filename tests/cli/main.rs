@@ -10,4 +10,5 @@ mod falsify;
 mod paper;
 mod shell;
 mod simulate;
+mod stability;
 mod table2;
