@@ -14,6 +14,9 @@ use serde::Serialize;
 use crate::analysis::equilibrium::{straight_line, EquilibriumError, Stability};
 use crate::analysis::falsify::{falsify, FalsifyConfig, FalsifyError, Verdict};
 use crate::analysis::frontier::{largest_m_sigma, largest_m_sigma_ellipsoid, Frontier};
+use crate::analysis::stability::{
+    critical, simulate_near, Behaviour, BehaviourConfig, CriticalSearch, Parameter, StabilityError,
+};
 use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
 use crate::certificate::CertificateError;
 use crate::certificate::{certify, Certificate, Lemma1Config, Lemma1Outcome};
@@ -76,6 +79,9 @@ pub enum PaperError {
     /// An equilibrium could not be computed.
     #[error(transparent)]
     Equilibrium(#[from] EquilibriumError),
+    /// The stability analysis of an equilibrium failed.
+    #[error(transparent)]
+    Stability(#[from] StabilityError),
 }
 
 /// One finished paper simulation.
@@ -328,7 +334,47 @@ pub struct EquilibriumReport {
     pub description: &'static str,
     /// `max_i |e_i(800) − e*_i|`.
     pub distance_at_end: f64,
+    /// The stability boundary along σ at this `v_ref` (first loss of stability in [0, 5]: the
+    /// Hopf point for the paper's gains); `None` if there is none.
+    pub critical_sigma: Option<f64>,
+    /// What the linear analysis predicts, in words.
+    pub predicted: &'static str,
+    /// What this scenario's simulation does on its final line.
+    pub simulated: RunBehaviour,
+    /// What the robot does started `1e−3` off `e*` on the straight line
+    /// ([`crate::analysis::stability::simulate_near`], default settings).
+    pub near_equilibrium: Behaviour,
+    /// The prediction and the scenario's simulation agree (stable ⇔ the run settles).
+    pub agrees: bool,
 }
+
+/// What a scenario's run does over its window, read from its window statistics.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum RunBehaviour {
+    /// Every component varies by at most [`SETTLED_SWING`] over the window.
+    Settles,
+    /// The error keeps oscillating over the window.
+    Oscillates {
+        /// Componentwise minima over the window.
+        min: [f64; 3],
+        /// Componentwise maxima.
+        max: [f64; 3],
+    },
+    /// The heading error left `|e3| ≤ 4π`: the robot spins away.
+    SpinsAway {
+        /// The simulator's sentence.
+        reason: String,
+    },
+    /// The run diverged otherwise.
+    Diverges {
+        /// The simulator's sentence.
+        reason: String,
+    },
+}
+
+/// Largest swing `max_i (max e_i − min e_i)` over the window of a run that settles.
+pub const SETTLED_SWING: f64 = 1e-6;
 
 /// Which part of the paper a box covers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -770,28 +816,66 @@ fn sinc_comparison(normalized: &SimResult, unnormalized: &SimResult) -> SincComp
 }
 
 fn equilibria(runs: &[PaperRun]) -> Result<Vec<EquilibriumReport>, PaperError> {
-    let mut out = Vec::new();
-    for run in runs {
-        let Some((v_ref, sigma)) = run.scenario.steady_regime() else {
-            continue;
+    let jobs: Vec<_> = runs
+        .iter()
+        .filter_map(|run| run.scenario.steady_regime().map(|r| (run, r)))
+        .collect();
+    jobs.into_par_iter()
+        .map(|(run, (v_ref, sigma))| {
+            let gains = &run.config.gains;
+            let q = straight_line(gains, v_ref, sigma)?;
+            let distance_at_end = (0..3)
+                .map(|i| (run.result.final_error[i] - q.e[i]).abs())
+                .fold(0.0, f64::max);
+            let c = critical(gains, &CriticalSearch::new(Parameter::Sigma, v_ref))?;
+            let near = simulate_near(gains, &q, &BehaviourConfig::default())?;
+            let simulated = run_behaviour(&run.result);
+            let stable = q.stability.is_stable();
+            Ok(EquilibriumReport {
+                simulation: run.scenario.name(),
+                v_ref,
+                sigma,
+                e: [q.e[0], q.e[1], q.e[2]],
+                eigenvalues: q.eigenvalues.map(|z| ComplexValue { re: z.re, im: z.im }),
+                stability: q.stability.into(),
+                stable,
+                description: q.stability.describe(),
+                distance_at_end,
+                critical_sigma: c.critical.map(|c| c.value),
+                predicted: if stable {
+                    "settles at e*"
+                } else {
+                    "leaves e*: oscillates around it (limit cycle) or spins away"
+                },
+                agrees: stable == (simulated == RunBehaviour::Settles),
+                simulated,
+                near_equilibrium: near.behaviour,
+            })
+        })
+        .collect()
+}
+
+fn run_behaviour(r: &SimResult) -> RunBehaviour {
+    if let Some(d @ crate::sim::Divergence::HeadingError { .. }) = &r.diverged {
+        return RunBehaviour::SpinsAway {
+            reason: d.to_string(),
         };
-        let q = straight_line(&run.config.gains, v_ref, sigma)?;
-        let distance_at_end = (0..3)
-            .map(|i| (run.result.final_error[i] - q.e[i]).abs())
-            .fold(0.0, f64::max);
-        out.push(EquilibriumReport {
-            simulation: run.scenario.name(),
-            v_ref,
-            sigma,
-            e: [q.e[0], q.e[1], q.e[2]],
-            eigenvalues: q.eigenvalues.map(|z| ComplexValue { re: z.re, im: z.im }),
-            stability: q.stability.into(),
-            stable: q.stability.is_stable(),
-            description: q.stability.describe(),
-            distance_at_end,
-        });
     }
-    Ok(out)
+    if let Some(d) = &r.diverged {
+        return RunBehaviour::Diverges {
+            reason: d.to_string(),
+        };
+    }
+    match r.window {
+        Some(w) if (0..3).all(|i| w.max[i] - w.min[i] <= SETTLED_SWING) => RunBehaviour::Settles,
+        Some(w) => RunBehaviour::Oscillates {
+            min: w.min,
+            max: w.max,
+        },
+        None => RunBehaviour::Diverges {
+            reason: "the run did not reach its window".to_string(),
+        },
+    }
 }
 
 /// One box to certify.

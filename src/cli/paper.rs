@@ -258,8 +258,45 @@ fn equilibria_text(rep: &PaperReport) -> String {
                 " (unstable equilibrium: the simulation does not settle there)"
             }
         );
+        let _ = writeln!(s, "       {}", prediction_text(q));
     }
     s
+}
+
+/// The equilibrium analysis's prediction next to what the simulations do.
+pub fn prediction_text(q: &slipcert::analysis::paper::EquilibriumReport) -> String {
+    use slipcert::analysis::paper::RunBehaviour;
+    let critical = match q.critical_sigma {
+        Some(c) => format!(
+            "critical sigma at v_ref = {} is {}",
+            q.v_ref,
+            super::equilibrium::sig6(c)
+        ),
+        None => "no critical sigma in [0, 5]".to_string(),
+    };
+    let run = match &q.simulated {
+        RunBehaviour::Settles => "settles".to_string(),
+        RunBehaviour::Oscillates { min, max } => {
+            format!("oscillates, e1 in [{:+.3e}, {:+.3e}]", min[0], max[0])
+        }
+        RunBehaviour::SpinsAway { reason } => format!("spins away ({reason})"),
+        RunBehaviour::Diverges { reason } => format!("diverges ({reason})"),
+    };
+    let near = match &q.near_equilibrium {
+        slipcert::analysis::stability::Behaviour::LimitCycle { period, .. } => {
+            format!("limit cycle, period {period:.4} s")
+        }
+        b => b.name().to_string(),
+    };
+    format!(
+        "predicted: {} ({critical}); simulation: {run}; started 1e-3 off e* on the line: {near}{}",
+        q.predicted,
+        if q.agrees {
+            ""
+        } else {
+            " (DISAGREES with the prediction)"
+        }
+    )
 }
 
 /// Lemma 1's result in a few words.

@@ -236,3 +236,39 @@ fn paper_with_unusable_out_dir_exits_2() {
         stderr(&o)
     );
 }
+
+#[test]
+fn paper_says_what_each_equilibrium_predicts_next_to_what_the_simulation_does() {
+    let (out, o) = paper();
+    let r = report(out);
+    let rows: Vec<(&str, &str, &str, bool)> = r["equilibria"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|q| {
+            (
+                q["simulation"].as_str().unwrap(),
+                q["simulated"]["kind"].as_str().unwrap(),
+                q["near_equilibrium"]["kind"].as_str().unwrap(),
+                q["agrees"].as_bool().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        rows,
+        [
+            ("II", "settles", "settles", true),
+            ("III", "oscillates", "limit_cycle", true),
+            ("IV", "spins_away", "spins_away", true),
+            ("V", "settles", "settles", true),
+        ]
+    );
+    // III and IV lie past the Hopf point of their line, II before it
+    let sc = r["equilibria"][0]["critical_sigma"].as_f64().unwrap();
+    assert!(0.1 < sc && sc < 0.5, "{sc}");
+    let text = stdout(o);
+    assert!(
+        text.contains("predicted: settles at e* (critical sigma at v_ref = 0.6 is 0.423397)"),
+        "{text}"
+    );
+}

@@ -242,6 +242,7 @@ fn equilibria(s: &mut String, rep: &PaperReport) {
         "eigenvalues",
         "stability",
         "max |e(800) − e*|",
+        "predicted vs simulated",
     ]));
     for q in &rep.equilibria {
         let ev = q
@@ -261,6 +262,7 @@ fn equilibria(s: &mut String, rep: &PaperReport) {
             format!("<td class=\"num\">{}</td>", esc(&ev)),
             td(q.description),
             format!("<td class=\"num\">{:.2e}</td>", q.distance_at_end),
+            td(&super::prediction_text(q)),
         ]));
     }
     s.push_str("</table>\n");
