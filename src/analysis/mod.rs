@@ -3,6 +3,8 @@
 //! - [`frontier`]: admissibility frontiers (bisection on `M_σ` for the largest box with a
 //!   certificate).
 //!
+//! - [`map`]: admissibility maps, the frontier of every certificate kind in the
+//!   `(M_v, M_σ)` plane, with monotonicity checked.
 //! - [`equilibrium`]: equilibria on a straight reference with constant slip, their Jacobian,
 //!   eigenvalues and stability (docs/math.md §8).
 //! - [`stability`]: the stability boundary (Hopf points) along σ or `v_ref`, the stability map
@@ -14,5 +16,6 @@
 pub mod equilibrium;
 pub mod falsify;
 pub mod frontier;
+pub mod map;
 pub mod paper;
 pub mod stability;

@@ -26,6 +26,9 @@ pub struct FrontierArgs {
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// The admissibility map (--map and its flags).
+    #[command(flatten)]
+    pub map: super::frontier_map::MapArgs,
 }
 
 /// `--method` of `frontier`.
@@ -39,6 +42,9 @@ pub enum FrontierMethod {
 
 /// Exit 0 when some M_σ ≥ 0 has a certificate, 1 when not even M_σ = 0 has one.
 pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
+    if args.map.map {
+        return super::frontier_map::run(args);
+    }
     let (gains, pbox) = args.model.model()?;
     let hi = args.max.unwrap_or(pbox.m_sigma());
     if !(hi.is_finite() && hi > 0.0) {

@@ -8,6 +8,7 @@ mod certify;
 mod equilibrium;
 mod falsify;
 mod frontier;
+mod frontier_map;
 mod io;
 mod paper;
 mod simulate;

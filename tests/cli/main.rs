@@ -7,6 +7,7 @@ mod certify;
 mod common;
 mod ellipsoid;
 mod falsify;
+mod frontier_map;
 mod paper;
 mod shell;
 mod simulate;
