@@ -26,7 +26,7 @@
 use std::f64::consts::PI;
 
 use nalgebra::{Complex, Matrix3, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::model::{error_rhs, Gains, ModelError, Theta};
 
@@ -44,7 +44,7 @@ pub const MARGINAL: f64 = 1e-12;
 /// Named after the unstable eigenvalues when there are any (an unstable complex pair with a
 /// stable real eigenvalue is what Shilnikov calls a saddle-focus; its unstable manifold is a
 /// repelling spiral, hence "unstable focus").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Stability {
     /// All eigenvalues real and negative: the error settles without oscillating.

@@ -23,7 +23,7 @@
 //! grid order: the result does not depend on the thread count.
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::analysis::stability::Axis;
 use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
@@ -36,7 +36,7 @@ use crate::model::{Gains, InvalidValue, ParamBox};
 pub const MAX_PROBES: usize = 1_000_000;
 
 /// The method of a certificate kind.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "method", rename_all = "snake_case")]
 pub enum KindMethod {
     /// Lemma 1, admissible for `M_v M_σ`.
@@ -53,7 +53,7 @@ pub enum KindMethod {
 }
 
 /// A certificate kind: a method on an embedding.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Kind {
     /// The method.
     #[serde(flatten)]
@@ -163,7 +163,7 @@ impl MapConfig {
 }
 
 /// What one probe found.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
     /// A certificate of the kind, exactly verified.
@@ -178,7 +178,7 @@ pub enum Status {
 }
 
 /// One probe.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ProbeResult {
     /// The `M_σ` probed.
     pub m_sigma: f64,
@@ -187,7 +187,7 @@ pub struct ProbeResult {
 }
 
 /// The frontier at one `M_v`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ColumnResult {
     /// `M_v`.
     pub m_v: f64,
@@ -207,7 +207,7 @@ pub struct ColumnResult {
 }
 
 /// Which way monotonicity failed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Along {
     /// A certified `M_σ` above a failed one at the same `M_v`.
@@ -217,7 +217,7 @@ pub enum Along {
 }
 
 /// A probe that breaks the monotonicity theory predicts.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NonMonotone {
     /// `M_v` of the certified probe.
     pub m_v: f64,
@@ -230,14 +230,14 @@ pub struct NonMonotone {
 }
 
 /// The map of one kind.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct KindMap {
     /// [`Kind::name`].
     pub name: String,
     /// The kind.
     pub kind: Kind,
     /// `local` (E0) or `nonlinear` (E1).
-    pub validity: &'static str,
+    pub validity: String,
     /// One frontier per `M_v`.
     pub columns: Vec<ColumnResult>,
     /// Every monotonicity violation found (module docs).
@@ -247,7 +247,7 @@ pub struct KindMap {
 }
 
 /// The admissibility map.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AdmissibilityMap {
     /// Gains `[k1, k2, k3]`.
     pub gains: [f64; 3],
@@ -338,47 +338,113 @@ pub fn ticks(cfg: &MapConfig) -> usize {
 
 type Probed = (Status, Option<Box<Certificate>>);
 
-/// The admissibility map of `cfg` (module docs). `progress` is called [`ticks`] times.
-pub fn admissibility_map(
+/// What a map is laid out on: everything [`assemble`] needs besides the columns (the solver
+/// settings only matter to [`compute_unit`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapLayout {
+    /// Gains `[k1, k2, k3]`.
+    pub gains: [f64; 3],
+    /// `μ`.
+    pub mu: f64,
+    /// `M_ω`.
+    pub m_omega: f64,
+    /// The `M_v` grid.
+    pub m_v: Axis,
+    /// The `M_σ` grid.
+    pub m_sigma: Axis,
+    /// The refinement tolerance.
+    pub rel_tol: Option<f64>,
+    /// The kinds.
+    pub kinds: Vec<Kind>,
+}
+
+impl MapConfig {
+    /// The layout of this map for `gains`.
+    pub fn layout(&self, gains: &Gains) -> MapLayout {
+        MapLayout {
+            gains: [gains.k1(), gains.k2(), gains.k3()],
+            mu: self.mu,
+            m_omega: self.m_omega,
+            m_v: self.m_v,
+            m_sigma: self.m_sigma,
+            rel_tol: self.rel_tol,
+            kinds: self.kinds.clone(),
+        }
+    }
+}
+
+/// Number of independently computable units of the map: one per (kind, `M_v`) column, unit
+/// `k·n_v + i` being column `i` of kind `k`. A sharded run computes a subset on each machine.
+pub fn unit_count(cfg: &MapConfig) -> usize {
+    cfg.kinds.len() * cfg.m_v.n
+}
+
+/// Computes unit `u` (module docs; [`unit_count`]): the column's grid probes (in parallel),
+/// then its refinement. `progress` is called once per grid probe and once at the end.
+pub fn compute_unit(
     gains: &Gains,
     cfg: &MapConfig,
+    u: usize,
     progress: &(dyn Fn() + Sync),
-) -> Result<AdmissibilityMap, CertificateError> {
+) -> Result<ColumnResult, CertificateError> {
     cfg.validate()?;
-    let (nk, nv, ns) = (cfg.kinds.len(), cfg.m_v.n, cfg.m_sigma.n);
-    let grid: Vec<Probed> = (0..nk * nv * ns)
+    if u >= unit_count(cfg) {
+        return Err(InvalidValue::new("unit", u as f64, "unit < unit_count").into());
+    }
+    let (k, i) = (u / cfg.m_v.n, u % cfg.m_v.n);
+    let kind = &cfg.kinds[k];
+    let m_v = cfg.m_v.value(i);
+    let probes: Vec<Probed> = (0..cfg.m_sigma.n)
         .into_par_iter()
-        .map(|idx| {
-            let (k, rest) = (idx / (nv * ns), idx % (nv * ns));
-            let (i, j) = (rest / ns, rest % ns);
-            let r = probe(
-                gains,
-                cfg,
-                &cfg.kinds[k],
-                cfg.m_v.value(i),
-                cfg.m_sigma.value(j),
-            );
+        .map(|j| {
+            let r = probe(gains, cfg, kind, m_v, cfg.m_sigma.value(j));
             progress();
             r
         })
         .collect::<Result<_, _>>()?;
-    let mut grid = grid.into_iter();
-    let mut columns_in: Vec<(usize, usize, Vec<Probed>)> = Vec::with_capacity(nk * nv);
-    for k in 0..nk {
-        for i in 0..nv {
-            columns_in.push((k, i, grid.by_ref().take(ns).collect()));
+    let c = refine_column(gains, cfg, kind, m_v, probes);
+    progress();
+    c
+}
+
+/// Why columns do not make a map.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AssembleError {
+    /// A unit is missing.
+    #[error("unit {0} is missing")]
+    Missing(usize),
+    /// A unit appears twice.
+    #[error("unit {0} appears twice")]
+    Duplicate(usize),
+    /// A unit past the end, or a column that does not fit the layout.
+    #[error("unit {0} does not belong to this map")]
+    Foreign(usize),
+}
+
+/// The map from all its units `(u, column)` (any order, each exactly once); the monotonicity
+/// check runs here, on all columns together.
+pub fn assemble(
+    layout: &MapLayout,
+    units: Vec<(usize, ColumnResult)>,
+) -> Result<AdmissibilityMap, AssembleError> {
+    let nv = layout.m_v.n;
+    let n = layout.kinds.len() * nv;
+    let mut slots: Vec<Option<ColumnResult>> = vec![None; n];
+    for (u, c) in units {
+        if u >= n || c.grid.len() != layout.m_sigma.n || c.m_v != layout.m_v.value(u % nv) {
+            return Err(AssembleError::Foreign(u));
         }
+        if slots[u].is_some() {
+            return Err(AssembleError::Duplicate(u));
+        }
+        slots[u] = Some(c);
     }
-    let columns: Vec<ColumnResult> = columns_in
-        .into_par_iter()
-        .map(|(k, i, probes)| {
-            let c = refine_column(gains, cfg, &cfg.kinds[k], cfg.m_v.value(i), probes);
-            progress();
-            c
-        })
-        .collect::<Result<_, _>>()?;
+    let mut columns = Vec::with_capacity(n);
+    for (u, slot) in slots.into_iter().enumerate() {
+        columns.push(slot.ok_or(AssembleError::Missing(u))?);
+    }
     let mut columns = columns.into_iter();
-    let kinds = cfg
+    let kinds = layout
         .kinds
         .iter()
         .map(|kind| {
@@ -387,22 +453,37 @@ pub fn admissibility_map(
             KindMap {
                 name: kind.name(),
                 kind: *kind,
-                validity: kind.embedding.validity().name(),
-                non_monotone: non_monotone(cfg, &cols),
+                validity: kind.embedding.validity().name().to_string(),
+                non_monotone: non_monotone(&layout.m_sigma, &cols),
                 columns: cols,
                 probes,
             }
         })
         .collect();
     Ok(AdmissibilityMap {
-        gains: [gains.k1(), gains.k2(), gains.k3()],
-        mu: cfg.mu,
-        m_omega: cfg.m_omega,
-        m_v: cfg.m_v,
-        m_sigma: cfg.m_sigma,
-        rel_tol: cfg.rel_tol,
+        gains: layout.gains,
+        mu: layout.mu,
+        m_omega: layout.m_omega,
+        m_v: layout.m_v,
+        m_sigma: layout.m_sigma,
+        rel_tol: layout.rel_tol,
         kinds,
     })
+}
+
+/// The admissibility map of `cfg` (module docs): every unit in parallel, assembled.
+/// `progress` is called [`ticks`] times.
+pub fn admissibility_map(
+    gains: &Gains,
+    cfg: &MapConfig,
+    progress: &(dyn Fn() + Sync),
+) -> Result<AdmissibilityMap, CertificateError> {
+    cfg.validate()?;
+    let units = (0..unit_count(cfg))
+        .into_par_iter()
+        .map(|u| compute_unit(gains, cfg, u, progress).map(|c| (u, c)))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(assemble(&cfg.layout(gains), units).expect("every unit computed once"))
 }
 
 fn refine_column(
@@ -466,12 +547,12 @@ fn refine_column(
 }
 
 /// Every probe of the columns (grid and refinement) as `(M_σ, status)`.
-fn all_probes(cfg: &MapConfig, c: &ColumnResult) -> Vec<(f64, Status)> {
+fn all_probes(m_sigma: &Axis, c: &ColumnResult) -> Vec<(f64, Status)> {
     let mut v: Vec<(f64, Status)> = c
         .grid
         .iter()
         .enumerate()
-        .map(|(j, s)| (cfg.m_sigma.value(j), *s))
+        .map(|(j, s)| (m_sigma.value(j), *s))
         .collect();
     v.extend(c.refinement.iter().map(|p| (p.m_sigma, p.status)));
     v
@@ -481,8 +562,8 @@ fn failed(s: Status) -> bool {
     matches!(s, Status::Refuted | Status::NotFound)
 }
 
-fn non_monotone(cfg: &MapConfig, cols: &[ColumnResult]) -> Vec<NonMonotone> {
-    let probes: Vec<Vec<(f64, Status)>> = cols.iter().map(|c| all_probes(cfg, c)).collect();
+fn non_monotone(m_sigma: &Axis, cols: &[ColumnResult]) -> Vec<NonMonotone> {
+    let probes: Vec<Vec<(f64, Status)>> = cols.iter().map(|c| all_probes(m_sigma, c)).collect();
     let mut out = Vec::new();
     for (i, col) in cols.iter().enumerate() {
         for &(s, st) in &probes[i] {
@@ -623,10 +704,10 @@ mod tests {
                 certificate: None,
             })
             .collect();
-        assert!(non_monotone(&c, &cols).is_empty());
+        assert!(non_monotone(&c.m_sigma, &cols).is_empty());
         cols[0].grid[2] = Status::NotFound; // certified at 0.5 above a failure at 0.375
         cols[1].grid[3] = Status::Inconclusive; // not a failure
-        let nm = non_monotone(&c, &cols);
+        let nm = non_monotone(&c.m_sigma, &cols);
         let at: Vec<(f64, f64, Along)> = nm.iter().map(|n| (n.m_v, n.m_sigma, n.along)).collect();
         // column 0: 0.5 above the failure; columns 1, 2: the larger box at 0.375 and 0.5
         assert_eq!(

@@ -13,8 +13,10 @@ use super::certify::ObjectiveArg;
 use super::equilibrium::parse_range;
 use super::frontier::{FrontierArgs, FrontierMethod};
 use super::io::write_atomic;
+use super::shard::{write_shard, Header, MergeArgs, ShardArgs, SHARD_FORMAT};
 use slipcert::analysis::map::{
-    admissibility_map, ticks, AdmissibilityMap, Kind, KindMethod, MapConfig,
+    admissibility_map, assemble, compute_unit, ticks, unit_count, AdmissibilityMap, ColumnResult,
+    Kind, KindMethod, MapConfig, MapLayout,
 };
 use slipcert::analysis::stability::Axis;
 use slipcert::certificate::ellipsoid::EllipsoidConfig;
@@ -60,6 +62,9 @@ pub struct MapArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Sharding of the map (--shard K/N --out FILE).
+    #[command(flatten)]
+    pub shard: ShardArgs,
 }
 
 fn parse_kind(s: &str) -> Result<(FrontierMethod, Embedding), String> {
@@ -239,7 +244,7 @@ pub fn svg(map: &AdmissibilityMap) -> anyhow::Result<String> {
     Ok(render_map(&chart)?)
 }
 
-fn table(map: &AdmissibilityMap) -> String {
+pub fn table(map: &AdmissibilityMap) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -301,37 +306,36 @@ fn table(map: &AdmissibilityMap) -> String {
     out
 }
 
-/// Runs `frontier --map`: exit 0 when some kind has a certificate somewhere on the map, 1 when
-/// none does.
-pub fn run(a: &FrontierArgs) -> anyhow::Result<ExitCode> {
-    let (gains, _) = a.model.model()?;
-    let cfg = config(a)?;
-    let m = &a.map;
-    let bar = if m.quiet {
-        ProgressBar::hidden()
-    } else {
-        let bar = ProgressBar::new(ticks(&cfg) as u64);
-        if let Ok(style) = ProgressStyle::with_template(
-            "admissibility map [{wide_bar}] {pos}/{len} probes eta {eta}",
-        ) {
-            bar.set_style(style.progress_chars("=> "));
-        }
-        bar
-    };
-    let tick = || bar.inc(1);
-    let map = admissibility_map(&gains, &cfg, &tick)?;
-    bar.finish_and_clear();
-    if let Some(p) = &m.csv {
-        write_atomic(p, csv(&map).as_bytes())?;
+fn progress_bar(quiet: bool, len: usize) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
     }
-    if let Some(p) = &m.svg {
-        let doc = svg(&map).context("admissibility map SVG")?;
+    let bar = ProgressBar::new(len as u64);
+    if let Ok(style) =
+        ProgressStyle::with_template("admissibility map [{wide_bar}] {pos}/{len} probes eta {eta}")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
+fn output(
+    map: &AdmissibilityMap,
+    csv_path: Option<&std::path::Path>,
+    svg_path: Option<&std::path::Path>,
+    json: bool,
+) -> anyhow::Result<ExitCode> {
+    if let Some(p) = csv_path {
+        write_atomic(p, csv(map).as_bytes())?;
+    }
+    if let Some(p) = svg_path {
+        let doc = svg(map).context("admissibility map SVG")?;
         write_atomic(p, doc.as_bytes())?;
     }
-    if a.json {
-        println!("{}", serde_json::to_string(&map)?);
+    if json {
+        println!("{}", serde_json::to_string(map)?);
     } else {
-        print!("{}", table(&map));
+        print!("{}", table(map));
     }
     let any = map
         .kinds
@@ -342,4 +346,72 @@ pub fn run(a: &FrontierArgs) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// Runs `frontier --map`: exit 0 when some kind has a certificate somewhere on the map, 1 when
+/// none does; with --shard, exit 0 once its units are written.
+pub fn run(a: &FrontierArgs) -> anyhow::Result<ExitCode> {
+    let (gains, _) = a.model.model()?;
+    let cfg = config(a)?;
+    let m = &a.map;
+    let sharded = m.shard.get(a.json || m.csv.is_some() || m.svg.is_some())?;
+    if let Some((shard, path)) = sharded {
+        let mine: Vec<usize> = (0..unit_count(&cfg)).filter(|&u| shard.owns(u)).collect();
+        let bar = progress_bar(m.quiet, mine.len() * (cfg.m_sigma.n + 1));
+        let tick = || bar.inc(1);
+        use rayon::prelude::*;
+        let units = mine
+            .par_iter()
+            .map(|&u| compute_unit(&gains, &cfg, u, &tick).map(|c| (u, c)))
+            .collect::<Result<Vec<_>, _>>()?;
+        bar.finish_and_clear();
+        let header = Header {
+            slipcert_shard: SHARD_FORMAT,
+            command: "frontier-map".to_string(),
+            shard: [shard.k, shard.n],
+            units: unit_count(&cfg),
+            layout: serde_json::to_value(cfg.layout(&gains))?,
+            settings: serde_json::Value::String(format!("{:?} {:?}", cfg.lemma1, cfg.ellipsoid)),
+        };
+        write_shard(path, &header, &units)?;
+        println!(
+            "frontier-map shard {}/{}: {} of {} units written to {}",
+            shard.k,
+            shard.n,
+            units.len(),
+            header.units,
+            path.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let bar = progress_bar(m.quiet, ticks(&cfg));
+    let tick = || bar.inc(1);
+    let map = admissibility_map(&gains, &cfg, &tick)?;
+    bar.finish_and_clear();
+    output(&map, m.csv.as_deref(), m.svg.as_deref(), a.json)
+}
+
+/// `slipcert merge` of frontier-map shards.
+pub fn merge(
+    h: &Header,
+    units: Vec<(usize, serde_json::Value)>,
+    a: &MergeArgs,
+) -> anyhow::Result<ExitCode> {
+    let layout: MapLayout = serde_json::from_value(h.layout.clone())
+        .context("shard header: not a frontier-map layout")?;
+    if h.units != layout.kinds.len() * layout.m_v.n {
+        bail!(
+            "shard header: {} units, the layout has {}",
+            h.units,
+            layout.kinds.len() * layout.m_v.n
+        );
+    }
+    let mut parsed = Vec::with_capacity(units.len());
+    for (u, v) in units {
+        let c: ColumnResult = serde_json::from_value(v)
+            .with_context(|| format!("unit {u}: not a frontier-map column"))?;
+        parsed.push((u, c));
+    }
+    let map = assemble(&layout, parsed)?;
+    output(&map, a.csv.as_deref(), a.svg.as_deref(), a.json)
 }

@@ -11,6 +11,7 @@ mod frontier;
 mod frontier_map;
 mod io;
 mod paper;
+mod shard;
 mod simulate;
 mod stability_map;
 mod verify;
@@ -51,6 +52,9 @@ pub enum Command {
     /// Stability of the straight-line equilibrium over a (v_ref, σ) grid, the Hopf curve, the
     /// paper's operating points.
     StabilityMap(stability_map::StabilityMapArgs),
+    /// Combine the shard files of a sharded sweep (stability-map, frontier --map) into exactly
+    /// what the unsharded command prints.
+    Merge(shard::MergeArgs),
 }
 
 /// Parses the command line, runs the subcommand and maps the outcome to an exit code.
@@ -104,5 +108,6 @@ pub fn run(cli: &Cli) -> anyhow::Result<ExitCode> {
         Command::Falsify(a) => falsify::run(a),
         Command::Equilibrium(a) => equilibrium::run(a),
         Command::StabilityMap(a) => stability_map::run(a),
+        Command::Merge(a) => shard::run_merge(a),
     }
 }

@@ -12,9 +12,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::equilibrium::{behaviour_text, parse_range, sig6, GainArgs, SimArgs};
 use super::io::write_atomic;
+use super::shard::{write_shard, Header, MergeArgs, ShardArgs, SHARD_FORMAT};
 use slipcert::analysis::equilibrium::Stability;
 use slipcert::analysis::stability::critical::Direction;
+use slipcert::analysis::stability::map::{assemble, compute_unit, unit_count, MapUnit};
 use slipcert::analysis::stability::{stability_map, Axis, Behaviour, MapConfig, StabilityMap};
+use slipcert::model::Gains;
 use slipcert::plot::map::{render_map, Cells, MapChart, Marker};
 use slipcert::plot::Series;
 
@@ -54,6 +57,9 @@ pub struct StabilityMapArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Sharding (--shard K/N --out FILE).
+    #[command(flatten)]
+    pub shard: ShardArgs,
 }
 
 /// The CSV of every grid point: `v_ref,sigma,e1,e2,e3,max_re,kind,stable,simulated,period`
@@ -170,14 +176,14 @@ pub fn svg(map: &StabilityMap) -> anyhow::Result<String> {
             .map(|o| Marker {
                 x: o.v_ref,
                 y: o.sigma,
-                label: o.name,
+                label: &o.name,
             })
             .collect(),
     };
     Ok(render_map(&chart)?)
 }
 
-fn summary(map: &StabilityMap) -> String {
+pub fn summary(map: &StabilityMap) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -239,7 +245,48 @@ fn summary(map: &StabilityMap) -> String {
     out
 }
 
-/// Exit 0: the map was computed (its content is the answer).
+/// The layout part of a shard header: gains and the map's settings.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Layout {
+    gains: [f64; 3],
+    config: MapConfig,
+}
+
+fn output(
+    map: &StabilityMap,
+    csv_path: Option<&std::path::Path>,
+    svg_path: Option<&std::path::Path>,
+    json: bool,
+) -> anyhow::Result<ExitCode> {
+    if let Some(p) = csv_path {
+        write_atomic(p, csv(map).as_bytes())?;
+    }
+    if let Some(p) = svg_path {
+        let doc = svg(map).context("stability map SVG")?;
+        write_atomic(p, doc.as_bytes())?;
+    }
+    if json {
+        println!("{}", serde_json::to_string(map)?);
+    } else {
+        print!("{}", summary(map));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn progress_bar(quiet: bool, len: usize) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(len as u64);
+    if let Ok(style) =
+        ProgressStyle::with_template("stability map [{wide_bar}] {pos}/{len} units eta {eta}")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
+/// Exit 0: the map was computed (its content is the answer); with --shard, its units written.
 pub fn run(a: &StabilityMapArgs) -> anyhow::Result<ExitCode> {
     let gains = a.gains.gains()?;
     let cfg = MapConfig {
@@ -257,31 +304,79 @@ pub fn run(a: &StabilityMapArgs) -> anyhow::Result<ExitCode> {
         behaviour: a.sim.config()?,
     };
     cfg.validate()?;
-    let bar = if a.quiet {
-        ProgressBar::hidden()
-    } else {
-        let bar = ProgressBar::new(a.nv as u64);
-        if let Ok(style) =
-            ProgressStyle::with_template("stability map [{wide_bar}] {pos}/{len} columns eta {eta}")
-        {
-            bar.set_style(style.progress_chars("=> "));
-        }
-        bar
-    };
+    let sharded = a.shard.get(a.json || a.csv.is_some() || a.svg.is_some())?;
+    if let Some((shard, path)) = sharded {
+        let mine: Vec<usize> = (0..unit_count(&cfg)).filter(|&u| shard.owns(u)).collect();
+        let bar = progress_bar(a.quiet, mine.len());
+        use rayon::prelude::*;
+        let units = mine
+            .par_iter()
+            .map(|&u| {
+                let r = compute_unit(&gains, &cfg, u).map(|x| (u, x));
+                bar.inc(1);
+                r
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        bar.finish_and_clear();
+        let header = Header {
+            slipcert_shard: SHARD_FORMAT,
+            command: "stability-map".to_string(),
+            shard: [shard.k, shard.n],
+            units: unit_count(&cfg),
+            layout: serde_json::to_value(Layout {
+                gains: [gains.k1(), gains.k2(), gains.k3()],
+                config: cfg,
+            })?,
+            settings: serde_json::Value::Null,
+        };
+        write_shard(path, &header, &units)?;
+        println!(
+            "stability-map shard {}/{}: {} of {} units written to {}",
+            shard.k,
+            shard.n,
+            units.len(),
+            header.units,
+            path.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let bar = progress_bar(a.quiet, unit_count(&cfg));
     let tick = || bar.inc(1);
     let map = stability_map(&gains, &cfg, &tick)?;
     bar.finish_and_clear();
-    if let Some(p) = &a.csv {
-        write_atomic(p, csv(&map).as_bytes())?;
+    output(&map, a.csv.as_deref(), a.svg.as_deref(), a.json)
+}
+
+/// `slipcert merge` of stability-map shards.
+pub fn merge(
+    h: &Header,
+    units: Vec<(usize, serde_json::Value)>,
+    a: &MergeArgs,
+) -> anyhow::Result<ExitCode> {
+    let layout: Layout = serde_json::from_value(h.layout.clone())
+        .context("shard header: not a stability-map layout")?;
+    let gains = Gains::new(layout.gains[0], layout.gains[1], layout.gains[2])?;
+    layout.config.validate()?;
+    if h.units != unit_count(&layout.config) {
+        anyhow::bail!(
+            "shard header: {} units, the layout has {}",
+            h.units,
+            unit_count(&layout.config)
+        );
     }
-    if let Some(p) = &a.svg {
-        let doc = svg(&map).context("stability map SVG")?;
-        write_atomic(p, doc.as_bytes())?;
+    let mut parsed = Vec::with_capacity(units.len());
+    for (u, v) in units {
+        let unit: MapUnit = serde_json::from_value(v)
+            .with_context(|| format!("unit {u}: not a stability-map unit"))?;
+        let index = match &unit {
+            MapUnit::Column { index, .. } => *index,
+            MapUnit::OperatingPoints { .. } => layout.config.v_ref.n,
+        };
+        if index != u {
+            anyhow::bail!("unit {u}: its data is unit {index}");
+        }
+        parsed.push(unit);
     }
-    if a.json {
-        println!("{}", serde_json::to_string(&map)?);
-    } else {
-        print!("{}", summary(&map));
-    }
-    Ok(ExitCode::SUCCESS)
+    let map = assemble(&gains, &layout.config, parsed)?;
+    output(&map, a.csv.as_deref(), a.svg.as_deref(), a.json)
 }

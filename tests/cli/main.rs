@@ -9,6 +9,7 @@ mod ellipsoid;
 mod falsify;
 mod frontier_map;
 mod paper;
+mod shard;
 mod shell;
 mod simulate;
 mod stability;

@@ -20,7 +20,7 @@
 //! 4. otherwise [`Behaviour::Approaches`] (rate < 0) or [`Behaviour::Departs`] (rate > 0): the
 //!    run ended before the motion did.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::StabilityError;
 use crate::analysis::equilibrium::Equilibrium;
@@ -35,7 +35,7 @@ use crate::sim::{simulate, Divergence, Sampling, SimConfig};
 pub const SETTLED: f64 = 1e-9;
 
 /// Settings of [`simulate_near`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BehaviourConfig {
     /// Length of the run (s).
     pub t_end: f64,
@@ -99,7 +99,7 @@ impl BehaviourConfig {
 }
 
 /// What the simulation did (module docs).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Behaviour {
     /// Came to rest at the equilibrium.
@@ -163,7 +163,7 @@ impl Behaviour {
 }
 
 /// A simulation near an equilibrium and its verdict.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimulatedBehaviour {
     /// The settings.
     pub config: BehaviourConfig,

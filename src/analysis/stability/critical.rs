@@ -9,7 +9,7 @@
 //! (`±iω`: a Hopf point, the birth of an oscillation with period `2π/ω`) or one real eigenvalue.
 
 use nalgebra::Complex;
-use serde::{Serialize, Serializer};
+use serde::{Deserialize, Serialize, Serializer};
 
 use super::behaviour::{simulate_near, BehaviourConfig, SimulatedBehaviour};
 use super::StabilityError;
@@ -125,7 +125,7 @@ impl Serialize for Eigenvalue {
 }
 
 /// How the equilibrium changes at a crossing, going up in the parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Direction {
     /// Stable below, unstable above.

@@ -9,7 +9,7 @@
 //! (rayon keeps their order): the result is the same at any thread count.
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::behaviour::{simulate_near, BehaviourConfig, SimulatedBehaviour};
 use super::critical::{bisect, crossing_at, max_real_part, CriticalSearch, Direction, Parameter};
@@ -21,7 +21,7 @@ use crate::model::{Gains, InvalidValue};
 pub const MAX_POINTS: usize = 4_000_000;
 
 /// A uniform axis `lo, …, hi` with `n ≥ 2` points (`n = 1`: just `lo`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Axis {
     /// First value.
     pub lo: f64,
@@ -65,7 +65,7 @@ impl Axis {
 }
 
 /// Settings of [`stability_map`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MapConfig {
     /// The `v_ref` axis (values `> 0`).
     pub v_ref: Axis,
@@ -120,7 +120,7 @@ impl MapConfig {
 }
 
 /// One grid point.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MapPoint {
     /// Reference speed.
     pub v_ref: f64,
@@ -140,7 +140,7 @@ pub struct MapPoint {
 
 /// A point of the stability boundary: a sign change of the largest real part along σ at one
 /// `v_ref` of the grid.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BoundaryPoint {
     /// The column's `v_ref`.
     pub v_ref: f64,
@@ -155,16 +155,16 @@ pub struct BoundaryPoint {
 }
 
 /// One of the paper's operating points, placed on the map.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OperatingPoint {
     /// `I`…`V`.
-    pub name: &'static str,
+    pub name: String,
     /// Straight-line speed of its steady part.
     pub v_ref: f64,
     /// Its constant slip (I: 0, the limit of its decaying slip).
     pub sigma: f64,
     /// What it is.
-    pub note: &'static str,
+    pub note: String,
     /// The forward equilibrium.
     pub e: [f64; 3],
     /// Largest real part.
@@ -180,7 +180,7 @@ pub struct OperatingPoint {
 }
 
 /// The map.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StabilityMap {
     /// Gains `[k1, k2, k3]`.
     pub gains: [f64; 3],
@@ -210,30 +210,114 @@ pub const PAPER_POINTS: [(&str, f64, f64, &str); 5] = [
     ("V", 0.3, 0.5, "straight line v_ref = 0.3"),
 ];
 
-/// The map of `cfg` (module docs). `progress` is called once per finished `v_ref` column.
-pub fn stability_map(
+/// One independently computable part of a map: a `v_ref` column, or the operating points.
+/// A map is its [`unit_count`] units, in index order ([`compute_unit`], [`assemble`]); a
+/// sharded run computes a subset of them on each machine.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "unit", rename_all = "snake_case")]
+pub enum MapUnit {
+    /// Column `index` of the `v_ref` axis.
+    Column {
+        /// The column's index.
+        index: usize,
+        /// Its points, by increasing σ.
+        points: Vec<MapPoint>,
+        /// Its boundary points.
+        boundary: Vec<BoundaryPoint>,
+    },
+    /// The paper's operating points (the last unit).
+    OperatingPoints {
+        /// I–V.
+        points: Vec<OperatingPoint>,
+    },
+}
+
+/// Why units do not make a map.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AssembleError {
+    /// A unit index is missing.
+    #[error("unit {0} is missing")]
+    Missing(usize),
+    /// A unit index appears twice.
+    #[error("unit {0} appears twice")]
+    Duplicate(usize),
+    /// A unit index past the end, or a unit of the wrong shape.
+    #[error("unit {0} does not belong to this map")]
+    Foreign(usize),
+}
+
+/// Number of units of the map of `cfg`: one per `v_ref` column, then the operating points.
+pub fn unit_count(cfg: &MapConfig) -> usize {
+    cfg.v_ref.n + 1
+}
+
+/// Computes unit `u` (`u < unit_count`) of the map of `cfg` (validated first).
+pub fn compute_unit(gains: &Gains, cfg: &MapConfig, u: usize) -> Result<MapUnit, StabilityError> {
+    cfg.validate()?;
+    compute_unit_unchecked(gains, cfg, u)
+}
+
+fn compute_unit_unchecked(
     gains: &Gains,
     cfg: &MapConfig,
-    progress: &(dyn Fn() + Sync),
-) -> Result<StabilityMap, StabilityError> {
-    cfg.validate()?;
-    let columns = (0..cfg.v_ref.n)
-        .into_par_iter()
-        .map(|i| {
-            let col = column(gains, cfg, cfg.v_ref.value(i));
-            progress();
-            col
+    u: usize,
+) -> Result<MapUnit, StabilityError> {
+    if u < cfg.v_ref.n {
+        let (points, boundary) = column(gains, cfg, cfg.v_ref.value(u))?;
+        Ok(MapUnit::Column {
+            index: u,
+            points,
+            boundary,
         })
-        .collect::<Result<Vec<_>, StabilityError>>()?;
-    let operating_points = PAPER_POINTS
-        .par_iter()
-        .map(|&(name, v, s, note)| operating_point(gains, cfg, name, v, s, note))
-        .collect::<Result<Vec<_>, StabilityError>>()?;
+    } else if u == cfg.v_ref.n {
+        let points = PAPER_POINTS
+            .par_iter()
+            .map(|&(name, v, s, note)| operating_point(gains, cfg, name, v, s, note))
+            .collect::<Result<Vec<_>, StabilityError>>()?;
+        Ok(MapUnit::OperatingPoints { points })
+    } else {
+        Err(InvalidValue::new("unit", u as f64, "unit < unit_count").into())
+    }
+}
+
+/// The map from all its units (any order, each exactly once).
+pub fn assemble(
+    gains: &Gains,
+    cfg: &MapConfig,
+    units: Vec<MapUnit>,
+) -> Result<StabilityMap, AssembleError> {
+    let n = unit_count(cfg);
+    let mut slots: Vec<Option<MapUnit>> = vec![None; n];
+    for unit in units {
+        let u = match &unit {
+            MapUnit::Column { index, .. } if *index < cfg.v_ref.n => *index,
+            MapUnit::Column { index, .. } => return Err(AssembleError::Foreign(*index)),
+            MapUnit::OperatingPoints { .. } => cfg.v_ref.n,
+        };
+        if slots[u].is_some() {
+            return Err(AssembleError::Duplicate(u));
+        }
+        slots[u] = Some(unit);
+    }
     let mut points = Vec::with_capacity(cfg.v_ref.n * cfg.sigma.n);
     let mut boundary = Vec::new();
-    for (p, b) in columns {
-        points.extend(p);
-        boundary.extend(b);
+    let mut operating_points = Vec::new();
+    for (u, slot) in slots.into_iter().enumerate() {
+        match slot {
+            None => return Err(AssembleError::Missing(u)),
+            Some(MapUnit::Column {
+                points: p,
+                boundary: b,
+                ..
+            }) => {
+                if p.len() != cfg.sigma.n {
+                    return Err(AssembleError::Foreign(u));
+                }
+                points.extend(p);
+                boundary.extend(b);
+            }
+            Some(MapUnit::OperatingPoints { points: o }) => operating_points = o,
+        }
     }
     Ok(StabilityMap {
         gains: [gains.k1(), gains.k2(), gains.k3()],
@@ -243,6 +327,25 @@ pub fn stability_map(
         boundary,
         operating_points,
     })
+}
+
+/// The map of `cfg` (module docs): every unit in parallel, assembled. `progress` is called
+/// once per finished unit.
+pub fn stability_map(
+    gains: &Gains,
+    cfg: &MapConfig,
+    progress: &(dyn Fn() + Sync),
+) -> Result<StabilityMap, StabilityError> {
+    cfg.validate()?;
+    let units = (0..unit_count(cfg))
+        .into_par_iter()
+        .map(|u| {
+            let r = compute_unit_unchecked(gains, cfg, u);
+            progress();
+            r
+        })
+        .collect::<Result<Vec<_>, StabilityError>>()?;
+    Ok(assemble(gains, cfg, units).expect("every unit computed once"))
 }
 
 type Column = (Vec<MapPoint>, Vec<BoundaryPoint>);
@@ -309,10 +412,10 @@ fn operating_point(
     let q = straight_line(gains, v, s)?;
     let c = super::critical::critical(gains, &CriticalSearch::new(Parameter::Sigma, v))?;
     Ok(OperatingPoint {
-        name,
+        name: name.to_string(),
         v_ref: v,
         sigma: s,
-        note,
+        note: note.to_string(),
         e: [q.e[0], q.e[1], q.e[2]],
         max_re: q.max_real_part(),
         kind: q.stability,
@@ -375,7 +478,7 @@ mod tests {
             let v = col[0].v_ref;
             assert_eq!(m.boundary.iter().filter(|b| b.v_ref == v).count(), flips);
         }
-        let names: Vec<_> = m.operating_points.iter().map(|o| o.name).collect();
+        let names: Vec<_> = m.operating_points.iter().map(|o| o.name.as_str()).collect();
         assert_eq!(names, ["I", "II", "III", "IV", "V"]);
         let stable: Vec<_> = m.operating_points.iter().map(|o| o.stable).collect();
         assert_eq!(stable, [true, true, false, false, true]);
