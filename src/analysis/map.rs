@@ -6,7 +6,8 @@
 //!
 //! - [`KindMethod::Lemma1`]: a Lemma 1 certificate that makes `M_v·M_σ` admissible for its
 //!   domain (`M_v M_σ < ρβd`); no CQLF (a checked Farkas proof) is a refutation;
-//! - [`KindMethod::Ellipsoid`]: an invariant attracting ellipsoid;
+//! - [`KindMethod::Ellipsoid`]: an invariant attracting ellipsoid (on E0 refuted, with a checked
+//!   proof, where no CQLF of the box's vertices exists — an invariant ellipsoid is one);
 //! - [`KindMethod::Target`]: an ellipsoid whose bound (the norm or one component, the
 //!   objective the search minimizes) stays below a target.
 //!
@@ -168,7 +169,8 @@ impl MapConfig {
 pub enum Status {
     /// A certificate of the kind, exactly verified.
     Certified,
-    /// None exists: Lemma 1 with no CQLF (a checked proof).
+    /// None exists: no CQLF of the E0 vertices (a checked Farkas proof) — which rules out a
+    /// Lemma 1 certificate and, on E0, every invariant ellipsoid (each is a CQLF).
     Refuted,
     /// The search found none (not a proof): no ellipsoid, Lemma 1 not admissible, bound
     /// above the target.
@@ -294,6 +296,22 @@ pub fn probe(
             }
         }
         KindMethod::Ellipsoid | KindMethod::Target { .. } => {
+            // An invariant ellipsoid satisfies AᵀP + PA ≺ −αP at every vertex: it is a CQLF of
+            // the same vertices. On E0 (vertices fixed by the box) the existence SDP's checked
+            // Farkas proof that no CQLF exists refutes every ellipsoid, for the price of one
+            // solve instead of the whole α search.
+            if kind.embedding == Embedding::E0 {
+                let c = Lemma1Config {
+                    embedding: Embedding::E0,
+                    domain: crate::certificate::Lemma1Domain::Ball(1.0),
+                    kappa_steps: 0,
+                    record_time: false,
+                    ..cfg.lemma1
+                };
+                if let Lemma1Outcome::NoCertificate(_) = certify(gains, &pbox, &c)? {
+                    return Ok((Status::Refuted, None));
+                }
+            }
             let (objective, bound) = match kind.method {
                 KindMethod::Target { objective, bound } => (objective, Some(bound)),
                 _ => (Objective::Norm, None),
