@@ -64,8 +64,10 @@
 //! [`ode`] is an allocation-free DOP853 with dense output; [`sim`] integrates the six-state
 //! robot and reference (eqs. (2), (3)) segment by segment between input breakpoints and
 //! reproduces the paper's scenarios I–V; [`analysis`] holds the admissibility frontiers
-//! (bisection on `M_σ`), the straight-line equilibria of §8 and the falsifier that attacks a
-//! certificate with admissible adversarial slip; `plot` (feature `plot`) draws SVG figures. The command line lives in the
+//! (bisection on `M_σ`) and maps (the `(M_v, M_σ)` frontier of every certificate kind), the
+//! straight-line equilibria of §8 with their stability boundary (Hopf points), the stability map
+//! over `(v_ref, σ)`, and the falsifier that attacks a certificate with admissible adversarial
+//! slip; `plot` (feature `plot`) draws SVG figures. The command line lives in the
 //! binary (`src/main.rs`, feature `cli`): the library knows no clap, stdout or exit codes.
 //!
 //! The mathematics in full, with the notation the code uses, is `docs/math.md` in the
