@@ -131,6 +131,15 @@ pub enum EquilibriumError {
     /// Bad parameters (`v_ref > 0`, finite σ).
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// The equilibrium or its Jacobian is not finite in f64 (`v_ref`, σ or the gains so large
+    /// that their products overflow).
+    #[error("the equilibrium at v_ref = {v_ref:e}, sigma = {sigma:e} overflows f64 (its Jacobian is not finite): use smaller values")]
+    Overflow {
+        /// The speed.
+        v_ref: f64,
+        /// The slip.
+        sigma: f64,
+    },
     /// The Newton/bisection iteration did not reach `1e−14` (cannot happen for finite inputs;
     /// reported rather than assumed).
     #[error("no equilibrium found: the iteration on e3 stalled at {e3} (residual {residual})")]
@@ -210,8 +219,16 @@ fn check(v_ref: f64, sigma: f64) -> Result<(), EquilibriumError> {
     Ok(())
 }
 
-/// The equilibrium with heading error `e3` (a root of the scalar equation), analysed.
-fn at_root(gains: &Gains, v_ref: f64, sigma: f64, e3: f64, iterations: u32) -> Equilibrium {
+/// The equilibrium with heading error `e3` (a root of the scalar equation), analysed; an
+/// [`EquilibriumError::Overflow`] when it is not finite (the eigenvalue iteration needs finite
+/// entries).
+fn at_root(
+    gains: &Gains,
+    v_ref: f64,
+    sigma: f64,
+    e3: f64,
+    iterations: u32,
+) -> Result<Equilibrium, EquilibriumError> {
     let (k1, k2, k3) = (gains.k1(), gains.k2(), gains.k3());
     let e = Vector3::new(v_ref * (e3.cos() - 1.0) / k1, -k3 * e3 / (k2 * v_ref), e3);
     let theta = Theta {
@@ -221,8 +238,14 @@ fn at_root(gains: &Gains, v_ref: f64, sigma: f64, e3: f64, iterations: u32) -> E
     };
     let residual = error_rhs(gains, &theta, &e).amax();
     let jac = jacobian(gains, &theta, &e);
+    if !(jac.iter().all(|x| x.is_finite())
+        && e.iter().all(|x| x.is_finite())
+        && residual.is_finite())
+    {
+        return Err(EquilibriumError::Overflow { v_ref, sigma });
+    }
     let eigenvalues = sorted_eigenvalues(&jac);
-    Equilibrium {
+    Ok(Equilibrium {
         theta,
         e,
         residual,
@@ -230,7 +253,7 @@ fn at_root(gains: &Gains, v_ref: f64, sigma: f64, e3: f64, iterations: u32) -> E
         jacobian: jac,
         eigenvalues,
         stability: classify(&eigenvalues),
-    }
+    })
 }
 
 /// Eigenvalues of a 3×3 matrix by decreasing real part, then decreasing imaginary part.
@@ -258,7 +281,7 @@ pub fn straight_line(
     // r(−π/2) = −v < 0 < v = r(π/2)
     let half = std::f64::consts::FRAC_PI_2;
     let (e3, iterations) = s.root(-half, half)?;
-    Ok(at_root(gains, v_ref, sigma, e3, iterations))
+    at_root(gains, v_ref, sigma, e3, iterations)
 }
 
 /// Every equilibrium with `e3 ∈ (−π, π]` on the straight reference `(v_ref, 0)` with constant
@@ -307,10 +330,10 @@ pub fn straight_line_all(
         prev = rb;
     }
     roots.sort_by(|a, b| a.0.total_cmp(&b.0));
-    Ok(roots
+    roots
         .into_iter()
         .map(|(e3, it)| at_root(gains, v_ref, sigma, e3, it))
-        .collect())
+        .collect()
 }
 
 /// The classification of [`Stability`] from eigenvalues sorted by decreasing real part.
@@ -495,5 +518,8 @@ mod tests {
             "v_ref = 0 violates the rule v_ref > 0"
         );
         assert!(straight_line(&Gains::PAPER, 0.6, f64::NAN).is_err());
+        // products that overflow are refused, not handed to the eigenvalue iteration
+        let e = straight_line_all(&Gains::PAPER, 1e308, 1e308).unwrap_err();
+        assert!(matches!(e, EquilibriumError::Overflow { .. }), "{e}");
     }
 }

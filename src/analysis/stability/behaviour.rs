@@ -34,6 +34,9 @@ use crate::sim::{simulate, Divergence, Sampling, SimConfig};
 /// Late distance to the equilibrium below which the robot has settled there.
 pub const SETTLED: f64 = 1e-9;
 
+/// Longest run of [`simulate_near`] (s): a limit cycle costs about 50 ms per 800 s.
+pub const MAX_T_END: f64 = 1e5;
+
 /// Settings of [`simulate_near`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BehaviourConfig {
@@ -64,7 +67,7 @@ impl Default for BehaviourConfig {
 }
 
 impl BehaviourConfig {
-    /// Checks the rules: all finite and positive, `window < t_end`, `step ≤ window/10`,
+    /// Checks the rules: all finite and positive, `t_end ≤` [`MAX_T_END`], `window < t_end`, `step ≤ window/10`,
     /// `tol < 1`, at most 10⁷ window samples.
     pub fn validate(&self) -> Result<(), InvalidValue> {
         for (name, v) in [
@@ -80,6 +83,9 @@ impl BehaviourConfig {
             if v <= 0.0 {
                 return Err(InvalidValue::new(name, v, "positive"));
             }
+        }
+        if self.t_end > MAX_T_END {
+            return Err(InvalidValue::new("t_end", self.t_end, "t_end <= 100000"));
         }
         if self.window >= self.t_end {
             return Err(InvalidValue::new("window", self.window, "window < t_end"));
