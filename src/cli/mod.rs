@@ -6,11 +6,15 @@
 
 mod args;
 mod certify;
+mod equilibrium;
 mod falsify;
 mod frontier;
+mod frontier_map;
 mod io;
 mod paper;
+mod shard;
 mod simulate;
+mod stability_map;
 mod verify;
 
 use std::process::ExitCode;
@@ -43,6 +47,15 @@ pub enum Command {
     /// Reproduce the paper: five simulations, Table 2 side by side, all figures, equilibria,
     /// certificates; writes report.html, report.json, table2.csv and the certificates too.
     Paper(paper::PaperArgs),
+    /// Every equilibrium on a straight reference with constant slip (eigenvalues, kind, what the
+    /// simulator does near it); --critical: the stability boundary along σ or v_ref.
+    Equilibrium(equilibrium::EquilibriumArgs),
+    /// Stability of the straight-line equilibrium over a (v_ref, σ) grid, the Hopf curve, the
+    /// paper's operating points.
+    StabilityMap(stability_map::StabilityMapArgs),
+    /// Combine the shard files of a sharded sweep (stability-map, frontier --map) into exactly
+    /// what the unsharded command prints.
+    Merge(shard::MergeArgs),
 }
 
 /// Parses the command line, runs the subcommand and maps the outcome to an exit code.
@@ -130,5 +143,8 @@ pub fn run(cli: &Cli) -> anyhow::Result<ExitCode> {
         Command::Simulate(a) => simulate::run(a),
         Command::Paper(a) => paper::run(a),
         Command::Falsify(a) => falsify::run(a),
+        Command::Equilibrium(a) => equilibrium::run(a),
+        Command::StabilityMap(a) => stability_map::run(a),
+        Command::Merge(a) => shard::run_merge(a),
     }
 }
