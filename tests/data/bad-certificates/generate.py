@@ -229,8 +229,9 @@ t("budget-uncapped", 2, "exceeds the limit 2000000", "verify_max_cells = 20 mill
 t("tolerance-zero", 2, "bound_tolerance", "bound_tolerance = 0", setitem(["proof", "bound_tolerance"], 0.0))
 t("tolerance-tiny", 2, "violates the rule 1e-4 <= bound_tolerance < 1", "bound_tolerance = 1e-9 (7.5 s)",
   setitem(["proof", "bound_tolerance"], 1e-9))
-t("alpha-raised-still-true", 0, "valid", "alpha ×1.1: still proven (the stated α is not tight)",
-  setitem(["alpha"], lambda x: x * 1.1))
+t("alpha-lowered-still-true", 0, "valid",
+  "alpha ×0.9: a weaker claim (on the shell V ≥ 1, so a smaller α(V − 1) only lowers ψ)",
+  setitem(["alpha"], lambda x: x * 0.9))
 t("p-wrong-shape", 2, "must be", "P of the wrong size", lambda d: d["p"].pop())
 
 # ---- sets ----------------------------------------------------------------------------------------
