@@ -74,6 +74,7 @@ fn claim_name(c: &Claim) -> String {
         Claim::Attraction => "attraction".into(),
         Claim::NormBound => "norm".into(),
         Claim::ComponentBound(i) => format!("e{}", i + 1),
+        Claim::Region => "region".into(),
     }
 }
 

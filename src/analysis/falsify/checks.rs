@@ -21,6 +21,10 @@ pub enum Claim {
     NormBound,
     /// `|e_i(t)| ≤ component_bounds[i]·√b(t)` (ellipsoids), `i` 0-based.
     ComponentBound(usize),
+    /// Shell certificates: `e(t)` stays in the proven region `R = Π [−r_i, r_i]` (the basin
+    /// `{V ≤ γ_b} ∩ R` is forward invariant; nothing is claimed outside `R`). An excursion
+    /// names the component with the largest `|e_i| / r_i`.
+    Region,
 }
 
 impl Claim {
@@ -30,6 +34,7 @@ impl Claim {
             Claim::Attraction => "V(t) <= 1 + max(V(s) - 1, 0) exp(-alpha (t - s))".into(),
             Claim::NormBound => "|e(t)| <= certified norm bound".into(),
             Claim::ComponentBound(i) => format!("|e{}(t)| <= certified component bound", i + 1),
+            Claim::Region => "e(t) stays in the proven region R".into(),
         }
     }
 
@@ -38,6 +43,7 @@ impl Claim {
             Claim::Attraction => 0,
             Claim::NormBound => 1,
             Claim::ComponentBound(i) => 2 + i,
+            Claim::Region => 5,
         }
     }
 }
@@ -129,11 +135,12 @@ enum Kind {
     },
     /// A shell certificate (`V = z(e)ᵀPz(e)`): the attraction envelope as for ellipsoids; the
     /// norm and component bounds hold on `{V ≤ 1} ∩ R`, so they are checked at samples where the
-    /// certified envelope (or `V` itself) is `≤ 1`.
+    /// certified envelope (or `V` itself) is `≤ 1`; `e` stays in the region `R` at every sample.
     Shell {
         alpha: f64,
         radius: f64,
         components: [f64; 3],
+        region: [f64; 3],
     },
 }
 
@@ -266,6 +273,7 @@ impl Prepared {
                 alpha,
                 radius,
                 components,
+                region,
             },
             basin: g.basin,
             m_sigma: pbox.m_sigma(),
@@ -282,6 +290,9 @@ impl Prepared {
     }
 }
 
+/// Number of claims a trial can break (attraction, norm, e1, e2, e3, region).
+pub(super) const CLAIM_SLOTS: usize = 6;
+
 /// Divergence rule: `‖e‖` beyond this stops a trial.
 const DIVERGED_NORM: f64 = 1e3;
 
@@ -295,7 +306,7 @@ pub(super) struct Checker<'a> {
     /// Lemma 1: the smallest `‖e(s)‖` over samples inside the basin ball.
     min_norm_in_basin: f64,
     pub(super) last_t: f64,
-    pub(super) worst: [Option<Excursion>; 5],
+    pub(super) worst: [Option<Excursion>; CLAIM_SLOTS],
     pub(super) late_max_norm: f64,
     pub(super) late_max_norm_t: f64,
     pub(super) late_max_abs: [f64; 3],
@@ -316,7 +327,7 @@ impl<'a> Checker<'a> {
             excess: (v0 - 1.0).max(0.0),
             min_norm_in_basin: e.norm(),
             last_t: 0.0,
-            worst: [None; 5],
+            worst: [None; CLAIM_SLOTS],
             late_max_norm: 0.0,
             late_max_norm_t: 0.0,
             late_max_abs: [0.0; 3],
@@ -362,8 +373,17 @@ impl<'a> Checker<'a> {
             alpha,
             radius,
             components,
+            region,
         } = self.prep.kind
         {
+            // the worst component relative to R; outside R nothing is certified, so leaving R
+            // is itself a broken claim (R's boundary has V > γ_b: the basin cannot reach it)
+            let k = (0..3)
+                .max_by(|&a, &b| (e[a].abs() / region[a]).total_cmp(&(e[b].abs() / region[b])))
+                .unwrap_or(0);
+            if e[k].abs() > region[k] * (1.0 + rel) + eps {
+                self.record(Claim::Region, t, e[k].abs(), region[k], e);
+            }
             let v = self.prep.lyapunov.value(e);
             let grad = self.prep.lyapunov.gradient(e);
             self.excess *= (-alpha * (t - self.last_t)).exp();

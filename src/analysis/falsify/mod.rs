@@ -49,6 +49,13 @@
 //!   where the bound is reached, so `‖e(t)‖ ≤ max(κ‖e(s)‖, u_b)` for every earlier sample `s`
 //!   inside the basin ball, `κ = √(λ_max(P)/λ_min(P))` ([`Claim::NormBound`]). Lemma 1 without
 //!   an ultimate bound (not admissible) claims nothing to check.
+//! - **Shell certificates** (`V = z(e)ᵀPz(e)` of any basis, basin `{V ≤ γ_b} ∩ R`): initial
+//!   errors are drawn inside the basin (on its boundary along a ray, or inside), the
+//!   attraction envelope is checked as for ellipsoids (so `V` enters `{V ≤ 1}` and stays),
+//!   `‖e‖ ≤ radius` and `|eᵢ| ≤ component_bounds[i]` at the samples where the envelope or `V`
+//!   is `≤ 1` (the bounds are of `{V ≤ 1} ∩ R`), and `e(t) ∈ R` at every sample
+//!   ([`Claim::Region`]): the claim holds only inside `R`, whose boundary lies outside the
+//!   basin, so a trajectory that leaves `R` breaks the certificate.
 //!
 //! A sample breaks a claim when it exceeds the bound by more than the integration tolerance:
 //! `value > bound·(1 + rel_tol) + slack`, with slack from an assumed absolute error

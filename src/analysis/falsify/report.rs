@@ -1,7 +1,7 @@
 //! The summary of a falsification run: what was found, how tight the certified bounds are,
 //! and the verdict.
 
-use super::checks::{Excursion, Prepared};
+use super::checks::{Excursion, Prepared, CLAIM_SLOTS};
 use super::trials::TrialResult;
 use super::FalsifyConfig;
 use crate::certificate::Guarantee;
@@ -132,7 +132,7 @@ pub(super) fn summarize(
         }
     }
     by_kind.sort_by(|a, b| a.kind.cmp(&b.kind));
-    let mut worst: [Option<(usize, Excursion)>; 5] = [None; 5];
+    let mut worst: [Option<(usize, Excursion)>; CLAIM_SLOTS] = [None; CLAIM_SLOTS];
     for r in &trials {
         for x in &r.excursions {
             let s = x.claim.slot();

@@ -508,3 +508,34 @@ fn a_wrong_shell_certificate_is_caught() {
     let rep = falsify(&Gains::PAPER, &g, &cfg, &|| {}).unwrap();
     assert_eq!(rep.verdict, Verdict::Broken);
 }
+
+/// A shell certificate claims nothing outside its region R: a copy whose R is shrunk to a
+/// tenth (0.053 in e3) starts its trajectories inside the small R, and constant slip ±0.08
+/// carries e3 towards the equilibrium atan(0.08) ≈ 0.08, out of R. Every other bound is
+/// the true certificate's, so only the region check can catch it.
+#[test]
+fn a_trajectory_leaving_the_proven_region_breaks_a_shell_certificate() {
+    let mut g = shell_08();
+    let Basin::Shell { region, .. } = &mut g.basin else {
+        panic!("a shell basin")
+    };
+    for r in region.iter_mut() {
+        *r *= 0.1;
+    }
+    let cfg = FalsifyConfig {
+        trials: 10,
+        t_end: 40.0,
+        late_window: 10.0,
+        ..FalsifyConfig::default()
+    };
+    let rep = falsify(&Gains::PAPER, &g, &cfg, &|| {}).unwrap();
+    assert_eq!(rep.verdict, Verdict::Broken);
+    let claims: Vec<Claim> = rep.worst_excursions.iter().map(|(_, x)| x.claim).collect();
+    assert!(claims.contains(&Claim::Region), "{claims:?}");
+    assert!(
+        !claims
+            .iter()
+            .any(|c| matches!(c, Claim::NormBound | Claim::ComponentBound(_))),
+        "only the region is wrong: {claims:?}"
+    );
+}
