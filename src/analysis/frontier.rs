@@ -5,6 +5,16 @@
 //! sub-box), so bisection on a parameter that only widens the box brackets the frontier:
 //! `certified` is a value with a certificate (exactly verified), `refuted` one without.
 //! A solver failure inside the search is reported, never counted as "no certificate".
+//!
+//! Shell certificates on the true dynamics have their own frontier, walked by continuation
+//! instead of bisection: [`shell`] ([`largest_m_sigma_shell`]).
+
+pub mod shell;
+
+pub use shell::{
+    largest_m_sigma_shell, ShellFrontier, ShellFrontierBest, ShellFrontierConfig,
+    ShellFrontierError, ShellFrontierRun, ShellFrontierStatus, StageReport,
+};
 
 /// What a single probe of the frontier found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,11 +1,22 @@
-//! `slipcert frontier`: the largest M_σ with a certificate, by bisection.
+//! `slipcert frontier`: the largest M_σ with a certificate, by bisection; with `--nonlinear`
+//! the largest M_σ with a shell certificate proven on the true dynamics, by continuation
+//! ([`slipcert::analysis::frontier::shell`]).
 
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::OnceLock;
 
 use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
 
 use super::certify::ModelArgs;
-use slipcert::analysis::frontier::{largest_m_sigma, largest_m_sigma_ellipsoid};
+use slipcert::analysis::frontier::{
+    largest_m_sigma, largest_m_sigma_ellipsoid, largest_m_sigma_shell, ShellFrontierConfig,
+    ShellFrontierStatus,
+};
+use slipcert::certificate::format::CertificateFile;
+use slipcert::certificate::shell::continuation::{ContinuationOptions, StepRecord};
+use slipcert::certificate::shell::Basis;
 
 /// Arguments of `slipcert frontier`.
 #[derive(Debug, Clone, Args)]
@@ -26,6 +37,51 @@ pub struct FrontierArgs {
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// A straight line at this speed: the box v_ref = V, ω_ref = 0 (instead of --mu, --mv,
+    /// --momega).
+    #[arg(long, value_name = "V", allow_negative_numbers = true, conflicts_with_all = ["mu", "mv", "momega"])]
+    pub vref: Option<f64>,
+    /// Shell certificates V = z(e)ᵀPz(e) proven on the true dynamics (replaces --method,
+    /// --embedding and --tol): the continuation in M_σ from the E1 seed, quadratic first,
+    /// then lifted into --lift when the quadratic stalls. Long for the paper's boxes.
+    #[arg(long)]
+    pub nonlinear: bool,
+    /// With --nonlinear: the richer basis the stalled quadratic is lifted into.
+    #[arg(long, value_enum, default_value_t = LiftArg::Quartic, requires = "nonlinear")]
+    pub lift: LiftArg,
+    /// With --nonlinear: budget of SDP solves for the whole walk (each solve is followed by
+    /// a proof).
+    #[arg(long, default_value_t = 400, value_name = "N", requires = "nonlinear")]
+    pub budget: usize,
+    /// With --nonlinear: write the last proven certificate here (`slipcert verify` re-proves
+    /// it).
+    #[arg(long, value_name = "FILE", requires = "nonlinear")]
+    pub out: Option<PathBuf>,
+    /// With --nonlinear: no progress line on stderr (it is also hidden when stderr is not a
+    /// terminal).
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `--lift` of `frontier --nonlinear`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LiftArg {
+    /// z = (1, e, all six quadratic monomials): V quartic.
+    Quartic,
+    /// z = (1, e1, e2, e3, e1e3, e2e3, e3²).
+    Lifted,
+    /// Quadratic only.
+    None,
+}
+
+impl LiftArg {
+    fn basis(self) -> Option<Basis> {
+        match self {
+            LiftArg::Quartic => Some(Basis::Quartic),
+            LiftArg::Lifted => Some(Basis::Lifted),
+            LiftArg::None => None,
+        }
+    }
 }
 
 /// `--method` of `frontier`.
@@ -40,9 +96,17 @@ pub enum FrontierMethod {
 /// Exit 0 when some M_σ ≥ 0 has a certificate, 1 when not even M_σ = 0 has one.
 pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
     let (gains, pbox) = args.model.model()?;
+    let pbox = match args.vref {
+        Some(v) => slipcert::model::ParamBox::new(v, v, 0.0, pbox.m_sigma())
+            .map_err(|e| anyhow::anyhow!("--vref {v}: {e}"))?,
+        None => pbox,
+    };
     let hi = args.max.unwrap_or(pbox.m_sigma());
     if !(hi.is_finite() && hi > 0.0) {
         anyhow::bail!("--max {hi} violates the rule max > 0 and finite");
+    }
+    if args.nonlinear {
+        return run_nonlinear(args, &gains, &pbox, hi);
     }
     if !(args.tol.is_finite() && args.tol > 0.0 && args.tol < 1.0) {
         anyhow::bail!("--tol {} violates the rule 0 < tol < 1", args.tol);
@@ -116,6 +180,151 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
         println!("  {} probes", f.probes);
     }
     Ok(if f.certified.is_some() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// The progress line of `frontier --nonlinear` (the continuation reports through a plain
+/// function pointer, so the bar lives here).
+static BAR: OnceLock<ProgressBar> = OnceLock::new();
+
+fn on_step(r: &StepRecord) {
+    if let Some(bar) = BAR.get() {
+        bar.set_message(format!(
+            "trying M_σ = {:.5} (α = {:.3}, {}{})",
+            r.m_sigma,
+            r.alpha,
+            r.sdp,
+            r.verdict.map(|v| format!(", {v}")).unwrap_or_default()
+        ));
+        bar.inc(1);
+    }
+}
+
+fn run_nonlinear(
+    args: &FrontierArgs,
+    gains: &slipcert::model::Gains,
+    pbox: &slipcert::model::ParamBox,
+    hi: f64,
+) -> anyhow::Result<ExitCode> {
+    if args.budget == 0 {
+        anyhow::bail!("--budget 0 violates the rule budget >= 1");
+    }
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::new_spinner();
+        if let Ok(style) = ProgressStyle::with_template("{spinner} {elapsed} {pos} steps: {msg}") {
+            bar.set_style(style);
+        }
+        bar
+    };
+    let bar = BAR.get_or_init(|| bar);
+    let cfg = ShellFrontierConfig {
+        hi,
+        lift_to: args.lift.basis(),
+        options: ContinuationOptions {
+            max_solves: args.budget,
+            progress: Some(on_step),
+            ..ContinuationOptions::default()
+        },
+    };
+    let run = largest_m_sigma_shell(gains, pbox, &cfg)?;
+    bar.finish_and_clear();
+    let f = &run.report;
+    if let (Some(path), Some(c)) = (&args.out, &run.certificate) {
+        let file = CertificateFile {
+            certificates: vec![(**c).clone()],
+        };
+        super::io::write_atomic(path, file.to_json().as_bytes())?;
+    }
+    if args.json {
+        let v = serde_json::json!({
+            "parameter": "m_sigma",
+            "method": "shell",
+            "validity": "nonlinear",
+            "box": {"mu": pbox.mu(), "m_v": pbox.m_v(), "m_omega": pbox.m_omega()},
+            "frontier": f,
+            "written": run.certificate.is_some() && args.out.is_some(),
+        });
+        println!("{v}");
+    } else {
+        println!(
+            "shell certificate V = z(e)ᵀPz(e) on the true dynamics (nonlinear), box v_ref ∈ [{}, {}], |ω_ref| ≤ {}, M_σ up to {hi}:",
+            pbox.mu(),
+            pbox.m_v(),
+            pbox.m_omega()
+        );
+        match &f.proven {
+            Some(b) => {
+                println!(
+                    "  proven (branch and bound) up to M_σ = {:.6}: basis {}, α = {:.4e}, γ_b = {:.4e}",
+                    b.m_sigma,
+                    b.basis.name(),
+                    b.alpha,
+                    b.gamma_b
+                );
+                match (b.radius, b.component_bounds) {
+                    (Some(r), Some(c)) => println!(
+                        "  bound on {{V ≤ 1}} ∩ R: ‖e‖ ≤ {r:.4e}, |e_i| ≤ [{:.4e}, {:.4e}, {:.4e}]",
+                        c[0], c[1], c[2]
+                    ),
+                    _ => println!(
+                        "  no certificate written: {}",
+                        b.export_note.as_deref().unwrap_or("export failed")
+                    ),
+                }
+            }
+            None => println!("  no M_σ proven: {}", f.reason),
+        }
+        match f.status {
+            ShellFrontierStatus::Reached => println!("  reached the upper end M_σ = {hi}"),
+            ShellFrontierStatus::Stalled | ShellFrontierStatus::SolverFailure => {
+                let at = f
+                    .failed_at
+                    .map(|m| format!("; first failing step: M_σ = {m:.6}"))
+                    .unwrap_or_default();
+                println!(
+                    "  none found beyond M_σ = {:.6} (not a proof that none exists){at}: {}",
+                    f.proven.as_ref().map_or(0.0, |b| b.m_sigma),
+                    f.reason
+                );
+            }
+            ShellFrontierStatus::NoSeed | ShellFrontierStatus::SeedNotProven => {}
+        }
+        if let Some(m0) = f.seed_m_sigma {
+            let stages: Vec<String> = f
+                .stages
+                .iter()
+                .map(|s| {
+                    format!(
+                        "{} {:.5} → {:.5} ({} SDPs, {:.1} s)",
+                        s.basis.name(),
+                        s.from_m_sigma,
+                        s.reached_m_sigma,
+                        s.solves,
+                        s.time_s
+                    )
+                })
+                .collect();
+            println!(
+                "  walk: E1 seed at M_σ = {m0}{}{}; {} SDP solves, {:.1} s",
+                if stages.is_empty() { "" } else { "; " },
+                stages.join("; "),
+                f.solves,
+                f.time_s
+            );
+        }
+        if let (Some(path), Some(_)) = (&args.out, &run.certificate) {
+            println!(
+                "  written to {} (check it: slipcert verify)",
+                path.display()
+            );
+        }
+    }
+    Ok(if f.proven.is_some() {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)

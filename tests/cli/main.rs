@@ -7,6 +7,7 @@ mod certify;
 mod common;
 mod ellipsoid;
 mod falsify;
+mod frontier;
 mod paper;
 mod shell;
 mod simulate;

@@ -1,0 +1,434 @@
+//! The nonlinear frontier: the largest `M_σ` for which a shell certificate
+//! `V = z(e)ᵀPz(e)` is **proven on the true dynamics** (`docs/math.md §9`), found by the
+//! homotopy in `M_σ` of [`continuation`] instead of bisection.
+//!
+//! Bisection would need a fresh search per probe, and a search that fails says nothing (no
+//! proof that none exists), so the bracket it brackets is not a bracket. The continuation
+//! walks up in `M_σ` from a proven start and every accepted step is proven by the rigorous
+//! verifier ([`verify_shell`](crate::certificate::shell::verify_shell)); what it returns is the
+//! last proven `M_σ` and the first step it could not take ("none found beyond", never "none
+//! exists").
+//!
+//! The walk ([`largest_m_sigma_shell`]):
+//! 1. the seed: the E1 invariant ellipsoid of the box at `hi`, or at `hi/2`, `hi/4`, … (at
+//!    most [`SEED_HALVINGS`] halvings) — the first that E1 certifies ([`e1_seed`]), proven by
+//!    the verifier ([`prove`]);
+//! 2. the quadratic class, continued from the seed towards `hi`;
+//! 3. when the quadratic stalls below `hi`: its last proven `V` written in a richer basis
+//!    ([`lift`], the same function of `e`, so it is proven again at once) and continued there
+//!    ([`ShellFrontierConfig::lift_to`], the quartic by default);
+//! 4. the last proven candidate is exported ([`export`]: bounds of `{V ≤ 1} ∩ R`, rounding,
+//!    re-verification by the full `verify`), so the reported bounds are the ones `verify`
+//!    checks.
+//!
+//! The budget is [`ContinuationOptions::max_solves`] SDP solves for the whole walk (both
+//! classes together): deterministic, unlike a wall clock.
+
+use std::time::Instant;
+
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::certificate::format::ShellClaims;
+use crate::certificate::shell::continuation::{
+    continuation, e1_seed, lift, prove, ContinuationOptions, Proven, SearchError, StepRecord,
+};
+use crate::certificate::shell::{export, Basis, ShellExport};
+use crate::certificate::Certificate;
+use crate::model::{Gains, ParamBox};
+
+/// Most halvings of `hi` tried for the E1 seed (`hi / 1024` at the smallest).
+pub const SEED_HALVINGS: usize = 10;
+
+/// Settings of [`largest_m_sigma_shell`].
+#[derive(Debug, Clone)]
+pub struct ShellFrontierConfig {
+    /// Upper end of the walk: the target `M_σ` (finite, `> 0`).
+    pub hi: f64,
+    /// The richer basis the quadratic is lifted into when it stalls (`None`: quadratic only).
+    /// Must contain `e` linearly ([`Basis::contains_e_linearly`]), not be the quadratic.
+    pub lift_to: Option<Basis>,
+    /// Options of the continuation and its verifier; `max_solves` is the budget of the whole
+    /// walk.
+    pub options: ContinuationOptions,
+}
+
+impl ShellFrontierConfig {
+    /// `hi` with the default continuation options, lifting into the quartic basis.
+    pub fn new(hi: f64) -> Self {
+        ShellFrontierConfig {
+            hi,
+            lift_to: Some(Basis::Quartic),
+            options: ContinuationOptions::default(),
+        }
+    }
+}
+
+/// Bad input to [`largest_m_sigma_shell`] (outcomes are [`ShellFrontierStatus`]).
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum ShellFrontierError {
+    /// A setting breaks its rule.
+    #[error("{name} = {value} violates the rule {rule}")]
+    Config {
+        /// The setting.
+        name: &'static str,
+        /// Its value, as given.
+        value: String,
+        /// The rule.
+        rule: &'static str,
+    },
+    /// The box with a trial `M_σ` is not a parameter box.
+    #[error(transparent)]
+    Model(#[from] crate::model::ModelError),
+    /// The search refused its input (a bug or bad options).
+    #[error(transparent)]
+    Search(#[from] SearchError),
+}
+
+/// How the walk ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShellFrontierStatus {
+    /// `hi` itself is proven.
+    Reached,
+    /// The walk stopped below `hi` (step floor or budget): none found beyond the last proven
+    /// `M_σ` — not a proof that none exists.
+    Stalled,
+    /// The SDP solver broke down during the walk; what was proven before stays proven.
+    SolverFailure,
+    /// E1 certifies no ellipsoid on the box down to `hi / 2^SEED_HALVINGS`: no start.
+    NoSeed,
+    /// The E1 seed was not proven by the shell verifier (budget): no start.
+    SeedNotProven,
+}
+
+/// One class of the walk (quadratic, then the lifted class).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StageReport {
+    /// The basis of this stage.
+    pub basis: Basis,
+    /// Where it started (a proven `M_σ`).
+    pub from_m_sigma: f64,
+    /// The largest `M_σ` it proved.
+    pub reached_m_sigma: f64,
+    /// The smallest `M_σ` above `reached_m_sigma` it tried and could not prove.
+    pub failed_at: Option<f64>,
+    /// Why it stopped, in words.
+    pub reason: String,
+    /// SDP solves.
+    pub solves: usize,
+    /// Attempted steps (each an SDP and, when solved, a proof).
+    pub attempts: usize,
+    /// Wall-clock seconds.
+    pub time_s: f64,
+}
+
+/// The last proven candidate, as its exported certificate states it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ShellFrontierBest {
+    /// Its `M_σ`.
+    pub m_sigma: f64,
+    /// Its basis.
+    pub basis: Basis,
+    /// Decay rate `α`.
+    pub alpha: f64,
+    /// Basin level `γ_b`.
+    pub gamma_b: f64,
+    /// Half-widths of the proven region `R`.
+    pub region: [f64; 3],
+    /// Sound bound of `‖e‖` on `{V ≤ 1} ∩ R` (`None`: the export was inconclusive).
+    pub radius: Option<f64>,
+    /// Sound bounds of `|e_i|` on `{V ≤ 1} ∩ R`.
+    pub component_bounds: Option<[f64; 3]>,
+    /// Cells of the verifier's proof of this candidate.
+    pub cells: u64,
+    /// Certified margin of that proof (`≤ 0`).
+    pub margin: f64,
+    /// Why the export gave no certificate, if it did not.
+    pub export_note: Option<String>,
+}
+
+/// What [`largest_m_sigma_shell`] found (serializable: `frontier --nonlinear --json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ShellFrontier {
+    /// The target `M_σ`.
+    pub hi: f64,
+    /// How the walk ended.
+    pub status: ShellFrontierStatus,
+    /// The `M_σ` of the E1 seed.
+    pub seed_m_sigma: Option<f64>,
+    /// The last proven candidate.
+    pub proven: Option<ShellFrontierBest>,
+    /// The smallest `M_σ` above the last proven one that was tried and not proven.
+    pub failed_at: Option<f64>,
+    /// Why it stopped, in words.
+    pub reason: String,
+    /// The classes walked, in order.
+    pub stages: Vec<StageReport>,
+    /// SDP solves, all stages.
+    pub solves: usize,
+    /// Wall-clock seconds of the whole walk (export included).
+    pub time_s: f64,
+}
+
+/// [`ShellFrontier`] with the proven candidate and its certificate.
+#[derive(Debug, Clone)]
+pub struct ShellFrontierRun {
+    /// The report.
+    pub report: ShellFrontier,
+    /// The last proven candidate with the verifier's report.
+    pub best: Option<Proven>,
+    /// Its certificate ([`export`]ed and re-verified), when the export succeeded.
+    pub certificate: Option<Box<Certificate>>,
+}
+
+fn failed_beyond(trace: &[StepRecord], reached: f64) -> Option<f64> {
+    trace
+        .iter()
+        .map(|r| r.m_sigma)
+        .filter(|&m| m > reached)
+        .fold(None, |a: Option<f64>, m| Some(a.map_or(m, |a| a.min(m))))
+}
+
+/// The E1 seed of `pbox` at `hi`, `hi/2`, … ([`SEED_HALVINGS`]); `None` when E1 certifies
+/// none of them.
+fn seed(
+    gains: &Gains,
+    pbox: &ParamBox,
+    hi: f64,
+) -> Result<Option<(f64, crate::certificate::shell::ShellCandidate)>, ShellFrontierError> {
+    let mut m = hi;
+    for _ in 0..=SEED_HALVINGS {
+        let b = pbox.with_m_sigma(m)?;
+        if let Some(c) = e1_seed(gains, &b)? {
+            return Ok(Some((m, c)));
+        }
+        m *= 0.5;
+    }
+    Ok(None)
+}
+
+/// The largest `M_σ ≤ cfg.hi` with a shell certificate for `pbox` (its own `M_σ` replaced),
+/// found by the walk of the module page. Every `M_σ` it reports as proven was proven by the
+/// verifier; a stop below `hi` is "none found beyond", not "none exists". `Err` only for bad
+/// settings ([`ShellFrontierError`]); a solver breakdown ends the walk with
+/// [`ShellFrontierStatus::SolverFailure`], keeping what was proven.
+pub fn largest_m_sigma_shell(
+    gains: &Gains,
+    pbox: &ParamBox,
+    cfg: &ShellFrontierConfig,
+) -> Result<ShellFrontierRun, ShellFrontierError> {
+    let t0 = Instant::now();
+    if !(cfg.hi.is_finite() && cfg.hi > 0.0) {
+        return Err(ShellFrontierError::Config {
+            name: "hi",
+            value: cfg.hi.to_string(),
+            rule: "hi > 0 and finite",
+        });
+    }
+    if pbox.m_v() <= 0.0 {
+        return Err(ShellFrontierError::Config {
+            name: "m_v",
+            value: pbox.m_v().to_string(),
+            rule: "M_v > 0 (without speed the slip does not act)",
+        });
+    }
+    if let Some(b) = cfg.lift_to {
+        if b == Basis::Quadratic || !b.contains_e_linearly() {
+            return Err(ShellFrontierError::Config {
+                name: "lift_to",
+                value: b.name().to_string(),
+                rule:
+                    "a basis richer than the quadratic that contains e linearly (lifted, quartic)",
+            });
+        }
+    }
+    let mut report = ShellFrontier {
+        hi: cfg.hi,
+        status: ShellFrontierStatus::NoSeed,
+        seed_m_sigma: None,
+        proven: None,
+        failed_at: None,
+        reason: String::new(),
+        stages: Vec::new(),
+        solves: 0,
+        time_s: 0.0,
+    };
+    let finish = |mut report: ShellFrontier, best: Option<Proven>, opts: &ContinuationOptions| {
+        let mut certificate = None;
+        if let Some(b) = &best {
+            let (radius, components, note) = match export(&b.candidate, &opts.bnb) {
+                Ok(ShellExport::Certified(c)) => {
+                    let s: Option<&ShellClaims> = c.shell_claims();
+                    let r = s.map(|s| (s.radius, s.component_bounds));
+                    certificate = Some(c);
+                    (r.map(|r| r.0), r.map(|r| r.1), None)
+                }
+                Ok(ShellExport::Refuted(x)) => (
+                    None,
+                    None,
+                    Some(format!(
+                        "the export's proof found a counterexample at e = {:?} (a bug)",
+                        x.e
+                    )),
+                ),
+                Ok(ShellExport::Inconclusive(why)) => (None, None, Some(why)),
+                Err(e) => (None, None, Some(e.to_string())),
+            };
+            let c = &b.candidate;
+            report.proven = Some(ShellFrontierBest {
+                m_sigma: c.pbox.m_sigma(),
+                basis: c.basis,
+                alpha: c.alpha,
+                gamma_b: c.gamma_b,
+                region: b.report.region.unwrap_or([f64::NAN; 3]),
+                radius,
+                component_bounds: components,
+                cells: b.report.cells,
+                margin: b.report.margin,
+                export_note: note,
+            });
+        }
+        report.time_s = t0.elapsed().as_secs_f64();
+        ShellFrontierRun {
+            report,
+            best,
+            certificate,
+        }
+    };
+    let Some((m0, cand)) = seed(gains, pbox, cfg.hi)? else {
+        report.reason = format!(
+            "E1 certifies no ellipsoid on the box for M_σ from {} down to {}",
+            cfg.hi,
+            cfg.hi / f64::from(1u32 << SEED_HALVINGS)
+        );
+        return Ok(finish(report, None, &cfg.options));
+    };
+    report.seed_m_sigma = Some(m0);
+    let Some(start) = prove(&cand, &cfg.options.bnb)? else {
+        report.status = ShellFrontierStatus::SeedNotProven;
+        report.reason =
+            format!("the E1 seed at M_σ = {m0} was not proven by the shell verifier (budget)");
+        return Ok(finish(report, None, &cfg.options));
+    };
+    let mut best = start;
+    let mut stage_bases = vec![Basis::Quadratic];
+    stage_bases.extend(cfg.lift_to);
+    report.status = ShellFrontierStatus::Stalled;
+    for (k, &basis) in stage_bases.iter().enumerate() {
+        if best.candidate.pbox.m_sigma() >= cfg.hi {
+            break;
+        }
+        let from = best.candidate.pbox.m_sigma();
+        let ts = Instant::now();
+        if k > 0 {
+            let lifted = lift(&best.candidate, basis)?;
+            match prove(&lifted, &cfg.options.bnb)? {
+                Some(p) => best = p,
+                None => {
+                    report.stages.push(StageReport {
+                        basis,
+                        from_m_sigma: from,
+                        reached_m_sigma: from,
+                        failed_at: None,
+                        reason: format!(
+                            "the quadratic's V written in the {} basis was not proven (verifier budget)",
+                            basis.name()
+                        ),
+                        solves: 0,
+                        attempts: 0,
+                        time_s: ts.elapsed().as_secs_f64(),
+                    });
+                    break;
+                }
+            }
+        }
+        let left = cfg.options.max_solves.saturating_sub(report.solves);
+        if left == 0 {
+            report.reason = format!("budget of {} SDP solves spent", cfg.options.max_solves);
+            break;
+        }
+        let opts = ContinuationOptions {
+            max_solves: left,
+            ..cfg.options.clone()
+        };
+        match continuation(&best, cfg.hi, &opts) {
+            Ok(res) => {
+                let reached = res.best.candidate.pbox.m_sigma();
+                let failed_at = failed_beyond(&res.trace, reached);
+                report.solves += res.solves;
+                report.stages.push(StageReport {
+                    basis,
+                    from_m_sigma: from,
+                    reached_m_sigma: reached,
+                    failed_at,
+                    reason: res.reason.clone(),
+                    solves: res.solves,
+                    attempts: res.trace.len(),
+                    time_s: ts.elapsed().as_secs_f64(),
+                });
+                report.reason = res.reason;
+                report.failed_at = failed_at;
+                best = res.best;
+            }
+            Err(SearchError::Solver { status, alpha }) => {
+                report.status = ShellFrontierStatus::SolverFailure;
+                report.reason = format!(
+                    "the SDP solver failed ({status}) at α = {alpha} in the {} class",
+                    basis.name()
+                );
+                break;
+            }
+            Err(e) => return Err(e.into()),
+        }
+    }
+    if best.candidate.pbox.m_sigma() >= cfg.hi {
+        report.status = ShellFrontierStatus::Reached;
+        report.failed_at = None;
+        report.reason = "target reached".into();
+    }
+    Ok(finish(report, Some(best), &cfg.options))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(m: f64) -> StepRecord {
+        StepRecord {
+            m_sigma: m,
+            alpha: 0.1,
+            rho: 0.05,
+            samples: 1,
+            sdp: "solved",
+            verdict: None,
+            cells: 0,
+            bound: 1.0,
+            time_s: 0.0,
+        }
+    }
+
+    #[test]
+    fn the_first_failure_is_the_smallest_attempt_beyond_the_reached_value() {
+        let t: Vec<StepRecord> = [0.06, 0.07, 0.09, 0.075, 0.072].map(record).into();
+        assert_eq!(failed_beyond(&t, 0.07), Some(0.072));
+        assert_eq!(failed_beyond(&t, 0.09), None);
+    }
+
+    #[test]
+    fn bad_settings_are_refused() {
+        let b = ParamBox::new(0.6, 0.6, 0.0, 0.1).unwrap();
+        for hi in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let e = largest_m_sigma_shell(&Gains::PAPER, &b, &ShellFrontierConfig::new(hi))
+                .unwrap_err();
+            assert!(e.to_string().contains("hi > 0"), "{e}");
+        }
+        let cfg = ShellFrontierConfig {
+            lift_to: Some(Basis::Trig),
+            ..ShellFrontierConfig::new(0.1)
+        };
+        let e = largest_m_sigma_shell(&Gains::PAPER, &b, &cfg).unwrap_err();
+        assert!(e.to_string().contains("lift_to = trig"), "{e}");
+    }
+}
