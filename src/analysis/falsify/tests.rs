@@ -539,3 +539,179 @@ fn a_trajectory_leaving_the_proven_region_breaks_a_shell_certificate() {
         "only the region is wrong: {claims:?}"
     );
 }
+
+/// `(file, gains, guarantee)` of every certificate under `certificates/` that binds the
+/// nonlinear robot (validity not `local`), read at test time so that new files are covered.
+fn committed_nonlinear() -> Vec<(String, Gains, Guarantee)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("certificates");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    let mut out = Vec::new();
+    for p in files {
+        let f = CertificateFile::from_json(&std::fs::read_to_string(&p).unwrap()).unwrap();
+        for c in &f.certificates {
+            let Some(g) = c.try_guarantee() else { continue };
+            // local: claims nothing about the robot; Lemma 1 without an admissible bound:
+            // claims nothing to check
+            if g.validity == "local" || (g.method == "lemma1" && g.norm_bound.is_none()) {
+                continue;
+            }
+            let gains = Gains::new(c.gains.k1, c.gains.k2, c.gains.k3).unwrap();
+            let name = format!(
+                "{} ({})",
+                p.file_name().unwrap().to_string_lossy(),
+                g.method
+            );
+            out.push((name, gains, g));
+        }
+    }
+    out
+}
+
+/// The same `V` as a quadratic shell guarantee, written in a richer basis that contains `e`
+/// (the quadratic's matrix in the `e`-block): the same function, so the same claims hold.
+fn in_basis(g: &Guarantee, to: crate::certificate::shell::Basis) -> Guarantee {
+    let Lyapunov::Basis { basis, p } = &g.lyapunov else {
+        panic!("a shell guarantee")
+    };
+    assert_eq!(*basis, crate::certificate::shell::Basis::Quadratic);
+    let (n, l) = (to.dim(), to.linear_indices());
+    let mut q = vec![0.0; n * n];
+    for a in 0..3 {
+        for b in 0..3 {
+            q[l[a] * n + l[b]] = p[a * 3 + b];
+        }
+    }
+    Guarantee {
+        lyapunov: Lyapunov::Basis { basis: to, p: q },
+        ..g.clone()
+    }
+}
+
+/// Issue 8's soundness bar: no bound of any committed nonlinear certificate (E1 ellipsoid,
+/// every shell file) is broken by 1,000 adversarial trials of 40 s each (all adversary kinds,
+/// initial errors at 0, on the basin's boundary and inside it; the late window is the last
+/// 15 s, where the found bounds of 200 s runs are already reached), and the committed
+/// quadratic shell written in the lifted and quartic bases (the basis code path of every
+/// check) holds over 200 trials. About 2 s of CPU per certificate: worth it, it is the bar
+/// itself (`examples/bench_falsify` runs 1,000 trials of 200 s on one file).
+#[test]
+fn every_committed_nonlinear_certificate_survives_1000_adversarial_trials() {
+    use crate::certificate::shell::Basis;
+    let mut list = committed_nonlinear();
+    assert!(
+        list.iter().any(|(_, _, g)| g.method == "shell"),
+        "no shell file"
+    );
+    assert!(
+        list.iter().any(|(_, _, g)| g.method == "ellipsoid"),
+        "no E1 file"
+    );
+    let committed = list.len();
+    let quadratic: Vec<_> = list
+        .iter()
+        .filter(|(_, _, g)| {
+            matches!(&g.lyapunov, Lyapunov::Basis { basis, .. } if *basis == Basis::Quadratic)
+        })
+        .cloned()
+        .collect();
+    for (name, gains, g) in quadratic {
+        for to in [Basis::Lifted, Basis::Quartic] {
+            list.push((
+                format!("{name} in the {} basis", to.name()),
+                gains,
+                in_basis(&g, to),
+            ));
+        }
+    }
+    for (k, (name, gains, g)) in list.iter().enumerate() {
+        let cfg = FalsifyConfig {
+            trials: if k < committed { 1000 } else { 200 },
+            t_end: 40.0,
+            late_window: 15.0,
+            ..FalsifyConfig::default()
+        };
+        let t = std::time::Instant::now();
+        let rep = falsify(gains, g, &cfg, &no_progress).unwrap();
+        eprintln!(
+            "{name}: {} trials in {:.2} s, late |e| found {:.4} (certified {:?})",
+            rep.trials.len(),
+            t.elapsed().as_secs_f64(),
+            rep.found_norm.map_or(f64::NAN, |f| f.value),
+            g.norm_bound
+        );
+        assert_eq!(rep.trials.len(), cfg.trials);
+        assert!(rep.stopped.is_empty(), "{name}: stopped {:?}", rep.stopped);
+        assert_eq!(
+            rep.verdict,
+            Verdict::Held,
+            "{name}: {:?}",
+            rep.worst_excursions
+        );
+        if let Basin::Shell { gamma_b, region } = g.basin {
+            for r in &rep.trials {
+                let e0 = r.trial.e0;
+                assert!(g.lyapunov.value(&e0) <= gamma_b, "{name}: {e0:?}");
+                assert!((0..3).all(|i| e0[i].abs() <= region[i]), "{name}: {e0:?}");
+            }
+        }
+    }
+}
+
+/// The trig basis (`sin e3`, `1 − cos e3`: no quadratic lifts into it, and no trig
+/// certificate is committed yet) through the basis code path: the initial errors lie in the
+/// trig `V`'s own basin `{V ≤ γ_b} ∩ R` (on its boundary and inside, found along rays), and a
+/// norm bound far below what trajectories reach is broken.
+#[test]
+fn falsify_samples_a_trig_basin_and_catches_a_false_trig_bound() {
+    use crate::certificate::shell::Basis;
+    let g = shell_08();
+    let Lyapunov::Basis { p, .. } = &g.lyapunov else {
+        panic!()
+    };
+    // z = (1, e1, e2, sin e3, 1 − cos e3, e2 sin e3, e1 sin e3): the quadratic's P on
+    // (e1, e2, sin e3), zero elsewhere
+    let (n, l) = (Basis::Trig.dim(), Basis::Trig.linear_indices());
+    let mut q = vec![0.0; n * n];
+    for a in 0..3 {
+        for b in 0..3 {
+            q[l[a] * n + l[b]] = p[a * 3 + b];
+        }
+    }
+    let trig = Guarantee {
+        lyapunov: Lyapunov::Basis {
+            basis: Basis::Trig,
+            p: q,
+        },
+        norm_bound: Some(0.01),
+        ..g.clone()
+    };
+    let Basin::Shell { gamma_b, region } = trig.basin else {
+        panic!()
+    };
+    let cfg = quick(30, 40.0);
+    let ts = trials(&Gains::PAPER, &trig, &cfg).unwrap();
+    let mut on_boundary = 0;
+    for t in &ts {
+        let v = trig.lyapunov.value(&t.e0);
+        assert!(v <= gamma_b, "{:?}: V = {v}", t.e0);
+        assert!((0..3).all(|i| t.e0[i].abs() <= region[i]), "{:?}", t.e0);
+        // a boundary start is on the level set or on ∂R
+        if t.start == Start::Boundary {
+            let on_r = (0..3).any(|i| t.e0[i].abs() >= region[i] * (1.0 - 1e-9));
+            assert!(on_r || v >= gamma_b * (1.0 - 1e-6), "{:?}: V = {v}", t.e0);
+            on_boundary += 1;
+        }
+    }
+    assert_eq!(on_boundary, 10);
+    let rep = falsify(&Gains::PAPER, &trig, &cfg, &no_progress).unwrap();
+    assert_eq!(rep.verdict, Verdict::Broken);
+    assert!(rep
+        .worst_excursions
+        .iter()
+        .any(|(_, x)| x.claim == Claim::NormBound && x.value > 0.01));
+}
