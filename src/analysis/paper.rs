@@ -1,7 +1,8 @@
 //! The paper's reproduction as data: the five simulations of Table 1, Table 2 side by side with
 //! the paper's values, both sinc conventions of simulation I, the straight-line equilibria
 //! (`docs/math.md §8`), and the certificate analysis (Lemma 1 `§3`, invariant ellipsoids `§4`,
-//! on E0 and E1 `§2`) with the falsification runs and the `M_σ` frontiers.
+//! on E0 and E1 `§2`) with the falsification runs and the `M_σ` frontiers, and per scenario
+//! box the committed shell certificate on the true dynamics (`§9`, [`shell`]).
 //!
 //! [`reproduce`] computes everything and returns a [`Paper`]: the serializable
 //! [`PaperReport`] (what `slipcert paper --json` prints and `report.json` holds), the raw
@@ -22,6 +23,13 @@ use crate::model::{Gains, ModelError, ParamBox};
 use crate::sim::scenario::PaperRow;
 use crate::sim::{simulate, Sampling, Scenario, SimConfig, SimError, SimResult, SincConvention};
 
+pub mod shell;
+
+pub use shell::{
+    shell_falsify_config, EmbeddedShell, ProofCheck, ShellCertificateReport, ShellFalsification,
+    ShellScenarioResult, ShellScenarioRow, EMBEDDED_SHELL_CERTIFICATES,
+};
+
 /// The `schema` of a [`PaperReport`].
 pub const REPORT_SCHEMA: &str = "slipcert-paper-report/1";
 
@@ -41,13 +49,18 @@ pub struct PaperConfig {
     /// Sampling of the five simulations (what the caller needs for figures; the report itself
     /// needs only the window statistics, which every sampling yields).
     pub sampling: Sampling,
+    /// Re-run the proofs of the embedded shell certificates ([`EMBEDDED_SHELL_CERTIFICATES`],
+    /// the branch and bound of `verify`); otherwise they are reported as committed and proven
+    /// by `slipcert verify`.
+    pub reprove_shell: bool,
 }
 
 impl Default for PaperConfig {
-    /// [`Sampling::default`]: no output samples.
+    /// [`Sampling::default`]: no output samples; the shell proofs are not re-run.
     fn default() -> Self {
         PaperConfig {
             sampling: Sampling::default(),
+            reprove_shell: false,
         }
     }
 }
@@ -76,6 +89,14 @@ pub enum PaperError {
     /// An equilibrium could not be computed.
     #[error(transparent)]
     Equilibrium(#[from] EquilibriumError),
+    /// An embedded shell certificate is malformed (a build with a broken committed file).
+    #[error("embedded certificate {file}: {reason}")]
+    Embedded {
+        /// Its file name.
+        file: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
 }
 
 /// One finished paper simulation.
@@ -110,6 +131,9 @@ pub struct Paper {
     pub unnormalized_i: SimResult,
     /// Every certificate found, in report order.
     pub certificates: Vec<FoundCertificate>,
+    /// The embedded shell certificates as `(file name, committed JSON text)`, to be written
+    /// next to the report (so that `slipcert verify` can be run on them).
+    pub shell_files: Vec<(String, String)>,
 }
 
 /// The whole report. Field order is the order of `slipcert paper`'s text output.
@@ -133,6 +157,8 @@ pub struct PaperReport {
     pub equilibria: Vec<EquilibriumReport>,
     /// Certificates, frontiers and falsification.
     pub certificates: CertificateReport,
+    /// Per scenario box with slip, the committed shell certificate on the true dynamics.
+    pub shell_certificates: ShellCertificateReport,
 }
 
 /// Controller gains.
@@ -627,6 +653,7 @@ pub fn reproduce(cfg: &PaperConfig) -> Result<Paper, PaperError> {
     let sinc_conventions = sinc_comparison(&runs[0].result, &unnormalized_i);
     let equilibria = equilibria(&runs)?;
     let (certificates, found) = certificate_report(&gains, &runs)?;
+    let (shell_certificates, shell_files) = shell::shell_report(&gains, &runs, cfg.reprove_shell)?;
     let report = PaperReport {
         schema: REPORT_SCHEMA,
         gains: GainsReport {
@@ -641,12 +668,14 @@ pub fn reproduce(cfg: &PaperConfig) -> Result<Paper, PaperError> {
         sinc_conventions,
         equilibria,
         certificates,
+        shell_certificates,
     };
     Ok(Paper {
         report,
         runs,
         unnormalized_i,
         certificates: found,
+        shell_files,
     })
 }
 

@@ -15,7 +15,7 @@ use super::io::write_atomic;
 use super::simulate::{titles, FigureData};
 use slipcert::analysis::paper::{
     reproduce, EllipsoidResult, Lemma1Result, NotFoundCause, PaperConfig, PaperReport, PaperRun,
-    PaperValues, Table2Row,
+    PaperValues, ProofCheck, ShellScenarioResult, Table2Row,
 };
 use slipcert::plot;
 use slipcert::sim::{ReferenceProfile, Sampling, Scenario, SincConvention, SlipProfile, SlipState};
@@ -30,6 +30,11 @@ pub struct PaperArgs {
     /// Print the report as one JSON object (the content of report.json) instead of the text.
     #[arg(long)]
     pub json: bool,
+    /// Re-run the proofs (branch and bound of `verify`) of the committed shell certificates
+    /// the report shows; without it they are reported as committed and proven by
+    /// `slipcert verify` (they are written to the output folder: run it there).
+    #[arg(long)]
+    pub reprove: bool,
 }
 
 /// Output grid of the figures (s).
@@ -440,6 +445,114 @@ fn certificate_text(rep: &PaperReport) -> String {
     s
 }
 
+/// How the proof of an embedded shell certificate stands, in words.
+pub fn proof_text(p: &ProofCheck) -> &'static str {
+    match p {
+        ProofCheck::Reproved { valid: true } => "re-proven here",
+        ProofCheck::Reproved { valid: false } => "FAILED its re-proof here (a bug)",
+        ProofCheck::Committed => "committed, proven by slipcert verify",
+    }
+}
+
+/// A shell scenario result in a few words (the certificate column).
+pub fn shell_result_text(r: &ShellScenarioResult, simulation: &str) -> String {
+    match r {
+        ShellScenarioResult::Certified {
+            file,
+            basis,
+            m_sigma,
+            radius,
+            component_bounds: c,
+            ..
+        } => format!(
+            "{} V: ‖e‖ ≤ {radius:.3e}, |e_i| ≤ [{:.2e}, {:.2e}, {:.2e}] ({file}, M_σ ≤ {m_sigma})",
+            basis.name(),
+            c[0],
+            c[1],
+            c[2]
+        ),
+        ShellScenarioResult::NoneFound {
+            needed_m_sigma,
+            line_frontier,
+            frontier_file,
+        } => match (line_frontier, frontier_file) {
+            (Some(m), Some(f)) => format!(
+                "none found (frontier: M_σ ≤ {m} proven on this line, {f}; {simulation} needs {needed_m_sigma})"
+            ),
+            _ => format!("none found (no committed certificate on this line; {simulation} needs M_σ = {needed_m_sigma})"),
+        },
+        ShellScenarioResult::NeverCertified { .. } => {
+            "never certified (the robot spins away)".to_string()
+        }
+    }
+}
+
+/// The shell certificates on the true dynamics, per scenario box with slip.
+fn shell_text(rep: &PaperReport, out_dir: &std::path::Path) -> String {
+    let c = &rep.shell_certificates;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Shell certificates V = z(e)ᵀPz(e) on the true dynamics (docs/math.md §9; for the real robot, from the basin
+  {{V ≤ γ_b}} ∩ R), per steady box (straight line, constant slip, t ≥ 50 s): the committed certificates {}",
+        if c.reproved {
+            "re-proven here (--reprove)".to_string()
+        } else {
+            format!(
+                "not re-run here: check them with slipcert verify {}/<file>, or run paper --reprove",
+                out_dir.display()
+            )
+        }
+    );
+    for r in &c.rows {
+        let _ = writeln!(
+            s,
+            "  {:<4} v_ref = {}, |σ| ≤ {}: {}",
+            r.simulation,
+            r.bounds.m_v,
+            r.bounds.m_sigma,
+            shell_result_text(&r.result, r.simulation)
+        );
+        match (&r.result, r.simulated_max_norm) {
+            (
+                ShellScenarioResult::Certified {
+                    proof,
+                    falsification: f,
+                    contains_simulated,
+                    ..
+                },
+                _,
+            ) => {
+                let _ = writeln!(
+                    s,
+                    "       proof: {}; simulated max ‖e‖ = {}{}; adversary ({} trials of {} s): found ‖e‖ = {:.3e}, certified/found {:.2}, {}",
+                    proof_text(proof),
+                    r.simulated_max_norm
+                        .map_or("—".to_string(), |n| format!("{n:.3e}")),
+                    match contains_simulated {
+                        Some(true) => " (inside the component bounds)",
+                        Some(false) => " (OUTSIDE the component bounds: a bug)",
+                        None => "",
+                    },
+                    f.trials,
+                    f.t_end,
+                    f.found_norm.unwrap_or(f64::NAN),
+                    f.norm_ratio.unwrap_or(f64::NAN),
+                    verdict_text(f.verdict)
+                );
+            }
+            (ShellScenarioResult::NeverCertified { diverged }, _) => {
+                let _ = writeln!(s, "       simulated: {diverged}");
+            }
+            (ShellScenarioResult::NoneFound { .. }, Some(n)) => {
+                let _ = writeln!(s, "       simulated max ‖e‖ = {n:.3e}");
+            }
+            (ShellScenarioResult::NoneFound { .. }, None) => {}
+        }
+    }
+    s
+}
+
 /// The whole text output except the last line.
 fn report_text(rep: &PaperReport) -> String {
     let mut out = scenarios_text(rep);
@@ -625,6 +738,7 @@ pub fn run(a: &PaperArgs) -> anyhow::Result<ExitCode> {
             keep_window_samples: true,
             ..Sampling::default()
         },
+        reprove_shell: a.reprove,
     })?;
     let rep = &paper.report;
     let figures = figure_files(&paper.runs)?;
@@ -639,6 +753,9 @@ pub fn run(a: &PaperArgs) -> anyhow::Result<ExitCode> {
     for c in &paper.certificates {
         files.push((c.file.clone(), c.certificate.to_json().into_bytes()));
     }
+    for (file, text) in &paper.shell_files {
+        files.push((file.clone(), text.clone().into_bytes()));
+    }
     files.push((TABLE2_CSV.to_string(), table2_csv(&rep.table2).into_bytes()));
     files.push((REPORT_JSON.to_string(), json.clone().into_bytes()));
     files.push((
@@ -652,6 +769,8 @@ pub fn run(a: &PaperArgs) -> anyhow::Result<ExitCode> {
         print!("{json}");
     } else {
         let mut out = report_text(rep);
+        out.push('\n');
+        out.push_str(&shell_text(rep, &a.out_dir));
         let _ = writeln!(
             out,
             "\nwrote {} figures to {}",
@@ -662,6 +781,22 @@ pub fn run(a: &PaperArgs) -> anyhow::Result<ExitCode> {
             out,
             "wrote {REPORT_HTML} (tables and figures on one page), {REPORT_JSON}, {TABLE2_CSV} and {} certificates",
             paper.certificates.len()
+        );
+        let _ = writeln!(
+            out,
+            "wrote the {} committed shell certificate{} shown ({})",
+            paper.shell_files.len(),
+            if paper.shell_files.len() == 1 {
+                ""
+            } else {
+                "s"
+            },
+            paper
+                .shell_files
+                .iter()
+                .map(|(f, _)| f.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
         );
         print!("{out}");
     }

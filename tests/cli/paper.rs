@@ -99,6 +99,7 @@ fn paper_report_json_has_every_section() {
         "sinc_conventions",
         "equilibria",
         "certificates",
+        "shell_certificates",
     ] {
         assert!(r.get(k).is_some(), "missing {k}");
     }
@@ -235,4 +236,80 @@ fn paper_with_unusable_out_dir_exits_2() {
         "{}",
         stderr(&o)
     );
+}
+
+/// The shell section: one row per simulation with slip (II–V) in the text, report.json and
+/// report.html; IV is never certified; every committed shell certificate the report names is
+/// written next to it, byte for byte, and passes `verify` there.
+#[test]
+fn paper_shows_the_shell_certificates_per_scenario_and_writes_them() {
+    let (out, o) = paper();
+    let s = stdout(o);
+    assert!(
+        s.contains("Shell certificates V = z(e)ᵀPz(e) on the true dynamics"),
+        "{s}"
+    );
+    assert!(
+        s.contains("IV   v_ref = 0.6, |σ| ≤ 1: never certified (the robot spins away)"),
+        "{s}"
+    );
+    assert!(
+        s.contains("not re-run here: check them with slipcert verify"),
+        "{s}"
+    );
+    let r = report(out);
+    let sh = &r["shell_certificates"];
+    assert_eq!(sh["reproved"], false);
+    let rows = sh["rows"].as_array().unwrap();
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r["simulation"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["II", "III", "IV", "V"]);
+    assert_eq!(rows[2]["result"]["status"], "never_certified");
+    for row in rows {
+        let st = row["result"]["status"].as_str().unwrap();
+        assert!(
+            ["certified", "none_found", "never_certified"].contains(&st),
+            "{row}"
+        );
+        if st == "certified" {
+            assert_eq!(row["result"]["falsification"]["verdict"], "held", "{row}");
+            assert_eq!(row["result"]["contains_simulated"], true, "{row}");
+        }
+    }
+    let html = read(&out.join("report.html"));
+    assert!(html.contains("id=\"shell\"") && html.contains("never certified"));
+    let files = sh["files"].as_array().unwrap();
+    assert!(!files.is_empty());
+    let committed = Path::new(env!("CARGO_MANIFEST_DIR")).join("certificates");
+    for f in files {
+        let f = f.as_str().unwrap();
+        assert_eq!(read(&out.join(f)), read(&committed.join(f)), "{f}");
+        let v = run(&["verify", out.join(f).to_str().unwrap()]);
+        assert_eq!(code(&v), 0, "{f}: {}", stdout(&v));
+        assert!(s.contains(f), "{f} not named in the text");
+    }
+}
+
+/// `--reprove` re-runs the committed shell proofs and says so.
+#[test]
+fn paper_reprove_reruns_the_shell_proofs() {
+    let out = tmp("paper-reprove").join("r");
+    let o = run(&[
+        "paper",
+        "--reprove",
+        "--json",
+        "--out-dir",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let r: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(r["shell_certificates"]["reproved"], true);
+    for row in r["shell_certificates"]["rows"].as_array().unwrap() {
+        if row["result"]["status"] == "certified" {
+            assert_eq!(row["result"]["proof"]["kind"], "reproved", "{row}");
+            assert_eq!(row["result"]["proof"]["valid"], true, "{row}");
+        }
+    }
 }

@@ -5,10 +5,11 @@ use std::fmt::Write as _;
 
 use super::{
     and_list, bounds_text, complex_text, e1_outside, ellipsoid_text, lemma1_text,
-    nonlinear_frontier_items, verdict_text, Figure, REPORT_JSON, TABLE2_CSV,
+    nonlinear_frontier_items, proof_text, shell_result_text, verdict_text, Figure, REPORT_JSON,
+    TABLE2_CSV,
 };
 use slipcert::analysis::paper::{
-    Deviation, EllipsoidResult, Lemma1Result, PaperReport, PaperValues,
+    Deviation, EllipsoidResult, Lemma1Result, PaperReport, PaperValues, ShellScenarioResult,
 };
 
 /// Escapes text for HTML content and attribute values.
@@ -392,6 +393,85 @@ fn certificates(s: &mut String, rep: &PaperReport) {
     );
 }
 
+fn shell_certificates(s: &mut String, rep: &PaperReport) {
+    let c = &rep.shell_certificates;
+    let _ = writeln!(
+        s,
+        "<h2 id=\"shell\">Certificates for the real robot (shell, true dynamics)</h2>\n<p>V = z(e)ᵀPz(e) proven by branch and bound on the true dynamics (docs/math.md §9), from the basin {{V ≤ γ_b}} ∩ R; per steady box (straight line, constant slip, t ≥ 50 s). The certificates are committed files{}.</p>\n<table>",
+        if c.reproved {
+            ", re-proven for this report (<code>--reprove</code>)"
+        } else {
+            " (linked; not re-proven for this report: check each with <code>slipcert verify</code>, or run <code>slipcert paper --reprove</code>)"
+        }
+    );
+    s.push_str(&th(&[
+        "sim",
+        "v_ref, |σ|",
+        "shell certificate",
+        "proof",
+        "simulated max ‖e‖",
+        "adversary: found ‖e‖",
+        "certified / found",
+        "verdict",
+    ]));
+    for r in &c.rows {
+        let text = shell_result_text(&r.result, r.simulation);
+        let sim = r
+            .simulated_max_norm
+            .map_or("—".to_string(), |n| format!("{n:.3e}"));
+        let mut cells = vec![
+            td(r.simulation),
+            format!(
+                "<td class=\"num\">{}, {}</td>",
+                r.bounds.m_v, r.bounds.m_sigma
+            ),
+        ];
+        match &r.result {
+            ShellScenarioResult::Certified {
+                file,
+                proof,
+                falsification: f,
+                ..
+            } => {
+                cells.push(cert_link(Some(file), &text));
+                cells.push(td(proof_text(proof)));
+                cells.push(format!("<td class=\"num\">{}</td>", esc(&sim)));
+                cells.push(format!(
+                    "<td class=\"num\">{:.3e} ({} trials)</td>",
+                    f.found_norm.unwrap_or(f64::NAN),
+                    f.trials
+                ));
+                cells.push(format!(
+                    "<td class=\"num\">{:.2}</td>",
+                    f.norm_ratio.unwrap_or(f64::NAN)
+                ));
+                cells.push(td(verdict_text(f.verdict)));
+            }
+            ShellScenarioResult::NoneFound { frontier_file, .. } => {
+                cells.push(format!(
+                    "<td colspan=\"2\">{}</td>",
+                    match frontier_file {
+                        Some(f) => format!(
+                            "{} (<a href=\"{}\">frontier certificate</a>)",
+                            esc(&text),
+                            esc(f)
+                        ),
+                        None => esc(&text),
+                    }
+                ));
+                cells.push(format!("<td class=\"num\">{}</td>", esc(&sim)));
+                cells.push("<td colspan=\"3\">—</td>".to_string());
+            }
+            ShellScenarioResult::NeverCertified { diverged } => {
+                cells.push(format!("<td colspan=\"2\">{}</td>", esc(&text)));
+                cells.push(format!("<td colspan=\"4\">{}</td>", esc(diverged)));
+            }
+        }
+        s.push_str(&row(&cells));
+    }
+    s.push_str("</table>\n");
+}
+
 fn figures(s: &mut String, figs: &[Figure]) {
     let (paper, more): (Vec<&Figure>, Vec<&Figure>) =
         figs.iter().partition(|f| f.file.starts_with("fig"));
@@ -437,11 +517,12 @@ pub fn page(rep: &PaperReport, figs: &[Figure]) -> String {
         s,
         "<h1>slipcert paper: the five simulations of Burghi, Iossaqui &amp; Camino</h1>\n<p>Everything on this page is in <a href=\"{REPORT_JSON}\">{REPORT_JSON}</a>; the figures are the SVG files next to it.</p>"
     );
-    s.push_str("<nav><ul><li><a href=\"#simulations\">Simulations</a></li><li><a href=\"#table2\">Table 2</a></li><li><a href=\"#equilibria\">Equilibria</a></li><li><a href=\"#certificates\">Certificates</a></li><li><a href=\"#figures\">Figures</a></li><li><a href=\"#more-figures\">More figures</a></li></ul></nav>\n");
+    s.push_str("<nav><ul><li><a href=\"#simulations\">Simulations</a></li><li><a href=\"#table2\">Table 2</a></li><li><a href=\"#equilibria\">Equilibria</a></li><li><a href=\"#certificates\">Certificates</a></li><li><a href=\"#shell\">Real robot</a></li><li><a href=\"#figures\">Figures</a></li><li><a href=\"#more-figures\">More figures</a></li></ul></nav>\n");
     scenarios(&mut s, rep);
     table2(&mut s, rep);
     equilibria(&mut s, rep);
     certificates(&mut s, rep);
+    shell_certificates(&mut s, rep);
     figures(&mut s, figs);
     s.push_str("</body>\n</html>\n");
     s
