@@ -228,3 +228,40 @@ fn nonlinear_certificate_holds_under_adversarial_slip() {
         assert_eq!(c["verdict"], "held", "{c}");
     }
 }
+
+/// A shell file whose region R is shrunk to a tenth (everything else true): trajectories from
+/// the small basin leave R under constant slip, falsify exits 1 and names the region claim.
+#[test]
+fn a_shell_certificate_whose_region_is_too_small_fails_with_the_region_claim() {
+    let d = tmp("falsify-region");
+    let text =
+        std::fs::read_to_string(cert("shell-quadratic-straight-v0.6-msigma0.08.json")).unwrap();
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    for r in v["region"].as_array_mut().unwrap() {
+        *r = Value::from(r.as_f64().unwrap() * 0.1);
+    }
+    let p = d.join("small-region.json");
+    std::fs::write(&p, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let o = run(&[
+        "falsify",
+        "--cert",
+        p.to_str().unwrap(),
+        "--trials",
+        "10",
+        "--t-end",
+        "40",
+        "--json",
+        "--quiet",
+    ]);
+    assert_eq!(code(&o), 1, "{}", stdout(&o));
+    let v = json_of(&o);
+    let c = &v["certificates"][0];
+    assert_eq!(c["verdict"], "broken", "{c}");
+    let claims: Vec<&str> = c["excursions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x["claim"].as_str().unwrap())
+        .collect();
+    assert!(claims.contains(&"region"), "{claims:?}");
+}
