@@ -252,7 +252,7 @@ pub fn falsify(
 ) -> Result<FalsifyReport, FalsifyError> {
     cfg.validate()?;
     let prep = Prepared::new(g)?;
-    let list = trials::make_trials(gains, &prep, cfg);
+    let list = trials::make_trials(gains, &prep, cfg)?;
     let results: Vec<TrialResult> = list
         .par_iter()
         .map_init(

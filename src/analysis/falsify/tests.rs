@@ -715,3 +715,57 @@ fn falsify_samples_a_trig_basin_and_catches_a_false_trig_bound() {
         .iter()
         .any(|(_, x)| x.claim == Claim::NormBound && x.value > 0.01));
 }
+
+/// A shell basin that does not contain 0 (a `V` centred at c = (0, 0, 0.5), written in the
+/// quartic basis, V(0) ≈ 1.2 > γ_b): every initial error, the "zero" starts included, lies in
+/// `{V ≤ γ_b} ∩ R` (they used to fall back to 0, outside it); a basin with no point at all is
+/// an error, not a run from outside it.
+#[test]
+fn shell_initial_errors_stay_in_a_basin_without_the_origin() {
+    use crate::certificate::shell::Basis;
+    let g = shell_08();
+    let Lyapunov::Basis { p, .. } = &g.lyapunov else {
+        panic!()
+    };
+    let c = [0.0, 0.0, 0.5];
+    // V = (e − c)ᵀP(e − c) = [1, e]ᵀ M [1, e] on z = (1, e1, e2, e3, …)
+    let n = Basis::Quartic.dim();
+    let mut q = vec![0.0; n * n];
+    let pc: Vec<f64> = (0..3)
+        .map(|a| (0..3).map(|b| p[a * 3 + b] * c[b]).sum())
+        .collect();
+    q[0] = (0..3).map(|a| c[a] * pc[a]).sum();
+    for a in 0..3 {
+        q[a + 1] = -pc[a];
+        q[(a + 1) * n] = -pc[a];
+        for b in 0..3 {
+            q[(a + 1) * n + b + 1] = p[a * 3 + b];
+        }
+    }
+    let shifted = Guarantee {
+        lyapunov: Lyapunov::Basis {
+            basis: Basis::Quartic,
+            p: q,
+        },
+        ..g.clone()
+    };
+    let Basin::Shell { gamma_b, region } = shifted.basin else {
+        panic!()
+    };
+    assert!(shifted.lyapunov.value(&[0.0; 3]) > gamma_b);
+    let ts = trials(&Gains::PAPER, &shifted, &quick(30, 40.0)).unwrap();
+    for t in &ts {
+        assert!(shifted.lyapunov.value(&t.e0) <= gamma_b, "{:?}", t);
+        assert!((0..3).all(|i| t.e0[i].abs() <= region[i]), "{:?}", t.e0);
+    }
+    assert!(ts.iter().any(|t| t.start == Start::Boundary));
+    let empty = Guarantee {
+        basin: Basin::Shell {
+            gamma_b: 1e-6,
+            region,
+        },
+        ..shifted
+    };
+    let e = trials(&Gains::PAPER, &empty, &quick(3, 40.0)).unwrap_err();
+    assert!(e.to_string().contains("no point of the shell basin"), "{e}");
+}

@@ -102,10 +102,44 @@ pub fn trials(
 ) -> Result<Vec<Trial>, FalsifyError> {
     cfg.validate()?;
     let prep = Prepared::new(g)?;
-    Ok(make_trials(gains, &prep, cfg))
+    make_trials(gains, &prep, cfg)
 }
 
-pub(super) fn make_trials(gains: &Gains, prep: &Prepared, cfg: &FalsifyConfig) -> Vec<Trial> {
+/// A point of a shell basin `{V ≤ γ_b} ∩ R` to draw initial errors around (rays start
+/// there): `0` when it is in the basin, else the first of 1000 seeded uniform points of `R`
+/// that is. `Err` when none is found (no trial could start in the basin).
+fn shell_centre(
+    prep: &Prepared,
+    gamma_b: f64,
+    region: &[f64; 3],
+) -> Result<[f64; 3], FalsifyError> {
+    let level = gamma_b * (1.0 - 1e-9);
+    let inside =
+        |e: &[f64; 3]| (0..3).all(|i| e[i].abs() <= region[i]) && prep.lyapunov.value(e) <= level;
+    if inside(&[0.0; 3]) {
+        return Ok([0.0; 3]);
+    }
+    for k in 0..1000u64 {
+        let e = [0, 1, 2].map(|i| region[i] * (2.0 * unit(0xCE27_E000, 3 * k + i as u64) - 1.0));
+        if inside(&e) {
+            return Ok(e);
+        }
+    }
+    Err(FalsifyError::Guarantee(
+        "no point of the shell basin {V ≤ γ_b} ∩ R found (0 is not in it, nor any of 1000 sampled points of R)"
+            .into(),
+    ))
+}
+
+pub(super) fn make_trials(
+    gains: &Gains,
+    prep: &Prepared,
+    cfg: &FalsifyConfig,
+) -> Result<Vec<Trial>, FalsifyError> {
+    let centre = match prep.basin {
+        Basin::Shell { gamma_b, region } => shell_centre(prep, gamma_b, &region)?,
+        _ => [0.0; 3],
+    };
     let b = &prep.pbox;
     let corners = reference_points(b);
     let m = prep.m_sigma;
@@ -113,7 +147,7 @@ pub(super) fn make_trials(gains: &Gains, prep: &Prepared, cfg: &FalsifyConfig) -
     let mut bang = 0usize;
     let mut constant = 0usize;
     let mut random = 0usize;
-    (0..cfg.trials)
+    let list = (0..cfg.trials)
         .map(|i| {
             let seed = splitmix64(cfg.seed ^ 0x5EED_FA15_1F1E_0000, i as u64);
             let reference = if cfg.vary_reference {
@@ -168,7 +202,7 @@ pub(super) fn make_trials(gains: &Gains, prep: &Prepared, cfg: &FalsifyConfig) -
                 1 => Start::Boundary,
                 _ => Start::Interior,
             };
-            let e0 = initial_error(prep, cfg, start, seed);
+            let e0 = initial_error(prep, cfg, start, seed, &centre);
             Trial {
                 index: i,
                 adversary,
@@ -177,7 +211,8 @@ pub(super) fn make_trials(gains: &Gains, prep: &Prepared, cfg: &FalsifyConfig) -
                 start,
             }
         })
-        .collect()
+        .collect();
+    Ok(list)
 }
 
 /// The `(v_ref, ω_ref)` points of constant references: the rectangle's corners and centre
@@ -200,68 +235,81 @@ fn reference_points(b: &ParamBox) -> Vec<(f64, f64)> {
     out
 }
 
+/// A uniform direction on the unit sphere (seeded).
+fn unit_direction(seed: u64) -> Vector3<f64> {
+    let d = Vector3::new(normal(seed, 10), normal(seed, 11), normal(seed, 12));
+    let n = d.norm();
+    if n > 0.0 {
+        d / n
+    } else {
+        Vector3::new(0.0, 0.0, 1.0)
+    }
+}
+
+/// The fraction of the way to the basin's boundary: `1 − 1e−9` on it, uniform in volume
+/// inside.
+fn start_fraction(start: Start, seed: u64) -> f64 {
+    match start {
+        Start::Boundary => 1.0 - 1e-9,
+        _ => unit(seed, 13).cbrt() * (1.0 - 1e-9),
+    }
+}
+
 /// Draws `e0` inside the basin: for `Level(γ)` the set `{eᵀPe ≤ γ}`, for `Everywhere`
-/// `{eᵀPe ≤ scale²}`, for `Ball(r)` the ball `‖e‖ < r`. Boundary points are scaled by
-/// `1 − 1e−9` so that rounding keeps them inside.
-fn initial_error(prep: &Prepared, cfg: &FalsifyConfig, start: Start, seed: u64) -> [f64; 3] {
+/// `{eᵀPe ≤ scale²}`, for `Ball(r)` the ball `‖e‖ < r`, for a shell basin
+/// [`shell_initial_error`] around `centre`. Boundary points are scaled by `1 − 1e−9` so that
+/// rounding keeps them inside.
+fn initial_error(
+    prep: &Prepared,
+    cfg: &FalsifyConfig,
+    start: Start,
+    seed: u64,
+    centre: &[f64; 3],
+) -> [f64; 3] {
+    let d = unit_direction(seed);
+    let frac = start_fraction(start, seed);
+    if let Basin::Shell { gamma_b, region } = prep.basin {
+        return shell_initial_error(prep, gamma_b, &region, centre, &d, start, frac);
+    }
     if start == Start::Zero {
         return [0.0; 3];
     }
-    let mut d = Vector3::new(normal(seed, 10), normal(seed, 11), normal(seed, 12));
-    let n = d.norm();
-    if n > 0.0 {
-        d /= n;
-    } else {
-        d = Vector3::new(0.0, 0.0, 1.0);
-    }
-    let frac = match start {
-        Start::Boundary => 1.0 - 1e-9,
-        _ => unit(seed, 13).cbrt() * (1.0 - 1e-9),
-    };
     let e = match prep.basin {
-        Basin::Shell { gamma_b, region } => {
-            return shell_initial_error(prep, gamma_b, &region, &d, start, frac, seed)
-        }
         Basin::Ball(r) => d * (r * frac),
         Basin::Level(gamma) => prep.l_inv_t * d * (gamma.sqrt() * frac),
-        Basin::Everywhere => prep.l_inv_t * d * (cfg.everywhere_scale * frac),
+        Basin::Everywhere | Basin::Shell { .. } => prep.l_inv_t * d * (cfg.everywhere_scale * frac),
     };
     [e[0], e[1], e[2]]
 }
 
 /// `e0` in a shell basin `{V ≤ γ_b} ∩ R` (target level `γ_b (1 − 1e−9)`, so that rounding
-/// keeps it inside): along the ray from 0 in direction `d`, the first crossing of the level (or
-/// of `∂R`, refined by bisection) for a boundary start, a fraction `frac` of it for an interior
-/// one. If `V(0)` itself is above the level, uniform points of `R` are drawn until one is in
-/// the basin (`0` if none of 1000 is).
+/// keeps it inside): along the ray from `centre` (a point of the basin, [`shell_centre`]) in
+/// direction `d`, the first crossing of the level (or of `∂R`, refined by bisection) for a
+/// boundary start, a fraction `frac` of it for an interior one, `centre` itself for a zero
+/// start.
 fn shell_initial_error(
     prep: &Prepared,
     gamma_b: f64,
     region: &[f64; 3],
+    centre: &[f64; 3],
     d: &Vector3<f64>,
     start: Start,
     frac: f64,
-    seed: u64,
 ) -> [f64; 3] {
     let level = gamma_b * (1.0 - 1e-9);
     let v = |e: &[f64; 3]| prep.lyapunov.value(e);
     let inside = |e: &[f64; 3]| (0..3).all(|i| e[i].abs() <= region[i]) && v(e) <= level;
-    if v(&[0.0; 3]) > level {
-        for k in 0..1000 {
-            let e = [0, 1, 2].map(|i| region[i] * (2.0 * unit(seed, 20 + 3 * k + i as u64) - 1.0));
-            if inside(&e) {
-                return e;
-            }
-        }
-        return [0.0; 3];
-    }
     if start == Start::Zero {
-        return [0.0; 3];
+        return *centre;
     }
-    let at = |s: f64| [d[0] * s, d[1] * s, d[2] * s];
+    let at = |s: f64| [0, 1, 2].map(|i| centre[i] + d[i] * s);
+    // the ray leaves R at s_max
     let s_max = (0..3)
         .filter(|&i| d[i] != 0.0)
-        .map(|i| region[i] / d[i].abs())
+        .map(|i| {
+            let wall = if d[i] > 0.0 { region[i] } else { -region[i] };
+            (wall - centre[i]) / d[i]
+        })
         .fold(f64::INFINITY, f64::min)
         * (1.0 - 1e-12);
     let steps = 400;
