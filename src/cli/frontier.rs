@@ -219,6 +219,8 @@ fn run_nonlinear(
         if let Ok(style) = ProgressStyle::with_template("{spinner} {elapsed} {pos} steps: {msg}") {
             bar.set_style(style);
         }
+        // a quartic step is seconds long: keep the clock moving between steps
+        bar.enable_steady_tick(std::time::Duration::from_millis(250));
         bar
     };
     let bar = BAR.get_or_init(|| bar);

@@ -16,7 +16,8 @@
 //! 2. the quadratic class, continued from the seed towards `hi`;
 //! 3. when the quadratic stalls below `hi`: its last proven `V` written in a richer basis
 //!    ([`lift`], the same function of `e`, so it is proven again at once) and continued there
-//!    ([`ShellFrontierConfig::lift_to`], the quartic by default);
+//!    ([`ShellFrontierConfig::lift_to`], the quartic by default); when it gets no further the
+//!    quadratic is reported (the same `V` in the simpler basis);
 //! 4. the last proven candidate is exported ([`export`]: bounds of `{V ≤ 1} ∩ R`, rounding,
 //!    re-verification by the full `verify`), so the reported bounds are the ones `verify`
 //!    checks.
@@ -321,7 +322,15 @@ pub fn largest_m_sigma_shell(
             break;
         }
         let from = best.candidate.pbox.m_sigma();
+        let left = cfg.options.max_solves.saturating_sub(report.solves);
+        if left == 0 {
+            report.reason = format!("budget of {} SDP solves spent", cfg.options.max_solves);
+            break;
+        }
         let ts = Instant::now();
+        // the previous class's candidate: kept when the richer class gets no further (the
+        // lifted V is the same function, the simpler basis says so)
+        let previous = best.clone();
         if k > 0 {
             let lifted = lift(&best.candidate, basis)?;
             match prove(&lifted, &cfg.options.bnb)? {
@@ -344,11 +353,6 @@ pub fn largest_m_sigma_shell(
                 }
             }
         }
-        let left = cfg.options.max_solves.saturating_sub(report.solves);
-        if left == 0 {
-            report.reason = format!("budget of {} SDP solves spent", cfg.options.max_solves);
-            break;
-        }
         let opts = ContinuationOptions {
             max_solves: left,
             ..cfg.options.clone()
@@ -370,9 +374,10 @@ pub fn largest_m_sigma_shell(
                 });
                 report.reason = res.reason;
                 report.failed_at = failed_at;
-                best = res.best;
+                best = if reached > from { res.best } else { previous };
             }
             Err(SearchError::Solver { status, alpha }) => {
+                best = previous;
                 report.status = ShellFrontierStatus::SolverFailure;
                 report.reason = format!(
                     "the SDP solver failed ({status}) at α = {alpha} in the {} class",
