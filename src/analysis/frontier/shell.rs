@@ -23,7 +23,9 @@
 //!    checks.
 //!
 //! The budget is [`ContinuationOptions::max_solves`] SDP solves for the whole walk (both
-//! classes together): deterministic, unlike a wall clock.
+//! classes together): deterministic, unlike a wall clock. The steps in `M_σ` are capped by
+//! the seed's `M_σ` (`step ≤ M_σ,seed`, `min_step ≤ step / 16`): a box whose frontier is small
+//! gets steps of its own scale.
 
 use std::time::Instant;
 
@@ -313,6 +315,11 @@ pub fn largest_m_sigma_shell(
             format!("the E1 seed at M_σ = {m0} was not proven by the shell verifier (budget)");
         return Ok(finish(report, None, &cfg.options));
     };
+    // steps relative to the seed: the (18) box's frontier lies two orders of magnitude below
+    // the straight lines', where the default absolute steps (0.01, floor 0.001) are too coarse
+    let mut options = cfg.options.clone();
+    options.step = options.step.min(m0);
+    options.min_step = options.min_step.min(options.step / 16.0);
     let mut best = start;
     let mut stage_bases = vec![Basis::Quadratic];
     stage_bases.extend(cfg.lift_to);
@@ -355,7 +362,7 @@ pub fn largest_m_sigma_shell(
         }
         let opts = ContinuationOptions {
             max_solves: left,
-            ..cfg.options.clone()
+            ..options.clone()
         };
         match continuation(&best, cfg.hi, &opts) {
             Ok(res) => {
