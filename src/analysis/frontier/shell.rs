@@ -23,9 +23,8 @@
 //!    checks.
 //!
 //! The budget is [`ContinuationOptions::max_solves`] SDP solves for the whole walk (both
-//! classes together): deterministic, unlike a wall clock. The steps in `M_σ` are capped by
-//! the seed's `M_σ` (`step ≤ M_σ,seed`, `min_step ≤ step / 16`): a box whose frontier is small
-//! gets steps of its own scale.
+//! classes together): deterministic, unlike a wall clock. The smallest step in `M_σ` is
+//! capped by the seed: `min_step ≤ M_σ,seed / 4`: a box whose frontier is small gets a floor of its own scale.
 
 use std::time::Instant;
 
@@ -315,11 +314,11 @@ pub fn largest_m_sigma_shell(
             format!("the E1 seed at M_σ = {m0} was not proven by the shell verifier (budget)");
         return Ok(finish(report, None, &cfg.options));
     };
-    // steps relative to the seed: the (18) box's frontier lies two orders of magnitude below
-    // the straight lines', where the default absolute steps (0.01, floor 0.001) are too coarse
+    // the step floor relative to the seed: the (18) box's frontier lies two orders of
+    // magnitude below the straight lines', where the absolute floor 0.001 is a large step
+    // (smaller first steps, tried too, made the quadratic SDP fail numerically there)
     let mut options = cfg.options.clone();
-    options.step = options.step.min(m0);
-    options.min_step = options.min_step.min(options.step / 16.0);
+    options.min_step = options.min_step.min(m0 / 4.0);
     let mut best = start;
     let mut stage_bases = vec![Basis::Quadratic];
     stage_bases.extend(cfg.lift_to);
@@ -381,16 +380,30 @@ pub fn largest_m_sigma_shell(
                 });
                 report.reason = res.reason;
                 report.failed_at = failed_at;
+                report.status = ShellFrontierStatus::Stalled;
                 best = if reached > from { res.best } else { previous };
             }
             Err(SearchError::Solver { status, alpha }) => {
+                // what this class proved before the failure is lost with it (the
+                // continuation returns no partial result); the next class starts from the
+                // previous candidate
                 best = previous;
-                report.status = ShellFrontierStatus::SolverFailure;
-                report.reason = format!(
+                let why = format!(
                     "the SDP solver failed ({status}) at α = {alpha} in the {} class",
                     basis.name()
                 );
-                break;
+                report.stages.push(StageReport {
+                    basis,
+                    from_m_sigma: from,
+                    reached_m_sigma: from,
+                    failed_at: None,
+                    reason: why.clone(),
+                    solves: 0,
+                    attempts: 0,
+                    time_s: ts.elapsed().as_secs_f64(),
+                });
+                report.status = ShellFrontierStatus::SolverFailure;
+                report.reason = why;
             }
             Err(e) => return Err(e.into()),
         }
