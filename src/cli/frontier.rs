@@ -301,14 +301,23 @@ fn run_nonlinear(
                 .stages
                 .iter()
                 .map(|s| {
-                    format!(
-                        "{} {:.5} → {:.5} ({} SDPs, {:.1} s)",
-                        s.basis.name(),
-                        s.from_m_sigma,
-                        s.reached_m_sigma,
-                        s.solves,
-                        s.time_s
-                    )
+                    if s.solver_failure {
+                        format!(
+                            "{} from {:.5}: solver failure after {:.1} s",
+                            s.basis.name(),
+                            s.from_m_sigma,
+                            s.time_s
+                        )
+                    } else {
+                        format!(
+                            "{} {:.5} → {:.5} ({} SDPs, {:.1} s)",
+                            s.basis.name(),
+                            s.from_m_sigma,
+                            s.reached_m_sigma,
+                            s.solves,
+                            s.time_s
+                        )
+                    }
                 })
                 .collect();
             println!(

@@ -118,10 +118,13 @@ pub struct StageReport {
     pub failed_at: Option<f64>,
     /// Why it stopped, in words.
     pub reason: String,
-    /// SDP solves.
+    /// SDP solves (unknown, 0, when the solver broke down: the continuation returns no
+    /// partial result).
     pub solves: usize,
     /// Attempted steps (each an SDP and, when solved, a proof).
     pub attempts: usize,
+    /// The SDP solver broke down in this class (what it proved is lost with it).
+    pub solver_failure: bool,
     /// Wall-clock seconds.
     pub time_s: f64,
 }
@@ -353,6 +356,7 @@ pub fn largest_m_sigma_shell(
                         ),
                         solves: 0,
                         attempts: 0,
+                        solver_failure: false,
                         time_s: ts.elapsed().as_secs_f64(),
                     });
                     break;
@@ -376,6 +380,7 @@ pub fn largest_m_sigma_shell(
                     reason: res.reason.clone(),
                     solves: res.solves,
                     attempts: res.trace.len(),
+                    solver_failure: false,
                     time_s: ts.elapsed().as_secs_f64(),
                 });
                 report.reason = res.reason;
@@ -400,6 +405,7 @@ pub fn largest_m_sigma_shell(
                     reason: why.clone(),
                     solves: 0,
                     attempts: 0,
+                    solver_failure: true,
                     time_s: ts.elapsed().as_secs_f64(),
                 });
                 report.status = ShellFrontierStatus::SolverFailure;
