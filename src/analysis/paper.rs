@@ -50,17 +50,17 @@ pub struct PaperConfig {
     /// needs only the window statistics, which every sampling yields).
     pub sampling: Sampling,
     /// Re-run the proofs of the embedded shell certificates ([`EMBEDDED_SHELL_CERTIFICATES`],
-    /// the branch and bound of `verify`); otherwise they are reported as committed and proven
-    /// by `slipcert verify`.
+    /// the branch and bound of `verify`: about 2 s of CPU for the II and V quartic
+    /// certificates); otherwise they are reported as committed and proven by `slipcert verify`.
     pub reprove_shell: bool,
 }
 
 impl Default for PaperConfig {
-    /// [`Sampling::default`]: no output samples; the shell proofs are not re-run.
+    /// [`Sampling::default`]: no output samples; the shell proofs are re-run.
     fn default() -> Self {
         PaperConfig {
             sampling: Sampling::default(),
-            reprove_shell: false,
+            reprove_shell: true,
         }
     }
 }

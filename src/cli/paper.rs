@@ -30,11 +30,11 @@ pub struct PaperArgs {
     /// Print the report as one JSON object (the content of report.json) instead of the text.
     #[arg(long)]
     pub json: bool,
-    /// Re-run the proofs (branch and bound of `verify`) of the committed shell certificates
-    /// the report shows; without it they are reported as committed and proven by
-    /// `slipcert verify` (they are written to the output folder: run it there).
+    /// Do not re-run the proofs (branch and bound of `verify`, about 2 s of CPU) of the
+    /// committed shell certificates the report shows; they are then reported as committed and
+    /// proven by `slipcert verify` (they are written to the output folder: run it there).
     #[arg(long)]
-    pub reprove: bool,
+    pub no_reprove: bool,
 }
 
 /// Output grid of the figures (s).
@@ -450,7 +450,7 @@ pub fn proof_text(p: &ProofCheck) -> &'static str {
     match p {
         ProofCheck::Reproved { valid: true } => "re-proven here",
         ProofCheck::Reproved { valid: false } => "FAILED its re-proof here (a bug)",
-        ProofCheck::Committed => "committed, proven by slipcert verify",
+        ProofCheck::Committed => "committed, proven by slipcert verify (not re-run here)",
     }
 }
 
@@ -493,16 +493,13 @@ fn shell_text(rep: &PaperReport, out_dir: &std::path::Path) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "Shell certificates V = z(e)ᵀPz(e) on the true dynamics (docs/math.md §9; for the real robot, from the basin
-  {{V ≤ γ_b}} ∩ R), per steady box (straight line, constant slip, t ≥ 50 s): the committed certificates {}",
+        "Shell certificates V = z(e)ᵀPz(e) on the true dynamics (docs/math.md §9; for the real robot, from the basin\n  {{V ≤ γ_b}} ∩ R), per steady box (straight line, constant slip, t ≥ 50 s); the committed certificates are\n  {} (written to {}: slipcert verify re-proves each):",
         if c.reproved {
-            "re-proven here (--reprove)".to_string()
+            "re-proven here by branch and bound"
         } else {
-            format!(
-                "not re-run here: check them with slipcert verify {}/<file>, or run paper --reprove",
-                out_dir.display()
-            )
-        }
+            "NOT re-proven here (--no-reprove)"
+        },
+        out_dir.display()
     );
     for r in &c.rows {
         let _ = writeln!(
@@ -738,7 +735,7 @@ pub fn run(a: &PaperArgs) -> anyhow::Result<ExitCode> {
             keep_window_samples: true,
             ..Sampling::default()
         },
-        reprove_shell: a.reprove,
+        reprove_shell: !a.no_reprove,
     })?;
     let rep = &paper.report;
     let figures = figure_files(&paper.runs)?;

@@ -253,13 +253,10 @@ fn paper_shows_the_shell_certificates_per_scenario_and_writes_them() {
         s.contains("IV   v_ref = 0.6, |σ| ≤ 1: never certified (the robot spins away)"),
         "{s}"
     );
-    assert!(
-        s.contains("not re-run here: check them with slipcert verify"),
-        "{s}"
-    );
+    assert!(s.contains("re-proven here by branch and bound"), "{s}");
     let r = report(out);
     let sh = &r["shell_certificates"];
-    assert_eq!(sh["reproved"], false);
+    assert_eq!(sh["reproved"], true);
     let rows = sh["rows"].as_array().unwrap();
     let names: Vec<&str> = rows
         .iter()
@@ -274,6 +271,8 @@ fn paper_shows_the_shell_certificates_per_scenario_and_writes_them() {
             "{row}"
         );
         if st == "certified" {
+            assert_eq!(row["result"]["proof"]["kind"], "reproved", "{row}");
+            assert_eq!(row["result"]["proof"]["valid"], true, "{row}");
             assert_eq!(row["result"]["falsification"]["verdict"], "held", "{row}");
             assert_eq!(row["result"]["contains_simulated"], true, "{row}");
         }
@@ -292,24 +291,19 @@ fn paper_shows_the_shell_certificates_per_scenario_and_writes_them() {
     }
 }
 
-/// `--reprove` re-runs the committed shell proofs and says so.
+/// `--no-reprove` skips the committed shell proofs and says so.
 #[test]
-fn paper_reprove_reruns_the_shell_proofs() {
-    let out = tmp("paper-reprove").join("r");
-    let o = run(&[
-        "paper",
-        "--reprove",
-        "--json",
-        "--out-dir",
-        out.to_str().unwrap(),
-    ]);
+fn paper_no_reprove_says_the_shell_proofs_were_not_rerun() {
+    let out = tmp("paper-no-reprove").join("r");
+    let o = run(&["paper", "--no-reprove", "--out-dir", out.to_str().unwrap()]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
-    let r: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
-    assert_eq!(r["shell_certificates"]["reproved"], true);
+    let s = stdout(&o);
+    assert!(s.contains("NOT re-proven here (--no-reprove)"), "{s}");
+    let r = report(&out);
+    assert_eq!(r["shell_certificates"]["reproved"], false);
     for row in r["shell_certificates"]["rows"].as_array().unwrap() {
         if row["result"]["status"] == "certified" {
-            assert_eq!(row["result"]["proof"]["kind"], "reproved", "{row}");
-            assert_eq!(row["result"]["proof"]["valid"], true, "{row}");
+            assert_eq!(row["result"]["proof"]["kind"], "committed", "{row}");
         }
     }
 }

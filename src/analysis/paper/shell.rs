@@ -4,10 +4,11 @@
 //! the simulated steady state and the worst case an adversary finds against the certificate.
 //!
 //! The certificates are committed files embedded in the binary ([`EMBEDDED_SHELL_CERTIFICATES`],
-//! the one table to update when new ones are committed); their proofs are re-run here only on
-//! request ([`super::PaperConfig::reprove_shell`]: the branch and bound of `slipcert verify`),
-//! otherwise the report says they are committed and proven by `slipcert verify`, and
-//! `slipcert paper` writes them next to the report so the user can run it.
+//! the one table to update when new ones are committed); their proofs are re-run here by
+//! default ([`super::PaperConfig::reprove_shell`]: the branch and bound of `slipcert verify`,
+//! about 2 s of CPU for the quartic certificates of II and V); without it the report says
+//! they are committed and proven by `slipcert verify`. `slipcert paper` writes them next to
+//! the report so the user can run it.
 
 use serde::Serialize;
 

@@ -399,9 +399,9 @@ fn shell_certificates(s: &mut String, rep: &PaperReport) {
         s,
         "<h2 id=\"shell\">Certificates for the real robot (shell, true dynamics)</h2>\n<p>V = z(e)ᵀPz(e) proven by branch and bound on the true dynamics (docs/math.md §9), from the basin {{V ≤ γ_b}} ∩ R; per steady box (straight line, constant slip, t ≥ 50 s). The certificates are committed files{}.</p>\n<table>",
         if c.reproved {
-            ", re-proven for this report (<code>--reprove</code>)"
+            ", re-proven for this report by branch and bound"
         } else {
-            " (linked; not re-proven for this report: check each with <code>slipcert verify</code>, or run <code>slipcert paper --reprove</code>)"
+            " (linked; not re-proven for this report, <code>--no-reprove</code>: check each with <code>slipcert verify</code>)"
         }
     );
     s.push_str(&th(&[
