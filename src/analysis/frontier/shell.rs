@@ -33,7 +33,7 @@ use thiserror::Error;
 
 use crate::certificate::format::ShellClaims;
 use crate::certificate::shell::continuation::{
-    continuation, e1_seed, lift, prove, ContinuationOptions, Proven, SearchError, StepRecord,
+    continuation, e1_seed, lift, prove, ContinuationOptions, Proven, SearchError,
 };
 use crate::certificate::shell::{export, Basis, ShellExport};
 use crate::certificate::Certificate;
@@ -188,10 +188,10 @@ pub struct ShellFrontierRun {
     pub certificate: Option<Box<Certificate>>,
 }
 
-fn failed_beyond(trace: &[StepRecord], reached: f64) -> Option<f64> {
-    trace
-        .iter()
-        .map(|r| r.m_sigma)
+/// The smallest attempted `M_σ` (of a trace's steps) above `reached`.
+fn failed_beyond(attempted: impl IntoIterator<Item = f64>, reached: f64) -> Option<f64> {
+    attempted
+        .into_iter()
         .filter(|&m| m > reached)
         .fold(None, |a: Option<f64>, m| Some(a.map_or(m, |a| a.min(m))))
 }
@@ -370,7 +370,7 @@ pub fn largest_m_sigma_shell(
         match continuation(&best, cfg.hi, &opts) {
             Ok(res) => {
                 let reached = res.best.candidate.pbox.m_sigma();
-                let failed_at = failed_beyond(&res.trace, reached);
+                let failed_at = failed_beyond(res.trace.iter().map(|r| r.m_sigma), reached);
                 report.solves += res.solves;
                 report.stages.push(StageReport {
                     basis,
@@ -426,25 +426,11 @@ pub fn largest_m_sigma_shell(
 mod tests {
     use super::*;
 
-    fn record(m: f64) -> StepRecord {
-        StepRecord {
-            m_sigma: m,
-            alpha: 0.1,
-            rho: 0.05,
-            samples: 1,
-            sdp: "solved",
-            verdict: None,
-            cells: 0,
-            bound: 1.0,
-            time_s: 0.0,
-        }
-    }
-
     #[test]
     fn the_first_failure_is_the_smallest_attempt_beyond_the_reached_value() {
-        let t: Vec<StepRecord> = [0.06, 0.07, 0.09, 0.075, 0.072].map(record).into();
-        assert_eq!(failed_beyond(&t, 0.07), Some(0.072));
-        assert_eq!(failed_beyond(&t, 0.09), None);
+        let t = [0.06, 0.07, 0.09, 0.075, 0.072];
+        assert_eq!(failed_beyond(t, 0.07), Some(0.072));
+        assert_eq!(failed_beyond(t, 0.09), None);
     }
 
     #[test]
