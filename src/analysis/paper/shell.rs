@@ -363,7 +363,7 @@ mod tests {
         }
     }
 
-    /// The three outcomes on the committed 0.6 m/s certificate (M_σ ≤ 0.08): a box it covers
+    /// The three outcomes on the committed 0.6 m/s certificate of the largest M_σ: a box it covers
     /// is certified, falsified and held, with the simulated amplitude compared with its
     /// bounds; a box with more slip is none found with that certificate as the line's
     /// frontier; a diverged run is never certified even where a certificate would cover it.
@@ -373,9 +373,16 @@ mod tests {
             .iter()
             .map(|e| parse(e, false).unwrap())
             .collect();
+        // the 0.6 m/s line's certificate of the largest M_σ: the only one covering its M_σ
         let e = embedded
             .iter()
-            .find(|e| e.cert.param_box.mu == 0.6 && e.cert.param_box.m_omega == 0.0)
+            .filter(|e| e.cert.param_box.mu == 0.6 && e.cert.param_box.m_omega == 0.0)
+            .max_by(|a, b| {
+                a.cert
+                    .param_box
+                    .m_sigma
+                    .total_cmp(&b.cert.param_box.m_sigma)
+            })
             .expect("a certificate on the 0.6 m/s line");
         let m = e.cert.param_box.m_sigma;
         let fc = FalsifyConfig {
