@@ -96,7 +96,7 @@ pub struct ShardArgs {
     /// JSON Lines; combine the shards with `slipcert merge`.
     #[arg(long, value_parser = parse_shard)]
     pub shard: Option<Shard>,
-    /// The shard file (with --shard).
+    /// The shard file (with --shard); for `frontier --nonlinear`, the last proven certificate.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
 }

@@ -8,6 +8,7 @@ mod common;
 mod determinism;
 mod ellipsoid;
 mod falsify;
+mod frontier;
 mod frontier_map;
 mod hostile;
 mod paper;

@@ -99,6 +99,7 @@ fn paper_report_json_has_every_section() {
         "sinc_conventions",
         "equilibria",
         "certificates",
+        "shell_certificates",
     ] {
         assert!(r.get(k).is_some(), "missing {k}");
     }
@@ -271,4 +272,74 @@ fn paper_says_what_each_equilibrium_predicts_next_to_what_the_simulation_does() 
         text.contains("predicted: settles at e* (critical sigma at v_ref = 0.6 is 0.423397)"),
         "{text}"
     );
+}
+
+/// The shell section: one row per simulation with slip (II–V) in the text, report.json and
+/// report.html; IV is never certified; every committed shell certificate the report names is
+/// written next to it, byte for byte, and passes `verify` there.
+#[test]
+fn paper_shows_the_shell_certificates_per_scenario_and_writes_them() {
+    let (out, o) = paper();
+    let s = stdout(o);
+    assert!(
+        s.contains("Shell certificates V = z(e)ᵀPz(e) on the true dynamics"),
+        "{s}"
+    );
+    assert!(
+        s.contains("IV   v_ref = 0.6, |σ| ≤ 1: never certified (the robot spins away)"),
+        "{s}"
+    );
+    assert!(s.contains("re-proven here by branch and bound"), "{s}");
+    let r = report(out);
+    let sh = &r["shell_certificates"];
+    assert_eq!(sh["reproved"], true);
+    let rows = sh["rows"].as_array().unwrap();
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r["simulation"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["II", "III", "IV", "V"]);
+    assert_eq!(rows[2]["result"]["status"], "never_certified");
+    for row in rows {
+        let st = row["result"]["status"].as_str().unwrap();
+        assert!(
+            ["certified", "none_found", "never_certified"].contains(&st),
+            "{row}"
+        );
+        if st == "certified" {
+            assert_eq!(row["result"]["proof"]["kind"], "reproved", "{row}");
+            assert_eq!(row["result"]["proof"]["valid"], true, "{row}");
+            assert_eq!(row["result"]["falsification"]["verdict"], "held", "{row}");
+            assert_eq!(row["result"]["contains_simulated"], true, "{row}");
+        }
+    }
+    let html = read(&out.join("report.html"));
+    assert!(html.contains("id=\"shell\"") && html.contains("never certified"));
+    let files = sh["files"].as_array().unwrap();
+    assert!(!files.is_empty());
+    let committed = Path::new(env!("CARGO_MANIFEST_DIR")).join("certificates");
+    for f in files {
+        let f = f.as_str().unwrap();
+        assert_eq!(read(&out.join(f)), read(&committed.join(f)), "{f}");
+        let v = run(&["verify", out.join(f).to_str().unwrap()]);
+        assert_eq!(code(&v), 0, "{f}: {}", stdout(&v));
+        assert!(s.contains(f), "{f} not named in the text");
+    }
+}
+
+/// `--no-reprove` skips the committed shell proofs and says so.
+#[test]
+fn paper_no_reprove_says_the_shell_proofs_were_not_rerun() {
+    let out = tmp("paper-no-reprove").join("r");
+    let o = run(&["paper", "--no-reprove", "--out-dir", out.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let s = stdout(&o);
+    assert!(s.contains("NOT re-proven here (--no-reprove)"), "{s}");
+    let r = report(&out);
+    assert_eq!(r["shell_certificates"]["reproved"], false);
+    for row in r["shell_certificates"]["rows"].as_array().unwrap() {
+        if row["result"]["status"] == "certified" {
+            assert_eq!(row["result"]["proof"]["kind"], "committed", "{row}");
+        }
+    }
 }
