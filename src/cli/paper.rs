@@ -483,7 +483,7 @@ fn certificate_text(rep: &PaperReport) -> String {
     }
     let _ = writeln!(
         s,
-        "Nonlinear certificates exist\n  for the straight lines up to M_σ ≈ {}: `slipcert frontier --embedding e1 --method ellipsoid`.",
+        "E1 ellipsoids (the polytope)\n  exist for the straight lines up to M_σ ≈ {} (`slipcert frontier --embedding e1 --method ellipsoid`);\n  the shell certificates on the true dynamics below reach further (`slipcert frontier --nonlinear`).",
         and_list(&nonlinear_frontier_items(rep))
     );
     s
