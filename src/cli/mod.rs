@@ -9,8 +9,8 @@ mod certify;
 mod equilibrium;
 mod falsify;
 mod frontier;
-mod frontier_map;
 mod io;
+mod merge;
 mod paper;
 mod shard;
 mod simulate;
@@ -145,6 +145,6 @@ pub fn run(cli: &Cli) -> anyhow::Result<ExitCode> {
         Command::Falsify(a) => falsify::run(a),
         Command::Equilibrium(a) => equilibrium::run(a),
         Command::StabilityMap(a) => stability_map::run(a),
-        Command::Merge(a) => shard::run_merge(a),
+        Command::Merge(a) => merge::run(a),
     }
 }

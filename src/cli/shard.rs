@@ -9,7 +9,6 @@
 //! settings or N, a shard given twice, and a missing shard or unit, naming the file.
 
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 use clap::Args;
@@ -135,7 +134,7 @@ pub struct MergeArgs {
 }
 
 /// Reads the shard files: the common header and every unit's JSON, checked (module docs).
-fn read_all(files: &[PathBuf]) -> anyhow::Result<(Header, Vec<(usize, serde_json::Value)>)> {
+pub fn read_all(files: &[PathBuf]) -> anyhow::Result<(Header, Vec<(usize, serde_json::Value)>)> {
     let mut first: Option<Header> = None;
     let mut seen_shards: Vec<Option<PathBuf>> = Vec::new();
     let mut units: Vec<(usize, serde_json::Value)> = Vec::new();
@@ -229,14 +228,4 @@ fn read_all(files: &[PathBuf]) -> anyhow::Result<(Header, Vec<(usize, serde_json
         );
     }
     Ok((h, units))
-}
-
-/// `slipcert merge`: exit codes as the unsharded command.
-pub fn run_merge(a: &MergeArgs) -> anyhow::Result<ExitCode> {
-    let (h, units) = read_all(&a.files)?;
-    match h.command.as_str() {
-        "stability-map" => super::stability_map::merge(&h, units, a),
-        "frontier-map" => super::frontier_map::merge(&h, units, a),
-        other => bail!("{}: unknown shard command {other:?}", a.files[0].display()),
-    }
 }

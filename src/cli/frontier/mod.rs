@@ -2,97 +2,27 @@
 //! the largest M_σ with a shell certificate proven on the true dynamics, by continuation
 //! ([`slipcert::analysis::frontier::shell`]).
 
+mod args;
+pub mod map;
+
+pub use args::{FrontierArgs, FrontierMethod};
+
 use std::process::ExitCode;
 use std::sync::OnceLock;
 
-use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::certify::ModelArgs;
 use slipcert::analysis::frontier::{
     largest_m_sigma, largest_m_sigma_ellipsoid, largest_m_sigma_shell, ShellFrontierConfig,
     ShellFrontierStatus,
 };
 use slipcert::certificate::format::CertificateFile;
 use slipcert::certificate::shell::continuation::{ContinuationOptions, StepRecord};
-use slipcert::certificate::shell::Basis;
-
-/// Arguments of `slipcert frontier`.
-#[derive(Debug, Clone, Args)]
-pub struct FrontierArgs {
-    /// Gains and box (its M_σ is the upper end of the search unless --max is given).
-    #[command(flatten)]
-    pub model: ModelArgs,
-    /// Upper end of the M_σ search interval [default: the box's M_σ].
-    #[arg(long, allow_negative_numbers = true, value_parser = super::args::parse_positive)]
-    pub max: Option<f64>,
-    /// Which certificate must exist: Lemma 1 (existence is decided: infeasibility is a
-    /// proof) or the invariant ellipsoid (a failed search is not a proof).
-    #[arg(long, value_enum, default_value_t = FrontierMethod::Lemma1)]
-    pub method: FrontierMethod,
-    /// Relative width of the final bracket.
-    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true, value_parser = super::args::parse_positive)]
-    pub tol: f64,
-    /// Print one JSON object.
-    #[arg(long)]
-    pub json: bool,
-    /// The admissibility map (--map and its flags).
-    #[command(flatten)]
-    pub map: super::frontier_map::MapArgs,
-    /// A straight line at this speed: the box v_ref = V, ω_ref = 0 (instead of --mu, --mv,
-    /// --momega).
-    #[arg(long, value_name = "V", allow_negative_numbers = true, conflicts_with_all = ["mu", "mv", "momega"])]
-    pub vref: Option<f64>,
-    /// Shell certificates V = z(e)ᵀPz(e) proven on the true dynamics (replaces --method,
-    /// --embedding and --tol): the continuation in M_σ from the E1 seed, quadratic first,
-    /// then lifted into --lift when the quadratic stalls. Long for the paper's boxes.
-    #[arg(long)]
-    pub nonlinear: bool,
-    /// With --nonlinear: the richer basis the stalled quadratic is lifted into.
-    #[arg(long, value_enum, default_value_t = LiftArg::Quartic, requires = "nonlinear")]
-    pub lift: LiftArg,
-    /// With --nonlinear: budget of SDP solves for the whole walk (each solve is followed by
-    /// a proof).
-    #[arg(long, default_value_t = 400, value_name = "N", requires = "nonlinear")]
-    pub budget: usize,
-    // `--out FILE` (with --nonlinear: the last proven certificate) and `--quiet` are the
-    // map's (`args.map.shard.out`, `args.map.quiet`): one flag each for the whole command.
-}
-
-/// `--lift` of `frontier --nonlinear`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum LiftArg {
-    /// z = (1, e, all six quadratic monomials): V quartic.
-    Quartic,
-    /// z = (1, e1, e2, e3, e1e3, e2e3, e3²).
-    Lifted,
-    /// Quadratic only.
-    None,
-}
-
-impl LiftArg {
-    fn basis(self) -> Option<Basis> {
-        match self {
-            LiftArg::Quartic => Some(Basis::Quartic),
-            LiftArg::Lifted => Some(Basis::Lifted),
-            LiftArg::None => None,
-        }
-    }
-}
-
-/// `--method` of `frontier`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum FrontierMethod {
-    /// Lemma 1 (common quadratic Lyapunov function).
-    Lemma1,
-    /// Invariant ellipsoid.
-    Ellipsoid,
-}
 
 /// Exit 0 when some M_σ ≥ 0 has a certificate, 1 when not even M_σ = 0 has one.
 pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
     if args.map.map {
-        return super::frontier_map::run(args);
+        return map::run(args);
     }
     let (gains, pbox) = args.model.model()?;
     let pbox = match args.vref {
@@ -104,7 +34,7 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
     if !(hi.is_finite() && hi > 0.0) {
         anyhow::bail!("--max {hi} violates the rule max > 0 and finite");
     }
-    super::args::model_value("--max", hi)?;
+    crate::cli::args::model_value("--max", hi)?;
     if args.nonlinear {
         return run_nonlinear(args, &gains, &pbox, hi);
     }
@@ -245,7 +175,7 @@ fn run_nonlinear(
         let file = CertificateFile {
             certificates: vec![(**c).clone()],
         };
-        super::io::write_atomic(path, file.to_json().as_bytes())?;
+        crate::cli::io::write_atomic(path, file.to_json().as_bytes())?;
     }
     if args.json {
         let v = serde_json::json!({

@@ -2,18 +2,15 @@
 //! every certificate kind asked for, monotonicity checked, as a table, CSV, JSON and SVG.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{bail, Context};
-use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::certify::ObjectiveArg;
-use super::equilibrium::parse_range;
-use super::frontier::{FrontierArgs, FrontierMethod};
-use super::io::write_atomic;
-use super::shard::{write_shard, Header, MergeArgs, ShardArgs, SHARD_FORMAT};
+use super::args::{FrontierArgs, FrontierMethod};
+use crate::cli::certify::ObjectiveArg;
+use crate::cli::io::write_atomic;
+use crate::cli::shard::{write_shard, Header, MergeArgs, SHARD_FORMAT};
 use slipcert::analysis::map::{
     admissibility_map, assemble, compute_unit, ticks, unit_count, AdmissibilityMap, ColumnResult,
     Kind, KindMethod, MapConfig, MapLayout,
@@ -24,60 +21,6 @@ use slipcert::certificate::format::Objective;
 use slipcert::embedding::Embedding;
 use slipcert::plot::map::{render_map, MapChart, Marker};
 use slipcert::plot::Series;
-
-/// The map's own flags (the gains, μ, M_ω, --method, --embedding, --max, --tol and --json are
-/// frontier's).
-#[derive(Debug, Clone, Args)]
-pub struct MapArgs {
-    /// The admissibility map over M_v (instead of one frontier): per M_v the largest M_σ of each
-    /// certificate kind (--method on --embedding, plus --also, plus --target).
-    #[arg(long)]
-    pub map: bool,
-    /// The M_v axis LO,HI of the map (LO ≥ μ) [default: μ to the box's M_v].
-    #[arg(long, value_parser = parse_range)]
-    pub mv_range: Option<(f64, f64)>,
-    /// M_v grid points of the map.
-    #[arg(long, default_value_t = 20)]
-    pub nmv: usize,
-    /// M_σ grid points of the map (max/n, 2 max/n, …, max; refined by bisection to --tol).
-    #[arg(long, default_value_t = 20)]
-    pub nms: usize,
-    /// More kinds in the same map, comma-separated: lemma1-e0, lemma1-e1, ellipsoid-e0,
-    /// ellipsoid-e1.
-    #[arg(long, value_delimiter = ',', value_parser = parse_kind)]
-    pub also: Vec<(FrontierMethod, Embedding)>,
-    /// Also the largest M_σ with an ellipsoid whose bound (--target-on) is at most this, on
-    /// each embedding of the map.
-    #[arg(long, allow_negative_numbers = true)]
-    pub target: Option<f64>,
-    /// What --target bounds: the norm or one component.
-    #[arg(long, value_enum, default_value_t = ObjectiveArg::Norm)]
-    pub target_on: ObjectiveArg,
-    /// Write the map as CSV (m_v, then m_sigma_<kind>; empty where none).
-    #[arg(long, value_name = "FILE")]
-    pub csv: Option<PathBuf>,
-    /// Write the map as SVG (a curve per kind, the paper's II–V points).
-    #[arg(long, value_name = "FILE")]
-    pub svg: Option<PathBuf>,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
-    /// Sharding of the map (--shard K/N --out FILE).
-    #[command(flatten)]
-    pub shard: ShardArgs,
-}
-
-fn parse_kind(s: &str) -> Result<(FrontierMethod, Embedding), String> {
-    match s.trim() {
-        "lemma1-e0" => Ok((FrontierMethod::Lemma1, Embedding::E0)),
-        "lemma1-e1" => Ok((FrontierMethod::Lemma1, Embedding::E1)),
-        "ellipsoid-e0" => Ok((FrontierMethod::Ellipsoid, Embedding::E0)),
-        "ellipsoid-e1" => Ok((FrontierMethod::Ellipsoid, Embedding::E1)),
-        other => Err(format!(
-            "{other:?} is not a kind: lemma1-e0, lemma1-e1, ellipsoid-e0, ellipsoid-e1"
-        )),
-    }
-}
 
 fn objective(a: ObjectiveArg) -> Objective {
     match a {
