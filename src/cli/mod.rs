@@ -12,6 +12,7 @@ mod frontier;
 mod io;
 mod merge;
 mod paper;
+mod progress;
 mod shard;
 mod simulate;
 mod stability_map;

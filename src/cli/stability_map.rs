@@ -8,7 +8,6 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
 
 use super::equilibrium::{behaviour_text, parse_range, sig6, GainArgs, SimArgs};
 use super::io::write_atomic;
@@ -273,19 +272,6 @@ fn output(
     Ok(ExitCode::SUCCESS)
 }
 
-fn progress_bar(quiet: bool, len: usize) -> ProgressBar {
-    if quiet {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(len as u64);
-    if let Ok(style) =
-        ProgressStyle::with_template("stability map [{wide_bar}] {pos}/{len} units eta {eta}")
-    {
-        bar.set_style(style.progress_chars("=> "));
-    }
-    bar
-}
-
 /// Exit 0: the map was computed (its content is the answer); with --shard, its units written.
 pub fn run(a: &StabilityMapArgs) -> anyhow::Result<ExitCode> {
     let gains = a.gains.gains()?;
@@ -307,7 +293,7 @@ pub fn run(a: &StabilityMapArgs) -> anyhow::Result<ExitCode> {
     let sharded = a.shard.get(a.json || a.csv.is_some() || a.svg.is_some())?;
     if let Some((shard, path)) = sharded {
         let mine: Vec<usize> = (0..unit_count(&cfg)).filter(|&u| shard.owns(u)).collect();
-        let bar = progress_bar(a.quiet, mine.len());
+        let bar = crate::cli::progress::bar(a.quiet, mine.len(), "stability map", "units");
         use rayon::prelude::*;
         let units = mine
             .par_iter()
@@ -340,7 +326,7 @@ pub fn run(a: &StabilityMapArgs) -> anyhow::Result<ExitCode> {
         );
         return Ok(ExitCode::SUCCESS);
     }
-    let bar = progress_bar(a.quiet, unit_count(&cfg));
+    let bar = crate::cli::progress::bar(a.quiet, unit_count(&cfg), "stability map", "units");
     let tick = || bar.inc(1);
     let map = stability_map(&gains, &cfg, &tick)?;
     bar.finish_and_clear();

@@ -5,7 +5,6 @@ use std::fmt::Write as _;
 use std::process::ExitCode;
 
 use anyhow::{bail, Context};
-use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{FrontierArgs, FrontierMethod};
 use crate::cli::certify::ObjectiveArg;
@@ -249,19 +248,6 @@ pub fn table(map: &AdmissibilityMap) -> String {
     out
 }
 
-fn progress_bar(quiet: bool, len: usize) -> ProgressBar {
-    if quiet {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(len as u64);
-    if let Ok(style) =
-        ProgressStyle::with_template("admissibility map [{wide_bar}] {pos}/{len} probes eta {eta}")
-    {
-        bar.set_style(style.progress_chars("=> "));
-    }
-    bar
-}
-
 fn output(
     map: &AdmissibilityMap,
     csv_path: Option<&std::path::Path>,
@@ -300,7 +286,12 @@ pub fn run(a: &FrontierArgs) -> anyhow::Result<ExitCode> {
     let sharded = m.shard.get(a.json || m.csv.is_some() || m.svg.is_some())?;
     if let Some((shard, path)) = sharded {
         let mine: Vec<usize> = (0..unit_count(&cfg)).filter(|&u| shard.owns(u)).collect();
-        let bar = progress_bar(m.quiet, mine.len() * (cfg.m_sigma.n + 1));
+        let bar = crate::cli::progress::bar(
+            m.quiet,
+            mine.len() * (cfg.m_sigma.n + 1),
+            "admissibility map",
+            "probes",
+        );
         let tick = || bar.inc(1);
         use rayon::prelude::*;
         let units = mine
@@ -327,7 +318,7 @@ pub fn run(a: &FrontierArgs) -> anyhow::Result<ExitCode> {
         );
         return Ok(ExitCode::SUCCESS);
     }
-    let bar = progress_bar(m.quiet, ticks(&cfg));
+    let bar = crate::cli::progress::bar(m.quiet, ticks(&cfg), "admissibility map", "probes");
     let tick = || bar.inc(1);
     let map = admissibility_map(&gains, &cfg, &tick)?;
     bar.finish_and_clear();
