@@ -4,7 +4,7 @@
 //! 1 = the answer is no (no certificate exists, a claim fails, a bound was broken),
 //! 2 = bad input or I/O error (one line on stderr naming the value and the rule).
 
-mod args;
+pub(crate) mod args;
 mod certify;
 mod falsify;
 mod frontier;
@@ -52,14 +52,13 @@ pub fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
-            use clap::error::ErrorKind;
-            return match e.kind() {
-                ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+            return match parse_error_line(&e) {
+                None => {
                     let _ = e.print();
                     ExitCode::SUCCESS
                 }
-                _ => {
-                    eprintln!("{}", clap_one_line(&e.to_string()));
+                Some(line) => {
+                    eprintln!("{line}");
                     ExitCode::from(2)
                 }
             };
@@ -71,6 +70,17 @@ pub fn main() -> ExitCode {
             eprintln!("error: {}", one_line(&e));
             ExitCode::from(2)
         }
+    }
+}
+
+/// What `main` prints for a failed parse: `None` for `--help`/`--version` (clap prints them,
+/// exit 0), else the one line of the error (exit 2). Public so that the fuzz target of the
+/// argument parser (fuzz/src/lib.rs) checks exactly what the binary prints.
+pub fn parse_error_line(e: &clap::Error) -> Option<String> {
+    use clap::error::ErrorKind;
+    match e.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => None,
+        _ => Some(clap_one_line(&e.to_string())),
     }
 }
 
