@@ -437,11 +437,12 @@ pub struct ShellClaims {
     pub proof: ShellProof,
 }
 
-/// The largest [`ShellProof::verify_max_cells`] `verify` grants (2 million cells: the
-/// default budget of the sublevel-set bounds, and what every committed shell certificate
-/// asks). A larger request is malformed input: the re-proof's time and memory grow with the
-/// budget (about 3.5 µs and 40 bytes per cell here), and the number comes from the file.
-pub const MAX_VERIFY_CELLS: u64 = 2_000_000;
+/// The largest [`ShellProof::verify_max_cells`] `verify` grants (500,000 cells; export writes
+/// twice the cells its proofs used, at most 332,234 for the committed certificates). A larger
+/// request is malformed input: the re-proof's time and memory grow with the budget (about
+/// 2 µs and 40 bytes per cell here, so a tampered file that spends the whole budget is answered
+/// in about a second), and the number comes from the file.
+pub const MAX_VERIFY_CELLS: u64 = 500_000;
 
 /// The smallest [`ShellProof::bound_tolerance`] `verify` accepts (`1e-4`; the search writes
 /// `1e-3`). The sublevel-set bounds refine until within the tolerance: at `1e-9` the four of

@@ -587,7 +587,8 @@ pub fn verify_shell_in_region(
         counterexamples: Vec::new(),
         time_s: 0.0,
     };
-    let (faces, fcells) = prove_faces(cand.basis, &cand.p, r, cand.gamma_b, 2_000_000);
+    // the faces get the same budget as the shell (verify grants a file no more than it states)
+    let (faces, fcells) = prove_faces(cand.basis, &cand.p, r, cand.gamma_b, opts.max_cells);
     rep.region_cells = fcells;
     if faces.is_err() {
         rep.verdict = Verdict::Inconclusive("V > γ_b on ∂R not proven".into());

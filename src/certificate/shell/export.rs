@@ -25,8 +25,10 @@ pub enum ShellExport {
 }
 
 /// Proves `cand` with `opts` and writes the certificate (module docs). `verify_max_cells` of the
-/// written proof is `max(2 × the cells used, opts.bound_max_cells)`, capped by `opts.max_cells`
-/// and by [`crate::certificate::format::MAX_VERIFY_CELLS`] (what `verify` grants at most).
+/// written proof is twice the most cells any of its three branch and bounds used (shell, faces
+/// of R, sublevel bounds), at most the budget the bounds were computed with: enough for `verify`
+/// to redo each (they are deterministic), and no more — a tampered copy that needs more is
+/// refused once that budget is spent instead of running to [`crate::certificate::format::MAX_VERIFY_CELLS`].
 /// `Err` only for a malformed candidate.
 pub fn export(cand: &ShellCandidate, opts: &BnbOptions) -> Result<ShellExport, ShellError> {
     cand.validate()?;
@@ -50,7 +52,7 @@ pub fn export(cand: &ShellCandidate, opts: &BnbOptions) -> Result<ShellExport, S
             ))
         }
     };
-    let verify_max_cells = (2 * rep.cells.max(rep.region_cells))
+    let bound_budget = (2 * rep.cells.max(rep.region_cells))
         .max(opts.bound_max_cells)
         .min(opts.max_cells.max(opts.bound_max_cells))
         .min(crate::certificate::format::MAX_VERIFY_CELLS);
@@ -60,8 +62,9 @@ pub fn export(cand: &ShellCandidate, opts: &BnbOptions) -> Result<ShellExport, S
         &r,
         1.0,
         opts.bound_tolerance,
-        verify_max_cells,
+        bound_budget,
     );
+    let verify_max_cells = (2 * rep.cells.max(rep.region_cells).max(b.cells)).min(bound_budget);
     let claims = ShellClaims {
         basis: cand.basis,
         p: cand.p.chunks(n).map(<[f64]>::to_vec).collect(),

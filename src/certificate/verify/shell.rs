@@ -201,6 +201,16 @@ pub(super) fn verify_shell_claims(
             detail,
         );
     }
+    if report.checks.iter().any(|k| !k.passed) {
+        // the certificate already fails; its bounds would cost another branch and bound of the
+        // whole budget (a tampered file made verify take 13 s) and cannot make it valid
+        report.push(
+            "radius and component_bounds ≥ sound bounds over {V ≤ 1} ∩ R",
+            false,
+            "not recomputed: a claim above fails, so the certificate states no bound",
+        );
+        return Ok(());
+    }
     let b = sublevel_bounds(c.basis, &cand.p, &c.region, 1.0, tol, opts.bound_max_cells);
     check_exact_le(
         report,
@@ -289,7 +299,7 @@ mod tests {
         let mut c = cert();
         claims(&mut c).proof.verify_max_cells = crate::certificate::format::MAX_VERIFY_CELLS + 1;
         let e = verify_certificate(&c).unwrap_err().to_string();
-        assert!(e.contains("exceeds the limit 2000000"), "{e}");
+        assert!(e.contains("exceeds the limit 500000"), "{e}");
         // and a tolerance so fine that the four sublevel bounds used the whole budget (7.5 s)
         let mut c = cert();
         claims(&mut c).proof.bound_tolerance = 1e-9;

@@ -224,7 +224,7 @@ t("weaker-bounds", 0, "valid", "radius and component bounds doubled",
   lambda d: d.update(radius=d["radius"] * 2, component_bounds=[x * 2 for x in d["component_bounds"]]))
 t("informational-changed", 0, "valid", "proof statistics (informational)",
   lambda d: d["proof"].update(cells=1, region_cells=1, bound_cells=1, margin=-1.0, time_s=99.0))
-t("budget-uncapped", 2, "exceeds the limit 2000000", "verify_max_cells = 20 million (64 s, 830 MB)",
+t("budget-uncapped", 2, "exceeds the limit 500000", "verify_max_cells = 20 million (64 s, 830 MB)",
   setitem(["proof", "verify_max_cells"], 20000000))
 t("tolerance-zero", 2, "bound_tolerance", "bound_tolerance = 0", setitem(["proof", "bound_tolerance"], 0.0))
 t("tolerance-tiny", 2, "violates the rule 1e-4 <= bound_tolerance < 1", "bound_tolerance = 1e-9 (7.5 s)",
@@ -233,6 +233,14 @@ t("alpha-lowered-still-true", 0, "valid",
   "alpha ×0.9: a weaker claim (on the shell V ≥ 1, so a smaller α(V − 1) only lowers ψ)",
   setitem(["alpha"], lambda x: x * 0.9))
 t("p-wrong-shape", 2, "must be", "P of the wrong size", lambda d: d["p"].pop())
+# found by fuzz/ (fuzz/findings/): one huge entry of P makes the shell proof split until its
+# budget is spent — answered "not verified (budget)", and no longer followed by four more branch
+# and bounds for the sublevel bounds of a certificate that already fails (13 s before)
+def huge_p11(d):
+    d["p"][1][1] = 1.07e17
+    d["proof"]["verify_max_cells"] = 50000
+t("p-entry-huge-budget-spent", 1, "not verified (budget)",
+  "P[1][1] = 1.07e17 (fuzz finding), budget 50,000 cells", huge_p11)
 
 # ---- sets ----------------------------------------------------------------------------------------
 s = copy.deepcopy(BOTH_E0)
