@@ -591,7 +591,14 @@ pub fn verify_shell_in_region(
     let (faces, fcells) = prove_faces(cand.basis, &cand.p, r, cand.gamma_b, opts.max_cells);
     rep.region_cells = fcells;
     if faces.is_err() {
-        rep.verdict = Verdict::Inconclusive("V > γ_b on ∂R not proven".into());
+        rep.verdict = Verdict::Inconclusive(if fcells > opts.max_cells {
+            format!(
+                "V > γ_b on ∂R not proven: cell budget of {} exhausted",
+                opts.max_cells
+            )
+        } else {
+            "V > γ_b on ∂R not proven".into()
+        });
         rep.time_s = t0.elapsed().as_secs_f64();
         return Ok(rep);
     }

@@ -171,7 +171,13 @@ pub(super) fn verify_shell_claims(
     report.push(
         "V > gamma_b on the boundary of R (branch and bound over the faces)",
         faces_ok,
-        format!("{} face cells", rep.region_cells),
+        match &rep.verdict {
+            Verdict::Inconclusive(m) if m.contains("∂R") && m.contains("budget") => format!(
+                "not verified (budget): {m} after {} face cells",
+                rep.region_cells
+            ),
+            _ => format!("{} face cells", rep.region_cells),
+        },
     );
     if faces_ok {
         let (ok, detail) = match &rep.verdict {
