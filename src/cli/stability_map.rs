@@ -293,7 +293,7 @@ pub fn run(a: &StabilityMapArgs) -> anyhow::Result<ExitCode> {
     let sharded = a.shard.get(a.json || a.csv.is_some() || a.svg.is_some())?;
     if let Some((shard, path)) = sharded {
         let mine: Vec<usize> = (0..unit_count(&cfg)).filter(|&u| shard.owns(u)).collect();
-        let bar = crate::cli::progress::bar(a.quiet, mine.len(), "stability map", "units");
+        let bar = super::progress::bar(a.quiet, mine.len(), "stability map", "units");
         use rayon::prelude::*;
         let units = mine
             .par_iter()
@@ -326,7 +326,7 @@ pub fn run(a: &StabilityMapArgs) -> anyhow::Result<ExitCode> {
         );
         return Ok(ExitCode::SUCCESS);
     }
-    let bar = crate::cli::progress::bar(a.quiet, unit_count(&cfg), "stability map", "units");
+    let bar = super::progress::bar(a.quiet, unit_count(&cfg), "stability map", "units");
     let tick = || bar.inc(1);
     let map = stability_map(&gains, &cfg, &tick)?;
     bar.finish_and_clear();

@@ -5,9 +5,9 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::cli::certify::{ModelArgs, ObjectiveArg};
-use crate::cli::equilibrium::parse_range;
-use crate::cli::shard::ShardArgs;
+use super::super::certify::{ModelArgs, ObjectiveArg};
+use super::super::equilibrium::parse_range;
+use super::super::shard::ShardArgs;
 use slipcert::certificate::shell::Basis;
 use slipcert::embedding::Embedding;
 
@@ -18,14 +18,14 @@ pub struct FrontierArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     /// Upper end of the M_σ search interval [default: the box's M_σ].
-    #[arg(long, allow_negative_numbers = true, value_parser = crate::cli::args::parse_positive)]
+    #[arg(long, allow_negative_numbers = true, value_parser = super::super::args::parse_positive)]
     pub max: Option<f64>,
     /// Which certificate must exist: Lemma 1 (existence is decided: infeasibility is a
     /// proof) or the invariant ellipsoid (a failed search is not a proof).
     #[arg(long, value_enum, default_value_t = FrontierMethod::Lemma1)]
     pub method: FrontierMethod,
     /// Relative width of the final bracket.
-    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true, value_parser = crate::cli::args::parse_positive)]
+    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true, value_parser = super::super::args::parse_positive)]
     pub tol: f64,
     /// Print one JSON object.
     #[arg(long)]

@@ -6,10 +6,10 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 
+use super::super::certify::ObjectiveArg;
+use super::super::io::write_atomic;
+use super::super::shard::{write_shard, Header, MergeArgs, SHARD_FORMAT};
 use super::args::{FrontierArgs, FrontierMethod};
-use crate::cli::certify::ObjectiveArg;
-use crate::cli::io::write_atomic;
-use crate::cli::shard::{write_shard, Header, MergeArgs, SHARD_FORMAT};
 use slipcert::analysis::map::{
     admissibility_map, assemble, compute_unit, ticks, unit_count, AdmissibilityMap, ColumnResult,
     Kind, KindMethod, MapConfig, MapLayout,
@@ -286,7 +286,7 @@ pub fn run(a: &FrontierArgs) -> anyhow::Result<ExitCode> {
     let sharded = m.shard.get(a.json || m.csv.is_some() || m.svg.is_some())?;
     if let Some((shard, path)) = sharded {
         let mine: Vec<usize> = (0..unit_count(&cfg)).filter(|&u| shard.owns(u)).collect();
-        let bar = crate::cli::progress::bar(
+        let bar = super::super::progress::bar(
             m.quiet,
             mine.len() * (cfg.m_sigma.n + 1),
             "admissibility map",
@@ -318,7 +318,7 @@ pub fn run(a: &FrontierArgs) -> anyhow::Result<ExitCode> {
         );
         return Ok(ExitCode::SUCCESS);
     }
-    let bar = crate::cli::progress::bar(m.quiet, ticks(&cfg), "admissibility map", "probes");
+    let bar = super::super::progress::bar(m.quiet, ticks(&cfg), "admissibility map", "probes");
     let tick = || bar.inc(1);
     let map = admissibility_map(&gains, &cfg, &tick)?;
     bar.finish_and_clear();

@@ -34,7 +34,7 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
     if !(hi.is_finite() && hi > 0.0) {
         anyhow::bail!("--max {hi} violates the rule max > 0 and finite");
     }
-    crate::cli::args::model_value("--max", hi)?;
+    super::args::model_value("--max", hi)?;
     if args.nonlinear {
         return run_nonlinear(args, &gains, &pbox, hi);
     }
@@ -175,7 +175,7 @@ fn run_nonlinear(
         let file = CertificateFile {
             certificates: vec![(**c).clone()],
         };
-        crate::cli::io::write_atomic(path, file.to_json().as_bytes())?;
+        super::io::write_atomic(path, file.to_json().as_bytes())?;
     }
     if args.json {
         let v = serde_json::json!({
