@@ -12,8 +12,9 @@
 pub mod shell;
 
 pub use shell::{
-    largest_m_sigma_shell, ShellFrontier, ShellFrontierBest, ShellFrontierConfig,
-    ShellFrontierError, ShellFrontierRun, ShellFrontierStatus, StageReport,
+    largest_m_sigma_shell, stage, walk, walk_options, ShellFrontier, ShellFrontierBest,
+    ShellFrontierConfig, ShellFrontierError, ShellFrontierRun, ShellFrontierStatus, ShellWalk,
+    StageOutcome, StageReport,
 };
 
 /// What a single probe of the frontier found.

@@ -214,6 +214,156 @@ fn seed(
     Ok(None)
 }
 
+/// The export of the walk's last proven candidate into `report.proven` and a certificate.
+fn finish(
+    mut report: ShellFrontier,
+    best: Option<Proven>,
+    opts: &ContinuationOptions,
+    t0: Instant,
+) -> ShellFrontierRun {
+    let mut certificate = None;
+    if let Some(b) = &best {
+        let (radius, components, note) = match export(&b.candidate, &opts.bnb) {
+            Ok(ShellExport::Certified(c)) => {
+                let s: Option<&ShellClaims> = c.shell_claims();
+                let r = s.map(|s| (s.radius, s.component_bounds));
+                certificate = Some(c);
+                (r.map(|r| r.0), r.map(|r| r.1), None)
+            }
+            Ok(ShellExport::Refuted(x)) => (
+                None,
+                None,
+                Some(format!(
+                    "the export's proof found a counterexample at e = {:?} (a bug)",
+                    x.e
+                )),
+            ),
+            Ok(ShellExport::Inconclusive(why)) => (None, None, Some(why)),
+            Err(e) => (None, None, Some(e.to_string())),
+        };
+        let c = &b.candidate;
+        report.proven = Some(ShellFrontierBest {
+            m_sigma: c.pbox.m_sigma(),
+            basis: c.basis,
+            alpha: c.alpha,
+            gamma_b: c.gamma_b,
+            region: b.report.region.unwrap_or([f64::NAN; 3]),
+            radius,
+            component_bounds: components,
+            cells: b.report.cells,
+            margin: b.report.margin,
+            export_note: note,
+        });
+    }
+    report.time_s = t0.elapsed().as_secs_f64();
+    ShellFrontierRun {
+        report,
+        best,
+        certificate,
+    }
+}
+
+/// The walk of [`largest_m_sigma_shell`] without the export: `report.proven` is `None` and
+/// `report.time_s` is the walk's; `best` is the last proven candidate. For callers that
+/// export something else (`certify --nonlinear` exports only a candidate at its box's `M_σ`).
+#[derive(Debug, Clone)]
+pub struct ShellWalk {
+    /// The report (without `proven`).
+    pub report: ShellFrontier,
+    /// The last proven candidate.
+    pub best: Option<Proven>,
+}
+
+/// The continuation options of the walk from a seed at `seed_m_sigma`: the smallest step is
+/// at most `seed_m_sigma / 4` (module page).
+pub fn walk_options(options: &ContinuationOptions, seed_m_sigma: f64) -> ContinuationOptions {
+    // the step floor relative to the seed: the (18) box's frontier lies two orders of
+    // magnitude below the straight lines', where the absolute floor 0.001 is a large step
+    // (smaller first steps, tried too, made the quadratic SDP fail numerically there)
+    let mut o = options.clone();
+    o.min_step = o.min_step.min(seed_m_sigma / 4.0);
+    o
+}
+
+/// What one class of the walk gave ([`stage`]).
+#[derive(Debug, Clone)]
+pub struct StageOutcome {
+    /// Its report.
+    pub report: StageReport,
+    /// The largest-`M_σ` candidate proven in the stage's basis (`None` when the lift was not
+    /// proven or the solver broke down).
+    pub best: Option<Proven>,
+}
+
+/// One class of the walk: `from` (proven) written in `basis` ([`lift`], skipped when it is
+/// already in `basis`), proven again, and continued towards `hi` with `options` (whose
+/// `max_solves` is this stage's budget). A solver breakdown is a stage with
+/// `solver_failure`, not an `Err`.
+pub fn stage(
+    from: &Proven,
+    basis: Basis,
+    hi: f64,
+    options: &ContinuationOptions,
+) -> Result<StageOutcome, ShellFrontierError> {
+    let ts = Instant::now();
+    let from_m = from.candidate.pbox.m_sigma();
+    let mut report = StageReport {
+        basis,
+        from_m_sigma: from_m,
+        reached_m_sigma: from_m,
+        failed_at: None,
+        reason: String::new(),
+        solves: 0,
+        attempts: 0,
+        solver_failure: false,
+        time_s: 0.0,
+    };
+    let start = if from.candidate.basis == basis {
+        from.clone()
+    } else {
+        let lifted = lift(&from.candidate, basis)?;
+        match prove(&lifted, &options.bnb)? {
+            Some(p) => p,
+            None => {
+                report.reason = format!(
+                    "the {}'s V written in the {} basis was not proven (verifier budget)",
+                    from.candidate.basis.name(),
+                    basis.name()
+                );
+                report.time_s = ts.elapsed().as_secs_f64();
+                return Ok(StageOutcome { report, best: None });
+            }
+        }
+    };
+    match continuation(&start, hi, options) {
+        Ok(res) => {
+            let reached = res.best.candidate.pbox.m_sigma();
+            report.reached_m_sigma = reached;
+            report.failed_at = failed_beyond(res.trace.iter().map(|r| r.m_sigma), reached);
+            report.reason = res.reason;
+            report.solves = res.solves;
+            report.attempts = res.trace.len();
+            report.time_s = ts.elapsed().as_secs_f64();
+            Ok(StageOutcome {
+                report,
+                best: Some(res.best),
+            })
+        }
+        Err(SearchError::Solver { status, alpha }) => {
+            // what this class proved before the failure is lost with it (the continuation
+            // returns no partial result)
+            report.reason = format!(
+                "the SDP solver failed ({status}) at α = {alpha} in the {} class",
+                basis.name()
+            );
+            report.solver_failure = true;
+            report.time_s = ts.elapsed().as_secs_f64();
+            Ok(StageOutcome { report, best: None })
+        }
+        Err(e) => Err(e.into()),
+    }
+}
+
 /// The largest `M_σ ≤ cfg.hi` with a shell certificate for `pbox` (its own `M_σ` replaced),
 /// found by the walk of the module page. Every `M_σ` it reports as proven was proven by the
 /// verifier; a stop below `hi` is "none found beyond", not "none exists". `Err` only for bad
@@ -224,6 +374,17 @@ pub fn largest_m_sigma_shell(
     pbox: &ParamBox,
     cfg: &ShellFrontierConfig,
 ) -> Result<ShellFrontierRun, ShellFrontierError> {
+    let t0 = Instant::now();
+    let w = walk(gains, pbox, cfg)?;
+    Ok(finish(w.report, w.best, &cfg.options, t0))
+}
+
+/// The walk of [`largest_m_sigma_shell`] (steps 1–3 of the module page) without the export.
+pub fn walk(
+    gains: &Gains,
+    pbox: &ParamBox,
+    cfg: &ShellFrontierConfig,
+) -> Result<ShellWalk, ShellFrontierError> {
     let t0 = Instant::now();
     if !(cfg.hi.is_finite() && cfg.hi > 0.0) {
         return Err(ShellFrontierError::Config {
@@ -260,47 +421,9 @@ pub fn largest_m_sigma_shell(
         solves: 0,
         time_s: 0.0,
     };
-    let finish = |mut report: ShellFrontier, best: Option<Proven>, opts: &ContinuationOptions| {
-        let mut certificate = None;
-        if let Some(b) = &best {
-            let (radius, components, note) = match export(&b.candidate, &opts.bnb) {
-                Ok(ShellExport::Certified(c)) => {
-                    let s: Option<&ShellClaims> = c.shell_claims();
-                    let r = s.map(|s| (s.radius, s.component_bounds));
-                    certificate = Some(c);
-                    (r.map(|r| r.0), r.map(|r| r.1), None)
-                }
-                Ok(ShellExport::Refuted(x)) => (
-                    None,
-                    None,
-                    Some(format!(
-                        "the export's proof found a counterexample at e = {:?} (a bug)",
-                        x.e
-                    )),
-                ),
-                Ok(ShellExport::Inconclusive(why)) => (None, None, Some(why)),
-                Err(e) => (None, None, Some(e.to_string())),
-            };
-            let c = &b.candidate;
-            report.proven = Some(ShellFrontierBest {
-                m_sigma: c.pbox.m_sigma(),
-                basis: c.basis,
-                alpha: c.alpha,
-                gamma_b: c.gamma_b,
-                region: b.report.region.unwrap_or([f64::NAN; 3]),
-                radius,
-                component_bounds: components,
-                cells: b.report.cells,
-                margin: b.report.margin,
-                export_note: note,
-            });
-        }
+    let done = |mut report: ShellFrontier, best: Option<Proven>| {
         report.time_s = t0.elapsed().as_secs_f64();
-        ShellFrontierRun {
-            report,
-            best,
-            certificate,
-        }
+        Ok(ShellWalk { report, best })
     };
     let Some((m0, cand)) = seed(gains, pbox, cfg.hi)? else {
         report.reason = format!(
@@ -308,25 +431,21 @@ pub fn largest_m_sigma_shell(
             cfg.hi,
             cfg.hi / f64::from(1u32 << SEED_HALVINGS)
         );
-        return Ok(finish(report, None, &cfg.options));
+        return done(report, None);
     };
     report.seed_m_sigma = Some(m0);
     let Some(start) = prove(&cand, &cfg.options.bnb)? else {
         report.status = ShellFrontierStatus::SeedNotProven;
         report.reason =
             format!("the E1 seed at M_σ = {m0} was not proven by the shell verifier (budget)");
-        return Ok(finish(report, None, &cfg.options));
+        return done(report, None);
     };
-    // the step floor relative to the seed: the (18) box's frontier lies two orders of
-    // magnitude below the straight lines', where the absolute floor 0.001 is a large step
-    // (smaller first steps, tried too, made the quadratic SDP fail numerically there)
-    let mut options = cfg.options.clone();
-    options.min_step = options.min_step.min(m0 / 4.0);
+    let options = walk_options(&cfg.options, m0);
     let mut best = start;
     let mut stage_bases = vec![Basis::Quadratic];
     stage_bases.extend(cfg.lift_to);
     report.status = ShellFrontierStatus::Stalled;
-    for (k, &basis) in stage_bases.iter().enumerate() {
+    for &basis in &stage_bases {
         if best.candidate.pbox.m_sigma() >= cfg.hi {
             break;
         }
@@ -336,82 +455,28 @@ pub fn largest_m_sigma_shell(
             report.reason = format!("budget of {} SDP solves spent", cfg.options.max_solves);
             break;
         }
-        let ts = Instant::now();
-        // the previous class's candidate: kept when the richer class gets no further (the
-        // lifted V is the same function, the simpler basis says so)
-        let previous = best.clone();
-        if k > 0 {
-            let lifted = lift(&best.candidate, basis)?;
-            match prove(&lifted, &cfg.options.bnb)? {
-                Some(p) => best = p,
-                None => {
-                    report.stages.push(StageReport {
-                        basis,
-                        from_m_sigma: from,
-                        reached_m_sigma: from,
-                        failed_at: None,
-                        reason: format!(
-                            "the quadratic's V written in the {} basis was not proven (verifier budget)",
-                            basis.name()
-                        ),
-                        solves: 0,
-                        attempts: 0,
-                        solver_failure: false,
-                        time_s: ts.elapsed().as_secs_f64(),
-                    });
-                    break;
-                }
-            }
-        }
         let opts = ContinuationOptions {
             max_solves: left,
             ..options.clone()
         };
-        match continuation(&best, cfg.hi, &opts) {
-            Ok(res) => {
-                let reached = res.best.candidate.pbox.m_sigma();
-                let failed_at = failed_beyond(res.trace.iter().map(|r| r.m_sigma), reached);
-                report.solves += res.solves;
-                report.stages.push(StageReport {
-                    basis,
-                    from_m_sigma: from,
-                    reached_m_sigma: reached,
-                    failed_at,
-                    reason: res.reason.clone(),
-                    solves: res.solves,
-                    attempts: res.trace.len(),
-                    solver_failure: false,
-                    time_s: ts.elapsed().as_secs_f64(),
-                });
-                report.reason = res.reason;
-                report.failed_at = failed_at;
+        let out = stage(&best, basis, cfg.hi, &opts)?;
+        let r = out.report.clone();
+        report.stages.push(out.report);
+        report.solves += r.solves;
+        report.reason = r.reason;
+        match out.best {
+            // the previous class's candidate is kept when the richer class gets no further
+            // (the lifted V is the same function, the simpler basis says so)
+            Some(p) => {
+                report.failed_at = r.failed_at;
                 report.status = ShellFrontierStatus::Stalled;
-                best = if reached > from { res.best } else { previous };
+                if r.reached_m_sigma > from {
+                    best = p;
+                }
             }
-            Err(SearchError::Solver { status, alpha }) => {
-                // what this class proved before the failure is lost with it (the
-                // continuation returns no partial result); the next class starts from the
-                // previous candidate
-                best = previous;
-                let why = format!(
-                    "the SDP solver failed ({status}) at α = {alpha} in the {} class",
-                    basis.name()
-                );
-                report.stages.push(StageReport {
-                    basis,
-                    from_m_sigma: from,
-                    reached_m_sigma: from,
-                    failed_at: None,
-                    reason: why.clone(),
-                    solves: 0,
-                    attempts: 0,
-                    solver_failure: true,
-                    time_s: ts.elapsed().as_secs_f64(),
-                });
-                report.status = ShellFrontierStatus::SolverFailure;
-                report.reason = why;
-            }
-            Err(e) => return Err(e.into()),
+            None if r.solver_failure => report.status = ShellFrontierStatus::SolverFailure,
+            // the lift was not proven: the walk ends with the previous class
+            None => break,
         }
     }
     if best.candidate.pbox.m_sigma() >= cfg.hi {
@@ -419,7 +484,7 @@ pub fn largest_m_sigma_shell(
         report.failed_at = None;
         report.reason = "target reached".into();
     }
-    Ok(finish(report, Some(best), &cfg.options))
+    done(report, Some(best))
 }
 
 #[cfg(test)]

@@ -2,23 +2,26 @@
 //! dynamics (docs/math.md §9), one attempt per basis, strongest first (quartic, trig, lifted,
 //! quadratic).
 //!
-//! Candidate source (the search of `shell::continuation`): the E1 invariant ellipsoid of the
-//! box is a quadratic shell candidate valid on the true dynamics (its vertex inequality holds on
-//! a domain box containing its basin level set); when E1 certifies nothing on the box, the
-//! seed is the E1 ellipsoid of the box with `M_σ` halved (up to 10 times) and the homotopy in
-//! `M_σ` ([`continuation`]) carries the proven quadratic to the requested box. The lifted and
-//! quartic attempts start from that proven quadratic written in their basis ([`lift`]); every
-//! basis then gets `--shrink` rounds of bound shrinking ([`shrink`]). The trig basis has no seed
-//! (a quadratic in `e` is not a function of `sin e3`, `1 − cos e3`): reported as none found.
-//! Each proven candidate is exported ([`export`]: bounds, rounding, full re-verification).
+//! Candidate source: the walk of `frontier --nonlinear`
+//! ([`walk`](slipcert::analysis::frontier::shell::walk), quadratic class only, with `hi` = the
+//! box's `M_σ`): the E1 seed at the box's `M_σ` or halved, proven, and continued in the
+//! quadratic class towards the box. Each richer basis that contains `e` linearly (quartic,
+//! lifted) starts from the quadratic's last proven `V` written in its basis and continues from
+//! there to the box's `M_σ` ([`stage`]) — so when the quadratic stalls below the box, the richer
+//! class carries on from the stall point, as the frontier's walk does. Every basis that reaches
+//! the box then gets `--shrink` rounds of bound shrinking ([`shrink`]) and is exported
+//! ([`export`]: bounds, rounding, full re-verification). A basis that stops below the box is
+//! reported as none found beyond the last `M_σ` it proved. The trig basis has no seed (a
+//! quadratic in `e` is not a function of `sin e3`, `1 − cos e3`): reported as none found.
 //! "None found" is never "none exists".
 
 use std::process::ExitCode;
 
-use slipcert::certificate::format::CertificateFile;
-use slipcert::certificate::shell::continuation::{
-    continuation, e1_seed, lift, prove, shrink, ContinuationOptions, Proven,
+use slipcert::analysis::frontier::{
+    stage, walk, walk_options, ShellFrontierConfig, ShellFrontierStatus, StageOutcome,
 };
+use slipcert::certificate::format::CertificateFile;
+use slipcert::certificate::shell::continuation::{shrink, ContinuationOptions, Proven};
 use slipcert::certificate::shell::{export, Basis, ShellExport};
 use slipcert::certificate::Certificate;
 use slipcert::model::{Gains, ParamBox};
@@ -39,107 +42,114 @@ pub enum KindOutcome {
     Inconclusive(String),
 }
 
-/// The proven quadratic on `pbox`: E1 seed on the box, or on a box with `M_σ` halved and
-/// continued to `pbox`. `Err(reason)` when none.
-fn quadratic(gains: &Gains, pbox: &ParamBox, opts: &ContinuationOptions) -> Result<Proven, String> {
-    let mut m = pbox.m_sigma();
-    for _ in 0..=10 {
-        let sbox = pbox.with_m_sigma(m).map_err(|e| e.to_string())?;
-        let seed = match e1_seed(gains, &sbox) {
-            Ok(Some(s)) => s,
-            Ok(None) => {
-                m *= 0.5;
-                continue;
-            }
-            Err(e) => return Err(format!("seed: {e}")),
-        };
-        let start = match prove(&seed, &opts.bnb) {
-            Ok(Some(p)) => p,
-            Ok(None) => return Err(format!("the E1 seed at M_σ = {m} was not proven")),
-            Err(e) => return Err(e.to_string()),
-        };
-        if m >= pbox.m_sigma() {
-            return Ok(start);
-        }
-        let res = continuation(&start, pbox.m_sigma(), opts).map_err(|e| e.to_string())?;
-        return if res.reached {
-            Ok(res.best)
-        } else {
-            Err(format!(
-                "continuation from M_σ = {m} reached only M_σ = {}: {}",
-                res.best.candidate.pbox.m_sigma(),
-                res.reason
-            ))
-        };
-    }
-    Err("E1 certifies no ellipsoid down to M_σ / 1024".into())
+/// The box's `M_σ` to 6 digits (as the frontier prints it).
+fn m(x: f64) -> String {
+    format!("{x:.6}")
 }
 
-/// Runs the attempts and returns them in [`ORDER`].
+/// A stage that ended with a proven candidate at or beyond the box's `M_σ`, or why not.
+fn reached(out: &StageOutcome, hi: f64) -> Result<Proven, KindOutcome> {
+    let r = &out.report;
+    match &out.best {
+        Some(p) if p.candidate.pbox.m_sigma() >= hi => Ok(p.clone()),
+        Some(p) => Err(KindOutcome::NoneFound(format!(
+            "none found beyond M_σ = {} (from M_σ = {}; {})",
+            m(p.candidate.pbox.m_sigma()),
+            m(r.from_m_sigma),
+            r.reason
+        ))),
+        None if r.solver_failure => Err(KindOutcome::Inconclusive(r.reason.clone())),
+        None => Err(KindOutcome::NoneFound(r.reason.clone())),
+    }
+}
+
+/// `--shrink` rounds on a candidate proven at the box, then its export.
+fn finish(
+    start: Proven,
+    shrink_rounds: usize,
+    reproducible: bool,
+    opts: &ContinuationOptions,
+) -> KindOutcome {
+    let best = if shrink_rounds > 0 {
+        match shrink(&start, 0.0, shrink_rounds, opts) {
+            Ok(r) => r.best,
+            Err(_) => start,
+        }
+    } else {
+        start
+    };
+    match export(&best.candidate, &opts.bnb) {
+        Ok(ShellExport::Certified(mut c)) => {
+            if reproducible {
+                if let slipcert::certificate::format::Claims::Shell(s) = &mut c.claims {
+                    s.proof.time_s = None;
+                }
+            }
+            KindOutcome::Certified(c)
+        }
+        Ok(ShellExport::Refuted(x)) => {
+            KindOutcome::NoneFound(format!("the candidate was refuted at e = {:?}", x.e))
+        }
+        Ok(ShellExport::Inconclusive(why)) => KindOutcome::Inconclusive(why),
+        Err(e) => KindOutcome::Inconclusive(e.to_string()),
+    }
+}
+
+/// Runs the attempts and returns them in [`ORDER`]. `Err` only for bad input to the walk.
 pub fn attempts(
     gains: &Gains,
     pbox: &ParamBox,
     shrink_rounds: usize,
     reproducible: bool,
-) -> Vec<(Basis, KindOutcome)> {
-    let opts = ContinuationOptions::default();
-    let quad = quadratic(gains, pbox, &opts);
-    ORDER
-        .iter()
-        .map(|&basis| {
-            let out = (|| {
-                let q = quad
-                    .as_ref()
-                    .map_err(|r| KindOutcome::NoneFound(r.clone()))?;
-                let start = if basis == Basis::Quadratic {
-                    q.clone()
+) -> anyhow::Result<Vec<(Basis, KindOutcome)>> {
+    let hi = pbox.m_sigma();
+    let cfg = ShellFrontierConfig {
+        lift_to: None,
+        ..ShellFrontierConfig::new(hi)
+    };
+    let quad = walk(gains, pbox, &cfg)?;
+    let opts = quad
+        .report
+        .seed_m_sigma
+        .map_or(cfg.options.clone(), |m0| walk_options(&cfg.options, m0));
+    let left = cfg.options.max_solves.saturating_sub(quad.report.solves);
+    let stage_opts = ContinuationOptions {
+        max_solves: left,
+        ..opts.clone()
+    };
+    let mut out = Vec::new();
+    for &basis in &ORDER {
+        let o = match (&quad.best, basis) {
+            (None, _) => {
+                KindOutcome::NoneFound(format!("no quadratic start: {}", quad.report.reason))
+            }
+            (Some(q), Basis::Quadratic) => {
+                if q.candidate.pbox.m_sigma() >= hi {
+                    finish(q.clone(), shrink_rounds, reproducible, &opts)
+                } else if quad.report.status == ShellFrontierStatus::SolverFailure {
+                    KindOutcome::Inconclusive(quad.report.reason.clone())
                 } else {
-                    let c = lift(&q.candidate, basis)
-                        .map_err(|e| KindOutcome::NoneFound(format!("no seed: {e}")))?;
-                    match prove(&c, &opts.bnb) {
-                        Ok(Some(p)) => p,
-                        Ok(None) => {
-                            return Err(KindOutcome::NoneFound(
-                                "the lifted quadratic was not proven".into(),
-                            ))
-                        }
-                        Err(e) => return Err(KindOutcome::NoneFound(e.to_string())),
-                    }
-                };
-                let best = if shrink_rounds > 0 {
-                    match shrink(&start, 0.0, shrink_rounds, &opts) {
-                        Ok(r) => r.best,
-                        Err(_) => start,
-                    }
-                } else {
-                    start
-                };
-                match export(&best.candidate, &opts.bnb) {
-                    Ok(ShellExport::Certified(mut c)) => {
-                        if reproducible {
-                            if let slipcert::certificate::format::Claims::Shell(s) = &mut c.claims {
-                                s.proof.time_s = None;
-                            }
-                        }
-                        Ok(c)
-                    }
-                    Ok(ShellExport::Refuted(x)) => Err(KindOutcome::NoneFound(format!(
-                        "the candidate was refuted at e = {:?}",
-                        x.e
-                    ))),
-                    Ok(ShellExport::Inconclusive(why)) => Err(KindOutcome::Inconclusive(why)),
-                    Err(e) => Err(KindOutcome::Inconclusive(e.to_string())),
+                    let s = quad.report.stages.first();
+                    KindOutcome::NoneFound(format!(
+                        "none found beyond M_σ = {} (seed at M_σ = {}; {})",
+                        m(q.candidate.pbox.m_sigma()),
+                        quad.report.seed_m_sigma.map_or("?".into(), m),
+                        s.map_or(quad.report.reason.as_str(), |s| s.reason.as_str())
+                    ))
                 }
-            })();
-            (
-                basis,
-                match out {
-                    Ok(c) => KindOutcome::Certified(c),
-                    Err(o) => o,
-                },
-            )
-        })
-        .collect()
+            }
+            (Some(_), b) if !b.contains_e_linearly() => KindOutcome::NoneFound(format!(
+                "no seed: the quadratic's V is not a function of the {} basis",
+                b.name()
+            )),
+            (Some(q), b) => match reached(&stage(q, b, hi, &stage_opts)?, hi) {
+                Ok(p) => finish(p, shrink_rounds, reproducible, &opts),
+                Err(o) => o,
+            },
+        };
+        out.push((basis, o));
+    }
+    Ok(out)
 }
 
 fn shell(c: &Certificate) -> &slipcert::certificate::format::ShellClaims {
@@ -191,7 +201,7 @@ pub fn run(args: &CertifyArgs, gains: &Gains, pbox: &ParamBox) -> anyhow::Result
     if pbox.delta() <= 0.0 {
         anyhow::bail!("--nonlinear needs M_v·M_σ > 0 (without slip the error converges to 0)");
     }
-    let res = attempts(gains, pbox, args.shrink, args.reproducible);
+    let res = attempts(gains, pbox, args.shrink, args.reproducible)?;
     // the smallest ‖e‖ bound; on a tie the simpler basis (a lifted quadratic is the same V)
     let best = res
         .iter()
@@ -230,13 +240,17 @@ pub fn run(args: &CertifyArgs, gains: &Gains, pbox: &ParamBox) -> anyhow::Result
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         println!("{}", super::box_line(gains, pbox));
+        let quad_certified = res
+            .iter()
+            .any(|(b, o)| *b == Basis::Quadratic && matches!(o, KindOutcome::Certified(_)));
         println!("nonlinear (shell) certificates, strongest basis first:");
         for (b, o) in &res {
             match o {
                 KindOutcome::Certified(c) => {
                     let s = shell(c);
                     // without --shrink a richer basis holds the quadratic's own V (its lift)
-                    let lifted = if args.shrink == 0 && *b != Basis::Quadratic {
+                    // when the quadratic itself reached the box (its stage took no step)
+                    let lifted = if args.shrink == 0 && *b != Basis::Quadratic && quad_certified {
                         "; the quadratic's V written in this basis (--shrink N to improve it)"
                     } else {
                         ""
