@@ -153,3 +153,57 @@ fn certify_nonlinear_reports_every_basis_and_writes_a_certificate_that_verifies(
     let o = run(&["verify", out.to_str().unwrap()]);
     assert_eq!(code(&o), 0, "{}", stdout(&o));
 }
+
+/// Where the quadratic homotopy stalls below the box (0.6 m/s line: at M_σ ≈ 0.112 < 0.12), the
+/// richer bases continue from its last proven V to the box, as `frontier --nonlinear` does: the
+/// quadratic is "none found beyond" its stall point (never "none exists"), a richer basis is
+/// certified at the box itself, and that certificate is the one written and it verifies. Before
+/// the richer attempts continued, every basis reported the quadratic's stall (exit 1). ≈ 15 s:
+/// the smallest straight box found where the quadratic stalls and a richer class gets there.
+#[test]
+fn certify_nonlinear_continues_in_a_richer_basis_where_the_quadratic_stalls() {
+    let d = tmp("shell-certify-lift");
+    let out = d.join("shell.json");
+    let o = run(&[
+        "certify",
+        "--nonlinear",
+        "--mu",
+        "0.6",
+        "--mv",
+        "0.6",
+        "--momega",
+        "0",
+        "--msigma",
+        "0.12",
+        "--json",
+        "--reproducible",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let s = stdout(&o);
+    assert_eq!(code(&o), 0, "{s}");
+    let v: Value = serde_json::from_str(&s).unwrap();
+    let kinds = v["kinds"].as_array().unwrap();
+    let kind = |b: &str| kinds.iter().find(|k| k["basis"] == b).unwrap();
+    let q = kind("quadratic");
+    assert_eq!(q["status"], "none_found", "{q}");
+    let r = q["reason"].as_str().unwrap();
+    let stall: f64 = r
+        .strip_prefix("none found beyond M_σ = ")
+        .and_then(|t| t.split_whitespace().next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("{r}"));
+    assert!(stall > 0.05 && stall < 0.12, "{r}");
+    let richer: Vec<_> = ["quartic", "lifted"]
+        .into_iter()
+        .filter(|b| kind(b)["status"] == "certified")
+        .collect();
+    assert!(!richer.is_empty(), "{s}");
+    let file: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let c = file.get("certificates").map_or(&file, |c| &c[0]);
+    assert_eq!(c["validity"], "nonlinear", "{c}");
+    assert_eq!(c["box"]["m_sigma"].as_f64(), Some(0.12), "{c}");
+    assert!(richer.contains(&c["basis"].as_str().unwrap()), "{c}");
+    let ver = run(&["verify", out.to_str().unwrap()]);
+    assert_eq!(code(&ver), 0, "{}", stdout(&ver));
+}
