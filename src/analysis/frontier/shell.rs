@@ -22,6 +22,10 @@
 //!    re-verification by the full `verify`), so the reported bounds are the ones `verify`
 //!    checks.
 //!
+//! The pieces are public so that `certify --nonlinear` makes the same calls at its box's `M_σ`
+//! without the export of a stalled candidate: [`walk`] (steps 1–3), [`stage`] (one class of
+//! step 2 or 3) and [`walk_options`] (the step floor below).
+//!
 //! The budget is [`ContinuationOptions::max_solves`] SDP solves for the whole walk (both
 //! classes together): deterministic, unlike a wall clock. The smallest step in `M_σ` is
 //! capped by the seed: `min_step ≤ M_σ,seed / 4`: a box whose frontier is small gets a floor of its own scale.

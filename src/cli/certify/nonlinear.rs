@@ -42,7 +42,7 @@ pub enum KindOutcome {
     Inconclusive(String),
 }
 
-/// The box's `M_σ` to 6 digits (as the frontier prints it).
+/// An `M_σ` to 6 digits (as the frontier prints it).
 fn m(x: f64) -> String {
     format!("{x:.6}")
 }
