@@ -19,3 +19,4 @@ pub mod frontier;
 pub mod map;
 pub mod paper;
 pub mod stability;
+pub mod tune;

@@ -15,6 +15,7 @@ mod paper;
 mod shard;
 mod simulate;
 mod stability_map;
+mod tune;
 mod verify;
 
 use std::process::ExitCode;
@@ -56,6 +57,9 @@ pub enum Command {
     /// Combine the shard files of a sharded sweep (stability-map, frontier --map) into exactly
     /// what the unsharded command prints.
     Merge(shard::MergeArgs),
+    /// Search the gains (k1, k2, k3) for the best certified objective on a box (grid, then
+    /// pattern search on log-gains); compares with the baseline gains and the paper's rule (17).
+    Tune(tune::TuneArgs),
 }
 
 /// Parses the command line, runs the subcommand and maps the outcome to an exit code.
@@ -146,5 +150,6 @@ pub fn run(cli: &Cli) -> anyhow::Result<ExitCode> {
         Command::Equilibrium(a) => equilibrium::run(a),
         Command::StabilityMap(a) => stability_map::run(a),
         Command::Merge(a) => shard::run_merge(a),
+        Command::Tune(a) => tune::run(a),
     }
 }

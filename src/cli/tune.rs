@@ -1,0 +1,410 @@
+//! `slipcert tune`: search the gains (k1, k2, k3) for the best certified objective on a box —
+//! a log-spaced grid, then a pattern search on the log-gains; the best certificate, a top-N
+//! table, where the result stands against the paper's rule (17), JSON and an SVG heatmap.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{bail, Context};
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::certify::{ModelArgs, ObjectiveArg};
+use super::equilibrium::parse_range;
+use super::io::write_atomic;
+use slipcert::analysis::tune::{
+    evaluate, rule17, tune, Evaluation, GainRange, Rule17, TuneConfig, TuneObjective, TuneResult,
+};
+use slipcert::certificate::ellipsoid::EllipsoidConfig;
+use slipcert::certificate::format::Objective;
+use slipcert::plot::map::{render_map, Cells, MapChart, Marker};
+
+/// `--objective`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TuneObjectiveArg {
+    /// Smallest certified ellipsoid bound (--objective-on: norm or a component).
+    MinBound,
+    /// Largest M_σ with an ellipsoid certificate (bisection up to --max).
+    MaxMsigma,
+    /// Largest Lemma 1 δ_max = ρβd (admissible M_v·M_σ).
+    MaxAdmissible,
+    /// Largest ellipsoid decay rate α.
+    MaxDecay,
+}
+
+/// Arguments of `slipcert tune`.
+#[derive(Debug, Clone, Args)]
+pub struct TuneArgs {
+    /// The box, the domain, β and the baseline gains (--k1 --k2 --k3, compared with the result).
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// What to optimize.
+    #[arg(long, value_enum, default_value_t = TuneObjectiveArg::MinBound)]
+    pub objective: TuneObjectiveArg,
+    /// What min-bound bounds: the norm or one component.
+    #[arg(long, value_enum, default_value_t = ObjectiveArg::Norm)]
+    pub objective_on: ObjectiveArg,
+    /// Range LO,HI of k1 (log-spaced grid).
+    #[arg(long, value_parser = parse_range, default_value = "0.25,4")]
+    pub k1_range: (f64, f64),
+    /// Range LO,HI of k2.
+    #[arg(long, value_parser = parse_range, default_value = "5.5,88")]
+    pub k2_range: (f64, f64),
+    /// Range LO,HI of k3.
+    #[arg(long, value_parser = parse_range, default_value = "0.2,3.2")]
+    pub k3_range: (f64, f64),
+    /// Grid points per gain N1,N2,N3 (or one N for all).
+    #[arg(long, value_delimiter = ',', default_value = "5")]
+    pub grid: Vec<usize>,
+    /// Evaluation budget of the local refinement (0: grid only).
+    #[arg(long, default_value_t = 60)]
+    pub refine: usize,
+    /// The refinement stops below this step in ln k.
+    #[arg(long, default_value_t = 0.02, allow_negative_numbers = true)]
+    pub min_step: f64,
+    /// max-msigma: upper end of the bisection.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub max: f64,
+    /// max-msigma: relative tolerance of the bisection.
+    #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
+    pub tol: f64,
+    /// Rows of the top table.
+    #[arg(long, default_value_t = 10)]
+    pub top: usize,
+    /// Write the best certificate (JSON) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Write a heatmap of the objective over the k2 × k3 grid slice at the best grid k1.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+    /// Print one JSON object: best {gains, objective, certificate}, baseline {gains,
+    /// objective}, top, rule17.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+fn objective_of(a: ObjectiveArg) -> Objective {
+    match a {
+        ObjectiveArg::Norm => Objective::Norm,
+        ObjectiveArg::E1 => Objective::E1,
+        ObjectiveArg::E2 => Objective::E2,
+        ObjectiveArg::E3 => Objective::E3,
+    }
+}
+
+/// The configuration from the command line.
+pub fn config(a: &TuneArgs) -> anyhow::Result<TuneConfig> {
+    let (_, pbox) = a.model.model()?;
+    let n: [usize; 3] = match a.grid.as_slice() {
+        [n] => [*n; 3],
+        [a, b, c] => [*a, *b, *c],
+        other => bail!(
+            "--grid {:?} violates the rule: one N or three N1,N2,N3",
+            other
+        ),
+    };
+    let mut ranges = [GainRange {
+        lo: 1.0,
+        hi: 1.0,
+        n: 1,
+    }; 3];
+    for (i, r) in [a.k1_range, a.k2_range, a.k3_range].iter().enumerate() {
+        let name = ["k1", "k2", "k3"][i];
+        for v in [r.0, r.1] {
+            super::args::model_value(&format!("--{name}-range"), v)?;
+            if v <= 0.0 {
+                bail!("--{name}-range {v} violates the rule: gains > 0");
+            }
+        }
+        if r.1 < r.0 {
+            bail!("--{name}-range {},{} violates the rule lo <= hi", r.0, r.1);
+        }
+        let ni = if r.0 == r.1 { 1 } else { n[i] };
+        if ni < 2 && r.0 != r.1 {
+            bail!(
+                "--grid {} for {name} violates the rule: at least 2 points when lo < hi",
+                ni
+            );
+        }
+        ranges[i] = GainRange {
+            lo: r.0,
+            hi: r.1,
+            n: ni,
+        };
+    }
+    let objective = match a.objective {
+        TuneObjectiveArg::MinBound => TuneObjective::MinBound {
+            on: objective_of(a.objective_on),
+        },
+        TuneObjectiveArg::MaxMsigma => TuneObjective::MaxMSigma {
+            hi: a.max,
+            rel_tol: a.tol,
+        },
+        TuneObjectiveArg::MaxAdmissible => TuneObjective::MaxAdmissible,
+        TuneObjectiveArg::MaxDecay => TuneObjective::MaxDecay,
+    };
+    if a.top == 0 {
+        bail!("--top 0 violates the rule top >= 1");
+    }
+    let cfg = TuneConfig {
+        pbox,
+        ranges,
+        objective,
+        embedding: a.model.embedding.embedding(),
+        lemma1: slipcert::certificate::Lemma1Config {
+            record_time: false,
+            ..a.model.config()?
+        },
+        ellipsoid: EllipsoidConfig {
+            record_time: false,
+            factorization: a.model.factorization.factorization(),
+            ..EllipsoidConfig::default()
+        },
+        refine_evals: a.refine,
+        min_step: a.min_step,
+        top: a.top,
+    };
+    cfg.validate()?;
+    Ok(cfg)
+}
+
+fn fmt_value(v: Option<f64>) -> String {
+    v.map(|x| format!("{x:.6}"))
+        .unwrap_or_else(|| "none".into())
+}
+
+fn rule17_line(r: &Rule17, gains: [f64; 3]) -> String {
+    format!(
+        "rule (17): k2 = {:.4} vs k2 > {:.4} ({:.3}x), k3 = {:.4} vs k3 > {:.4} ({:.3}x): {}",
+        gains[1],
+        r.k2_min,
+        r.k2_ratio,
+        gains[2],
+        r.k3_min,
+        r.k3_ratio,
+        if r.holds { "holds" } else { "does NOT hold" }
+    )
+}
+
+fn text(cfg: &TuneConfig, r: &TuneResult, base: &Evaluation) -> String {
+    let mut s = String::new();
+    let b = &cfg.pbox;
+    let _ = writeln!(
+        s,
+        "tune {} on {} (box mu = {}, M_v = {}, M_omega = {}, M_sigma = {}): {} grid points, {} refinement evaluations{}",
+        r.objective.name(),
+        cfg.embedding.name(),
+        b.mu(),
+        b.m_v(),
+        b.m_omega(),
+        b.m_sigma(),
+        r.grid.len(),
+        r.refinement.len(),
+        if r.inconclusive > 0 {
+            format!(", {} grid points inconclusive (solver failure)", r.inconclusive)
+        } else {
+            String::new()
+        }
+    );
+    match &r.best {
+        Some(best) => {
+            let _ = writeln!(
+                s,
+                "best gains k1 = {:.6}, k2 = {:.6}, k3 = {:.6}: {} = {}",
+                best.gains[0],
+                best.gains[1],
+                best.gains[2],
+                r.objective.name(),
+                fmt_value(best.value)
+            );
+            let _ = writeln!(s, "  {}", rule17_line(&rule17(best.gains, b), best.gains));
+        }
+        None => {
+            let _ = writeln!(s, "no gain point of the search is certified");
+        }
+    }
+    let _ = writeln!(
+        s,
+        "baseline gains k1 = {}, k2 = {}, k3 = {}: {} = {}",
+        base.gains[0],
+        base.gains[1],
+        base.gains[2],
+        r.objective.name(),
+        fmt_value(base.value)
+    );
+    let _ = writeln!(s, "  {}", rule17_line(&rule17(base.gains, b), base.gains));
+    let _ = writeln!(s, "top {}:", r.top.len());
+    let _ = writeln!(
+        s,
+        "  {:>10} {:>10} {:>10} {:>12}",
+        "k1", "k2", "k3", "objective"
+    );
+    for e in &r.top {
+        let _ = writeln!(
+            s,
+            "  {:>10.5} {:>10.5} {:>10.5} {:>12}",
+            e.gains[0],
+            e.gains[1],
+            e.gains[2],
+            fmt_value(e.value)
+        );
+    }
+    s
+}
+
+/// A heatmap of the grid values over k2 × k3 at the k1 of the best grid point (8 classes
+/// between the smallest and largest certified value, blank where none).
+pub fn svg(cfg: &TuneConfig, r: &TuneResult) -> anyhow::Result<String> {
+    let [ra, rb, rc] = cfg.ranges;
+    let best_i = r
+        .grid
+        .iter()
+        .position(|e| {
+            e.value.is_some()
+                && r.grid
+                    .iter()
+                    .all(|f| !slipcert::analysis::tune::better(&cfg.objective, f.value, e.value))
+        })
+        .map(|p| p / (rb.n * rc.n))
+        .unwrap_or(0);
+    let slice: Vec<&Evaluation> = (0..rb.n * rc.n)
+        .map(|q| &r.grid[best_i * rb.n * rc.n + q])
+        .collect();
+    let vals: Vec<f64> = slice.iter().filter_map(|e| e.value).collect();
+    let (lo, hi) = vals
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    const N: usize = 8;
+    let class: Vec<usize> = slice
+        .iter()
+        .map(|e| match e.value {
+            Some(v) if hi > lo => (((v - lo) / (hi - lo) * N as f64) as usize).min(N - 1),
+            Some(_) => 0,
+            None => N,
+        })
+        .collect();
+    let labels: Vec<String> = (0..N)
+        .map(|c| {
+            let a = lo + (hi - lo) * c as f64 / N as f64;
+            let b = lo + (hi - lo) * (c + 1) as f64 / N as f64;
+            format!("{a:.4} to {b:.4}")
+        })
+        .collect();
+    let ramp = |c: usize| {
+        let t = c as f64 / (N - 1) as f64;
+        (
+            (30.0 + 220.0 * t) as u8,
+            (80.0 + 120.0 * (1.0 - (2.0 * t - 1.0).abs())) as u8,
+            (230.0 - 200.0 * t) as u8,
+        )
+    };
+    let classes: Vec<(&str, (u8, u8, u8))> = labels
+        .iter()
+        .enumerate()
+        .map(|(c, l)| (l.as_str(), ramp(c)))
+        .collect();
+    let xs: Vec<f64> = (0..rb.n).map(|j| rb.value(j)).collect();
+    let ys: Vec<f64> = (0..rc.n).map(|k| rc.value(k)).collect();
+    let title = format!(
+        "tune {} on {}: objective over k2 x k3 at k1 = {:.4} (blank: none certified)",
+        r.objective.name(),
+        cfg.embedding.name(),
+        ra.value(best_i)
+    );
+    let mut markers = Vec::new();
+    if let Some(b) = &r.best {
+        markers.push(Marker {
+            x: b.gains[1],
+            y: b.gains[2],
+            label: "best",
+        });
+    }
+    let chart = MapChart {
+        title: &title,
+        x_label: "k2",
+        y_label: "k3",
+        cells: Some(Cells {
+            xs: &xs,
+            ys: &ys,
+            class: &class,
+            classes: &classes,
+        }),
+        series: Vec::new(),
+        markers,
+    };
+    Ok(render_map(&chart)?)
+}
+
+fn progress_bar(quiet: bool, len: usize) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(len as u64);
+    if let Ok(style) =
+        ProgressStyle::with_template("tune [{wide_bar}] {pos}/{len} evaluations eta {eta}")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
+/// Runs `tune`: exit 0 when a certified point was found, 1 when none of the search is.
+pub fn run(a: &TuneArgs) -> anyhow::Result<ExitCode> {
+    let (base_gains, _) = a.model.model()?;
+    let cfg = config(a)?;
+    let bar = progress_bar(a.quiet, cfg.grid_points() + cfg.refine_evals);
+    let tick = || bar.inc(1);
+    let r = tune(&cfg, &tick)?;
+    bar.finish_and_clear();
+    let base_g = [base_gains.k1(), base_gains.k2(), base_gains.k3()];
+    let (base, _) = evaluate(base_g, &cfg)?;
+    if let (Some(p), Some(c)) = (&a.out, &r.certificate) {
+        write_atomic(p, c.to_json().as_bytes())?;
+    }
+    if let Some(p) = &a.svg {
+        let doc = svg(&cfg, &r).context("tune heatmap SVG")?;
+        write_atomic(p, doc.as_bytes())?;
+    }
+    if a.json {
+        let cert = match &r.certificate {
+            Some(c) => serde_json::from_str::<serde_json::Value>(&c.to_json())?,
+            None => serde_json::Value::Null,
+        };
+        let v = serde_json::json!({
+            "objective": r.objective,
+            "embedding": cfg.embedding.name(),
+            "best": r.best.map(|b| serde_json::json!({
+                "gains": b.gains,
+                "objective": b.value,
+                "certificate": cert,
+                "rule17": rule17(b.gains, &cfg.pbox),
+            })),
+            "baseline": {
+                "gains": base.gains,
+                "objective": base.value,
+                "rule17": rule17(base.gains, &cfg.pbox),
+            },
+            "top": r.top,
+            "grid_points": r.grid.len(),
+            "refinement_evaluations": r.refinement.len(),
+            "inconclusive": r.inconclusive,
+        });
+        println!("{v}");
+    } else {
+        print!("{}", text(&cfg, &r, &base));
+        if let (Some(p), Some(_)) = (&a.out, &r.certificate) {
+            println!("best certificate written to {}", p.display());
+        }
+    }
+    Ok(if r.best.is_some() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
