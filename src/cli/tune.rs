@@ -11,7 +11,6 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::certify::{ModelArgs, ObjectiveArg};
-use super::equilibrium::parse_range;
 use super::io::write_atomic;
 use slipcert::analysis::tune::{
     evaluate, rule17, tune, Evaluation, GainRange, Rule17, TuneConfig, TuneObjective, TuneResult,
@@ -45,14 +44,14 @@ pub struct TuneArgs {
     /// What min-bound bounds: the norm or one component.
     #[arg(long, value_enum, default_value_t = ObjectiveArg::Norm)]
     pub objective_on: ObjectiveArg,
-    /// Range LO,HI of k1 (log-spaced grid).
-    #[arg(long, value_parser = parse_range, default_value = "0.25,4")]
+    /// Range LO,HI of k1 (log-spaced grid; one number fixes the gain).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_gain_range, default_value = "0.25,4")]
     pub k1_range: (f64, f64),
     /// Range LO,HI of k2.
-    #[arg(long, value_parser = parse_range, default_value = "5.5,88")]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_gain_range, default_value = "5.5,88")]
     pub k2_range: (f64, f64),
     /// Range LO,HI of k3.
-    #[arg(long, value_parser = parse_range, default_value = "0.2,3.2")]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_gain_range, default_value = "0.2,3.2")]
     pub k3_range: (f64, f64),
     /// Grid points per gain N1,N2,N3 (or one N for all).
     #[arg(long, value_delimiter = ',', default_value = "5")]
@@ -85,6 +84,25 @@ pub struct TuneArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// `LO,HI` (`LO ≤ HI`) or one number `X` (the gain fixed at `X`).
+fn parse_gain_range(s: &str) -> Result<(f64, f64), String> {
+    let num = |t: &str| -> Result<f64, String> {
+        t.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("'{}' is not a number", t.trim()))
+    };
+    let parts: Vec<&str> = s.split(',').collect();
+    let (lo, hi) = match parts.as_slice() {
+        [x] => (num(x)?, num(x)?),
+        [a, b] => (num(a)?, num(b)?),
+        _ => return Err(format!("{s:?} is not LO,HI or one number")),
+    };
+    if hi < lo {
+        return Err(format!("{lo},{hi} violates the rule lo <= hi"));
+    }
+    Ok((lo, hi))
 }
 
 fn objective_of(a: ObjectiveArg) -> Objective {

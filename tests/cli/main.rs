@@ -17,3 +17,4 @@ mod shell;
 mod simulate;
 mod stability;
 mod table2;
+mod tune;
