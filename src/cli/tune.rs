@@ -81,9 +81,59 @@ pub struct TuneArgs {
     /// objective}, top, rule17.
     #[arg(long)]
     pub json: bool,
+    /// Attack the best certificate with this many adversarial-slip trials (the falsifier,
+    /// as `slipcert falsify`) and print the certified vs the found late bound (0: off).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub falsify: usize,
+    /// Length (s) of each falsifier trial.
+    #[arg(long, default_value_t = 200.0, allow_negative_numbers = true)]
+    pub falsify_t_end: f64,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// The falsifier's attack on the best certificate: `(found, certified, verdict, adversary)` of
+/// the late ‖e‖.
+struct Attack {
+    trials: usize,
+    found: Option<f64>,
+    adversary: Option<String>,
+    certified: Option<f64>,
+    verdict: &'static str,
+}
+
+fn attack(a: &TuneArgs, cert: &slipcert::certificate::Certificate) -> anyhow::Result<Attack> {
+    use slipcert::analysis::falsify::{falsify, FalsifyConfig, Verdict};
+    let g = &cert.gains;
+    let gains = slipcert::model::Gains::new(g.k1, g.k2, g.k3)?;
+    let guarantee = cert
+        .try_guarantee()
+        .ok_or_else(|| anyhow::anyhow!("the best certificate guarantees nothing to falsify"))?;
+    let cfg = FalsifyConfig {
+        trials: a.falsify,
+        t_end: a.falsify_t_end,
+        ..FalsifyConfig::default()
+    };
+    let bar = progress_bar(a.quiet, a.falsify);
+    let tick = || bar.inc(1);
+    let rep = falsify(&gains, &guarantee, &cfg, &tick)?;
+    bar.finish_and_clear();
+    Ok(Attack {
+        trials: a.falsify,
+        found: rep.found_norm.map(|f| f.value),
+        adversary: rep
+            .found_norm
+            .map(|f| rep.trials[f.trial].trial.adversary.describe()),
+        certified: cert.ellipsoid_claims().map(|e| e.radius),
+        verdict: match rep.verdict {
+            Verdict::Held => "held",
+            Verdict::LocalExcursions => {
+                "local excursions (allowed: E0 speaks of the linearization)"
+            }
+            Verdict::Broken => "BROKEN",
+        },
+    })
 }
 
 /// `LO,HI` (`LO ≤ HI`) or one number `X` (the gain fixed at `X`).
@@ -240,6 +290,17 @@ fn text(cfg: &TuneConfig, r: &TuneResult, base: &Evaluation) -> String {
                 fmt_value(best.value)
             );
             let _ = writeln!(s, "  {}", rule17_line(&rule17(best.gains, b), best.gains));
+            for (i, rg) in cfg.ranges.iter().enumerate() {
+                let g = best.gains[i];
+                if rg.n > 1 && (g <= rg.lo || g >= rg.hi) {
+                    let _ = writeln!(
+                        s,
+                        "  note: k{} = {g} is at the {} end of its range: a better value may lie beyond",
+                        i + 1,
+                        if g <= rg.lo { "lower" } else { "upper" }
+                    );
+                }
+            }
         }
         None => {
             let _ = writeln!(s, "no gain point of the search is certified");
@@ -274,8 +335,8 @@ fn text(cfg: &TuneConfig, r: &TuneResult, base: &Evaluation) -> String {
     s
 }
 
-/// A heatmap of the grid values over k2 × k3 at the k1 of the best grid point (8 classes
-/// between the smallest and largest certified value, blank where none).
+/// A heatmap of the grid values over k2 × k3 at the k1 of the best grid point (8 classes,
+/// log-spaced between the smallest and largest certified value, blank where none).
 pub fn svg(cfg: &TuneConfig, r: &TuneResult) -> anyhow::Result<String> {
     let [ra, rb, rc] = cfg.ranges;
     let best_i = r
@@ -292,7 +353,14 @@ pub fn svg(cfg: &TuneConfig, r: &TuneResult) -> anyhow::Result<String> {
     let slice: Vec<&Evaluation> = (0..rb.n * rc.n)
         .map(|q| &r.grid[best_i * rb.n * rc.n + q])
         .collect();
-    let vals: Vec<f64> = slice.iter().filter_map(|e| e.value).collect();
+    // classes on a log scale of the value (certified values are positive): a few bad gains
+    // with huge bounds would otherwise put every other cell in the first class
+    let vals: Vec<f64> = slice
+        .iter()
+        .filter_map(|e| e.value)
+        .filter(|v| *v > 0.0)
+        .map(f64::ln)
+        .collect();
     let (lo, hi) = vals
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
@@ -302,15 +370,17 @@ pub fn svg(cfg: &TuneConfig, r: &TuneResult) -> anyhow::Result<String> {
     let class: Vec<usize> = slice
         .iter()
         .map(|e| match e.value {
-            Some(v) if hi > lo => (((v - lo) / (hi - lo) * N as f64) as usize).min(N - 1),
-            Some(_) => 0,
-            None => N,
+            Some(v) if v > 0.0 && hi > lo => {
+                (((v.ln() - lo) / (hi - lo) * N as f64) as usize).min(N - 1)
+            }
+            Some(v) if v > 0.0 => 0,
+            _ => N,
         })
         .collect();
     let labels: Vec<String> = (0..N)
         .map(|c| {
-            let a = lo + (hi - lo) * c as f64 / N as f64;
-            let b = lo + (hi - lo) * (c + 1) as f64 / N as f64;
+            let a = (lo + (hi - lo) * c as f64 / N as f64).exp();
+            let b = (lo + (hi - lo) * (c + 1) as f64 / N as f64).exp();
             format!("{a:.4} to {b:.4}")
         })
         .collect();
@@ -389,6 +459,10 @@ pub fn run(a: &TuneArgs) -> anyhow::Result<ExitCode> {
         let doc = svg(&cfg, &r).context("tune heatmap SVG")?;
         write_atomic(p, doc.as_bytes())?;
     }
+    let attacked = match (&r.certificate, a.falsify) {
+        (Some(c), n) if n > 0 => Some(attack(a, c)?),
+        _ => None,
+    };
     if a.json {
         let cert = match &r.certificate {
             Some(c) => serde_json::from_str::<serde_json::Value>(&c.to_json())?,
@@ -412,12 +486,30 @@ pub fn run(a: &TuneArgs) -> anyhow::Result<ExitCode> {
             "grid_points": r.grid.len(),
             "refinement_evaluations": r.refinement.len(),
             "inconclusive": r.inconclusive,
+            "falsify": attacked.as_ref().map(|t| serde_json::json!({
+                "trials": t.trials,
+                "found_norm": t.found,
+                "adversary": t.adversary,
+                "certified_norm": t.certified,
+                "verdict": t.verdict,
+            })),
         });
         println!("{v}");
     } else {
         print!("{}", text(&cfg, &r, &base));
         if let (Some(p), Some(_)) = (&a.out, &r.certificate) {
             println!("best certificate written to {}", p.display());
+        }
+        if let Some(t) = &attacked {
+            println!(
+                "falsifier on the best gains ({} trials of {} s): found late |e| = {} ({}), certified |e| <= {}: {}",
+                t.trials,
+                a.falsify_t_end,
+                fmt_value(t.found),
+                t.adversary.as_deref().unwrap_or("-"),
+                fmt_value(t.certified),
+                t.verdict
+            );
         }
     }
     Ok(if r.best.is_some() {
