@@ -301,6 +301,16 @@ fn text(cfg: &TuneConfig, r: &TuneResult, base: &Evaluation) -> String {
                     );
                 }
             }
+            if let (slipcert::analysis::tune::TuneObjective::MaxMSigma { hi, .. }, Some(v)) =
+                (r.objective, best.value)
+            {
+                if v >= hi * (1.0 - 1e-9) {
+                    let _ = writeln!(
+                        s,
+                        "  note: M_sigma reached --max {hi}: the largest certified may lie beyond"
+                    );
+                }
+            }
         }
         None => {
             let _ = writeln!(s, "no gain point of the search is certified");
