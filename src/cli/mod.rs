@@ -16,6 +16,7 @@ mod progress;
 mod shard;
 mod simulate;
 mod stability_map;
+mod tune;
 mod verify;
 
 use std::process::ExitCode;
@@ -57,6 +58,9 @@ pub enum Command {
     /// Combine the shard files of a sharded sweep (stability-map, frontier --map) into exactly
     /// what the unsharded command prints.
     Merge(shard::MergeArgs),
+    /// Search the gains (k1, k2, k3) for the best certified objective on a box (grid, then
+    /// pattern search on log-gains); compares with the baseline gains and the paper's rule (17).
+    Tune(tune::TuneArgs),
 }
 
 /// Parses the command line, runs the subcommand and maps the outcome to an exit code.
@@ -157,5 +161,6 @@ pub fn run(cli: &Cli) -> anyhow::Result<ExitCode> {
         Command::Equilibrium(a) => equilibrium::run(a),
         Command::StabilityMap(a) => stability_map::run(a),
         Command::Merge(a) => merge::run(a),
+        Command::Tune(a) => tune::run(a),
     }
 }
