@@ -73,7 +73,14 @@ fn finish(
     let best = if shrink_rounds > 0 {
         match shrink(&start, 0.0, shrink_rounds, opts) {
             Ok(r) => r.best,
-            Err(_) => start,
+            Err(e) => {
+                // still a proven candidate, but not what --shrink asked for: say so
+                eprintln!(
+                    "note: --shrink failed for the {} basis ({e}); its unshrunk proven candidate is reported",
+                    start.candidate.basis.name()
+                );
+                start
+            }
         }
     } else {
         start
