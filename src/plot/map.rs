@@ -6,7 +6,7 @@
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use super::{err, padded, tick, PlotError, Series, CHART_SIZE, PALETTE};
+use super::{err, framed, padded, PlotError, Series, CHART_SIZE, PALETTE};
 
 /// A grid of cells, each of one class; cell `(i, j)` is centred at `(xs[i], ys[j])` and reaches
 /// half-way to its neighbours.
@@ -115,30 +115,16 @@ pub fn render_map(map: &MapChart<'_>) -> Result<String, PlotError> {
     };
     let (x0, x1) = if x1 > x0 { (x0, x1) } else { padded(x0, x1) };
     let (y0, y1) = if y1 > y0 { (y0, y1) } else { padded(y0, y1) };
-    let (xs, ys) = (x1 - x0, y1 - y0);
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, CHART_SIZE).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(map.title, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(map.x_label)
-            .y_desc(map.y_label)
-            .x_label_formatter(&|v| tick(*v, xs))
-            .y_label_formatter(&|v| tick(*v, ys))
-            .label_style(("sans-serif", 13))
-            .axis_desc_style(("sans-serif", 15))
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(BLACK.mix(0.12))
-            .draw()
-            .map_err(err)?;
+        let mut chart = framed(
+            &root,
+            [map.title, map.x_label, map.y_label],
+            (x0, x1),
+            (y0, y1),
+        )?;
         let mut any_label = false;
         if let Some(c) = &map.cells {
             // one rectangle per run of equal class along a column

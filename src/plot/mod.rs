@@ -8,6 +8,7 @@
 
 pub mod map;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -86,6 +87,40 @@ fn tick(v: f64, span: f64) -> String {
     format!("{v:.decimals$}")
 }
 
+/// The chart type every figure draws on: `f64` axes.
+type Frame<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Axes of every figure (line charts and maps): caption, axis descriptions, tick labels with
+/// digits for the span, a light mesh. `text` is `[title, x label, y label]`.
+fn framed<'a, 'b>(
+    area: &'a DrawingArea<SVGBackend<'b>, Shift>,
+    text: [&str; 3],
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Result<Frame<'a, 'b>, PlotError> {
+    let (xs, ys) = (x1 - x0, y1 - y0);
+    let mut chart = ChartBuilder::on(area)
+        .caption(text[0], ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(text[1])
+        .y_desc(text[2])
+        .x_label_formatter(&|v| tick(*v, xs))
+        .y_label_formatter(&|v| tick(*v, ys))
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(BLACK.mix(0.12))
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
+}
+
 fn draw_chart(area: &DrawingArea<SVGBackend<'_>, Shift>, c: &Chart<'_>) -> Result<(), PlotError> {
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
@@ -106,26 +141,7 @@ fn draw_chart(area: &DrawingArea<SVGBackend<'_>, Shift>, c: &Chart<'_>) -> Resul
     // Headroom above the data for the legend box (upper right), 6% of the span per entry.
     let entries = c.series.iter().filter(|s| !s.label.is_empty()).count();
     y1 += (y1 - y0) * 0.06 * entries as f64;
-    let (xs, ys) = (x1 - x0, y1 - y0);
-    let mut chart = ChartBuilder::on(area)
-        .caption(c.title, ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc(c.x_label)
-        .y_desc(c.y_label)
-        .x_label_formatter(&|v| tick(*v, xs))
-        .y_label_formatter(&|v| tick(*v, ys))
-        .label_style(("sans-serif", 13))
-        .axis_desc_style(("sans-serif", 15))
-        .light_line_style(WHITE.mix(0.0))
-        .bold_line_style(BLACK.mix(0.12))
-        .draw()
-        .map_err(err)?;
+    let mut chart = framed(area, [c.title, c.x_label, c.y_label], (x0, x1), (y0, y1))?;
     let mut any_label = false;
     for s in &c.series {
         let color = PALETTE[s.color % PALETTE.len()];
