@@ -180,6 +180,9 @@ pub fn behaviour_text(s: &SimulatedBehaviour) -> String {
             format!("spins away (e3 = {e3:.3} rad at t = {t:.1} s, beyond 4 pi)")
         }
         Behaviour::Diverges { reason } => format!("diverges: {reason}"),
+        Behaviour::Undecided { t, steps } => format!(
+            "undecided: the run spent its {steps} integrator steps by t = {t:.3e} s (stiff at this speed); the linear analysis above stands unconfirmed"
+        ),
     }
 }
 

@@ -140,13 +140,20 @@ fn quiet_on_closed_stdout() {
     }));
 }
 
-/// Flattens an error chain into one line: `outer: inner: …`.
+/// Flattens an error chain into one line: `outer: inner: …`. A cause whose message the line
+/// already ends with (an error that both shows its source and exposes it) is not repeated.
 fn one_line(e: &anyhow::Error) -> String {
-    e.chain()
-        .map(|c| c.to_string())
-        .collect::<Vec<_>>()
-        .join(": ")
-        .replace('\n', " ")
+    let mut line = String::new();
+    for c in e.chain() {
+        let m = c.to_string();
+        if line.is_empty() {
+            line = m;
+        } else if !line.ends_with(&m) {
+            line.push_str(": ");
+            line.push_str(&m);
+        }
+    }
+    line.replace('\n', " ")
 }
 
 /// Dispatches a parsed command line. `Ok(code)` carries 0 or 1; `Err` is bad input / I/O (exit 2).
@@ -162,5 +169,31 @@ pub fn run(cli: &Cli) -> anyhow::Result<ExitCode> {
         Command::StabilityMap(a) => stability_map::run(a),
         Command::Merge(a) => merge::run(a),
         Command::Tune(a) => tune::run(a),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::one_line;
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("integration failed: {0}")]
+    struct Shows(#[source] Inner);
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("too many steps")]
+    struct Inner;
+
+    #[test]
+    fn a_cause_the_message_already_shows_is_not_repeated() {
+        let e = anyhow::Error::new(Shows(Inner)).context("equilibrium");
+        assert_eq!(
+            one_line(&e),
+            "equilibrium: integration failed: too many steps"
+        );
+        let e = anyhow::Error::new(Inner)
+            .context("simulate")
+            .context("scenario II");
+        assert_eq!(one_line(&e), "scenario II: simulate: too many steps");
     }
 }

@@ -97,6 +97,7 @@ fn behaviour_key(b: &Behaviour) -> &'static str {
         Behaviour::Departs { .. } => "departs",
         Behaviour::SpinsAway { .. } => "spins_away",
         Behaviour::Diverges { .. } => "diverges",
+        Behaviour::Undecided { .. } => "undecided",
     }
 }
 

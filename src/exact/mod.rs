@@ -113,7 +113,7 @@ pub enum ExactError {
         len: usize,
     },
     /// An argument outside the range where a function's guarantee is proven.
-    #[error("{what} = {value} violates the rule {rule}")]
+    #[error("{what} = {} violates the rule {rule}", crate::model::Num(*.value))]
     OutOfRange {
         /// The argument, e.g. `"sin_lower argument"`.
         what: &'static str,

@@ -10,6 +10,23 @@ use std::ops::{Add, Mul, Neg, Sub};
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 
+/// A number as messages show it: Rust's shortest round-trip digits, in exponent form when the
+/// plain form would be long (`|x| < 1e-5` or `|x| ≥ 1e16`), so `1e300` reads `1e300`, not a
+/// 301-digit integer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&x.abs()) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
 /// A value that violates a documented rule: the one shape of "bad input" in every layer
 /// (model, embedding, certificate searches). `rule` is the rule it breaks, e.g. `k1 > 0`, or
 /// [`InvalidValue::FINITE`] for a NaN or infinite number.
@@ -40,11 +57,13 @@ impl InvalidValue {
 
     fn message(&self) -> String {
         if self.rule == Self::FINITE {
-            format!("{} = {} is not a finite number", self.name, self.value)
+            format!("{} = {} is not a finite number", self.name, Num(self.value))
         } else {
             format!(
                 "{} = {} violates the rule {}",
-                self.name, self.value, self.rule
+                self.name,
+                Num(self.value),
+                self.rule
             )
         }
     }
@@ -374,6 +393,20 @@ mod tests {
         assert_eq!(e.to_string(), "k2 = -2 violates the rule k2 > 0");
         let e = Gains::new(f64::NAN, 2.0, 0.8).unwrap_err();
         assert_eq!(e.to_string(), "k1 = NaN is not a finite number");
+    }
+
+    #[test]
+    fn numbers_in_messages_use_exponents_only_when_the_plain_form_is_long() {
+        let shown = |x: f64| Num(x).to_string();
+        assert_eq!(shown(1e300), "1e300");
+        assert_eq!(shown(-1e-300), "-1e-300");
+        assert_eq!(shown(2.5e16), "2.5e16");
+        assert_eq!(shown(0.6), "0.6");
+        assert_eq!(shown(1e-5), "0.00001");
+        assert_eq!(shown(0.0), "0");
+        assert_eq!(shown(f64::NAN), "NaN");
+        let e = InvalidValue::new("m_v", 1e308, "m_v <= 1e6");
+        assert_eq!(e.to_string(), "m_v = 1e308 violates the rule m_v <= 1e6");
     }
 
     #[test]

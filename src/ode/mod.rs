@@ -135,7 +135,7 @@ impl AddAssign for Stats {
 #[non_exhaustive]
 pub enum OdeError {
     /// An [`Options`] field violates its rule.
-    #[error("invalid ODE options: {what} (got {value})")]
+    #[error("invalid ODE options: {what} (got {value:?})")]
     InvalidOptions {
         /// The rule that was violated, naming the field.
         what: &'static str,

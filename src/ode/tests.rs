@@ -611,7 +611,7 @@ fn invalid_options_are_rejected_with_the_rule() {
                 rtol: 0.0,
                 ..tight()
             },
-            "invalid ODE options: rtol must be finite and > 10·f64::EPSILON (got 0)",
+            "invalid ODE options: rtol must be finite and > 10·f64::EPSILON (got 0.0)",
         ),
         (
             Options {
@@ -625,14 +625,14 @@ fn invalid_options_are_rejected_with_the_rule() {
                 atol: -1e-9,
                 ..tight()
             },
-            "invalid ODE options: atol must be finite and > 0 (got -0.000000001)",
+            "invalid ODE options: atol must be finite and > 0 (got -1e-9)",
         ),
         (
             Options {
                 h_init: Some(0.0),
                 ..tight()
             },
-            "invalid ODE options: h_init must be finite and > 0 (got 0)",
+            "invalid ODE options: h_init must be finite and > 0 (got 0.0)",
         ),
         (
             Options {
@@ -646,7 +646,7 @@ fn invalid_options_are_rejected_with_the_rule() {
                 max_steps: 0,
                 ..tight()
             },
-            "invalid ODE options: max_steps must be >= 1 (got 0)",
+            "invalid ODE options: max_steps must be >= 1 (got 0.0)",
         ),
     ];
     for (opts, message) in cases {

@@ -37,7 +37,7 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum SimError {
     /// A number that must be finite is NaN or infinite.
-    #[error("{name} = {value} is not a finite number")]
+    #[error("{name} = {} is not a finite number", crate::model::Num(*.value))]
     NotFinite {
         /// What the number is.
         name: String,
@@ -45,7 +45,7 @@ pub enum SimError {
         value: f64,
     },
     /// A value outside its admissible range.
-    #[error("{name} = {value} violates the rule {rule}")]
+    #[error("{name} = {} violates the rule {rule}", crate::model::Num(*.value))]
     OutOfRange {
         /// What the value is.
         name: String,

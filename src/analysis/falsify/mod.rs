@@ -160,7 +160,7 @@ impl Default for FalsifyConfig {
 #[non_exhaustive]
 pub enum FalsifyError {
     /// A configuration value that breaks its rule.
-    #[error("{name} = {value} violates the rule {rule}")]
+    #[error("{name} = {} violates the rule {rule}", crate::model::Num(*.value))]
     Config {
         /// The field.
         name: &'static str,

@@ -19,23 +19,33 @@
 //!    of those crossings, linearly interpolated) and the componentwise extremes;
 //! 4. otherwise [`Behaviour::Approaches`] (rate < 0) or [`Behaviour::Departs`] (rate > 0): the
 //!    run ended before the motion did.
+//!
+//! The run gets at most [`MAX_STEPS`] integrator steps. Near a fast equilibrium (large `v_ref`,
+//! where the Jacobian's eigenvalues grow like `k2 v_ref²`) the error equation is stiff and the
+//! explicit integrator would need millions of steps for a verdict; past the budget the answer is
+//! [`Behaviour::Undecided`] (a status: the linear analysis still stands, the simulation did not
+//! confirm it), not an error.
 
 use serde::{Deserialize, Serialize};
 
 use super::StabilityError;
 use crate::analysis::equilibrium::Equilibrium;
 use crate::model::{Gains, InvalidValue};
-use crate::ode::Options;
+use crate::ode::{OdeError, Options};
 use crate::sim::reference::ReferenceProfile;
 use crate::sim::robot::postures_for_error;
 use crate::sim::slip::SlipProfile;
-use crate::sim::{simulate, Divergence, Sampling, SimConfig};
+use crate::sim::{simulate, Divergence, Sampling, SimConfig, SimError};
 
 /// Late distance to the equilibrium below which the robot has settled there.
 pub const SETTLED: f64 = 1e-9;
 
 /// Longest run of [`simulate_near`] (s): a limit cycle costs about 50 ms per 800 s.
 pub const MAX_T_END: f64 = 1e5;
+
+/// Step budget of one [`simulate_near`] run: under a second of integration on one core. The paper's
+/// operating points need at most a few 10⁵ steps for 800 s.
+pub const MAX_STEPS: u64 = 1_000_000;
 
 /// Settings of [`simulate_near`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -144,6 +154,14 @@ pub enum Behaviour {
         /// The simulator's sentence.
         reason: String,
     },
+    /// The run spent [`MAX_STEPS`] integrator steps before `t_end` (a stiff error equation):
+    /// no verdict from the simulation.
+    Undecided {
+        /// Time reached (s).
+        t: f64,
+        /// Steps spent.
+        steps: u64,
+    },
 }
 
 impl Behaviour {
@@ -156,6 +174,7 @@ impl Behaviour {
             Behaviour::Departs { .. } => "departs (no cycle reached yet)",
             Behaviour::SpinsAway { .. } => "spins away",
             Behaviour::Diverges { .. } => "diverges",
+            Behaviour::Undecided { .. } => "undecided (step budget spent)",
         }
     }
 
@@ -208,6 +227,7 @@ pub fn simulate_near(
         options: Options {
             rtol: cfg.tol,
             atol: cfg.tol,
+            max_steps: MAX_STEPS,
             ..Options::default()
         },
         window: Some((t0, cfg.t_end)),
@@ -217,7 +237,18 @@ pub fn simulate_near(
         keep_window_samples: true,
         ..Sampling::default()
     };
-    let r = simulate(&sim, &sampling)?;
+    let r = match simulate(&sim, &sampling) {
+        Err(SimError::Ode(OdeError::TooManySteps { t, steps })) => {
+            return Ok(SimulatedBehaviour {
+                config: *cfg,
+                start,
+                behaviour: Behaviour::Undecided { t, steps },
+                growth_rate: None,
+                predicted_rate: eq.max_real_part(),
+            })
+        }
+        r => r?,
+    };
     let predicted_rate = eq.max_real_part();
     let out = |behaviour, growth_rate| SimulatedBehaviour {
         config: *cfg,
