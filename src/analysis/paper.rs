@@ -1,20 +1,24 @@
 //! The paper's reproduction as data: the five simulations of Table 1, Table 2 side by side with
 //! the paper's values, both sinc conventions of simulation I, the straight-line equilibria
 //! (`docs/math.md §8`), and the certificate analysis (Lemma 1 `§3`, invariant ellipsoids `§4`,
-//! on E0 and E1 `§2`) with the falsification runs and the `M_σ` frontiers, and per scenario
-//! box the committed shell certificate on the true dynamics (`§9`, [`shell`]).
+//! on E0 and E1 `§2`) with the falsification runs and the Lemma 1 `M_σ` frontier of the paper's
+//! box, and per scenario box the committed shell certificate on the true dynamics (`§9`,
+//! [`shell`]).
 //!
 //! [`reproduce`] computes everything and returns a [`Paper`]: the serializable
 //! [`PaperReport`] (what `slipcert paper --json` prints and `report.json` holds), the raw
 //! simulation results (for figures) and the certificates found (for export). Nothing here
-//! prints, plots or writes files.
+//! prints, plots or writes files. The independent parts (the simulations, the certificate
+//! searches, the stability analysis, the shell falsification) run in parallel on rayon's
+//! pool; every result is collected in a fixed order, so the report is the same at any thread
+//! count.
 
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::analysis::equilibrium::{straight_line, EquilibriumError, Stability};
 use crate::analysis::falsify::{falsify, FalsifyConfig, FalsifyError, Verdict};
-use crate::analysis::frontier::{largest_m_sigma, largest_m_sigma_ellipsoid, Frontier};
+use crate::analysis::frontier::{largest_m_sigma, Frontier};
 use crate::analysis::stability::{
     critical, simulate_near, Behaviour, BehaviourConfig, CriticalSearch, Parameter, StabilityError,
 };
@@ -34,7 +38,7 @@ pub use shell::{
 };
 
 /// The `schema` of a [`PaperReport`].
-pub const REPORT_SCHEMA: &str = "slipcert-paper-report/1";
+pub const REPORT_SCHEMA: &str = "slipcert-paper-report/2";
 
 /// Start (s) of the steady part of the paper's reference (18): a straight line from here on.
 pub const STEADY_FROM: f64 = 50.0;
@@ -53,17 +57,18 @@ pub struct PaperConfig {
     /// needs only the window statistics, which every sampling yields).
     pub sampling: Sampling,
     /// Re-run the proofs of the embedded shell certificates ([`EMBEDDED_SHELL_CERTIFICATES`],
-    /// the branch and bound of `verify`: about 2 s of CPU for the II and V quartic
-    /// certificates); otherwise they are reported as committed and proven by `slipcert verify`.
+    /// the branch and bound of `verify`: several seconds of CPU for the three quartic
+    /// certificates); otherwise they are reported as committed, proven by `slipcert verify`
+    /// (which the test suite runs on every committed file).
     pub reprove_shell: bool,
 }
 
 impl Default for PaperConfig {
-    /// [`Sampling::default`]: no output samples; the shell proofs are re-run.
+    /// [`Sampling::default`]: no output samples; the shell proofs are not re-run.
     fn default() -> Self {
         PaperConfig {
             sampling: Sampling::default(),
-            reprove_shell: true,
+            reprove_shell: false,
         }
     }
 }
@@ -584,13 +589,18 @@ impl FrontierReport {
     }
 }
 
-/// The E1 (nonlinear) ellipsoid frontier of a straight line `v_ref`, `ω_ref = 0`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct StraightLineFrontier {
+/// What the report's own boxes on one straight line (`v_ref`, `ω_ref = 0`) say about its E1
+/// (nonlinear) ellipsoid frontier: the largest `M_σ` among them with an E1 ellipsoid and the
+/// smallest where the search found none. Not a bisection: `slipcert frontier --embedding e1
+/// --method ellipsoid` finds the largest `M_σ` of a line.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StraightLineE1 {
     /// The line's speed.
     pub v_ref: f64,
-    /// The bracket (`hi`: the largest `M_σ` of the report's boxes on this line).
-    pub frontier: FrontierReport,
+    /// Largest `M_σ` of a box on this line with an E1 ellipsoid (`None`: no box has one).
+    pub certified: Option<f64>,
+    /// Smallest `M_σ` of a box on this line where the E1 search found none (`None`: none such).
+    pub not_found: Option<f64>,
 }
 
 /// Outcome of a falsification run.
@@ -675,8 +685,9 @@ pub struct CertificateReport {
     pub falsification: Vec<FalsificationResult>,
     /// The steady states against the E0 bounds.
     pub steady_states: Vec<SteadyStateCheck>,
-    /// E1 ellipsoid frontiers of the straight lines, in order of first appearance.
-    pub nonlinear_frontiers: Vec<StraightLineFrontier>,
+    /// The E1 ellipsoid results of the straight-line boxes per line, in order of first
+    /// appearance.
+    pub nonlinear_lines: Vec<StraightLineE1>,
 }
 
 /// Falsification settings for the report: fewer, shorter trials than `slipcert falsify`'s
@@ -690,16 +701,32 @@ pub fn falsify_config() -> FalsifyConfig {
     }
 }
 
-/// Runs the five simulations (and I with the unnormalized sinc), then everything else.
+/// Runs the five simulations (and I with the unnormalized sinc) and everything else: the
+/// certificate searches, which need only the scenarios' configurations, alongside the
+/// simulations; the equilibria and the shell rows, which read the runs, after them.
 pub fn reproduce(cfg: &PaperConfig) -> Result<Paper, PaperError> {
-    let (runs, unnormalized_i) = run_all(&cfg.sampling)?;
-    let gains = runs[0].config.gains;
+    let jobs = sim_jobs();
+    let gains = jobs[0].2.gains;
+    let configs: Vec<(Scenario, SimConfig)> = jobs[..Scenario::ALL.len()]
+        .iter()
+        .map(|(_, s, c)| (*s, c.clone()))
+        .collect();
+    let (from_runs, certificates) = rayon::join(
+        || -> Result<_, PaperError> {
+            let (runs, unnormalized_i) = run_all(jobs, &cfg.sampling)?;
+            let (equilibria, shell) = rayon::join(
+                || equilibria(&runs),
+                || shell::shell_report(&gains, &runs, cfg.reprove_shell),
+            );
+            Ok((runs, unnormalized_i, equilibria?, shell?))
+        },
+        || certificate_search(&gains, &configs),
+    );
+    let (runs, unnormalized_i, equilibria, (shell_certificates, shell_files)) = from_runs?;
+    let (certificates, found) = certificate_report(certificates?, &runs);
     let scenarios = runs.iter().map(scenario_report).collect();
     let table2 = runs.iter().map(table2_row).collect();
     let sinc_conventions = sinc_comparison(&runs[0].result, &unnormalized_i);
-    let equilibria = equilibria(&runs)?;
-    let (certificates, found) = certificate_report(&gains, &runs)?;
-    let (shell_certificates, shell_files) = shell::shell_report(&gains, &runs, cfg.reprove_shell)?;
     let report = PaperReport {
         schema: REPORT_SCHEMA,
         gains: GainsReport {
@@ -725,8 +752,8 @@ pub fn reproduce(cfg: &PaperConfig) -> Result<Paper, PaperError> {
     })
 }
 
-fn run_all(sampling: &Sampling) -> Result<(Vec<PaperRun>, SimResult), PaperError> {
-    // The five scenarios plus scenario I with the other sinc convention.
+/// The five scenarios plus scenario I with the other sinc convention (last).
+fn sim_jobs() -> Vec<(String, Scenario, SimConfig)> {
     let mut jobs: Vec<(String, Scenario, SimConfig)> = Scenario::ALL
         .iter()
         .map(|&s| (s.name().to_string(), s, s.config()))
@@ -736,6 +763,13 @@ fn run_all(sampling: &Sampling) -> Result<(Vec<PaperRun>, SimResult), PaperError
         Scenario::I,
         Scenario::I.config_with_sinc(SincConvention::Unnormalized),
     ));
+    jobs
+}
+
+fn run_all(
+    jobs: Vec<(String, Scenario, SimConfig)>,
+    sampling: &Sampling,
+) -> Result<(Vec<PaperRun>, SimResult), PaperError> {
     let mut runs = jobs
         .into_par_iter()
         .map(|(name, scenario, config)| {
@@ -926,7 +960,7 @@ struct BoxOutcome {
     found: Vec<FoundCertificate>,
 }
 
-fn box_jobs(runs: &[PaperRun]) -> Result<Vec<BoxJob>, PaperError> {
+fn box_jobs(configs: &[(Scenario, SimConfig)]) -> Result<Vec<BoxJob>, PaperError> {
     let paper = ParamBox::paper();
     let mut jobs = vec![BoxJob {
         key: "paper".to_string(),
@@ -943,17 +977,16 @@ fn box_jobs(runs: &[PaperRun]) -> Result<Vec<BoxJob>, PaperError> {
         pbox: paper,
         with_e1: false,
     }];
-    for run in runs {
-        let name = run.scenario.name();
+    for (scenario, config) in configs {
+        let name = scenario.name();
         let key = name.to_lowercase();
-        let whole = run
-            .config
+        let whole = config
             .param_box()
             .map_err(|source| PaperError::Simulation {
                 scenario: name.to_string(),
                 source,
             })?;
-        let steady = steady_box(&run.config)?;
+        let steady = steady_box(config)?;
         if let Some(b) = whole {
             // the E1 column only for the straight-line boxes (the (18) box has a nonlinear
             // certificate only at much smaller M_σ: see `slipcert frontier --embedding e1`)
@@ -1132,68 +1165,67 @@ fn certify_box(gains: &Gains, job: &BoxJob) -> Result<BoxOutcome, PaperError> {
     })
 }
 
-/// The straight lines among the E1-searched boxes, in order of first appearance, with the
-/// largest `M_σ` on each.
-fn straight_lines(jobs: &[BoxJob]) -> Vec<(f64, f64)> {
-    let mut lines: Vec<(f64, f64)> = Vec::new();
-    for j in jobs.iter().filter(|j| j.with_e1) {
-        let v = j.pbox.mu();
-        match lines.iter_mut().find(|(w, _)| *w == v) {
-            Some(l) => l.1 = l.1.max(j.pbox.m_sigma()),
-            None => lines.push((v, j.pbox.m_sigma())),
+/// The E1 results of the straight-line boxes, per line in order of first appearance: the
+/// largest `M_σ` with an E1 ellipsoid and the smallest where the search found none.
+fn straight_lines(boxes: &[BoxResult]) -> Vec<StraightLineE1> {
+    let mut lines: Vec<StraightLineE1> = Vec::new();
+    for b in boxes {
+        let (certified, not_found) = match b.ellipsoid_e1 {
+            EllipsoidResult::Certified { .. } => (true, false),
+            EllipsoidResult::NotFound { .. } => (false, true),
+            EllipsoidResult::Inconclusive { .. } | EllipsoidResult::Skipped { .. } => continue,
+        };
+        let (v, m) = (b.bounds.mu, b.bounds.m_sigma);
+        let i = match lines.iter().position(|l| l.v_ref == v) {
+            Some(i) => i,
+            None => {
+                lines.push(StraightLineE1 {
+                    v_ref: v,
+                    certified: None,
+                    not_found: None,
+                });
+                lines.len() - 1
+            }
+        };
+        let l = &mut lines[i];
+        if certified {
+            l.certified = Some(l.certified.map_or(m, |c| c.max(m)));
+        }
+        if not_found {
+            l.not_found = Some(l.not_found.map_or(m, |n| n.min(m)));
         }
     }
     lines
 }
 
-fn certificate_report(
+/// The certificate searches, which need only the scenarios' configurations.
+struct CertificateSearch {
+    lemma1_frontier: FrontierReport,
+    outcomes: Vec<BoxOutcome>,
+}
+
+/// The paper box's Lemma 1 frontier alongside every box's certificates (each box with its
+/// falsification runs), in parallel.
+fn certificate_search(
     gains: &Gains,
-    runs: &[PaperRun],
-) -> Result<(CertificateReport, Vec<FoundCertificate>), PaperError> {
-    let jobs = box_jobs(runs)?;
+    configs: &[(Scenario, SimConfig)],
+) -> Result<CertificateSearch, PaperError> {
+    let jobs = box_jobs(configs)?;
     let paper = jobs[0].pbox;
-    let lines = straight_lines(&jobs);
-    let ((lemma1_frontier, nonlinear_frontiers), outcomes) = rayon::join(
+    let (lemma1_frontier, outcomes) = rayon::join(
         || {
-            rayon::join(
-                || {
-                    largest_m_sigma(
-                        gains,
-                        &paper,
-                        &Lemma1Config {
-                            record_time: false,
-                            kappa_steps: 6,
-                            ..Lemma1Config::default()
-                        },
-                        paper.m_sigma(),
-                        FRONTIER_REL_TOL,
-                    )
-                    .map(|f| FrontierReport::new(f, paper.m_sigma()))
+            largest_m_sigma(
+                gains,
+                &paper,
+                &Lemma1Config {
+                    record_time: false,
+                    kappa_steps: 6,
+                    ..Lemma1Config::default()
                 },
-                || {
-                    lines
-                        .par_iter()
-                        .map(|&(v, hi)| {
-                            let line = ParamBox::new(v, v, 0.0, hi)?;
-                            let f = largest_m_sigma_ellipsoid(
-                                gains,
-                                &line,
-                                &EllipsoidConfig {
-                                    embedding: Embedding::E1,
-                                    record_time: false,
-                                    ..EllipsoidConfig::default()
-                                },
-                                hi,
-                                FRONTIER_REL_TOL,
-                            )?;
-                            Ok(StraightLineFrontier {
-                                v_ref: v,
-                                frontier: FrontierReport::new(f, hi),
-                            })
-                        })
-                        .collect::<Result<Vec<_>, PaperError>>()
-                },
+                paper.m_sigma(),
+                FRONTIER_REL_TOL,
             )
+            .map(|f| FrontierReport::new(f, paper.m_sigma()))
         },
         || {
             jobs.par_iter()
@@ -1201,7 +1233,18 @@ fn certificate_report(
                 .collect::<Result<Vec<_>, PaperError>>()
         },
     );
-    let mut outcomes = outcomes?.into_iter();
+    Ok(CertificateSearch {
+        lemma1_frontier: lemma1_frontier?,
+        outcomes: outcomes?,
+    })
+}
+
+/// The certificate section: the searches' results next to the simulated steady states.
+fn certificate_report(
+    search: CertificateSearch,
+    runs: &[PaperRun],
+) -> (CertificateReport, Vec<FoundCertificate>) {
+    let mut outcomes = search.outcomes.into_iter();
     let first = outcomes.next().expect("the paper box");
     let mut boxes = Vec::new();
     let mut falsification = Vec::new();
@@ -1236,10 +1279,11 @@ fn certificate_report(
         })
         .collect();
     let fc = falsify_config();
-    Ok((
+    let nonlinear_lines = straight_lines(&boxes);
+    (
         CertificateReport {
             paper_box: first.result,
-            lemma1_frontier: lemma1_frontier?,
+            lemma1_frontier: search.lemma1_frontier,
             boxes,
             falsify_settings: FalsifySettings {
                 trials: fc.trials,
@@ -1249,33 +1293,69 @@ fn certificate_report(
             },
             falsification,
             steady_states,
-            nonlinear_frontiers: nonlinear_frontiers?,
+            nonlinear_lines,
         },
         found,
-    ))
+    )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn straight_lines_take_the_largest_m_sigma_per_speed() {
-        let job = |v: f64, s: f64, e1: bool| BoxJob {
+    fn e1_box(v: f64, m_sigma: f64, e1: EllipsoidResult) -> BoxResult {
+        BoxResult {
             key: String::new(),
             label: String::new(),
             simulation: None,
             part: BoxPart::Steady,
             steady_state: true,
-            pbox: ParamBox::new(v, v, 0.0, s).unwrap(),
-            with_e1: e1,
+            bounds: (&ParamBox::new(v, v, 0.0, m_sigma).unwrap()).into(),
+            lemma1: Lemma1Result::NoCertificate,
+            ellipsoid_e0: EllipsoidResult::Skipped {
+                why: SkipReason::NoCqlf,
+            },
+            ellipsoid_e1: e1,
+        }
+    }
+
+    #[test]
+    fn straight_lines_bracket_the_e1_frontier_by_the_boxes_per_speed() {
+        let yes = || EllipsoidResult::Certified {
+            radius: 1.0,
+            component_bounds: [1.0; 3],
+            file: String::new(),
         };
-        let jobs = [
-            job(0.6, 0.1, true),
-            job(0.3, 0.5, true),
-            job(0.6, 1.0, true),
-            job(0.9, 2.0, false),
+        let no = || EllipsoidResult::NotFound {
+            cause: NotFoundCause::NoFeasibleAlpha,
+            reason: String::new(),
+        };
+        let skipped = || EllipsoidResult::Skipped {
+            why: SkipReason::NotAStraightLine,
+        };
+        let boxes = [
+            e1_box(0.6, 0.01, yes()),
+            e1_box(0.6, 1.0, no()),
+            e1_box(0.3, 0.5, no()),
+            e1_box(0.6, 0.02, yes()),
+            e1_box(0.6, 0.1, no()),
+            e1_box(0.9, 0.001, skipped()),
+            e1_box(
+                0.6,
+                0.05,
+                EllipsoidResult::Inconclusive {
+                    reason: String::new(),
+                },
+            ),
         ];
-        assert_eq!(straight_lines(&jobs), vec![(0.6, 1.0), (0.3, 0.5)]);
+        let l = |v, certified, not_found| StraightLineE1 {
+            v_ref: v,
+            certified,
+            not_found,
+        };
+        assert_eq!(
+            straight_lines(&boxes),
+            vec![l(0.6, Some(0.02), Some(0.1)), l(0.3, None, Some(0.5))]
+        );
     }
 }

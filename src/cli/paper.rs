@@ -30,11 +30,12 @@ pub struct PaperArgs {
     /// Print the report as one JSON object (the content of report.json) instead of the text.
     #[arg(long)]
     pub json: bool,
-    /// Do not re-run the proofs (branch and bound of `verify`, about 2 s of CPU) of the
-    /// committed shell certificates the report shows; they are then reported as committed and
-    /// proven by `slipcert verify` (they are written to the output folder: run it there).
+    /// Re-run the proofs (branch and bound of `verify`, several seconds of CPU) of the
+    /// committed shell certificates the report shows. Without it they are reported as
+    /// committed, proven by `slipcert verify`; they are written to the output folder, where
+    /// `slipcert verify FILE` re-checks each.
     #[arg(long)]
-    pub no_reprove: bool,
+    pub reprove: bool,
 }
 
 /// Output grid of the figures (s).
@@ -378,14 +379,34 @@ pub fn e1_outside(rep: &PaperReport) -> Vec<String> {
         .collect()
 }
 
-/// The certified ends of the straight-line E1 frontiers, as `0.058 (0.6 m/s)`.
-pub fn nonlinear_frontier_items(rep: &PaperReport) -> Vec<String> {
+/// `x` to three significant digits, trailing zeros dropped: `0.0133`, `0.1`, `1`.
+pub fn sig3(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let decimals = (2 - x.abs().log10().floor() as i32).max(0) as usize;
+    let t = format!("{x:.decimals$}");
+    if t.contains('.') {
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        t
+    }
+}
+
+/// What the straight-line boxes say of the E1 ellipsoids, per line, as
+/// `found at M_σ = 0.0133, none at 0.1 (0.6 m/s)`.
+pub fn nonlinear_line_items(rep: &PaperReport) -> Vec<String> {
     rep.certificates
-        .nonlinear_frontiers
+        .nonlinear_lines
         .iter()
-        .map(|l| match l.frontier.certified {
-            Some(c) => format!("{c:.3} ({} m/s)", l.v_ref),
-            None => format!("none ({} m/s)", l.v_ref),
+        .map(|l| {
+            let what = match (l.certified, l.not_found) {
+                (Some(c), Some(n)) => format!("found at M_σ = {}, none at {}", sig3(c), sig3(n)),
+                (Some(c), None) => format!("found at M_σ = {}", sig3(c)),
+                (None, Some(n)) => format!("none at M_σ = {}", sig3(n)),
+                (None, None) => "not searched".to_string(),
+            };
+            format!("{what} ({} m/s)", l.v_ref)
         })
         .collect()
 }
@@ -483,8 +504,8 @@ fn certificate_text(rep: &PaperReport) -> String {
     }
     let _ = writeln!(
         s,
-        "E1 ellipsoids (the polytope)\n  exist for the straight lines up to M_σ ≈ {} (`slipcert frontier --embedding e1 --method ellipsoid`);\n  the shell certificates on the true dynamics below reach further (`slipcert frontier --nonlinear`).",
-        and_list(&nonlinear_frontier_items(rep))
+        "E1 ellipsoids (the polytope)\n  on the straight-line boxes above: {}; the largest M_σ of a line:\n  `slipcert frontier --embedding e1 --method ellipsoid`; the shell certificates on the true dynamics below\n  reach further (`slipcert frontier --nonlinear`).",
+        and_list(&nonlinear_line_items(rep))
     );
     s
 }
@@ -494,7 +515,7 @@ pub fn proof_text(p: &ProofCheck) -> &'static str {
     match p {
         ProofCheck::Reproved { valid: true } => "re-proven here",
         ProofCheck::Reproved { valid: false } => "FAILED its re-proof here (a bug)",
-        ProofCheck::Committed => "committed, proven by slipcert verify (not re-run here)",
+        ProofCheck::Committed => "committed, proven by slipcert verify (not re-run here: --reprove)",
     }
 }
 
@@ -537,11 +558,11 @@ fn shell_text(rep: &PaperReport, out_dir: &std::path::Path) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "Shell certificates V = z(e)ᵀPz(e) on the true dynamics (docs/math.md §9; for the real robot, from the basin\n  {{V ≤ γ_b}} ∩ R), per steady box (straight line, constant slip, t ≥ 50 s); the committed certificates are\n  {} (written to {}: slipcert verify re-proves each):",
+        "Shell certificates V = z(e)ᵀPz(e) on the true dynamics (docs/math.md §9; for the real robot, from the basin\n  {{V ≤ γ_b}} ∩ R), per steady box (straight line, constant slip, t ≥ 50 s); the committed certificates are\n  {}; they are written to {}, where `slipcert verify FILE` re-proves each:",
         if c.reproved {
-            "re-proven here by branch and bound"
+            "re-proven here by branch and bound (--reprove)"
         } else {
-            "NOT re-proven here (--no-reprove)"
+            "not re-proven here (`slipcert paper --reprove` does)"
         },
         out_dir.display()
     );
@@ -769,6 +790,37 @@ fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<Figure>> {
     Ok(files)
 }
 
+/// Most files written at once by [`write_all`].
+const WRITERS: usize = 16;
+
+/// Writes `files` into `dir`, each atomically ([`write_atomic`]), several at once: each
+/// write waits for its `fsync`, and concurrent ones share the file system's journal commits.
+/// On failure, the error of the first failing file in list order.
+fn write_all(dir: &std::path::Path, files: &[(String, Vec<u8>)]) -> anyhow::Result<()> {
+    if files.is_empty() {
+        return Ok(());
+    }
+    let per = files.len().div_ceil(WRITERS);
+    let results: Vec<anyhow::Result<()>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = files
+            .chunks(per)
+            .map(|chunk| {
+                scope.spawn(move || {
+                    chunk
+                        .iter()
+                        .map(|(name, bytes)| write_atomic(&dir.join(name), bytes))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("a writer thread panicked"))
+            .collect()
+    });
+    results.into_iter().collect()
+}
+
 /// Runs `slipcert paper`.
 pub fn run(a: &PaperArgs) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&a.out_dir)
@@ -779,7 +831,7 @@ pub fn run(a: &PaperArgs) -> anyhow::Result<ExitCode> {
             keep_window_samples: true,
             ..Sampling::default()
         },
-        reprove_shell: !a.no_reprove,
+        reprove_shell: a.reprove,
     })?;
     let rep = &paper.report;
     let figures = figure_files(&paper.runs)?;
@@ -788,6 +840,7 @@ pub fn run(a: &PaperArgs) -> anyhow::Result<ExitCode> {
     // Render everything first, then write (each file atomically): figures and certificates
     // before the page and the report that refer to them.
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    let mut pages: Vec<(String, Vec<u8>)> = Vec::new();
     for f in &figures {
         files.push((f.file.clone(), f.svg.clone().into_bytes()));
     }
@@ -798,14 +851,13 @@ pub fn run(a: &PaperArgs) -> anyhow::Result<ExitCode> {
         files.push((file.clone(), text.clone().into_bytes()));
     }
     files.push((TABLE2_CSV.to_string(), table2_csv(&rep.table2).into_bytes()));
-    files.push((REPORT_JSON.to_string(), json.clone().into_bytes()));
-    files.push((
+    pages.push((REPORT_JSON.to_string(), json.clone().into_bytes()));
+    pages.push((
         REPORT_HTML.to_string(),
         html::page(rep, &figures).into_bytes(),
     ));
-    for (name, bytes) in &files {
-        write_atomic(&a.out_dir.join(name), bytes)?;
-    }
+    write_all(&a.out_dir, &files)?;
+    write_all(&a.out_dir, &pages)?;
     if a.json {
         print!("{json}");
     } else {

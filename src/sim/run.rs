@@ -28,13 +28,20 @@ pub struct Sampling {
     pub max_abs_e3: f64,
     /// Divergence rule: `‖e‖` beyond this anywhere sampled.
     pub max_norm: f64,
+    /// End the run at the first broken divergence rule instead of integrating on to `t_end`:
+    /// for callers that need only whether, when and how the robot diverged
+    /// ([`SimResult::diverged`] is the same either way). [`SimResult::t_reached`] and the final
+    /// state are then those of the start of the segment in which it stopped, the statistics
+    /// the work done.
+    pub stop_at_divergence: bool,
 }
 
 /// Interval (s) of the coarse monitoring grid always checked for divergence.
 pub const MONITOR_STEP: f64 = 0.5;
 
 impl Default for Sampling {
-    /// No output samples; window sampled every 1 ms; diverged when `|e3| > 4π` or `‖e‖ > 1e3`.
+    /// No output samples; window sampled every 1 ms; diverged when `|e3| > 4π` or `‖e‖ > 1e3`;
+    /// the run goes on to `t_end` after a divergence.
     fn default() -> Self {
         Sampling {
             output_step: None,
@@ -42,6 +49,7 @@ impl Default for Sampling {
             keep_window_samples: false,
             max_abs_e3: 4.0 * PI,
             max_norm: 1e3,
+            stop_at_divergence: false,
         }
     }
 }
@@ -198,8 +206,9 @@ fn merge_grids(lists: Vec<(Vec<f64>, u8)>) -> (Vec<f64>, Vec<u8>) {
 /// segment by segment between the union of the reference's and the slip's breakpoints (the
 /// [segment driver](super::driver): each segment a fresh integrator start, so no step crosses
 /// a discontinuity of the inputs), and samples as `sampling` asks. The run continues to
-/// `t_end` even after a divergence rule is broken, unless the state becomes non-finite or the
-/// step size underflows (then it stops and reports why in [`SimResult::diverged`]).
+/// `t_end` even after a divergence rule is broken, unless [`Sampling::stop_at_divergence`] is
+/// set (then it stops there), or the state becomes non-finite or the step size underflows (then
+/// it stops and reports why in [`SimResult::diverged`]).
 /// Deterministic: same input, same output bits.
 pub fn simulate(cfg: &SimConfig, sampling: &Sampling) -> Result<SimResult, SimError> {
     cfg.validate()?;
@@ -321,7 +330,11 @@ impl Observer for Accumulator<'_> {
             .copied()
             .unwrap_or(MON);
         self.record(sys, t, y, flags);
-        ControlFlow::Continue(())
+        if self.sampling.stop_at_divergence && self.diverged.is_some() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
     }
 }
 
@@ -493,6 +506,43 @@ mod tests {
             "integration stopped: state or derivative is not finite at t = 1.5"
         );
         assert_eq!(serde_json::to_string(&None::<Divergence>).unwrap(), "null");
+    }
+
+    #[test]
+    fn stopping_at_divergence_reports_the_same_divergence_with_less_work() {
+        // IV spins away at t ≈ 9.3 s; integrated on, the heading error keeps growing.
+        let mut cfg = Scenario::IV.config();
+        cfg.t_end = 60.0;
+        cfg.window = None;
+        let on = simulate(&cfg, &Sampling::default()).unwrap();
+        let stop = Sampling {
+            stop_at_divergence: true,
+            ..Sampling::default()
+        };
+        let off = simulate(&cfg, &stop).unwrap();
+        assert!(
+            matches!(on.diverged, Some(Divergence::HeadingError { .. })),
+            "{:?}",
+            on.diverged
+        );
+        assert_eq!(off.diverged, on.diverged);
+        assert_eq!(on.t_reached, 60.0);
+        let Some(Divergence::HeadingError { t, .. }) = off.diverged else {
+            unreachable!()
+        };
+        assert!(off.t_reached <= t && t < 60.0, "{} {t}", off.t_reached);
+        assert!(
+            off.stats.steps < on.stats.steps,
+            "{} vs {}",
+            off.stats.steps,
+            on.stats.steps
+        );
+        // a run that does not diverge is not affected
+        let ii = Scenario::II.config();
+        assert_eq!(
+            simulate(&ii, &stop).unwrap(),
+            simulate(&ii, &Sampling::default()).unwrap()
+        );
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! Issue 10, item 4: the same input gives byte-identical output at 1, 2 and 8 threads — the
-//! certificate JSON, the simulation CSV, the falsification report and the frontier (rayon's
-//! ordered collects; no result may depend on scheduling).
+//! certificate JSON, the simulation CSV, the falsification report, the frontier and everything
+//! `slipcert paper` writes (rayon's ordered collects; no result may depend on scheduling).
 
 use std::process::Command;
 
@@ -100,5 +100,54 @@ fn outputs_are_byte_identical_at_1_2_and_8_threads() {
         None,
         0,
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `slipcert paper` at 1, 2 and 8 threads: the same stdout and the same bytes in every file
+/// it writes (report.json, table2.csv, the certificates, the 33 SVGs, report.html). Its
+/// sections run in parallel with each other.
+#[test]
+fn paper_is_byte_identical_at_1_2_and_8_threads() {
+    let dir = tmp("determinism-paper").join("out");
+    let run = |threads: usize| {
+        let _ = std::fs::remove_dir_all(&dir);
+        let o = Command::new(env!("CARGO_BIN_EXE_slipcert"))
+            .args(["paper", "--out-dir", dir.to_str().unwrap()])
+            .env("RAYON_NUM_THREADS", threads.to_string())
+            .output()
+            .unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let mut names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        names.sort();
+        let files: Vec<(String, Vec<u8>)> = names
+            .into_iter()
+            .map(|n| {
+                let bytes = std::fs::read(dir.join(&n)).unwrap();
+                (n, bytes)
+            })
+            .collect();
+        (o.stdout, files)
+    };
+    let one = run(1);
+    assert!(one.1.len() > 40, "{} files", one.1.len());
+    for n in [2, 8] {
+        let other = run(n);
+        assert!(other.0 == one.0, "stdout at {n} threads differs from 1");
+        assert_eq!(
+            other.1.iter().map(|f| &f.0).collect::<Vec<_>>(),
+            one.1.iter().map(|f| &f.0).collect::<Vec<_>>()
+        );
+        for (a, b) in one.1.iter().zip(&other.1) {
+            assert!(a.1 == b.1, "{} at {n} threads differs from 1", a.0);
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

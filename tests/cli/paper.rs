@@ -91,7 +91,7 @@ fn paper_is_deterministic_and_json_prints_the_report() {
 fn paper_report_json_has_every_section() {
     let (out, _) = paper();
     let r = report(out);
-    assert_eq!(r["schema"], "slipcert-paper-report/1");
+    assert_eq!(r["schema"], "slipcert-paper-report/2");
     for k in [
         "gains",
         "scenarios",
@@ -109,7 +109,7 @@ fn paper_report_json_has_every_section() {
         "boxes",
         "falsification",
         "steady_states",
-        "nonlinear_frontiers",
+        "nonlinear_lines",
     ] {
         assert!(
             r["certificates"].get(k).is_some(),
@@ -123,15 +123,25 @@ fn paper_report_json_has_every_section() {
         r["certificates"]["paper_box"]["lemma1"]["status"],
         "no_certificate"
     );
-    // the stdout sentence on nonlinear certificates is these numbers
-    let lines = r["certificates"]["nonlinear_frontiers"].as_array().unwrap();
+    // the sentence on nonlinear (E1) ellipsoids reads the boxes' own E1 column: on the
+    // 0.6 m/s line found at I's steady M_σ and none from II's on, on the 0.3 m/s line none at V's
+    let lines = r["certificates"]["nonlinear_lines"].as_array().unwrap();
+    let boxes = r["certificates"]["boxes"].as_array().unwrap();
+    let m_sigma = |key: &str| {
+        let b = boxes.iter().find(|b| b["key"] == key).unwrap();
+        b["bounds"]["m_sigma"].as_f64().unwrap()
+    };
+    let line = |v: f64| lines.iter().find(|l| l["v_ref"] == v).unwrap();
     assert_eq!(lines.len(), 2);
+    assert_eq!(line(0.6)["certified"].as_f64(), Some(m_sigma("i_steady")));
+    assert_eq!(line(0.6)["not_found"].as_f64(), Some(m_sigma("ii_steady")));
+    assert_eq!(line(0.3)["certified"], serde_json::Value::Null);
+    assert_eq!(line(0.3)["not_found"].as_f64(), Some(m_sigma("v_whole")));
     let s = stdout(&paper().1);
-    for l in lines {
-        let c = l["frontier"]["certified"].as_f64().unwrap();
-        let v = l["v_ref"].as_f64().unwrap();
-        assert!(s.contains(&format!("{c:.3} ({v} m/s)")), "{c} {v} in\n{s}");
-    }
+    assert!(
+        s.contains("found at M_σ = 0.0133, none at 0.1 (0.6 m/s) and none at M_σ = 0.5 (0.3 m/s)"),
+        "{s}"
+    );
 }
 
 #[test]
@@ -289,10 +299,14 @@ fn paper_shows_the_shell_certificates_per_scenario_and_writes_them() {
         s.contains("IV   v_ref = 0.6, |σ| ≤ 1: never certified (the robot spins away)"),
         "{s}"
     );
-    assert!(s.contains("re-proven here by branch and bound"), "{s}");
+    assert!(
+        s.contains("not re-proven here (`slipcert paper --reprove` does)"),
+        "{s}"
+    );
+    assert!(s.contains("`slipcert verify FILE` re-proves each"), "{s}");
     let r = report(out);
     let sh = &r["shell_certificates"];
-    assert_eq!(sh["reproved"], true);
+    assert_eq!(sh["reproved"], false);
     let rows = sh["rows"].as_array().unwrap();
     let names: Vec<&str> = rows
         .iter()
@@ -307,9 +321,9 @@ fn paper_shows_the_shell_certificates_per_scenario_and_writes_them() {
             "{row}"
         );
         if st == "certified" {
-            assert_eq!(row["result"]["proof"]["kind"], "reproved", "{row}");
-            assert_eq!(row["result"]["proof"]["valid"], true, "{row}");
+            assert_eq!(row["result"]["proof"]["kind"], "committed", "{row}");
             assert_eq!(row["result"]["falsification"]["verdict"], "held", "{row}");
+            assert_eq!(row["result"]["falsification"]["trials"], 30, "{row}");
             assert_eq!(row["result"]["contains_simulated"], true, "{row}");
         }
     }
@@ -327,19 +341,37 @@ fn paper_shows_the_shell_certificates_per_scenario_and_writes_them() {
     }
 }
 
-/// `--no-reprove` skips the committed shell proofs and says so.
+/// `--reprove` re-runs the committed shell proofs (the branch and bound of `verify`) and says
+/// so; the rest of the report is that of the default run.
 #[test]
-fn paper_no_reprove_says_the_shell_proofs_were_not_rerun() {
-    let out = tmp("paper-no-reprove").join("r");
-    let o = run(&["paper", "--no-reprove", "--out-dir", out.to_str().unwrap()]);
+fn paper_reprove_reruns_the_shell_proofs_and_says_so() {
+    let out = tmp("paper-reprove").join("r");
+    let o = run(&["paper", "--reprove", "--out-dir", out.to_str().unwrap()]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     let s = stdout(&o);
-    assert!(s.contains("NOT re-proven here (--no-reprove)"), "{s}");
+    assert!(
+        s.contains("re-proven here by branch and bound (--reprove)"),
+        "{s}"
+    );
     let r = report(&out);
-    assert_eq!(r["shell_certificates"]["reproved"], false);
+    assert_eq!(r["shell_certificates"]["reproved"], true);
+    let mut certified = 0;
     for row in r["shell_certificates"]["rows"].as_array().unwrap() {
         if row["result"]["status"] == "certified" {
-            assert_eq!(row["result"]["proof"]["kind"], "committed", "{row}");
+            assert_eq!(row["result"]["proof"]["kind"], "reproved", "{row}");
+            assert_eq!(row["result"]["proof"]["valid"], true, "{row}");
+            certified += 1;
         }
     }
+    assert_eq!(certified, 2, "II and V");
+    // only the proof fields differ from the default run
+    let mut default = report(&paper().0);
+    let mut reproved = r;
+    for rep in [&mut default, &mut reproved] {
+        rep["shell_certificates"]["reproved"] = serde_json::Value::Null;
+        for row in rep["shell_certificates"]["rows"].as_array_mut().unwrap() {
+            row["result"]["proof"] = serde_json::Value::Null;
+        }
+    }
+    assert_eq!(default, reproved);
 }

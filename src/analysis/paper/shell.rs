@@ -4,12 +4,14 @@
 //! the simulated steady state and the worst case an adversary finds against the certificate.
 //!
 //! The certificates are committed files embedded in the binary ([`EMBEDDED_SHELL_CERTIFICATES`],
-//! the one table to update when new ones are committed); their proofs are re-run here by
-//! default ([`super::PaperConfig::reprove_shell`]: the branch and bound of `slipcert verify`,
-//! about 2 s of CPU for the quartic certificates of II and V); without it the report says
-//! they are committed and proven by `slipcert verify`. `slipcert paper` writes them next to
-//! the report so the user can run it.
+//! the one table to update when new ones are committed). Their proofs are re-run here only on
+//! request ([`super::PaperConfig::reprove_shell`]: the branch and bound of `slipcert verify`,
+//! several seconds of CPU for the three quartic certificates); otherwise the report says they
+//! are committed and proven by `slipcert verify`, which the test suite runs on every
+//! committed file, and the unit test below checks that the embedded bytes are those files.
+//! `slipcert paper` writes them next to the report so the user can run `verify` there.
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::{BoxBounds, FalsifySettings, FalsifyVerdict, PaperError, PaperRun};
@@ -48,11 +50,13 @@ pub const EMBEDDED_SHELL_CERTIFICATES: &[EmbeddedShell] = &[
     },
 ];
 
-/// Falsification settings of the shell rows: more and longer trials than the ellipsoid rows
-/// (these are the certificates the report stands behind for the real robot).
+/// Falsification settings of the shell rows: more trials than the ellipsoid rows (these are
+/// the certificates the report stands behind for the real robot). Thirty trials run every
+/// combination of the ten adversary kinds and the three kinds of start once (trial `i` uses
+/// kind `i mod 10` and start `i mod 3`: [`trials`](crate::analysis::falsify::trials())).
 pub fn shell_falsify_config() -> FalsifyConfig {
     FalsifyConfig {
-        trials: 100,
+        trials: 30,
         t_end: 100.0,
         late_window: 40.0,
         ..FalsifyConfig::default()
@@ -316,14 +320,14 @@ pub(super) fn shell_report(
     reprove: bool,
 ) -> Result<(ShellCertificateReport, Vec<(String, String)>), PaperError> {
     let embedded = EMBEDDED_SHELL_CERTIFICATES
-        .iter()
+        .par_iter()
         .map(|e| parse(e, reprove))
         .collect::<Result<Vec<_>, _>>()?;
     let fc = shell_falsify_config();
-    let rows = runs
-        .iter()
-        .filter_map(case)
-        .map(|c| row_for(gains, &c, &embedded, &fc))
+    let cases: Vec<Case> = runs.iter().filter_map(case).collect();
+    let rows = cases
+        .par_iter()
+        .map(|c| row_for(gains, c, &embedded, &fc))
         .collect::<Result<Vec<_>, _>>()?;
     Ok((
         ShellCertificateReport {

@@ -212,9 +212,11 @@ pub fn simulate_near(
         },
         window: Some((t0, cfg.t_end)),
     };
+    // The verdict of a diverged run is its first divergence: the rest of the run is not read.
     let sampling = Sampling {
         window_step: cfg.step,
         keep_window_samples: true,
+        stop_at_divergence: true,
         ..Sampling::default()
     };
     let r = simulate(&sim, &sampling)?;

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 use super::{
     and_list, bounds_text, complex_text, e1_outside, ellipsoid_text, lemma1_text,
-    nonlinear_frontier_items, proof_text, shell_result_text, verdict_text, Figure, REPORT_JSON,
+    nonlinear_line_items, proof_text, shell_result_text, verdict_text, Figure, REPORT_JSON,
     TABLE2_CSV,
 };
 use slipcert::analysis::paper::{
@@ -390,8 +390,8 @@ fn certificates(s: &mut String, rep: &PaperReport) {
     }
     let _ = writeln!(
         s,
-        ". Nonlinear (E1) certificates exist for the straight lines up to M_σ ≈ {} (<code>slipcert frontier --embedding e1 --method ellipsoid</code>).</p>",
-        esc(&and_list(&nonlinear_frontier_items(rep)))
+        ". Nonlinear (E1) ellipsoids on the straight-line boxes above: {}; the largest M_σ of a line: <code>slipcert frontier --embedding e1 --method ellipsoid</code>.</p>",
+        esc(&and_list(&nonlinear_line_items(rep)))
     );
 }
 
@@ -401,9 +401,9 @@ fn shell_certificates(s: &mut String, rep: &PaperReport) {
         s,
         "<h2 id=\"shell\">Certificates for the real robot (shell, true dynamics)</h2>\n<p>V = z(e)ᵀPz(e) proven by branch and bound on the true dynamics (docs/math.md §9), from the basin {{V ≤ γ_b}} ∩ R; per steady box (straight line, constant slip, t ≥ 50 s). The certificates are committed files{}.</p>\n<table>",
         if c.reproved {
-            ", re-proven for this report by branch and bound"
+            ", re-proven for this report by branch and bound (<code>--reprove</code>)"
         } else {
-            " (linked; not re-proven for this report, <code>--no-reprove</code>: check each with <code>slipcert verify</code>)"
+            " (linked; not re-proven for this report: check each with <code>slipcert verify FILE</code>, or run <code>slipcert paper --reprove</code>)"
         }
     );
     s.push_str(&th(&[
