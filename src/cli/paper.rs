@@ -515,7 +515,9 @@ pub fn proof_text(p: &ProofCheck) -> &'static str {
     match p {
         ProofCheck::Reproved { valid: true } => "re-proven here",
         ProofCheck::Reproved { valid: false } => "FAILED its re-proof here (a bug)",
-        ProofCheck::Committed => "committed, proven by slipcert verify (not re-run here: --reprove)",
+        ProofCheck::Committed => {
+            "committed, proven by slipcert verify (not re-run here: --reprove)"
+        }
     }
 }
 
@@ -684,22 +686,78 @@ fn table2_csv(rows: &[Table2Row]) -> String {
     s
 }
 
-fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<Figure>> {
+fn figure(file: String, caption: &str, svg: String) -> Figure {
+    Figure {
+        file,
+        caption: caption.to_string(),
+        svg,
+    }
+}
+
+/// The six figures of run `k` (0-based) of I–V.
+fn run_figures(k: usize, run: &PaperRun, d: &FigureData) -> anyhow::Result<Vec<Figure>> {
     let mut files = Vec::new();
-    let mut push = |file: String, caption: &str, svg: String| {
-        files.push(Figure {
-            file,
-            caption: caption.to_string(),
-            svg,
-        })
+    let name = format!("Simulation {}", run.scenario.name());
+    let t = titles(&name);
+    let charts = d.charts(&t);
+    let n = k + 1;
+    let (fxy, fth) = match run.scenario {
+        Scenario::V => (13, 0),
+        _ => (4 + 2 * k, 5 + 2 * k),
     };
+    // The paper's x–y figures: the manoeuvres happen in the first 100 s (then a straight line).
+    let early: Vec<usize> = (0..run.result.samples.len())
+        .filter(|&i| run.result.samples[i].t <= XY_ZOOM)
+        .collect();
+    let robot: Vec<(f64, f64)> = early.iter().map(|&i| d.robot_xy[i]).collect();
+    let reference: Vec<(f64, f64)> = early.iter().map(|&i| d.ref_xy[i]).collect();
+    let title = format!("{name}: x, y path, t <= {XY_ZOOM} s (robot solid, reference dashed)");
+    files.push(figure(
+        format!("fig{fxy:02}_sim{n}_xy.svg"),
+        &title,
+        plot::xy_paths(&title, &robot, &reference)?,
+    ));
+    files.push(figure(
+        format!("sim{n}_xy_full.svg"),
+        &t[0],
+        plot::render(&charts[0])?,
+    ));
+    let theta = if fth > 0 {
+        format!("fig{fth:02}_sim{n}_theta.svg")
+    } else {
+        format!("sim{n}_theta.svg")
+    };
+    files.push(figure(theta, &t[1], plot::render(&charts[1])?));
+    let error = if run.scenario == Scenario::V {
+        format!("fig14_sim{n}_error.svg")
+    } else {
+        format!("sim{n}_error.svg")
+    };
+    files.push(figure(error, &t[2], plot::render(&charts[2])?));
+    files.push(figure(
+        format!("sim{n}_window.svg"),
+        &t[3],
+        plot::render(&charts[3])?,
+    ));
+    files.push(figure(
+        format!("sim{n}_panels.svg"),
+        &format!("{name}: all four panels"),
+        plot::render_grid(&charts, 2)?,
+    ));
+    Ok(files)
+}
+
+/// Every figure, in page order; the runs' figures are rendered in parallel.
+fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<Figure>> {
+    use rayon::prelude::*;
+    let mut files = Vec::new();
     // Figure 2: reference inputs (18).
     let r18 = ReferenceProfile::Paper18;
     let ts: Vec<f64> = (0..=600).map(|k| k as f64 * 0.1).collect();
     let v: Vec<(f64, f64)> = ts.iter().map(|&t| (t, r18.eval(t).0)).collect();
     let w: Vec<(f64, f64)> = ts.iter().map(|&t| (t, r18.eval(t).1)).collect();
     let title = "Figure 2: reference inputs (18)";
-    push(
+    files.push(figure(
         "fig02_reference_inputs.svg".to_string(),
         title,
         plot::time_series(
@@ -707,7 +765,7 @@ fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<Figure>> {
             "v_ref (m/s), omega_ref (rad/s)",
             &[("v_ref", &v), ("omega_ref", &w)],
         )?,
-    );
+    ));
     // Figure 3: the slip of simulation I.
     let st = SlipState::default();
     let ts: Vec<f64> = (0..=1500).map(|k| k as f64 * 0.1).collect();
@@ -716,7 +774,7 @@ fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<Figure>> {
     let a: Vec<(f64, f64)> = ts.iter().map(|&t| (t, sn.eval(t, &st))).collect();
     let b: Vec<(f64, f64)> = ts.iter().map(|&t| (t, su.eval(t, &st))).collect();
     let title = "Figure 3: slip of simulation I, -2.8 exp(-0.03 t) sinc(t - 35)";
-    push(
+    files.push(figure(
         "fig03_slip.svg".to_string(),
         title,
         plot::time_series(
@@ -724,57 +782,18 @@ fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<Figure>> {
             "sigma",
             &[("normalized sinc (used)", &a), ("unnormalized sinc", &b)],
         )?,
-    );
-    let data: Vec<FigureData> = runs.iter().map(|r| FigureData::new(&r.result)).collect();
-    for (k, (run, d)) in runs.iter().zip(&data).enumerate() {
-        let name = format!("Simulation {}", run.scenario.name());
-        let t = titles(&name);
-        let charts = d.charts(&t);
-        let n = k + 1;
-        let (fxy, fth) = match run.scenario {
-            Scenario::V => (13, 0),
-            _ => (4 + 2 * k, 5 + 2 * k),
-        };
-        // The paper's x–y figures: the manoeuvres happen in the first 100 s (then a straight line).
-        let early: Vec<usize> = (0..run.result.samples.len())
-            .filter(|&i| run.result.samples[i].t <= XY_ZOOM)
-            .collect();
-        let robot: Vec<(f64, f64)> = early.iter().map(|&i| d.robot_xy[i]).collect();
-        let reference: Vec<(f64, f64)> = early.iter().map(|&i| d.ref_xy[i]).collect();
-        let title = format!("{name}: x, y path, t <= {XY_ZOOM} s (robot solid, reference dashed)");
-        push(
-            format!("fig{fxy:02}_sim{n}_xy.svg"),
-            &title,
-            plot::xy_paths(&title, &robot, &reference)?,
-        );
-        push(
-            format!("sim{n}_xy_full.svg"),
-            &t[0],
-            plot::render(&charts[0])?,
-        );
-        let theta = if fth > 0 {
-            format!("fig{fth:02}_sim{n}_theta.svg")
-        } else {
-            format!("sim{n}_theta.svg")
-        };
-        push(theta, &t[1], plot::render(&charts[1])?);
-        let error = if run.scenario == Scenario::V {
-            format!("fig14_sim{n}_error.svg")
-        } else {
-            format!("sim{n}_error.svg")
-        };
-        push(error, &t[2], plot::render(&charts[2])?);
-        push(
-            format!("sim{n}_window.svg"),
-            &t[3],
-            plot::render(&charts[3])?,
-        );
-        push(
-            format!("sim{n}_panels.svg"),
-            &format!("{name}: all four panels"),
-            plot::render_grid(&charts, 2)?,
-        );
-    }
+    ));
+    let data: Vec<FigureData> = runs
+        .par_iter()
+        .map(|r| FigureData::new(&r.result))
+        .collect();
+    let per_run = runs
+        .par_iter()
+        .zip(&data)
+        .enumerate()
+        .map(|(k, (run, d))| run_figures(k, run, d))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    files.extend(per_run.into_iter().flatten());
     // Figure 12: e1 over the window for I–III.
     let series: Vec<(&str, &[(f64, f64)])> = ["I", "II", "III"]
         .iter()
@@ -782,11 +801,11 @@ fn figure_files(runs: &[PaperRun]) -> anyhow::Result<Vec<Figure>> {
         .map(|(n, d)| (*n, d.e_window[0].as_slice()))
         .collect();
     let title = "Figure 12: e1(t) at steady state, simulations I, II, III";
-    push(
+    files.push(figure(
         "fig12_e1_window.svg".to_string(),
         title,
         plot::time_series(title, "e1 (m)", &series)?,
-    );
+    ));
     Ok(files)
 }
 
