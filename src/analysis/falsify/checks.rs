@@ -385,13 +385,17 @@ impl<'a> Checker<'a> {
                 self.record(Claim::Region, t, e[k].abs(), region[k], e);
             }
             let v = self.prep.lyapunov.value(e);
-            let grad = self.prep.lyapunov.gradient(e);
             self.excess *= (-alpha * (t - self.last_t)).exp();
             let bound = 1.0 + self.excess;
-            // first-order slack of V for an error ε in e, doubled for the curvature
-            let slack = 2.0 * Vector3::new(grad[0], grad[1], grad[2]).norm() * eps;
-            if v > bound * (1.0 + rel) + slack {
-                self.record(Claim::Attraction, t, v, bound, e);
+            // The slack is ≥ 0, so below `bound (1 + rel)` the claim holds whatever it is: the
+            // gradient (the costliest part of a sample) is computed only above.
+            if v > bound * (1.0 + rel) {
+                let grad = self.prep.lyapunov.gradient(e);
+                // first-order slack of V for an error ε in e, doubled for the curvature
+                let slack = 2.0 * Vector3::new(grad[0], grad[1], grad[2]).norm() * eps;
+                if v > bound * (1.0 + rel) + slack {
+                    self.record(Claim::Attraction, t, v, bound, e);
+                }
             }
             if self.excess == 0.0 || v <= 1.0 {
                 if norm > radius * (1.0 + rel) + eps {
