@@ -1,7 +1,7 @@
 //! Timing of `slipcert paper` (issue 10: the whole process under 1 s on this 2-core machine).
 //!
 //! The whole `slipcert paper --out-dir DIR` process (five simulations and I's second sinc
-//! convention, 11 boxes certified, 7 ellipsoid and 2 shell certificates falsified, the
+//! convention, 11 boxes certified, 6 ellipsoid and 2 shell certificates falsified, the
 //! stability analysis per scenario, 33 figures, the report files): wall clock and the CPU
 //! time of the child (user + system, from `/proc/self/stat`, Linux), `--runs N` runs (default
 //! 5) after one warm-up, min and median; then once with `--reprove` (the three embedded
