@@ -16,7 +16,14 @@
 //!   (bisection of [`crate::analysis::frontier::largest_m_sigma_ellipsoid`]), maximized;
 //! - [`TuneObjective::MaxAdmissible`]: Lemma 1's `δ_max = ρβd`, the largest `M_v M_σ` the
 //!   certificate makes admissible, maximized;
-//! - [`TuneObjective::MaxDecay`]: the ellipsoid certificate's decay rate `α`, maximized.
+//! - [`TuneObjective::MaxDecay`]: the ellipsoid certificate's decay rate `α`, maximized;
+//! - [`TuneObjective::MaxMSigmaShell`]: the largest `M_σ` with a shell certificate proven on
+//!   the true dynamics ([`crate::analysis::frontier::walk`], the continuation in `M_σ` from the
+//!   E1 seed with a budget of SDP solves), maximized. Every `M_σ` of the walk is proven by the
+//!   shell verifier; the best point's certificate is exported and re-verified by the full
+//!   `verify` ([`crate::analysis::frontier::largest_m_sigma_shell`]). A walk the SDP solver
+//!   broke down in is inconclusive, not "no certificate"; a stall below `hi` is the value
+//!   reached ("none found beyond", a lower bound of the true largest `M_σ`).
 //!
 //! A gain point without a certificate has no value (it ranks below every certified point);
 //! a point whose solver failed is counted apart, never as "no certificate".
@@ -25,8 +32,13 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::analysis::frontier::largest_m_sigma_ellipsoid;
+use crate::analysis::frontier::{
+    largest_m_sigma_shell, walk, ShellFrontierConfig, ShellFrontierError, ShellFrontierStatus,
+};
 use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
 use crate::certificate::format::Objective;
+use crate::certificate::shell::continuation::ContinuationOptions;
+use crate::certificate::shell::Basis;
 use crate::certificate::{certify, Certificate, CertificateError, Lemma1Config, Lemma1Outcome};
 use crate::embedding::Embedding;
 use crate::model::{Gains, InvalidValue, ParamBox};
@@ -43,6 +55,9 @@ pub enum TuneError {
     /// A certificate search broke down (bad data for the solver layer, E1 domain).
     #[error(transparent)]
     Certificate(#[from] CertificateError),
+    /// The shell walk refused its input (bad settings, a box that is not one).
+    #[error(transparent)]
+    Shell(#[from] ShellFrontierError),
 }
 
 /// What is optimized.
@@ -65,6 +80,17 @@ pub enum TuneObjective {
     MaxAdmissible,
     /// Largest ellipsoid decay rate `α`.
     MaxDecay,
+    /// Largest `M_σ ∈ (0, hi]` with a shell certificate proven on the true dynamics
+    /// ([`crate::analysis::frontier::walk`] with the default continuation options but
+    /// `max_solves`; the embedding of [`TuneConfig`] is not used).
+    MaxMSigmaShell {
+        /// Upper end of the walk (it also places the E1 seed: `hi`, `hi/2`, …).
+        hi: f64,
+        /// The richer basis the stalled quadratic is lifted into (`None`: quadratic only).
+        lift_to: Option<Basis>,
+        /// Budget of SDP solves of each point's walk (deterministic, unlike a clock).
+        max_solves: usize,
+    },
 }
 
 impl TuneObjective {
@@ -80,6 +106,32 @@ impl TuneObjective {
             TuneObjective::MaxMSigma { .. } => "max-msigma",
             TuneObjective::MaxAdmissible => "max-admissible",
             TuneObjective::MaxDecay => "max-decay",
+            TuneObjective::MaxMSigmaShell { .. } => "max-msigma",
+        }
+    }
+
+    /// Whether the objective is read off shell certificates on the true dynamics
+    /// ([`TuneObjective::MaxMSigmaShell`]) rather than the embedding's ellipsoid or Lemma 1.
+    pub fn shell(&self) -> bool {
+        matches!(self, TuneObjective::MaxMSigmaShell { .. })
+    }
+
+    /// The shell walk's settings of [`TuneObjective::MaxMSigmaShell`] (`None` for the others).
+    pub fn shell_config(&self) -> Option<ShellFrontierConfig> {
+        match *self {
+            TuneObjective::MaxMSigmaShell {
+                hi,
+                lift_to,
+                max_solves,
+            } => Some(ShellFrontierConfig {
+                hi,
+                lift_to,
+                options: ContinuationOptions {
+                    max_solves,
+                    ..ContinuationOptions::default()
+                },
+            }),
+            _ => None,
         }
     }
 }
@@ -190,6 +242,22 @@ impl TuneConfig {
                 "min_step > 0 and finite",
             ));
         }
+        // the lifted basis is checked by the walk (ShellFrontierError)
+        if let TuneObjective::MaxMSigmaShell { hi, max_solves, .. } = self.objective {
+            if !(hi.is_finite() && hi > 0.0) {
+                return Err(InvalidValue::new("max", hi, "max > 0 and finite"));
+            }
+            if max_solves == 0 {
+                return Err(InvalidValue::new("budget", 0.0, "budget >= 1"));
+            }
+            if self.pbox.m_v() <= 0.0 {
+                return Err(InvalidValue::new(
+                    "m_v",
+                    self.pbox.m_v(),
+                    "M_v > 0 for the shell walk",
+                ));
+            }
+        }
         if let TuneObjective::MaxMSigma { hi, rel_tol } = self.objective {
             if !(hi.is_finite() && hi > 0.0) {
                 return Err(InvalidValue::new("max", hi, "max > 0 and finite"));
@@ -243,6 +311,52 @@ pub fn evaluate(
     gains: [f64; 3],
     cfg: &TuneConfig,
 ) -> Result<(Evaluation, Option<Box<Certificate>>), TuneError> {
+    evaluate_with(gains, cfg, true)
+}
+
+/// [`evaluate`] without the certificate where producing it costs extra: the shell objective's
+/// value is the walk's last proven `M_σ` (proven by the shell verifier) without the export
+/// (bounds of `{V ≤ 1} ∩ R` and the full re-verification) that [`evaluate`] adds. The value
+/// is the same as [`evaluate`]'s.
+pub fn evaluate_value(gains: [f64; 3], cfg: &TuneConfig) -> Result<Evaluation, TuneError> {
+    evaluate_with(gains, cfg, false).map(|(e, _)| e)
+}
+
+/// The shell objective at `g` (module docs): the walk, exported when `export`.
+fn evaluate_shell(
+    g: &Gains,
+    cfg: &TuneConfig,
+    export: bool,
+) -> Result<(Option<f64>, EvalStatus, Option<Box<Certificate>>), TuneError> {
+    let sc = cfg
+        .objective
+        .shell_config()
+        .expect("evaluate_shell is called for the shell objective");
+    let (report, best, cert) = if export {
+        let r = largest_m_sigma_shell(g, &cfg.pbox, &sc)?;
+        (r.report, r.best, r.certificate)
+    } else {
+        let w = walk(g, &cfg.pbox, &sc)?;
+        (w.report, w.best, None)
+    };
+    Ok(match (report.status, best) {
+        // the walk's proven candidates stay proven, but the search broke down: its value
+        // would be where it broke, not where it stalls
+        (ShellFrontierStatus::SolverFailure, _) => (None, EvalStatus::Inconclusive, None),
+        (ShellFrontierStatus::Reached | ShellFrontierStatus::Stalled, Some(b)) => (
+            Some(b.candidate.pbox.m_sigma()),
+            EvalStatus::Certified,
+            cert,
+        ),
+        _ => (None, EvalStatus::None, None),
+    })
+}
+
+fn evaluate_with(
+    gains: [f64; 3],
+    cfg: &TuneConfig,
+    export: bool,
+) -> Result<(Evaluation, Option<Box<Certificate>>), TuneError> {
     let g = Gains::new(gains[0], gains[1], gains[2])?;
     let ell = |on: Objective| EllipsoidConfig {
         embedding: cfg.embedding,
@@ -260,6 +374,7 @@ pub fn evaluate(
             EllipsoidOutcome::Inconclusive { .. } => (None, EvalStatus::Inconclusive, None),
         };
     let (value, status, cert) = match cfg.objective {
+        TuneObjective::MaxMSigmaShell { .. } => evaluate_shell(&g, cfg, export)?,
         TuneObjective::MinBound { on } => {
             let out = certify_ellipsoid(&g, &cfg.pbox, &ell(on))?;
             from_ellipsoid(out, &|c| {
@@ -397,7 +512,7 @@ pub fn tune(cfg: &TuneConfig, progress: &(dyn Fn() + Sync)) -> Result<TuneResult
     let grid: Vec<Evaluation> = (0..cfg.grid_points())
         .into_par_iter()
         .map(|p| {
-            let r = evaluate(cfg.grid_gains(p), cfg).map(|(e, _)| e);
+            let r = evaluate_value(cfg.grid_gains(p), cfg);
             progress();
             r
         })
@@ -443,7 +558,7 @@ pub fn tune(cfg: &TuneConfig, progress: &(dyn Fn() + Sync)) -> Result<TuneResult
             let evals: Vec<Evaluation> = cand
                 .par_iter()
                 .map(|y| {
-                    let r = evaluate(y.map(f64::exp), cfg).map(|(e, _)| e);
+                    let r = evaluate_value(y.map(f64::exp), cfg);
                     progress();
                     r
                 })
@@ -591,6 +706,95 @@ mod tests {
         for (g, range) in b2.gains.iter().zip(&c2.ranges) {
             assert!(*g >= range.lo * (1.0 - 1e-12) && *g <= range.hi * (1.0 + 1e-12));
         }
+    }
+
+    /// The straight 0.6 m/s line, two k2 values, the quadratic shell walk with a small budget.
+    fn shell_cfg(max_solves: usize) -> TuneConfig {
+        TuneConfig {
+            pbox: ParamBox::new(0.6, 0.6, 0.0, 0.1).unwrap(),
+            ranges: [
+                GainRange {
+                    lo: 1.0,
+                    hi: 1.0,
+                    n: 1,
+                },
+                GainRange {
+                    lo: 22.0,
+                    hi: 88.0,
+                    n: 2,
+                },
+                GainRange {
+                    lo: 0.8,
+                    hi: 0.8,
+                    n: 1,
+                },
+            ],
+            objective: TuneObjective::MaxMSigmaShell {
+                hi: 0.1,
+                lift_to: None,
+                max_solves,
+            },
+            ..cfg(TuneObjective::MaxDecay, [1, 1, 1], 0)
+        }
+    }
+
+    #[test]
+    fn shell_tune_best_is_the_brute_force_best_and_its_certificate_verifies() {
+        let c = shell_cfg(12);
+        let r = tune(&c, &|| {}).unwrap();
+        assert_eq!(r.grid.len(), 2);
+        let mut brute: Option<Evaluation> = None;
+        for p in 0..c.grid_points() {
+            let e = evaluate_value(c.grid_gains(p), &c).unwrap();
+            // the evaluation is deterministic: the search's grid value is this one
+            assert_eq!(e, r.grid[p]);
+            if brute.is_none_or(|b| better(&c.objective, e.value, b.value)) && e.value.is_some() {
+                brute = Some(e);
+            }
+        }
+        let brute = brute.expect("a shell certificate at some grid point");
+        let best = r.best.unwrap();
+        assert_eq!(best, brute);
+        // the walk proved more than its E1 seed (M_σ = 0.1 / 2^k) somewhere
+        let v = best.value.unwrap();
+        assert!(v > 0.0 && v <= 0.1);
+        // the exported certificate is the best point's, at its M_σ, and passes verify
+        let cert = r
+            .certificate
+            .as_ref()
+            .expect("the best point's certificate");
+        let back = Certificate::from_json(&cert.to_json()).unwrap();
+        assert!(verify_certificate(&back).unwrap().is_valid());
+        assert!(back.shell_claims().is_some());
+        assert_eq!(back.param_box.m_sigma, v);
+        assert_eq!([back.gains.k1, back.gains.k2, back.gains.k3], best.gains);
+    }
+
+    #[test]
+    fn shell_settings_are_checked() {
+        let mut c = shell_cfg(0);
+        assert!(tune(&c, &|| {})
+            .unwrap_err()
+            .to_string()
+            .contains("budget >= 1"));
+        c.objective = TuneObjective::MaxMSigmaShell {
+            hi: 0.1,
+            lift_to: Some(Basis::Trig),
+            max_solves: 5,
+        };
+        assert!(tune(&c, &|| {})
+            .unwrap_err()
+            .to_string()
+            .contains("contains e linearly"));
+        c.objective = TuneObjective::MaxMSigmaShell {
+            hi: f64::INFINITY,
+            lift_to: None,
+            max_solves: 5,
+        };
+        assert!(tune(&c, &|| {})
+            .unwrap_err()
+            .to_string()
+            .contains("max > 0"));
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! `slipcert tune`: search the gains (k1, k2, k3) for the best certified objective on a box —
 //! a log-spaced grid, then a pattern search on the log-gains; the best certificate, a top-N
 //! table, where the result stands against the paper's rule (17), JSON and an SVG heatmap.
+//! With `--nonlinear` the objective is the largest M_σ with a shell certificate proven on the
+//! true dynamics (the walk of `frontier --nonlinear`, per gain point, with a budget).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -10,9 +12,11 @@ use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 
 use super::certify::{ModelArgs, ObjectiveArg};
+use super::frontier::LiftArg;
 use super::io::write_atomic;
 use slipcert::analysis::tune::{
-    evaluate, rule17, tune, Evaluation, GainRange, Rule17, TuneConfig, TuneObjective, TuneResult,
+    evaluate_value, rule17, tune, Evaluation, GainRange, Rule17, TuneConfig, TuneObjective,
+    TuneResult,
 };
 use slipcert::certificate::ellipsoid::EllipsoidConfig;
 use slipcert::certificate::format::Objective;
@@ -37,9 +41,9 @@ pub struct TuneArgs {
     /// The box, the domain, β and the baseline gains (--k1 --k2 --k3, compared with the result).
     #[command(flatten)]
     pub model: ModelArgs,
-    /// What to optimize.
-    #[arg(long, value_enum, default_value_t = TuneObjectiveArg::MinBound)]
-    pub objective: TuneObjectiveArg,
+    /// What to optimize [default: min-bound; with --nonlinear: max-msigma, the only one].
+    #[arg(long, value_enum)]
+    pub objective: Option<TuneObjectiveArg>,
     /// What min-bound bounds: the norm or one component.
     #[arg(long, value_enum, default_value_t = ObjectiveArg::Norm)]
     pub objective_on: ObjectiveArg,
@@ -61,9 +65,27 @@ pub struct TuneArgs {
     /// The refinement stops below this step in ln k.
     #[arg(long, default_value_t = 0.02, allow_negative_numbers = true)]
     pub min_step: f64,
-    /// max-msigma: upper end of the bisection.
+    /// max-msigma: upper end of the bisection (with --nonlinear: of the walk, which also
+    /// places the E1 seed at max, max/2, …).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub max: f64,
+    /// Shell certificates V = z(e)ᵀPz(e) proven on the true dynamics (replaces --embedding
+    /// and --tol; objective max-msigma): per gain point the continuation in M_σ of
+    /// `frontier --nonlinear` from the E1 seed, quadratic basis unless --lift.
+    #[arg(long)]
+    pub nonlinear: bool,
+    /// With --nonlinear: the richer basis the stalled quadratic is lifted into (default
+    /// none: quadratic only, tens of seconds a point; quartic takes minutes a point).
+    #[arg(long, value_enum, default_value_t = LiftArg::None, requires = "nonlinear")]
+    pub lift: LiftArg,
+    /// With --nonlinear: budget of SDP solves of each gain point's walk (each solve is
+    /// followed by a proof).
+    #[arg(long, default_value_t = BUDGET, value_name = "N", requires = "nonlinear")]
+    pub budget: usize,
+    /// A straight line at this speed: the box v_ref = V, ω_ref = 0 (instead of --mu, --mv,
+    /// --momega).
+    #[arg(long, value_name = "V", allow_negative_numbers = true, conflicts_with_all = ["mu", "mv", "momega"])]
+    pub vref: Option<f64>,
     /// max-msigma: relative tolerance of the bisection.
     #[arg(long, default_value_t = 1e-3, allow_negative_numbers = true)]
     pub tol: f64,
@@ -91,6 +113,9 @@ pub struct TuneArgs {
     #[arg(long)]
     pub quiet: bool,
 }
+
+/// Default `--budget` of `tune --nonlinear`: SDP solves per gain point.
+pub const BUDGET: usize = 60;
 
 /// The falsifier's attack on the best certificate: `(found, certified, verdict, adversary)` of
 /// the late ‖e‖.
@@ -124,7 +149,7 @@ fn attack(a: &TuneArgs, cert: &slipcert::certificate::Certificate) -> anyhow::Re
         adversary: rep
             .found_norm
             .map(|f| rep.trials[f.trial].trial.adversary.describe()),
-        certified: cert.ellipsoid_claims().map(|e| e.radius),
+        certified: guarantee.norm_bound,
         verdict: match rep.verdict {
             Verdict::Held => "held",
             Verdict::LocalExcursions => {
@@ -165,7 +190,7 @@ fn objective_of(a: ObjectiveArg) -> Objective {
 
 /// The configuration from the command line.
 pub fn config(a: &TuneArgs) -> anyhow::Result<TuneConfig> {
-    let (_, pbox) = a.model.model()?;
+    let pbox = box_of(a)?;
     let n: [usize; 3] = match a.grid.as_slice() {
         [n] => [*n; 3],
         [a, b, c] => [*a, *b, *c],
@@ -203,16 +228,27 @@ pub fn config(a: &TuneArgs) -> anyhow::Result<TuneConfig> {
             n: ni,
         };
     }
-    let objective = match a.objective {
-        TuneObjectiveArg::MinBound => TuneObjective::MinBound {
-            on: objective_of(a.objective_on),
-        },
-        TuneObjectiveArg::MaxMsigma => TuneObjective::MaxMSigma {
-            hi: a.max,
-            rel_tol: a.tol,
-        },
-        TuneObjectiveArg::MaxAdmissible => TuneObjective::MaxAdmissible,
-        TuneObjectiveArg::MaxDecay => TuneObjective::MaxDecay,
+    let objective = match (a.nonlinear, a.objective) {
+        (true, None | Some(TuneObjectiveArg::MaxMsigma)) => {
+            if a.budget == 0 {
+                bail!("--budget 0 violates the rule budget >= 1");
+            }
+            if !(a.max.is_finite() && a.max > 0.0) {
+                bail!("--max {} violates the rule max > 0 and finite", a.max);
+            }
+            super::args::model_value("--max", a.max)?;
+            TuneObjective::MaxMSigmaShell {
+                hi: a.max,
+                lift_to: a.lift.basis(),
+                max_solves: a.budget,
+            }
+        }
+        (true, Some(o)) => bail!(
+            "--objective {} violates the rule: --nonlinear tunes max-msigma only",
+            o.to_possible_value()
+                .map_or("?".into(), |v| v.get_name().to_string())
+        ),
+        (false, o) => objective_arg(a, o.unwrap_or(TuneObjectiveArg::MinBound)),
     };
     if a.top == 0 {
         bail!("--top 0 violates the rule top >= 1");
@@ -239,6 +275,62 @@ pub fn config(a: &TuneArgs) -> anyhow::Result<TuneConfig> {
     Ok(cfg)
 }
 
+/// The box: the model flags', or the straight line of `--vref` (its M_σ from --msigma).
+fn box_of(a: &TuneArgs) -> anyhow::Result<slipcert::model::ParamBox> {
+    let (_, pbox) = a.model.model()?;
+    Ok(match a.vref {
+        Some(v) => {
+            super::args::model_value("--vref", v)?;
+            slipcert::model::ParamBox::new(v, v, 0.0, pbox.m_sigma())
+                .map_err(|e| anyhow::anyhow!("--vref {v}: {e}"))?
+        }
+        None => pbox,
+    })
+}
+
+/// The objective of `--objective` without --nonlinear.
+fn objective_arg(a: &TuneArgs, o: TuneObjectiveArg) -> TuneObjective {
+    match o {
+        TuneObjectiveArg::MinBound => TuneObjective::MinBound {
+            on: objective_of(a.objective_on),
+        },
+        TuneObjectiveArg::MaxMsigma => TuneObjective::MaxMSigma {
+            hi: a.max,
+            rel_tol: a.tol,
+        },
+        TuneObjectiveArg::MaxAdmissible => TuneObjective::MaxAdmissible,
+        TuneObjectiveArg::MaxDecay => TuneObjective::MaxDecay,
+    }
+}
+
+/// What the objective is read off, in words (`E0`, `E1`, or the shell walk's settings).
+fn kind_name(cfg: &TuneConfig) -> String {
+    match cfg.objective {
+        TuneObjective::MaxMSigmaShell {
+            lift_to,
+            max_solves,
+            ..
+        } => format!(
+            "the true dynamics (shell certificates, quadratic basis{}, {} SDP solves per point)",
+            lift_to
+                .map(|b| format!(" lifted into {}", b.name()))
+                .unwrap_or_default(),
+            max_solves
+        ),
+        _ => cfg.embedding.name().to_string(),
+    }
+}
+
+/// Rule (17) for an evaluation: on the box, or — for the shell walk, whose box's M_σ is
+/// replaced — on the box at the M_σ the point reached.
+fn rule_at(cfg: &TuneConfig, e: &Evaluation) -> Rule17 {
+    let at = match (cfg.objective, e.value) {
+        (TuneObjective::MaxMSigmaShell { .. }, Some(m)) => cfg.pbox.with_m_sigma(m).ok(),
+        _ => None,
+    };
+    rule17(e.gains, at.as_ref().unwrap_or(&cfg.pbox))
+}
+
 fn fmt_value(v: Option<f64>) -> String {
     v.map(|x| format!("{x:.6}"))
         .unwrap_or_else(|| "none".into())
@@ -262,13 +354,16 @@ fn text(cfg: &TuneConfig, r: &TuneResult, base: &Evaluation) -> String {
     let b = &cfg.pbox;
     let _ = writeln!(
         s,
-        "tune {} on {} (box mu = {}, M_v = {}, M_omega = {}, M_sigma = {}): {} grid points, {} refinement evaluations{}",
+        "tune {} on {} (box mu = {}, M_v = {}, M_omega = {}, M_sigma {}): {} grid points, {} refinement evaluations{}",
         r.objective.name(),
-        cfg.embedding.name(),
+        kind_name(cfg),
         b.mu(),
         b.m_v(),
         b.m_omega(),
-        b.m_sigma(),
+        match cfg.objective {
+            TuneObjective::MaxMSigmaShell { hi, .. } => format!("walked up to {hi}"),
+            _ => format!("= {}", b.m_sigma()),
+        },
         r.grid.len(),
         r.refinement.len(),
         if r.inconclusive > 0 {
@@ -288,7 +383,7 @@ fn text(cfg: &TuneConfig, r: &TuneResult, base: &Evaluation) -> String {
                 r.objective.name(),
                 fmt_value(best.value)
             );
-            let _ = writeln!(s, "  {}", rule17_line(&rule17(best.gains, b), best.gains));
+            let _ = writeln!(s, "  {}", rule17_line(&rule_at(cfg, best), best.gains));
             for (i, rg) in cfg.ranges.iter().enumerate() {
                 let g = best.gains[i];
                 if rg.n > 1 && (g <= rg.lo || g >= rg.hi) {
@@ -300,8 +395,10 @@ fn text(cfg: &TuneConfig, r: &TuneResult, base: &Evaluation) -> String {
                     );
                 }
             }
-            if let (slipcert::analysis::tune::TuneObjective::MaxMSigma { hi, .. }, Some(v)) =
-                (r.objective, best.value)
+            if let (
+                TuneObjective::MaxMSigma { hi, .. } | TuneObjective::MaxMSigmaShell { hi, .. },
+                Some(v),
+            ) = (r.objective, best.value)
             {
                 if v >= hi * (1.0 - 1e-9) {
                     let _ = writeln!(
@@ -324,7 +421,7 @@ fn text(cfg: &TuneConfig, r: &TuneResult, base: &Evaluation) -> String {
         r.objective.name(),
         fmt_value(base.value)
     );
-    let _ = writeln!(s, "  {}", rule17_line(&rule17(base.gains, b), base.gains));
+    let _ = writeln!(s, "  {}", rule17_line(&rule_at(cfg, base), base.gains));
     let _ = writeln!(s, "top {}:", r.top.len());
     let _ = writeln!(
         s,
@@ -411,7 +508,11 @@ pub fn svg(cfg: &TuneConfig, r: &TuneResult) -> anyhow::Result<String> {
     let title = format!(
         "tune {} on {}: objective over k2 x k3 at k1 = {:.4} (blank: none certified)",
         r.objective.name(),
-        cfg.embedding.name(),
+        if cfg.objective.shell() {
+            "shell"
+        } else {
+            cfg.embedding.name()
+        },
         ra.value(best_i)
     );
     let mut markers = Vec::new();
@@ -452,7 +553,17 @@ pub fn run(a: &TuneArgs) -> anyhow::Result<ExitCode> {
     let r = tune(&cfg, &tick)?;
     bar.finish_and_clear();
     let base_g = [base_gains.k1(), base_gains.k2(), base_gains.k3()];
-    let (base, _) = evaluate(base_g, &cfg)?;
+    // the baseline's value (no certificate needed); a point the search evaluated already is
+    // not walked again (the evaluation is deterministic)
+    let base = match r
+        .grid
+        .iter()
+        .chain(&r.refinement)
+        .find(|e| e.gains == base_g)
+    {
+        Some(e) => *e,
+        None => evaluate_value(base_g, &cfg)?,
+    };
     if let (Some(p), Some(c)) = (&a.out, &r.certificate) {
         write_atomic(p, c.to_json().as_bytes())?;
     }
@@ -472,16 +583,18 @@ pub fn run(a: &TuneArgs) -> anyhow::Result<ExitCode> {
         let v = serde_json::json!({
             "objective": r.objective,
             "embedding": cfg.embedding.name(),
+            "method": if cfg.objective.shell() { "shell" } else { "embedding" },
+            "validity": if cfg.objective.shell() { "nonlinear".to_string() } else { cfg.embedding.validity().to_string() },
             "best": r.best.map(|b| serde_json::json!({
                 "gains": b.gains,
                 "objective": b.value,
                 "certificate": cert,
-                "rule17": rule17(b.gains, &cfg.pbox),
+                "rule17": rule_at(&cfg, &b),
             })),
             "baseline": {
                 "gains": base.gains,
                 "objective": base.value,
-                "rule17": rule17(base.gains, &cfg.pbox),
+                "rule17": rule_at(&cfg, &base),
             },
             "top": r.top,
             "grid_points": r.grid.len(),
@@ -500,6 +613,11 @@ pub fn run(a: &TuneArgs) -> anyhow::Result<ExitCode> {
         print!("{}", text(&cfg, &r, &base));
         if let (Some(p), Some(_)) = (&a.out, &r.certificate) {
             println!("best certificate written to {}", p.display());
+        }
+        if r.best.is_some() && r.certificate.is_none() {
+            println!(
+                "the best point's certificate could not be exported (its bounds were not proven within the budget): none written"
+            );
         }
         if let Some(t) = &attacked {
             println!(

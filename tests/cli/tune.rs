@@ -109,3 +109,99 @@ fn tune_refuses_bad_ranges_in_one_line() {
         assert_bad_input(&o, needle);
     }
 }
+
+/// `frontier --nonlinear`'s largest proven M_σ on the straight 0.6 m/s line with the walk
+/// settings of the test below.
+fn shell_frontier(k2: &str) -> Option<f64> {
+    let o = run(&[
+        "frontier",
+        "--nonlinear",
+        "--vref",
+        "0.6",
+        "--max",
+        "0.1",
+        "--lift",
+        "none",
+        "--budget",
+        "12",
+        "--quiet",
+        "--json",
+        "--k2",
+        k2,
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).ok()?;
+    v["frontier"]["proven"]["m_sigma"].as_f64()
+}
+
+#[test]
+fn tune_nonlinear_finds_the_brute_force_best_of_two_gains_and_its_certificate_verifies() {
+    let dir = tmp("tune_shell");
+    let out = dir.join("best.json");
+    let o = run(&[
+        "tune",
+        "--nonlinear",
+        "--vref",
+        "0.6",
+        "--max",
+        "0.1",
+        "--budget",
+        "12",
+        "--k1-range",
+        "1",
+        "--k2-range",
+        "22,88",
+        "--k3-range",
+        "0.8",
+        "--grid",
+        "2",
+        "--refine",
+        "0",
+        "--quiet",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["method"], "shell");
+    assert_eq!(v["validity"], "nonlinear");
+    // brute force through `frontier --nonlinear` (the same walk) at the two grid gains
+    let (a, b) = (shell_frontier("22"), shell_frontier("88"));
+    let (g2, m) = match (a, b) {
+        (Some(x), Some(y)) if y > x => (88.0, y),
+        (Some(x), _) => (22.0, x),
+        (None, Some(y)) => (88.0, y),
+        (None, None) => panic!("neither grid point proven"),
+    };
+    let best = &v["best"];
+    assert_eq!(best["gains"], serde_json::json!([1.0, g2, 0.8]));
+    assert_eq!(best["objective"].as_f64(), Some(m));
+    assert_eq!(
+        best["certificate"]["param_box"]["m_sigma"].as_f64(),
+        Some(m)
+    );
+    assert_eq!(v["baseline"]["objective"].as_f64(), a);
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(file, best["certificate"]);
+    let o = run(&["verify", out.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stdout(&o));
+}
+
+#[test]
+fn tune_nonlinear_refuses_bad_settings_in_one_line() {
+    for (args, needle) in [
+        (vec!["--objective", "min-bound"], "--objective min-bound"),
+        (vec!["--budget", "0"], "--budget 0"),
+        (vec!["--max", "0"], "--max 0"),
+        (vec!["--vref", "-1"], "--vref"),
+    ] {
+        let mut a = vec!["tune", "--quiet", "--nonlinear"];
+        a.extend(args);
+        let o = run(&a);
+        assert_bad_input(&o, needle);
+    }
+    // --lift and --budget belong to --nonlinear
+    let o = run(&["tune", "--quiet", "--lift", "quartic"]);
+    assert_eq!(code(&o), 2);
+}

@@ -65,7 +65,8 @@ pub enum LiftArg {
 }
 
 impl LiftArg {
-    pub(super) fn basis(self) -> Option<Basis> {
+    /// The basis (`None`: quadratic only).
+    pub fn basis(self) -> Option<Basis> {
         match self {
             LiftArg::Quartic => Some(Basis::Quartic),
             LiftArg::Lifted => Some(Basis::Lifted),

@@ -5,7 +5,7 @@
 mod args;
 pub mod map;
 
-pub use args::{FrontierArgs, FrontierMethod};
+pub use args::{FrontierArgs, FrontierMethod, LiftArg};
 
 use std::process::ExitCode;
 use std::sync::OnceLock;
