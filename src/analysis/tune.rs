@@ -755,6 +755,8 @@ mod tests {
         let brute = brute.expect("a shell certificate at some grid point");
         let best = r.best.unwrap();
         assert_eq!(best, brute);
+        // the two gains differ (the test could pick the wrong one)
+        assert_ne!(r.grid[0].value, r.grid[1].value);
         // the walk proved more than its E1 seed (M_σ = 0.1 / 2^k) somewhere
         let v = best.value.unwrap();
         assert!(v > 0.0 && v <= 0.1);
