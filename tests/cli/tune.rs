@@ -176,10 +176,7 @@ fn tune_nonlinear_finds_the_brute_force_best_of_two_gains_and_its_certificate_ve
     let best = &v["best"];
     assert_eq!(best["gains"], serde_json::json!([1.0, g2, 0.8]));
     assert_eq!(best["objective"].as_f64(), Some(m));
-    assert_eq!(
-        best["certificate"]["param_box"]["m_sigma"].as_f64(),
-        Some(m)
-    );
+    assert_eq!(best["certificate"]["box"]["m_sigma"].as_f64(), Some(m));
     assert_eq!(v["baseline"]["objective"].as_f64(), a);
     let file: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
