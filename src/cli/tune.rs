@@ -115,7 +115,7 @@ pub struct TuneArgs {
 }
 
 /// Default `--budget` of `tune --nonlinear`: SDP solves per gain point.
-pub const BUDGET: usize = 60;
+pub const BUDGET: usize = 200;
 
 /// The falsifier's attack on the best certificate: `(found, certified, verdict, adversary)` of
 /// the late ‖e‖.
