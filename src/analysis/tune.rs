@@ -322,12 +322,11 @@ pub fn evaluate_value(gains: [f64; 3], cfg: &TuneConfig) -> Result<Evaluation, T
     evaluate_with(gains, cfg, false).map(|(e, _)| e)
 }
 
+/// A point's value, how its evaluation ended, and the certificate it is read off.
+type Valued = (Option<f64>, EvalStatus, Option<Box<Certificate>>);
+
 /// The shell objective at `g` (module docs): the walk, exported when `export`.
-fn evaluate_shell(
-    g: &Gains,
-    cfg: &TuneConfig,
-    export: bool,
-) -> Result<(Option<f64>, EvalStatus, Option<Box<Certificate>>), TuneError> {
+fn evaluate_shell(g: &Gains, cfg: &TuneConfig, export: bool) -> Result<Valued, TuneError> {
     let sc = cfg
         .objective
         .shell_config()
