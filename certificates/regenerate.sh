@@ -53,4 +53,9 @@ if [ -n "${CARGO_TARGET_DIR:-}" ]; then ex="$CARGO_TARGET_DIR/release/examples/s
 # the quadratic homotopy from the E1 seed at M_σ = 0.002 stalls at ≈ 0.0334; lifted, the quartic one (margin
 # 0.5% of α, no guard rows) reaches 0.038 (~30 s). Beyond ≈ 0.0384 every step SDP was infeasible.
 "$ex" --case paper18 --lift --shrink 0 --rho 0.1 --alpha-factors 1,0.7,1.4,0.5 --rays 2000 --margin 0.005 --no-guards --target 0.038 --out "$out" >/dev/null
+# The straight 0.6 m/s line with gains tuned for the quadratic shell walk (README "Gain tuning": `slipcert tune
+# --nonlinear --vref 0.6 --max 1 --budget 200 --k1-range 0.5,2 --k2-range 11,44 --k3-range 0.8,6.4 --grid 3
+# --refine 30`, 27 + 19 walks, 54 min on 2 shared cores) at the best point it found: (k1, k2, k3) =
+# (1.936…, 11, 6.4) certifies M_σ = 0.8454 in the quadratic basis, where the paper's gains stall at 0.104 (~30 s).
+"$bin" tune --nonlinear --vref 0.6 --max 1.0 --budget 200 --k1-range 1.9360617934922943 --k2-range 11.000000000000002 --k3-range 6.4 --k1 1.9360617934922943 --k2 11.000000000000002 --k3 6.4 --refine 0 --quiet --reproducible --out "$out/shell-quadratic-straight-v0.6-msigma0.845-tuned.json" >/dev/null
 echo "regenerated: $(ls "$out"/*.json | wc -l) certificates"

@@ -112,6 +112,10 @@ pub struct TuneArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Leave the proof time of a shell certificate out (null) so that the same input gives a
+    /// byte-identical --out file (the other kinds record no time here).
+    #[arg(long)]
+    pub reproducible: bool,
 }
 
 /// Default `--budget` of `tune --nonlinear`: SDP solves per gain point.
@@ -550,7 +554,14 @@ pub fn run(a: &TuneArgs) -> anyhow::Result<ExitCode> {
         "evaluations",
     );
     let tick = || bar.inc(1);
-    let r = tune(&cfg, &tick)?;
+    let mut r = tune(&cfg, &tick)?;
+    if a.reproducible {
+        if let Some(c) = &mut r.certificate {
+            if let slipcert::certificate::format::Claims::Shell(s) = &mut c.claims {
+                s.proof.time_s = None;
+            }
+        }
+    }
     bar.finish_and_clear();
     let base_g = [base_gains.k1(), base_gains.k2(), base_gains.k3()];
     // the baseline's value (no certificate needed); a point the search evaluated already is
