@@ -59,14 +59,27 @@ pub struct Interval {
     pub hi: f64,
 }
 
-#[inline]
-fn down(x: f64) -> f64 {
-    x.next_down()
-}
-
+/// The least f64 above `x` (`f64::next_up` without its data-dependent branches: interval end
+/// points have random signs, and the branches of the library version were mispredicted on
+/// about half of all calls). `x + 0.0` turns `−0` into `+0`; then the successor of a finite
+/// `x ≥ 0` has the bit pattern `bits + 1`, of `x < 0` `bits − 1` (this also maps `−∞` to
+/// `−f64::MAX`); `+∞` stays, and a NaN stays a NaN. A test compares it with `f64::next_up`.
 #[inline]
 fn up(x: f64) -> f64 {
-    x.next_up()
+    let y = x + 0.0;
+    let b = y.to_bits() as i64;
+    let next = f64::from_bits(b.wrapping_add(1 + 2 * (b >> 63)) as u64);
+    if y == f64::INFINITY {
+        y
+    } else {
+        next
+    }
+}
+
+/// The greatest f64 below `x`: `−up(−x)` (see [`up`]).
+#[inline]
+fn down(x: f64) -> f64 {
+    -up(-x)
 }
 
 impl Interval {
@@ -310,6 +323,102 @@ impl Div for Interval {
             return Interval::ENTIRE;
         }
         Interval::widen(a.min(b).min(c.min(d)), a.max(b).max(c.max(d)))
+    }
+}
+
+/// A point (f64) matrix prepared for products with interval vectors ([`PointMatrix::mul_cols_into`]):
+/// its transpose and the transpose of `|P|`, so that the rows are summed side by side.
+#[derive(Debug, Clone)]
+pub struct PointMatrix {
+    n: usize,
+    /// `t[k·n + i] = P_ik`.
+    t: Vec<f64>,
+    /// `abs_t[k·n + i] = |P_ik|`.
+    abs_t: Vec<f64>,
+}
+
+/// Most rows or columns of a [`PointMatrix`].
+pub const POINT_MATRIX_MAX: usize = 16;
+
+impl PointMatrix {
+    /// The row-major `n × n` matrix `p` (`n ≤ POINT_MATRIX_MAX`; panics otherwise).
+    pub fn new(n: usize, p: &[f64]) -> PointMatrix {
+        assert!(n <= POINT_MATRIX_MAX && p.len() == n * n, "PointMatrix::new: bad size");
+        let mut t = vec![0.0; n * n];
+        for i in 0..n {
+            for k in 0..n {
+                t[k * n + i] = p[i * n + k];
+            }
+        }
+        let abs_t = t.iter().map(|x| x.abs()).collect();
+        PointMatrix { n, t, abs_t }
+    }
+
+    /// The dimension `n`.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// `out[i] ⊇ {Σ_{k ∈ cols} P_ik x_k : x_k ∈ xs[k]}` for `i < n` (`xs.len() ≥ n`, `out.len() ≥ n`):
+    /// `P x` with the entries of `x` outside `cols` taken as 0 (a Jacobian column with
+    /// structural zeros), in midpoint-radius form.
+    ///
+    /// With `m_k = mid(x_k)` and `r_k` its radius rounded up, the exact value lies in
+    /// `Σ P_ik m_k ± Σ |P_ik| r_k`. The sums are formed in plain f64 (recursive summation over
+    /// `k` in the order of `cols`, no reassociation and no FMA in Rust), and the rounding error
+    /// of `s_i = fl(Σ P_ik m_k)` is bounded by the standard estimate
+    /// `|s_i − Σ P_ik m_k| ≤ γ_n Σ |P_ik m_k| + n·η` (`γ_n = n u / (1 − n u)`, `u = 2⁻⁵³`,
+    /// `η = 2⁻¹⁰⁷⁴` the underflow of each product; sums do not underflow). For `n ≤ 16`,
+    /// `γ_n < 2⁻⁴⁸`, so with `w_k ≥ r_k + 2⁻⁴⁸ |m_k|` (rounded up) the half-width needed is
+    /// at most `B_i + nη`, `B_i = Σ |P_ik| w_k`; the computed `B̂_i = fl(Σ |P_ik| w_k)` (all
+    /// terms ≥ 0) has `B_i ≤ (B̂_i + nη)/(1 − γ_n)`, so `h_i = (1 + 2⁻⁴⁷)(B̂_i + (2n + 1)η)`,
+    /// evaluated rounding up, suffices: `out[i] = [s_i − h_i, s_i + h_i]` rounded outward. It is
+    /// the end-point form's enclosure up to a few ulps at a fraction of its cost. A non-finite
+    /// end, or an overflow, gives [`Interval::ENTIRE`]. Tested against exact rationals.
+    pub fn mul_cols_into(&self, cols: &[usize], xs: &[Interval], out: &mut [Interval]) {
+        const ETA: f64 = 4.940_656_458_412_465_4e-324; // 2^-1074
+        const TWO_M48: f64 = 1.0 / 281_474_976_710_656.0; // 2^-48, exact
+        const ONE_P47: f64 = 1.0 + 2.0 * TWO_M48; // 1 + 2^-47, exact
+        let n = self.n;
+        assert!(xs.len() >= n && out.len() >= n && cols.len() <= n);
+        let mut s = [0.0f64; POINT_MATRIX_MAX];
+        let mut b = [0.0f64; POINT_MATRIX_MAX];
+        for &k in cols {
+            let x = xs[k];
+            let m = x.mid();
+            let r = up((x.hi - m).max(m - x.lo));
+            let w = up(r + up(m.abs() * TWO_M48));
+            let col = &self.t[k * n..(k + 1) * n];
+            let acol = &self.abs_t[k * n..(k + 1) * n];
+            for i in 0..n {
+                s[i] += col[i] * m;
+                b[i] += acol[i] * w;
+            }
+        }
+        let tail = ETA * (2 * cols.len() + 1) as f64; // exact: a small multiple of 2^-1074
+        for i in 0..n {
+            let h = up(up(b[i] + tail) * ONE_P47);
+            let (lo, hi) = (down(s[i] - h), up(s[i] + h));
+            out[i] = if lo.is_finite() && hi.is_finite() {
+                Interval { lo, hi }
+            } else {
+                Interval::ENTIRE
+            };
+        }
+    }
+
+    /// `P x` ([`PointMatrix::mul_cols_into`] over every column), written to `out[..n]`.
+    pub fn mul_into(&self, xs: &[Interval], out: &mut [Interval]) {
+        const ALL: [usize; POINT_MATRIX_MAX] = {
+            let mut a = [0usize; POINT_MATRIX_MAX];
+            let mut i = 0;
+            while i < POINT_MATRIX_MAX {
+                a[i] = i;
+                i += 1;
+            }
+            a
+        };
+        self.mul_cols_into(&ALL[..self.n], xs, out);
     }
 }
 

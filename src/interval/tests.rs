@@ -232,3 +232,110 @@ fn duals_give_gradient_and_hessian() {
         }
     }
 }
+
+#[test]
+fn branchless_up_and_down_are_next_up_and_next_down() {
+    let mut special = vec![
+        0.0,
+        -0.0,
+        f64::MIN_POSITIVE,
+        -f64::MIN_POSITIVE,
+        f64::from_bits(1),
+        -f64::from_bits(1),
+        f64::MAX,
+        f64::MIN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        1.0,
+        -1.0,
+        f64::EPSILON,
+    ];
+    let mut rng = Rng(77);
+    for _ in 0..100_000 {
+        // random bit patterns (every exponent) and ordinary numbers
+        let bits = ((rng.uniform(0.0, 1.0) * 2f64.powi(32)) as u64) << 32
+            | (rng.uniform(0.0, 1.0) * 2f64.powi(32)) as u64;
+        special.push(f64::from_bits(bits));
+        special.push(rng.uniform(-10.0, 10.0));
+    }
+    for x in special {
+        if x.is_nan() {
+            assert!(up(x).is_nan() && down(x).is_nan());
+            continue;
+        }
+        assert_eq!(up(x).to_bits(), x.next_up().to_bits(), "up({x:e})");
+        assert_eq!(down(x).to_bits(), x.next_down().to_bits(), "down({x:e})");
+    }
+}
+
+/// `P x` in midpoint-radius form contains the exact product at points of the boxes (exact
+/// rationals), for ordinary, huge, tiny and mixed-sign data, and is about as tight as the
+/// end-point form.
+#[test]
+fn point_matrix_products_enclose_the_exact_product() {
+    let mut rng = Rng(91);
+    for trial in 0..3000 {
+        let n = 1 + (trial % 16);
+        let scale_p = 10f64.powi((rng.uniform(-300.0, 300.0)) as i32);
+        let scale_x = 10f64.powi((rng.uniform(-300.0, 300.0)) as i32);
+        let (scale_p, scale_x) = if trial % 3 == 0 { (1.0, 1.0) } else { (scale_p, scale_x) };
+        let p: Vec<f64> = (0..n * n)
+            .map(|k| if k % 7 == 3 { 0.0 } else { rng.uniform(-1.0, 1.0) * scale_p })
+            .collect();
+        let xs: Vec<Interval> = (0..n)
+            .map(|k| {
+                let m = rng.uniform(-1.0, 1.0) * scale_x;
+                let w = if k % 4 == 0 { 0.0 } else { m.abs() * 10f64.powf(rng.uniform(-16.0, 0.0)) };
+                Interval::new(m - w, m + w)
+            })
+            .collect();
+        let pm = PointMatrix::new(n, &p);
+        let mut out = vec![Interval::point(0.0); n];
+        // every other column only, then all
+        let cols: Vec<usize> = (0..n).filter(|k| k % 2 == 0).collect();
+        pm.mul_cols_into(&cols, &xs, &mut out);
+        let mut all = vec![Interval::point(0.0); n];
+        pm.mul_into(&xs, &mut all);
+        for _ in 0..3 {
+            let pt: Vec<f64> = xs
+                .iter()
+                .map(|x| {
+                    let t = rng.uniform(0.0, 1.0);
+                    (x.lo + t * (x.hi - x.lo)).clamp(x.lo, x.hi)
+                })
+                .collect();
+            let ends: Vec<f64> = xs.iter().map(|x| if rng.uniform(0.0, 1.0) < 0.5 { x.lo } else { x.hi }).collect();
+            for point in [&pt, &ends] {
+                for i in 0..n {
+                    let exact_all = (0..n).fold(q(0.0), |acc, k| acc + q(p[i * n + k]) * q(point[k]));
+                    let exact_cols = cols.iter().fold(q(0.0), |acc, &k| acc + q(p[i * n + k]) * q(point[k]));
+                    if all[i].lo.is_finite() {
+                        assert!(holds(&all[i], &exact_all), "row {i} of {n}: {:?}", all[i]);
+                    }
+                    if out[i].lo.is_finite() {
+                        assert!(holds(&out[i], &exact_cols), "cols row {i} of {n}");
+                    }
+                }
+            }
+        }
+        // tightness: within a few ulps of the end-point form (ordinary magnitudes)
+        if trial % 3 == 0 {
+            for i in 0..n {
+                let mut ep = Interval::point(0.0);
+                for k in 0..n {
+                    ep = ep + xs[k].mul_f64(p[i * n + k]);
+                }
+                let slack = 1e-13 * (1.0 + ep.mag());
+                assert!(all[i].lo >= ep.lo - slack && all[i].hi <= ep.hi + slack, "{:?} vs {ep:?}", all[i]);
+            }
+        }
+    }
+    // a non-finite entry gives the whole line, never a wrong finite enclosure
+    let pm = PointMatrix::new(2, &[1.0, 2.0, 3.0, 4.0]);
+    let mut out = [Interval::point(0.0); 2];
+    pm.mul_into(&[Interval::ENTIRE, Interval::point(1.0)], &mut out);
+    assert_eq!(out, [Interval::ENTIRE; 2]);
+    let pm = PointMatrix::new(2, &[f64::MAX, f64::MAX, 1.0, 1.0]);
+    pm.mul_into(&[Interval::point(f64::MAX), Interval::point(f64::MAX)], &mut out);
+    assert_eq!(out[0], Interval::ENTIRE);
+}

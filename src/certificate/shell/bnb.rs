@@ -67,7 +67,8 @@
 
 use super::basis::{error_rhs_with_trig, v_gradient, Basis, ShellCandidate, ShellError};
 use crate::exact::{check_positive_semidefinite, q as exact_q, QMat};
-use crate::interval::{sin_cos_point, Dual, Interval};
+use crate::interval::{sin_cos_point, Interval};
+use eval::{rhs_jacobian, VEval};
 use crate::model::Theta;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -86,6 +87,13 @@ pub struct BnbOptions {
     /// Most counterexamples kept in [`ShellReport::counterexamples`] (all from the
     /// generation in which the first was found, in cell order).
     pub max_counterexamples: usize,
+    /// Early refutation: per generation, this many of the split cells with the largest
+    /// `ψ` at their centre are *probed* — from the centre, f64 Newton steps on `V` towards the
+    /// middle of the shell (a proposal only), then, at the point reached, the rigorous
+    /// interval check of a counterexample (`1 ≤ V ≤ γ_b` and `ψ > 0` at a corner of Θ, the
+    /// point in `R`). A thin shell whose cells' centres never land in it is refuted at once.
+    /// Probes never change the proof of a true claim (they only look for a point). 0 disables.
+    pub probes_per_generation: usize,
 }
 
 impl Default for BnbOptions {
@@ -96,6 +104,7 @@ impl Default for BnbOptions {
             bound_tolerance: 1e-3,
             bound_max_cells: 2_000_000,
             max_counterexamples: 32,
+            probes_per_generation: 8,
         }
     }
 }
@@ -111,7 +120,8 @@ pub struct Counterexample {
     pub psi: Interval,
     /// Enclosure of `V(e)`, inside `[1, γ_b]`.
     pub v: Interval,
-    /// The cell it was found in.
+    /// The cell it was found in (its centre is `e`), or the degenerate box `[e, e]` for a
+    /// point found by a probe ([`BnbOptions::probes_per_generation`]).
     pub cell: [Interval; 3],
 }
 
@@ -228,10 +238,10 @@ struct VCell {
     gc: [Interval; 3],
 }
 
-fn v_cell(basis: Basis, p: &[f64], x: &Cell) -> VCell {
-    let (vn, grad) = v_gradient(basis, p, x);
+fn v_cell(ev: &VEval, x: &Cell) -> VCell {
+    let (vn, grad) = ev.v_grad(x, None);
     let c = mid3(x);
-    let (vc, gc) = v_gradient(basis, p, &c.map(Interval::point));
+    let (vc, gc) = ev.v_grad(&c.map(Interval::point), None);
     let mv = vc + dot3(&grad, &offsets(x, &c));
     VCell {
         v: vn.meet(&mv),
@@ -247,27 +257,95 @@ enum Step {
     Inside,
     /// certified bound, sampled centre value
     Proven(f64, f64),
-    Split([Cell; 2], f64),
+    /// the halves, the sampled centre value (in the shell) and the largest centre value of
+    /// ψ over the corners (wherever the centre is: the probes' ranking)
+    Split([Cell; 2], f64, f64),
     Counter(Box<Counterexample>),
     Floor,
 }
 
 struct Problem<'a> {
     cand: &'a ShellCandidate,
+    ev: VEval,
     corners: Vec<Theta>,
     scale: [f64; 3],
     min_w: f64,
 }
 
 impl Problem<'_> {
+    /// The rigorous check of a counterexample at the f64 point `e`: `1 ≤ V(e) ≤ γ_b` and
+    /// `ψ(θ, e) > 0` at a corner θ, both by intervals on the degenerate box `e`.
+    fn point_counterexample(&self, e: &[f64; 3], cell: &Cell) -> Option<Counterexample> {
+        let cand = self.cand;
+        let cpt = e.map(Interval::point);
+        let (sc, cc) = sin_cos_point(e[2]);
+        let (vc, gc) = self.ev.v_grad(&cpt, Some((sc, cc)));
+        if !(vc.lo >= 1.0 && vc.hi <= cand.gamma_b) {
+            return None;
+        }
+        let vterm = Interval::point(cand.alpha) * (vc - Interval::point(1.0));
+        for th in &self.corners {
+            let fc = error_rhs_with_trig(&cand.gains, th, &cpt, sc, cc);
+            let psi = dot3(&gc, &fc) + vterm;
+            if psi.lo > 0.0 {
+                return Some(Counterexample {
+                    e: *e,
+                    theta: *th,
+                    psi,
+                    v: vc,
+                    cell: *cell,
+                });
+            }
+        }
+        None
+    }
+
+    /// Early refutation from the cell `x` (see [`BnbOptions::probes_per_generation`]): f64
+    /// Newton steps `e ← e − (V(e) − L) ∇V/|∇V|²` towards `L = (1 + γ_b)/2` from the centre,
+    /// clamped to `R`, until `V` is well inside the shell; then the rigorous check. The f64
+    /// part only proposes the point.
+    fn probe(&self, x: &Cell) -> Option<Counterexample> {
+        let cand = self.cand;
+        let (basis, p, gb) = (cand.basis, &cand.p[..], cand.gamma_b);
+        let level = 0.5 * (1.0 + gb);
+        let band = (gb - 1.0) / 8.0;
+        let mut e = mid3(x);
+        let mut inside = false;
+        for _ in 0..64 {
+            let (v, g) = v_gradient(basis, p, &e);
+            if !v.is_finite() {
+                return None;
+            }
+            if v >= 1.0 + band && v <= gb - band {
+                inside = true;
+                break;
+            }
+            let gg = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+            if !(gg.is_finite() && gg > 0.0) {
+                return None;
+            }
+            let t = (v - level) / gg;
+            for a in 0..3 {
+                e[a] = (e[a] - t * g[a]).clamp(-self.scale[a], self.scale[a]);
+            }
+        }
+        if !inside || cand.psi_max_corner(&e).0 <= 0.0 {
+            return None;
+        }
+        self.point_counterexample(&e, &[0, 1, 2].map(|a| Interval::point(e[a])))
+    }
+
     fn step(&self, x: &Cell) -> Step {
         let cand = self.cand;
-        let (basis, p) = (cand.basis, &cand.p[..]);
-        // Most cells are not pruned, so V, ∇V and ∇²V come from one evaluation.
-        let (vn, grad, hess) = super::basis::v_hessian(basis, p, x);
+        // sin, cos of X3 once per cell (basis and dynamics); at the centre likewise.
+        let (s3, c3) = x[2].sin_cos();
         let c = mid3(x);
+        let (sc, cc) = sin_cos_point(c[2]);
+        // Most cells are not pruned, so V, ∇V and ∇²V come from one evaluation.
+        let (vn, grad, hess) = self.ev.v_grad_hess(x, Some((s3, c3)));
         let dx = offsets(x, &c);
-        let (vc, gc) = v_gradient(basis, p, &c.map(Interval::point));
+        let cpt = c.map(Interval::point);
+        let (vc, gc) = self.ev.v_grad(&cpt, Some((sc, cc)));
         let vcell = VCell {
             v: vn.meet(&(vc + dot3(&grad, &dx))),
             c,
@@ -282,28 +360,15 @@ impl Problem<'_> {
         }
         let alpha = Interval::point(cand.alpha);
         let one = Interval::point(1.0);
-        // sin, cos of X3 with derivative, once per cell; at the centre likewise.
-        let (s3, c3) = x[2].sin_cos();
-        let zero = Interval::point(0.0);
-        let sd = Dual {
-            v: s3,
-            d: [zero, zero, c3],
-        };
-        let cd = Dual {
-            v: c3,
-            d: [zero, zero, -s3],
-        };
-        let ed = Dual::variables(x);
-        let cpt = c.map(Interval::point);
-        let (sc, cc) = sin_cos_point(c[2]);
-        let vterm = alpha * (vcell.v - one);
+        // Only points with 1 ≤ V ≤ γ_b matter: the natural form may use V ∩ [1, γ_b].
+        let v_shell = vcell.v.meet(&Interval::new(1.0, cand.gamma_b));
+        let vterm = alpha * (v_shell - one);
         let vterm_c = alpha * (vcell.vc - one);
         let mut worst = f64::NEG_INFINITY;
         let mut counter: Option<(Theta, Interval)> = None;
         let mut centre_max = f64::NEG_INFINITY;
         for th in &self.corners {
-            let fd = error_rhs_with_trig(&cand.gains, th, &ed, sd, cd);
-            let f = [fd[0].v, fd[1].v, fd[2].v];
+            let (f, jf) = rhs_jacobian(&cand.gains, th, x, s3, c3);
             // natural enclosure
             let nat = dot3(&grad, &f) + vterm;
             // centred form
@@ -314,7 +379,7 @@ impl Problem<'_> {
                 // ∂ψ/∂e_a = Σ_b H_ab F_b + Σ_b (∂F_b/∂e_a) ∇V_b + α ∇V_a
                 let mut da = alpha * grad[a];
                 for b in 0..3 {
-                    da = da + hess[a][b] * f[b] + fd[b].d[a] * grad[b];
+                    da = da + hess[a][b] * f[b] + jf[b][a] * grad[b];
                 }
                 mv = mv + da * dx[a];
             }
@@ -349,7 +414,7 @@ impl Problem<'_> {
         if w < self.min_w {
             return Step::Floor;
         }
-        Step::Split(bisect(x, a), sampled)
+        Step::Split(bisect(x, a), sampled, centre_max)
     }
 }
 
@@ -367,6 +432,7 @@ fn prove_faces(
     level: f64,
     budget: u64,
 ) -> (Result<(), (usize, bool)>, u64) {
+    let ev = VEval::new(basis, p);
     let mut cells = 0u64;
     for a in 0..3 {
         for sign in [false, true] {
@@ -379,7 +445,7 @@ fn prove_faces(
                 if cells > budget {
                     return (Err((a, sign)), cells);
                 }
-                let vc = v_cell(basis, p, &x);
+                let vc = v_cell(&ev, &x);
                 if vc.v.lo > level {
                     continue;
                 }
@@ -611,6 +677,7 @@ pub fn verify_shell_in_region(
     }
     let prob = Problem {
         cand,
+        ev: VEval::new(cand.basis, &cand.p),
         corners,
         scale: *r,
         min_w: opts.min_scaled_width,
@@ -630,7 +697,9 @@ pub fn verify_shell_in_region(
         rep.cells += steps.len() as u64;
         let mut next = Vec::with_capacity(2 * steps.len());
         let mut stop: Option<Verdict> = None;
-        for s in steps {
+        // (ψ at the centre, cell index) of the split cells: the probes' candidates
+        let mut probe_at: Vec<(f64, usize)> = Vec::new();
+        for (i, s) in steps.into_iter().enumerate() {
             match s {
                 Step::Outside => rep.outside_cells += 1,
                 Step::Inside => rep.inside_cells += 1,
@@ -639,8 +708,11 @@ pub fn verify_shell_in_region(
                     rep.margin = rep.margin.max(m);
                     rep.sampled_max = rep.sampled_max.max(sm);
                 }
-                Step::Split([a, b], sm) => {
+                Step::Split([a, b], sm, score) => {
                     rep.sampled_max = rep.sampled_max.max(sm);
+                    if opts.probes_per_generation > 0 {
+                        probe_at.push((score, i));
+                    }
                     next.push(a);
                     next.push(b);
                 }
@@ -660,6 +732,19 @@ pub fn verify_shell_in_region(
                         ));
                     }
                 }
+            }
+        }
+        if !matches!(stop, Some(Verdict::Counterexample(_))) && !probe_at.is_empty() {
+            // largest centre ψ first, ties in cell order: the same probes at any thread count
+            probe_at.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+            probe_at.truncate(opts.probes_per_generation);
+            let found: Vec<Option<Counterexample>> = probe_at
+                .par_iter()
+                .map(|&(_, i)| prob.probe(&gen[i]))
+                .collect();
+            if let Some(c) = found.into_iter().flatten().next() {
+                rep.counterexamples.push(c.clone());
+                stop = Some(Verdict::Counterexample(c));
             }
         }
         if let Some(v) = stop {
@@ -761,6 +846,7 @@ fn best_first(
     objective: &dyn Fn(&Cell) -> f64,
     point_obj: &dyn Fn(&[f64; 3]) -> f64,
 ) -> (f64, f64, bool, u64) {
+    let ev = VEval::new(basis, p);
     let mut heap = std::collections::BinaryHeap::new();
     let root = region_cell(r);
     heap.push(Entry {
@@ -780,7 +866,7 @@ fn best_first(
         }
         let top = heap.pop().expect("peeked");
         cells += 1;
-        let vc = v_cell(basis, p, &top.cell);
+        let vc = v_cell(&ev, &top.cell);
         if vc.v.lo > level {
             continue;
         }
@@ -804,6 +890,8 @@ fn best_first(
     // Empty heap: no point of R has V ≤ level.
     (0.0, found, true, cells)
 }
+
+mod eval;
 
 #[cfg(test)]
 pub(crate) mod tests;

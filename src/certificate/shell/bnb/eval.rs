@@ -1,0 +1,426 @@
+//! Allocation-free interval evaluation of `V`, `∇V`, `∇²V`, `F` and `∂F/∂e` on a cell, the
+//! per-cell work of the branch and bound (`docs/math.md §9`).
+//!
+//! The same formulas as [`super::super::basis`] (`∇V = 2 J_zᵀ P z`,
+//! `∇²V = 2 J_zᵀ P J_z + 2 Σ_k (P z)_k ∇²z_k`), with three changes that only make them cheaper:
+//!
+//! * `z`, `J_z` and `∇²z` are written in closed form per basis into fixed-size arrays, with the
+//!   structural zeros of each basis listed once ([`Layout`]) and skipped;
+//! * the products of the point matrix `P` with interval vectors (`P z` and the columns
+//!   `P ∂z/∂e_a`) are midpoint-radius sums ([`PointMatrix::mul_cols_into`]), as tight as the end-point
+//!   form up to a few ulps and a fraction of its cost;
+//! * `∂F/∂e` is written by hand (the derivative of [`error_rhs_with_trig`] term by term)
+//!   instead of forward-mode duals, which spend most of their work on products with 0 and 1.
+//!
+//! Every quantity is an outward-rounded enclosure of the exact real one for every point of the
+//! cell; the tests compare each with the generic dual-number code and with point values.
+
+use super::super::basis::{error_rhs_with_trig, Basis};
+use crate::interval::{Interval, PointMatrix};
+use crate::model::{Gains, Theta};
+
+/// Largest basis dimension.
+const NMAX: usize = 10;
+const ZERO: Interval = Interval { lo: 0.0, hi: 0.0 };
+const ONE: Interval = Interval { lo: 1.0, hi: 1.0 };
+const TWO: Interval = Interval { lo: 2.0, hi: 2.0 };
+
+/// The sparsity of a basis: which `∂z_k/∂e_a` and `∂²z_k/∂e_a∂e_b` are not identically 0.
+pub(super) struct Layout {
+    n: usize,
+    /// `nz[a]`: the `k` with `∂z_k/∂e_a ≢ 0`.
+    nz: [&'static [usize]; 3],
+    /// `(k, a, b)`, `a ≤ b`, with `∂²z_k/∂e_a∂e_b ≢ 0` (the values come from [`derivs`]).
+    hess: &'static [(usize, usize, usize)],
+}
+
+fn layout(basis: Basis) -> Layout {
+    match basis {
+        Basis::Quadratic => Layout {
+            n: 3,
+            nz: [&[0], &[1], &[2]],
+            hess: &[],
+        },
+        Basis::Lifted => Layout {
+            n: 7,
+            nz: [&[1, 4], &[2, 5], &[3, 4, 5, 6]],
+            hess: &[(4, 0, 2), (5, 1, 2), (6, 2, 2)],
+        },
+        Basis::Trig => Layout {
+            n: 7,
+            nz: [&[1, 6], &[2, 5], &[3, 4, 5, 6]],
+            hess: &[
+                (3, 2, 2),
+                (4, 2, 2),
+                (5, 1, 2),
+                (5, 2, 2),
+                (6, 0, 2),
+                (6, 2, 2),
+            ],
+        },
+        Basis::Quartic => Layout {
+            n: 10,
+            nz: [&[1, 4, 7, 8], &[2, 5, 7, 9], &[3, 6, 8, 9]],
+            hess: &[
+                (4, 0, 0),
+                (5, 1, 1),
+                (6, 2, 2),
+                (7, 0, 1),
+                (8, 0, 2),
+                (9, 1, 2),
+            ],
+        },
+    }
+}
+
+/// `z`, `J_z` (row `k`: `∂z_k/∂e`; entries outside the layout are 0) and the values of the
+/// layout's Hessian entries.
+struct Derivs {
+    z: [Interval; NMAX],
+    j: [[Interval; 3]; NMAX],
+    hz: [Interval; 6],
+}
+
+/// Closed-form `z(e)`, `J_z(e)`, `∇²z(e)` ([`Basis::eval`] differentiated by hand; the tests
+/// compare them with the nested duals). `sc` = enclosures of `(sin e3, cos e3)` (used by the
+/// trig basis only).
+fn derivs(basis: Basis, e: &[Interval; 3], sc: (Interval, Interval)) -> Derivs {
+    let [e1, e2, e3] = *e;
+    let mut d = Derivs {
+        z: [ZERO; NMAX],
+        j: [[ZERO; 3]; NMAX],
+        hz: [ZERO; 6],
+    };
+    match basis {
+        Basis::Quadratic => {
+            d.z[..3].copy_from_slice(&[e1, e2, e3]);
+            for a in 0..3 {
+                d.j[a][a] = ONE;
+            }
+        }
+        Basis::Lifted => {
+            // (1, e1, e2, e3, e1 e3, e2 e3, e3²)
+            d.z[..7].copy_from_slice(&[ONE, e1, e2, e3, e1 * e3, e2 * e3, e3 * e3]);
+            d.j[1][0] = ONE;
+            d.j[2][1] = ONE;
+            d.j[3][2] = ONE;
+            d.j[4] = [e3, ZERO, e1];
+            d.j[5] = [ZERO, e3, e2];
+            d.j[6][2] = TWO * e3;
+            d.hz[..3].copy_from_slice(&[ONE, ONE, TWO]);
+        }
+        Basis::Trig => {
+            // (1, e1, e2, sin e3, 1 − cos e3, e2 sin e3, e1 sin e3)
+            let (s, c) = sc;
+            d.z[..7].copy_from_slice(&[ONE, e1, e2, s, ONE - c, e2 * s, e1 * s]);
+            d.j[1][0] = ONE;
+            d.j[2][1] = ONE;
+            d.j[3][2] = c;
+            d.j[4][2] = s;
+            d.j[5] = [ZERO, s, e2 * c];
+            d.j[6] = [s, ZERO, e1 * c];
+            // (3,2,2) −sin, (4,2,2) cos, (5,1,2) cos, (5,2,2) −e2 sin, (6,0,2) cos, (6,2,2) −e1 sin
+            d.hz = [-s, c, c, -(e2 * s), c, -(e1 * s)];
+        }
+        Basis::Quartic => {
+            // (1, e1, e2, e3, e1², e2², e3², e1 e2, e1 e3, e2 e3), products as Basis::eval forms them
+            d.z = [
+                ONE,
+                e1,
+                e2,
+                e3,
+                e1 * e1,
+                e2 * e2,
+                e3 * e3,
+                e1 * e2,
+                e1 * e3,
+                e2 * e3,
+            ];
+            d.j[1][0] = ONE;
+            d.j[2][1] = ONE;
+            d.j[3][2] = ONE;
+            d.j[4][0] = TWO * e1;
+            d.j[5][1] = TWO * e2;
+            d.j[6][2] = TWO * e3;
+            d.j[7] = [e2, e1, ZERO];
+            d.j[8] = [e3, ZERO, e1];
+            d.j[9] = [ZERO, e3, e2];
+            d.hz = [TWO, TWO, TWO, ONE, ONE, ONE];
+        }
+    }
+    d
+}
+
+/// `V`, `∇V` (and `∇²V`) of one candidate on interval boxes, without allocation.
+pub(super) struct VEval {
+    basis: Basis,
+    lay: Layout,
+    p: PointMatrix,
+}
+
+impl VEval {
+    /// The evaluator of `V = z(e)ᵀ P z(e)` (`p` row-major, `dim × dim`).
+    pub(super) fn new(basis: Basis, p: &[f64]) -> Self {
+        let lay = layout(basis);
+        VEval {
+            basis,
+            p: PointMatrix::new(lay.n, p),
+            lay,
+        }
+    }
+
+    fn sc(&self, e: &[Interval; 3], sc: Option<(Interval, Interval)>) -> (Interval, Interval) {
+        match (self.basis, sc) {
+            (Basis::Trig, None) => e[2].sin_cos(),
+            (_, Some(sc)) => sc,
+            _ => (ZERO, ZERO),
+        }
+    }
+
+    /// `(V(e), ∇V(e))` enclosed over the box `e`; `sc` = `(sin e3, cos e3)` if known.
+    pub(super) fn v_grad(
+        &self,
+        e: &[Interval; 3],
+        sc: Option<(Interval, Interval)>,
+    ) -> (Interval, [Interval; 3]) {
+        let d = derivs(self.basis, e, self.sc(e, sc));
+        let n = self.lay.n;
+        let mut y = [ZERO; NMAX];
+        self.p.mul_into(&d.z[..n], &mut y);
+        (dot(&d.z[..n], &y[..n]), self.grad(&d, &y))
+    }
+
+    fn grad(&self, d: &Derivs, y: &[Interval; NMAX]) -> [Interval; 3] {
+        [0, 1, 2].map(|a| {
+            let nz = self.lay.nz[a];
+            let mut acc = d.j[nz[0]][a] * y[nz[0]];
+            for &k in &nz[1..] {
+                acc = acc + d.j[k][a] * y[k];
+            }
+            TWO * acc
+        })
+    }
+
+    /// `(V(e), ∇V(e), ∇²V(e))` enclosed over the box `e`; `sc` = `(sin e3, cos e3)` if known.
+    pub(super) fn v_grad_hess(
+        &self,
+        e: &[Interval; 3],
+        sc: Option<(Interval, Interval)>,
+    ) -> (Interval, [Interval; 3], [[Interval; 3]; 3]) {
+        let d = derivs(self.basis, e, self.sc(e, sc));
+        let n = self.lay.n;
+        let mut y = [ZERO; NMAX];
+        self.p.mul_into(&d.z[..n], &mut y);
+        let g = self.grad(&d, &y);
+        // P c_b, c_b = (∂z_k/∂e_b)_k, over the nonzero entries of c_b
+        let mut pc = [[ZERO; NMAX]; 3];
+        for b in 0..3 {
+            let mut col = [ZERO; NMAX];
+            for &k in self.lay.nz[b] {
+                col[k] = d.j[k][b];
+            }
+            self.p.mul_cols_into(self.lay.nz[b], &col, &mut pc[b]);
+        }
+        let mut h = [[ZERO; 3]; 3];
+        for a in 0..3 {
+            for b in a..3 {
+                let nz = self.lay.nz[a];
+                let mut acc = d.j[nz[0]][a] * pc[b][nz[0]];
+                for &i in &nz[1..] {
+                    acc = acc + d.j[i][a] * pc[b][i];
+                }
+                for (t, &(k, ha, hb)) in self.lay.hess.iter().enumerate() {
+                    if (ha, hb) == (a, b) {
+                        acc = acc + y[k] * d.hz[t];
+                    }
+                }
+                h[a][b] = TWO * acc;
+                h[b][a] = h[a][b];
+            }
+        }
+        (dot(&d.z[..n], &y[..n]), g, h)
+    }
+}
+
+fn dot(a: &[Interval], b: &[Interval]) -> Interval {
+    let mut acc = a[0] * b[0];
+    for k in 1..a.len() {
+        acc = acc + a[k] * b[k];
+    }
+    acc
+}
+
+/// `F(θ, e)` ([`error_rhs_with_trig`], the one definition) and `jf[b][a] = ∂F_b/∂e_a`
+/// enclosed over the box `e` (`s`, `c` enclose `sin e3`, `cos e3` there), with
+/// `Ω = ω + k2 v e2 + k3 e3`:
+///
+/// ```text
+/// ∂F1/∂e = (−k1,          Ω + k2 v e2,   k3 e2 − v sin e3)
+/// ∂F2/∂e = (−(Ω + k1 σ),  −k2 v e1,      v cos e3 − k3 e1)
+/// ∂F3/∂e = (0,            −k2 v,         −k3)
+/// ```
+///
+/// Products of two f64 data (`k2 v`, `k1 σ`) are formed in intervals, as in
+/// [`error_rhs_with_trig`].
+pub(super) fn rhs_jacobian(
+    gains: &Gains,
+    th: &Theta,
+    e: &[Interval; 3],
+    s: Interval,
+    c: Interval,
+) -> ([Interval; 3], [[Interval; 3]; 3]) {
+    let f = error_rhs_with_trig(gains, th, e, s, c);
+    let [e1, e2, e3] = *e;
+    let (v, sigma) = (th.v_ref, th.sigma);
+    let (k1, k2, k3) = (gains.k1(), gains.k2(), gains.k3());
+    let k2v = Interval::point(k2).mul_f64(v);
+    let om = Interval::point(th.omega_ref) + e2.mul_f64(k2).mul_f64(v) + e3.mul_f64(k3);
+    let jf = [
+        [
+            Interval::point(-k1),
+            om + e2 * k2v,
+            e2.mul_f64(k3) - s.mul_f64(v),
+        ],
+        [
+            -(om + Interval::point(k1).mul_f64(sigma)),
+            -(e1 * k2v),
+            c.mul_f64(v) - e1.mul_f64(k3),
+        ],
+        [ZERO, -k2v, Interval::point(-k3)],
+    ];
+    (f, jf)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::super::basis::{error_rhs, v_gradient, v_hessian, ALL_BASES};
+    use super::*;
+    use crate::exact::tests::Rng;
+    use crate::interval::Dual;
+
+    fn random_p(rng: &mut Rng, n: usize) -> Vec<f64> {
+        let mut p = vec![0.0; n * n];
+        for i in 0..n {
+            for j in i..n {
+                let x = rng.uniform(-2.0, 2.0);
+                p[i * n + j] = x;
+                p[j * n + i] = x;
+            }
+        }
+        p
+    }
+
+    fn close(a: &Interval, b: &Interval, what: &str) {
+        // same enclosure up to rounding: the ends agree to ~1e-12 of the magnitude
+        let tol = 1e-12 * (1.0 + a.mag().max(b.mag()));
+        assert!(
+            (a.lo - b.lo).abs() <= tol && (a.hi - b.hi).abs() <= tol,
+            "{what}: {a:?} vs {b:?}"
+        );
+    }
+
+    /// The evaluator gives the enclosures of the generic (dual-number, Vec) code up to
+    /// rounding, and contains the f64 values at points of the box.
+    #[test]
+    fn cell_evaluation_matches_the_generic_code_and_contains_point_values() {
+        let mut rng = Rng(31);
+        for b in ALL_BASES {
+            let p = random_p(&mut rng, b.dim());
+            let ev = VEval::new(b, &p);
+            for _ in 0..200 {
+                let c = [
+                    rng.uniform(-1.0, 1.0),
+                    rng.uniform(-1.0, 1.0),
+                    rng.uniform(-3.0, 3.0),
+                ];
+                let w = 10f64.powf(rng.uniform(-9.0, -1.0));
+                let x = c.map(|m| Interval::new(m - w, m + w));
+                let (v, g, h) = ev.v_grad_hess(&x, None);
+                let (v2, g2) = ev.v_grad(&x, None);
+                let (vo, go, ho) = v_hessian(b, &p, &x);
+                close(&v, &vo, "V");
+                assert_eq!((v, g), (v2, g2));
+                for a in 0..3 {
+                    close(&g[a], &go[a], "grad");
+                    for k in 0..3 {
+                        close(&h[a][k], &ho[a][k], "hess");
+                    }
+                }
+                // point values at the centre and at random points of the box
+                for _ in 0..4 {
+                    let e = [0, 1, 2].map(|a| c[a] + w * rng.uniform(-1.0, 1.0));
+                    let (pv, pg, ph) = v_hessian(b, &p, &e);
+                    assert!(v.contains(pv) || (v.mid() - pv).abs() < 1e-12, "{b:?} V");
+                    for a in 0..3 {
+                        assert!(g[a].lo <= pg[a] + 1e-12 && pg[a] - 1e-12 <= g[a].hi);
+                        for k in 0..3 {
+                            assert!(h[a][k].lo <= ph[a][k] + 1e-11 && ph[a][k] - 1e-11 <= h[a][k].hi);
+                        }
+                    }
+                }
+                // a point box: the generic gradient, too
+                let cp = c.map(Interval::point);
+                let (vp, gp) = ev.v_grad(&cp, None);
+                let (vq, gq) = v_gradient(b, &p, &cp);
+                close(&vp, &vq, "V(c)");
+                for a in 0..3 {
+                    close(&gp[a], &gq[a], "grad(c)");
+                }
+            }
+        }
+    }
+
+    /// The hand-written `∂F/∂e` encloses the duals' and the duals' enclose the exact values.
+    #[test]
+    fn hand_written_rhs_jacobian_matches_the_duals() {
+        let mut rng = Rng(41);
+        let gains = Gains::PAPER;
+        for _ in 0..500 {
+            let th = Theta {
+                v_ref: rng.uniform(0.0, 1.5),
+                omega_ref: rng.uniform(-1.0, 1.0),
+                sigma: rng.uniform(-1.0, 1.0),
+            };
+            let c = [
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-1.0, 1.0),
+                rng.uniform(-3.0, 3.0),
+            ];
+            let w = 10f64.powf(rng.uniform(-9.0, -1.0));
+            let x = c.map(|m| Interval::new(m - w, m + w));
+            let (s, co) = x[2].sin_cos();
+            let (f, jf) = rhs_jacobian(&gains, &th, &x, s, co);
+            let zero = Interval::point(0.0);
+            let sd = Dual {
+                v: s,
+                d: [zero, zero, co],
+            };
+            let cd = Dual {
+                v: co,
+                d: [zero, zero, -s],
+            };
+            let fd = error_rhs_with_trig(&gains, &th, &Dual::variables(&x), sd, cd);
+            for b in 0..3 {
+                assert_eq!(f[b], fd[b].v);
+                for a in 0..3 {
+                    close(&jf[b][a], &fd[b].d[a], "dF/de");
+                }
+            }
+            // finite differences of the f64 dynamics at the centre
+            let h = 1e-6;
+            for a in 0..3 {
+                let (mut ep, mut em) = (c, c);
+                ep[a] += h;
+                em[a] -= h;
+                let (fp, fm) = (error_rhs(&gains, &th, &ep), error_rhs(&gains, &th, &em));
+                for b in 0..3 {
+                    let fdiff = (fp[b] - fm[b]) / (2.0 * h);
+                    assert!(
+                        jf[b][a].lo - 1e-6 <= fdiff && fdiff <= jf[b][a].hi + 1e-6,
+                        "∂F{b}/∂e{a}"
+                    );
+                }
+            }
+        }
+    }
+}
