@@ -22,10 +22,11 @@
 //! in the usual case) and `[C2_LO, C2_HI]` encloses `π/2 − C1` (both checked against a
 //! 30-digit rational enclosure of π in the tests), so `|r| ≤ π/4 + tiny`. Elsewhere π is
 //! enclosed by `PI_LO = 3.141592653589793115…` < π < `PI_HI = next_up(PI_LO)`. Then `sin r` and
-//! `cos r` are the Taylor polynomials of degree 19 and 20, evaluated in interval arithmetic
+//! `cos r` are the Taylor polynomials of degree 17 and 16, evaluated in interval arithmetic
 //! with interval coefficients `±1/n!` (themselves computed by outward-rounded division), plus
-//! the Lagrange remainder `[−1, 1]·|r|ⁿ/n!` (`n` = 21 resp. 22; every derivative of sin and
-//! cos is bounded by 1 in modulus). The quadrant `k mod 4` maps `(sin r, cos r)` to
+//! the Lagrange remainder `[−1, 1]·|r|ⁿ/n!` (`n` = 19 resp. 18; every derivative of sin and
+//! cos is bounded by 1 in modulus; at `|r| ≤ π/4 + tiny` the remainders are below `10⁻¹⁹` and
+//! `3·10⁻¹⁸`, under half an ulp of the values). The quadrant `k mod 4` maps `(sin r, cos r)` to
 //! `(sin x, cos x)` exactly (`sin(r + π/2) = cos r`, …). Nothing comes from libm.
 //!
 //! For an interval `X = [a, b]`: sin attains its extremes over `X` at `a`, `b` or at an
@@ -371,14 +372,14 @@ impl PointMatrix {
     /// `η = 2⁻¹⁰⁷⁴` the underflow of each product; sums do not underflow). For `n ≤ 16`,
     /// `γ_n < 2⁻⁴⁸`, so with `w_k ≥ r_k + 2⁻⁴⁸ |m_k|` (rounded up) the half-width needed is
     /// at most `B_i + nη`, `B_i = Σ |P_ik| w_k`; the computed `B̂_i = fl(Σ |P_ik| w_k)` (all
-    /// terms ≥ 0) has `B_i ≤ (B̂_i + nη)/(1 − γ_n)`, so `h_i = (1 + 2⁻⁴⁷)(B̂_i + (2n + 1)η)`,
-    /// evaluated rounding up, suffices: `out[i] = [s_i − h_i, s_i + h_i]` rounded outward. It is
+    /// terms ≥ 0) has `B_i ≤ (B̂_i + nη)/(1 − γ_n)`, so any `h_i ≥ (1 + 2⁻⁴⁷)(B̂_i + (2n + 1)η)`
+    /// suffices: `out[i] = [s_i − h_i, s_i + h_i]` rounded outward. It is
     /// the end-point form's enclosure up to a few ulps at a fraction of its cost. A non-finite
     /// end, or an overflow, gives [`Interval::ENTIRE`]. Tested against exact rationals.
     pub fn mul_cols_into(&self, cols: &[usize], xs: &[Interval], out: &mut [Interval]) {
         const ETA: f64 = 4.940_656_458_412_465_4e-324; // 2^-1074
         const TWO_M48: f64 = 1.0 / 281_474_976_710_656.0; // 2^-48, exact
-        const ONE_P47: f64 = 1.0 + 2.0 * TWO_M48; // 1 + 2^-47, exact
+        const ONE_P46: f64 = 1.0 + 4.0 * TWO_M48; // 1 + 2^-46, exact
         let n = self.n;
         assert!(xs.len() >= n && out.len() >= n && cols.len() <= n);
         let mut s = [0.0f64; POINT_MATRIX_MAX];
@@ -395,11 +396,15 @@ impl PointMatrix {
                 b[i] += acol[i] * w;
             }
         }
-        let tail = ETA * (2 * cols.len() + 1) as f64; // exact: a small multiple of 2^-1074
+        // h_i = fl(fl(B̂_i + (2n + 2)η)·(1 + 2⁻⁴⁶)) ≥ (1 + 2⁻⁴⁷)(B̂_i + (2n + 1)η): two
+        // roundings of relative size ≤ u = 2⁻⁵³ cost less than the extra 2⁻⁴⁷ of the factor,
+        // and when a result is subnormal (absolute error ≤ η/2, sums exact) the extra η of
+        // the tail covers it.
+        let tail = ETA * (2 * cols.len() + 2) as f64; // exact: a small multiple of 2^-1074
         for i in 0..n {
-            let h = up(up(b[i] + tail) * ONE_P47);
+            let h = (b[i] + tail) * ONE_P46;
             let (lo, hi) = (down(s[i] - h), up(s[i] + h));
-            out[i] = if lo.is_finite() && hi.is_finite() {
+            out[i] = if (hi - lo).is_finite() {
                 Interval { lo, hi }
             } else {
                 Interval::ENTIRE
@@ -423,7 +428,7 @@ impl PointMatrix {
 }
 
 /// Number of Taylor terms: sin to degree `2·TERMS − 1`, cos to degree `2·TERMS − 2`.
-const TERMS: usize = 11;
+const TERMS: usize = 9;
 
 /// Interval enclosures of `1/n!` for `n = 0 … 2·TERMS + 1` (`n!` is exact in f64 for
 /// `n ≤ 22`, so each is one outward-rounded division).
@@ -463,8 +468,9 @@ fn taylor_sin_cos(r: Interval) -> (Interval, Interval) {
         pc = pc * r2 + coef(2 * k, k);
     }
     let m = Interval::point(r.mag());
-    let rem_s = (m.powi(2 * TERMS as u32 + 1) * inv[2 * TERMS + 1]).hi;
-    let rem_c = (m.powi(2 * TERMS as u32) * inv[2 * TERMS]).hi;
+    let m_2t = m.powi(2 * TERMS as u32);
+    let rem_s = (m_2t * m * inv[2 * TERMS + 1]).hi;
+    let rem_c = (m_2t * inv[2 * TERMS]).hi;
     let s = r * ps + Interval::symmetric(rem_s);
     let c = pc + Interval::symmetric(rem_c);
     (s, c)

@@ -288,32 +288,95 @@ fn a_small_budget_is_inconclusive_never_proven() {
     }
 }
 
+/// Everything but the wall-clock time.
+fn report_key(r: &ShellReport) -> String {
+    let mut r = r.clone();
+    r.time_s = 0.0;
+    format!("{r:?}")
+}
+
 #[test]
 fn results_do_not_depend_on_the_thread_count() {
-    let cand = quad_candidate(straight(0.6, 0.02), 1.0 / 1.1, 0.5, 1.2);
-    let opts = BnbOptions::default();
-    let a = verify_shell(&cand, &opts).unwrap();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    let b = pool.install(|| verify_shell(&cand, &opts).unwrap());
-    assert_eq!(
+    // a proof, a refutation (several counterexamples of one generation) and a spent budget
+    let proven = quad_candidate(straight(0.6, 0.02), 1.0 / 1.1, 0.5, 1.2);
+    let refuted = quad_candidate(straight(0.6, 0.02), 1.0 / 1.1, 30.0, 1.2);
+    let cases = [
+        (proven.clone(), BnbOptions::default()),
+        (refuted, BnbOptions::default()),
         (
-            a.verdict.clone(),
-            a.cells,
-            a.proven_cells,
-            a.margin,
-            a.region
+            proven,
+            BnbOptions {
+                max_cells: 3000,
+                ..BnbOptions::default()
+            },
         ),
-        (
-            b.verdict.clone(),
-            b.cells,
-            b.proven_cells,
-            b.margin,
-            b.region
-        )
-    );
+    ];
+    for (k, (cand, opts)) in cases.iter().enumerate() {
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| verify_shell(cand, opts).unwrap())
+        };
+        let one = run(1);
+        assert_eq!(one.verdict.name(), ["proven", "counterexample", "inconclusive"][k]);
+        if k != 1 {
+            assert!(one.cells > 1000, "many parallel batches");
+        }
+        for threads in [2, 4] {
+            assert_eq!(report_key(&one), report_key(&run(threads)), "{threads} threads");
+        }
+    }
+}
+
+/// A thin shell (one entry of P made huge: `{1 ≤ V ≤ γ_b}` is a slab of width ~1e-6 in e2)
+/// whose cells' centres do not land in it: the probes refute it within a few generations
+/// with a rigorously checked point; without them the same budget is spent in vain. Probes
+/// never change a proof.
+#[test]
+fn probes_refute_a_thin_shell_at_once_and_never_change_a_proof() {
+    let base = quad_candidate(straight(0.6, 0.02), 1.0 / 1.1, 0.5, 1.2);
+    let mut thin = base.clone();
+    thin.p[4] *= 1e10;
+    let r = find_region(base.basis, &base.p, base.gamma_b).0.unwrap();
+    let opts = BnbOptions {
+        max_cells: 200_000,
+        ..BnbOptions::default()
+    };
+    let rep = verify_shell_in_region(&thin, &r, &opts).unwrap();
+    let Verdict::Counterexample(c) = &rep.verdict else {
+        panic!("expected a counterexample, got {:?}", rep.verdict)
+    };
+    eprintln!("thin shell refuted after {} cells at {:?}", rep.cells, c.e);
+    assert!(rep.cells < 2_000, "{} cells", rep.cells);
+    assert!(c.psi.lo > 0.0 && c.v.lo >= 1.0 && c.v.hi <= thin.gamma_b);
+    assert!((0..3).all(|a| c.e[a].abs() <= r[a]));
+    assert!(thin.psi(&c.theta, &c.e) > 0.0);
+    let v = thin.v(&c.e);
+    assert!((1.0..=thin.gamma_b).contains(&v), "V = {v}");
+    let none = verify_shell_in_region(
+        &thin,
+        &r,
+        &BnbOptions {
+            probes_per_generation: 0,
+            ..opts
+        },
+    )
+    .unwrap();
+    assert!(none.cells > rep.cells, "{} vs {}", none.cells, rep.cells);
+    // a true claim: the same report with and without probes
+    let with = verify_shell(&base, &BnbOptions::default()).unwrap();
+    let without = verify_shell(
+        &base,
+        &BnbOptions {
+            probes_per_generation: 0,
+            ..BnbOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(with.verdict, Verdict::Proven);
+    assert_eq!(report_key(&with), report_key(&without));
 }
 
 #[test]
