@@ -344,7 +344,10 @@ pub const POINT_MATRIX_MAX: usize = 16;
 impl PointMatrix {
     /// The row-major `n × n` matrix `p` (`n ≤ POINT_MATRIX_MAX`; panics otherwise).
     pub fn new(n: usize, p: &[f64]) -> PointMatrix {
-        assert!(n <= POINT_MATRIX_MAX && p.len() == n * n, "PointMatrix::new: bad size");
+        assert!(
+            n <= POINT_MATRIX_MAX && p.len() == n * n,
+            "PointMatrix::new: bad size"
+        );
         let mut t = vec![0.0; n * n];
         for i in 0..n {
             for k in 0..n {
@@ -381,7 +384,7 @@ impl PointMatrix {
         const TWO_M48: f64 = 1.0 / 281_474_976_710_656.0; // 2^-48, exact
         const ONE_P46: f64 = 1.0 + 4.0 * TWO_M48; // 1 + 2^-46, exact
         let n = self.n;
-        assert!(xs.len() >= n && out.len() >= n && cols.len() <= n);
+        assert!(n <= POINT_MATRIX_MAX && xs.len() >= n && out.len() >= n && cols.len() <= n);
         let mut s = [0.0f64; POINT_MATRIX_MAX];
         let mut b = [0.0f64; POINT_MATRIX_MAX];
         for &k in cols {
@@ -391,9 +394,14 @@ impl PointMatrix {
             let w = up(r + up(m.abs() * TWO_M48));
             let col = &self.t[k * n..(k + 1) * n];
             let acol = &self.abs_t[k * n..(k + 1) * n];
-            for i in 0..n {
-                s[i] += col[i] * m;
-                b[i] += acol[i] * w;
+            // rows side by side (each row's sum still runs over k in order)
+            for ((si, bi), (&c, &ac)) in s[..n]
+                .iter_mut()
+                .zip(b[..n].iter_mut())
+                .zip(col.iter().zip(acol))
+            {
+                *si += c * m;
+                *bi += ac * w;
             }
         }
         // h_i = fl(fl(B̂_i + (2n + 2)η)·(1 + 2⁻⁴⁶)) ≥ (1 + 2⁻⁴⁷)(B̂_i + (2n + 1)η): two
@@ -401,10 +409,10 @@ impl PointMatrix {
         // and when a result is subnormal (absolute error ≤ η/2, sums exact) the extra η of
         // the tail covers it.
         let tail = ETA * (2 * cols.len() + 2) as f64; // exact: a small multiple of 2^-1074
-        for i in 0..n {
-            let h = (b[i] + tail) * ONE_P46;
-            let (lo, hi) = (down(s[i] - h), up(s[i] + h));
-            out[i] = if (hi - lo).is_finite() {
+        for ((o, &si), &bi) in out[..n].iter_mut().zip(&s[..n]).zip(&b[..n]) {
+            let h = (bi + tail) * ONE_P46;
+            let (lo, hi) = (down(si - h), up(si + h));
+            *o = if (hi - lo).is_finite() {
                 Interval { lo, hi }
             } else {
                 Interval::ENTIRE

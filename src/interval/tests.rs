@@ -278,14 +278,28 @@ fn point_matrix_products_enclose_the_exact_product() {
         let n = 1 + (trial % 16);
         let scale_p = 10f64.powi((rng.uniform(-300.0, 300.0)) as i32);
         let scale_x = 10f64.powi((rng.uniform(-300.0, 300.0)) as i32);
-        let (scale_p, scale_x) = if trial % 3 == 0 { (1.0, 1.0) } else { (scale_p, scale_x) };
+        let (scale_p, scale_x) = if trial % 3 == 0 {
+            (1.0, 1.0)
+        } else {
+            (scale_p, scale_x)
+        };
         let p: Vec<f64> = (0..n * n)
-            .map(|k| if k % 7 == 3 { 0.0 } else { rng.uniform(-1.0, 1.0) * scale_p })
+            .map(|k| {
+                if k % 7 == 3 {
+                    0.0
+                } else {
+                    rng.uniform(-1.0, 1.0) * scale_p
+                }
+            })
             .collect();
         let xs: Vec<Interval> = (0..n)
             .map(|k| {
                 let m = rng.uniform(-1.0, 1.0) * scale_x;
-                let w = if k % 4 == 0 { 0.0 } else { m.abs() * 10f64.powf(rng.uniform(-16.0, 0.0)) };
+                let w = if k % 4 == 0 {
+                    0.0
+                } else {
+                    m.abs() * 10f64.powf(rng.uniform(-16.0, 0.0))
+                };
                 Interval::new(m - w, m + w)
             })
             .collect();
@@ -304,11 +318,23 @@ fn point_matrix_products_enclose_the_exact_product() {
                     (x.lo + t * (x.hi - x.lo)).clamp(x.lo, x.hi)
                 })
                 .collect();
-            let ends: Vec<f64> = xs.iter().map(|x| if rng.uniform(0.0, 1.0) < 0.5 { x.lo } else { x.hi }).collect();
+            let ends: Vec<f64> = xs
+                .iter()
+                .map(|x| {
+                    if rng.uniform(0.0, 1.0) < 0.5 {
+                        x.lo
+                    } else {
+                        x.hi
+                    }
+                })
+                .collect();
             for point in [&pt, &ends] {
                 for i in 0..n {
-                    let exact_all = (0..n).fold(q(0.0), |acc, k| acc + q(p[i * n + k]) * q(point[k]));
-                    let exact_cols = cols.iter().fold(q(0.0), |acc, &k| acc + q(p[i * n + k]) * q(point[k]));
+                    let exact_all =
+                        (0..n).fold(q(0.0), |acc, k| acc + q(p[i * n + k]) * q(point[k]));
+                    let exact_cols = cols
+                        .iter()
+                        .fold(q(0.0), |acc, &k| acc + q(p[i * n + k]) * q(point[k]));
                     if all[i].lo.is_finite() {
                         assert!(holds(&all[i], &exact_all), "row {i} of {n}: {:?}", all[i]);
                     }
@@ -326,7 +352,11 @@ fn point_matrix_products_enclose_the_exact_product() {
                     ep = ep + xs[k].mul_f64(p[i * n + k]);
                 }
                 let slack = 1e-13 * (1.0 + ep.mag());
-                assert!(all[i].lo >= ep.lo - slack && all[i].hi <= ep.hi + slack, "{:?} vs {ep:?}", all[i]);
+                assert!(
+                    all[i].lo >= ep.lo - slack && all[i].hi <= ep.hi + slack,
+                    "{:?} vs {ep:?}",
+                    all[i]
+                );
             }
         }
     }
@@ -336,6 +366,9 @@ fn point_matrix_products_enclose_the_exact_product() {
     pm.mul_into(&[Interval::ENTIRE, Interval::point(1.0)], &mut out);
     assert_eq!(out, [Interval::ENTIRE; 2]);
     let pm = PointMatrix::new(2, &[f64::MAX, f64::MAX, 1.0, 1.0]);
-    pm.mul_into(&[Interval::point(f64::MAX), Interval::point(f64::MAX)], &mut out);
+    pm.mul_into(
+        &[Interval::point(f64::MAX), Interval::point(f64::MAX)],
+        &mut out,
+    );
     assert_eq!(out[0], Interval::ENTIRE);
 }

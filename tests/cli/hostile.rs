@@ -245,6 +245,34 @@ fn bad_certificate_corpus() {
     );
 }
 
+/// Issue 10: the shell certificates the fuzzer found slow (fuzz/findings/, stated budget 2M
+/// cells, refused now) at the largest budget `verify` grants: answered with exit 1 within the
+/// time bound — the thin shell refuted at a point, the other's face proof out of budget.
+#[test]
+fn fuzz_findings_at_the_cell_cap_are_answered() {
+    let dir = tmp("hostile-fuzz-cap");
+    let cap = slipcert::certificate::format::MAX_VERIFY_CELLS;
+    for (file, reason) in [
+        (
+            "shell-p22-1e17-verify-13s.json",
+            "refuted (violated at a point",
+        ),
+        ("shell-slow-24s.json", "not verified (budget)"),
+    ] {
+        let src = concat!(env!("CARGO_MANIFEST_DIR"), "/fuzz/findings/");
+        let text = std::fs::read_to_string(format!("{src}{file}")).unwrap();
+        assert!(text.contains("\"verify_max_cells\":2000000"), "{file}");
+        let capped = text.replace(
+            "\"verify_max_cells\":2000000",
+            &format!("\"verify_max_cells\":{cap}"),
+        );
+        let path = dir.join(file);
+        std::fs::write(&path, capped).unwrap();
+        let took = check_verify(path.to_str().unwrap(), 1, reason, file);
+        eprintln!("{file} at {cap} cells: {took:?}");
+    }
+}
+
 /// Issue 10: the whole file was read whatever its size; now at most 4 MiB (files too large
 /// to commit, made here).
 #[test]

@@ -56,20 +56,32 @@
 //!   `ψ(θ, c) + ∇_eψ(θ, X)·(X − c)` with `∇_eψ = ∇²V F + (∂F/∂e)ᵀ ∇V + α ∇V` (again the mean
 //!   value theorem). The upper end of their intersection bounds ψ on `X`. If it is `≤ 0` for
 //!   all 8 corners the cell is proven; its bound enters the reported margin.
+//!   In the natural enclosure `V(X)` may be replaced by `V(X) ∩ [1, γ_b]`: only points of
+//!   the shell need `ψ ≤ 0`.
 //! * Else, if `c` lies in the shell (`1 ≤ V(c) ≤ γ_b` rigorously) and `ψ(θ, c) > 0`
 //!   rigorously for a corner, `c` is a **counterexample**: the inequality is false there and
 //!   the proof fails. Otherwise the cell is bisected along its widest scaled side (side
 //!   length divided by the side of `R`); a cell below [`BnbOptions::min_scaled_width`]
 //!   ends the run as inconclusive, as does the cell budget. Never "false" without a point.
+//! * **Probes** (early refutation, [`BnbOptions::probes_per_generation`]): after each
+//!   generation, the split cells with the largest `ψ` at their centre (ties in cell order)
+//!   are probed: f64 Newton steps on `V` from the centre towards the middle of the shell,
+//!   clamped to `R`, propose a point `e`; it is a counterexample if, by intervals on the
+//!   degenerate box `[e, e]`, `1 ≤ V(e) ≤ γ_b` and `ψ(θ, e) > 0` at a corner. This refutes a
+//!   thin shell (a huge entry of `P`) that the cells' centres would only hit after the
+//!   budget; it never changes the outcome for a true claim.
 //!
+//! The per-cell evaluation (`eval`) writes `z`, `J_z`, `∇²z` in closed form into fixed
+//! arrays, forms `P z` and `P ∂z/∂e_a` in midpoint-radius form with a rigorous bound of the
+//! f64 rounding ([`crate::interval::PointMatrix`]), and `∂F/∂e` by hand — no allocation.
 //! All arithmetic is outward-rounded ([`Interval`]), sin and cos enclosures do not rely on
 //! libm, and every f64 datum (P, gains, θ corners, α, γ_b) is used as the exact number it is.
 
 use super::basis::{error_rhs_with_trig, v_gradient, Basis, ShellCandidate, ShellError};
 use crate::exact::{check_positive_semidefinite, q as exact_q, QMat};
 use crate::interval::{sin_cos_point, Interval};
-use eval::{rhs_jacobian, VEval};
 use crate::model::Theta;
+use eval::{rhs_jacobian, VEval};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -341,8 +353,8 @@ impl Problem<'_> {
         let (s3, c3) = x[2].sin_cos();
         let c = mid3(x);
         let (sc, cc) = sin_cos_point(c[2]);
-        // Most cells are not pruned, so V, ∇V and ∇²V come from one evaluation.
-        let (vn, grad, hess) = self.ev.v_grad_hess(x, Some((s3, c3)));
+        // V and ∇V first; ∇²V (three more products with P) only for a cell not pruned.
+        let (vn, grad, partial) = self.ev.v_grad_partial(x, Some((s3, c3)));
         let dx = offsets(x, &c);
         let cpt = c.map(Interval::point);
         let (vc, gc) = self.ev.v_grad(&cpt, Some((sc, cc)));
@@ -358,6 +370,7 @@ impl Problem<'_> {
         if vcell.v.hi < 1.0 {
             return Step::Inside;
         }
+        let hess = self.ev.hess(&partial);
         let alpha = Interval::point(cand.alpha);
         let one = Interval::point(1.0);
         // Only points with 1 ≤ V ≤ γ_b matter: the natural form may use V ∩ [1, γ_b].

@@ -191,13 +191,16 @@ pub(super) fn verify_shell_claims(
             Verdict::Counterexample(x) => (
                 false,
                 format!(
-                    "refuted: psi(theta, e) ∈ [{:.3e}, {:.3e}] > 0 at e = {:?}, theta = ({}, {}, {}), V ∈ [{}, {}]",
-                    x.psi.lo, x.psi.hi, x.e, x.theta.v_ref, x.theta.omega_ref, x.theta.sigma, x.v.lo, x.v.hi
+                    "refuted (violated at a point, not a spent budget): at e = {:?}, theta = ({}, {}, {}), V ∈ [{}, {}] and psi ∈ [{:.3e}, {:.3e}] > 0 (found after {} cells in {:.2} s)",
+                    x.e, x.theta.v_ref, x.theta.omega_ref, x.theta.sigma, x.v.lo, x.v.hi, x.psi.lo, x.psi.hi, rep.cells, rep.time_s
                 ),
             ),
             Verdict::Inconclusive(why) if why.contains("budget") => (
                 false,
-                format!("not verified (budget): {why} after {:.2} s", rep.time_s),
+                format!(
+                    "not verified (budget): {why} after {:.2} s, no violation found (the claim may be true or false)",
+                    rep.time_s
+                ),
             ),
             Verdict::Inconclusive(why) => (false, format!("not verified: {why}")),
         };

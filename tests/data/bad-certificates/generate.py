@@ -233,14 +233,16 @@ t("alpha-lowered-still-true", 0, "valid",
   "alpha ×0.9: a weaker claim (on the shell V ≥ 1, so a smaller α(V − 1) only lowers ψ)",
   setitem(["alpha"], lambda x: x * 0.9))
 t("p-wrong-shape", 2, "must be", "P of the wrong size", lambda d: d["p"].pop())
-# found by fuzz/ (fuzz/findings/): one huge entry of P makes the shell proof split until its
-# budget is spent — answered "not verified (budget)", and no longer followed by four more branch
-# and bounds for the sublevel bounds of a certificate that already fails (13 s before)
+# found by fuzz/ (fuzz/findings/): one huge entry of P makes the shell a slab ~1e-9 thin, which
+# the cells' centres never hit: the proof split until its budget was spent ("not verified
+# (budget)", 13 s before the sublevel bounds were skipped after a failed claim); the probes of
+# the branch and bound now find a point of the slab with ψ > 0 at once ("refuted")
 def huge_p11(d):
     d["p"][1][1] = 1.07e17
     d["proof"]["verify_max_cells"] = 50000
-t("p-entry-huge-budget-spent", 1, "not verified (budget)",
-  "P[1][1] = 1.07e17 (fuzz finding), budget 50,000 cells", huge_p11)
+t("p-entry-huge-budget-spent", 1, "refuted (violated at a point",
+  "P[1][1] = 1.07e17 (fuzz finding), budget 50,000 cells: the thin shell is refuted by a probe "
+  "(it spent the budget before the probes)", huge_p11)
 
 # ---- sets ----------------------------------------------------------------------------------------
 s = copy.deepcopy(BOTH_E0)

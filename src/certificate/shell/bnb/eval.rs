@@ -202,16 +202,33 @@ impl VEval {
     }
 
     /// `(V(e), ∇V(e), ∇²V(e))` enclosed over the box `e`; `sc` = `(sin e3, cos e3)` if known.
+    #[cfg(test)]
     pub(super) fn v_grad_hess(
         &self,
         e: &[Interval; 3],
         sc: Option<(Interval, Interval)>,
     ) -> (Interval, [Interval; 3], [[Interval; 3]; 3]) {
+        let (v, g, part) = self.v_grad_partial(e, sc);
+        (v, g, self.hess(&part))
+    }
+
+    /// [`VEval::v_grad`] keeping what [`VEval::hess`] needs (so a pruned cell skips it).
+    pub(super) fn v_grad_partial(
+        &self,
+        e: &[Interval; 3],
+        sc: Option<(Interval, Interval)>,
+    ) -> (Interval, [Interval; 3], Partial) {
         let d = derivs(self.basis, e, self.sc(e, sc));
         let n = self.lay.n;
         let mut y = [ZERO; NMAX];
         self.p.mul_into(&d.z[..n], &mut y);
         let g = self.grad(&d, &y);
+        (dot(&d.z[..n], &y[..n]), g, Partial { d, y })
+    }
+
+    /// `∇²V` on the box of [`VEval::v_grad_partial`].
+    pub(super) fn hess(&self, part: &Partial) -> [[Interval; 3]; 3] {
+        let (d, y) = (&part.d, &part.y);
         // P c_b, c_b = (∂z_k/∂e_b)_k, over the nonzero entries of c_b
         let mut pc = [[ZERO; NMAX]; 3];
         for b in 0..3 {
@@ -238,8 +255,14 @@ impl VEval {
                 h[b][a] = h[a][b];
             }
         }
-        (dot(&d.z[..n], &y[..n]), g, h)
+        h
     }
+}
+
+/// What [`VEval::hess`] needs from [`VEval::v_grad_partial`]: `z`, `J_z`, `∇²z` and `P z`.
+pub(super) struct Partial {
+    d: Derivs,
+    y: [Interval; NMAX],
 }
 
 fn dot(a: &[Interval], b: &[Interval]) -> Interval {
@@ -354,7 +377,9 @@ mod tests {
                     for a in 0..3 {
                         assert!(g[a].lo <= pg[a] + 1e-12 && pg[a] - 1e-12 <= g[a].hi);
                         for k in 0..3 {
-                            assert!(h[a][k].lo <= ph[a][k] + 1e-11 && ph[a][k] - 1e-11 <= h[a][k].hi);
+                            assert!(
+                                h[a][k].lo <= ph[a][k] + 1e-11 && ph[a][k] - 1e-11 <= h[a][k].hi
+                            );
                         }
                     }
                 }

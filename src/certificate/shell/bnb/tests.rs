@@ -320,12 +320,19 @@ fn results_do_not_depend_on_the_thread_count() {
             pool.install(|| verify_shell(cand, opts).unwrap())
         };
         let one = run(1);
-        assert_eq!(one.verdict.name(), ["proven", "counterexample", "inconclusive"][k]);
+        assert_eq!(
+            one.verdict.name(),
+            ["proven", "counterexample", "inconclusive"][k]
+        );
         if k != 1 {
             assert!(one.cells > 1000, "many parallel batches");
         }
         for threads in [2, 4] {
-            assert_eq!(report_key(&one), report_key(&run(threads)), "{threads} threads");
+            assert_eq!(
+                report_key(&one),
+                report_key(&run(threads)),
+                "{threads} threads"
+            );
         }
     }
 }
