@@ -380,7 +380,7 @@ impl PointMatrix {
     /// the end-point form's enclosure up to a few ulps at a fraction of its cost. A non-finite
     /// end, or an overflow, gives [`Interval::ENTIRE`]. Tested against exact rationals.
     pub fn mul_cols_into(&self, cols: &[usize], xs: &[Interval], out: &mut [Interval]) {
-        const ETA: f64 = 4.940_656_458_412_465_4e-324; // 2^-1074
+        const ETA: f64 = f64::from_bits(1); // 2^-1074, the least subnormal
         const TWO_M48: f64 = 1.0 / 281_474_976_710_656.0; // 2^-48, exact
         const ONE_P46: f64 = 1.0 + 4.0 * TWO_M48; // 1 + 2^-46, exact
         let n = self.n;

@@ -15,6 +15,8 @@
 //! Every quantity is an outward-rounded enclosure of the exact real one for every point of the
 //! cell; the tests compare each with the generic dual-number code and with point values.
 
+#![allow(clippy::needless_range_loop)] // index loops read like the sums
+
 use super::super::basis::{error_rhs_with_trig, Basis};
 use crate::interval::{Interval, PointMatrix};
 use crate::model::{Gains, Theta};
