@@ -14,7 +14,7 @@ pub mod shell;
 pub use shell::{
     largest_m_sigma_shell, stage, walk, walk_options, ShellFrontier, ShellFrontierBest,
     ShellFrontierConfig, ShellFrontierError, ShellFrontierRun, ShellFrontierStatus, ShellWalk,
-    StageOutcome, StageReport,
+    StageOutcome, StageReport, LIFT_PREDICTOR,
 };
 
 /// What a single probe of the frontier found.

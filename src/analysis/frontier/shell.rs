@@ -57,7 +57,16 @@ pub struct ShellFrontierConfig {
     /// Options of the continuation and its verifier; `max_solves` is the budget of the whole
     /// walk.
     pub options: ContinuationOptions,
+    /// [`ContinuationOptions::predictor`] of the richer classes (the lift and beyond; the
+    /// quadratic class uses `options.predictor`). Default [`LIFT_PREDICTOR`].
+    pub lift_predictor: f64,
 }
+
+/// The predictor of the lifted class: the previous `V` dilated linearly in `M_σ`
+/// (measured on the (18) box, continuing the committed quartic certificate at
+/// `M_σ = 0.038`: without it every step beyond ≈ 0.0405 was infeasible or refuted; with it
+/// the step to 0.043 was proven by its first SDP).
+pub const LIFT_PREDICTOR: f64 = 1.0;
 
 impl ShellFrontierConfig {
     /// `hi` with the default continuation options, lifting into the quartic basis.
@@ -66,6 +75,7 @@ impl ShellFrontierConfig {
             hi,
             lift_to: Some(Basis::Quartic),
             options: ContinuationOptions::default(),
+            lift_predictor: LIFT_PREDICTOR,
         }
     }
 }
@@ -461,6 +471,11 @@ pub fn walk(
         }
         let opts = ContinuationOptions {
             max_solves: left,
+            predictor: if basis == Basis::Quadratic {
+                options.predictor
+            } else {
+                cfg.lift_predictor
+            },
             ..options.clone()
         };
         let out = stage(&best, basis, cfg.hi, &opts)?;

@@ -76,6 +76,22 @@ impl Basis {
         !matches!(self, Basis::Trig)
     }
 
+    /// Polynomial degree of each entry of `z` (`None` for [`Basis::Trig`]): `z(e/λ)` is
+    /// `z(e)` with entry `i` divided by `λ^deg_i`, so `V(e/λ)` has the matrix
+    /// `P_ij / λ^(deg_i + deg_j)`.
+    pub fn degrees(&self) -> Option<Vec<i32>> {
+        Some(
+            self.monomials()?
+                .iter()
+                .map(|m| match m {
+                    Mono::One => 0,
+                    Mono::Lin(_) => 1,
+                    Mono::Quad(..) => 2,
+                })
+                .collect(),
+        )
+    }
+
     /// `z(e)`, the one definition of the basis.
     pub fn eval<T: Scalar>(&self, e: &[T; 3]) -> Vec<T> {
         let [e1, e2, e3] = *e;

@@ -99,6 +99,15 @@ pub struct ContinuationOptions {
     /// Enter the sampled rows by an active-set loop (the same SDP answer, far fewer rows per
     /// solve; see `solve_step`). `false`: every row in every solve.
     pub active_set: bool,
+    /// Predictor of a step in `M_σ` from `m` to `m'`: the previous `V` dilated,
+    /// `V(e/λ)` with `λ = (m'/m)^predictor`, is the centre of the trust region and the set
+    /// the band is sampled on (`0`: the previous `V` itself). For the linearized error
+    /// dynamics the push of the slip is linear in `M_σ` and `V(e/λ)` with `λ = m'/m` is
+    /// exactly as good at `m'` as `V` at `m`, so `1` puts the samples where the new shell is
+    /// expected. No predictor for [`Basis::Trig`] (no dilation of `sin e3`) nor in [`shrink`].
+    /// Default `0` (the committed certificates were found without it); the frontier's lifted
+    /// class sets it (`lift_predictor` of the frontier's configuration).
+    pub predictor: f64,
     /// Called with every [`StepRecord`] as it is made (development; `None` in the library).
     pub progress: Option<fn(&StepRecord)>,
 }
@@ -126,6 +135,7 @@ impl Default for ContinuationOptions {
             },
             guards: true,
             active_set: true,
+            predictor: 0.0,
             progress: None,
         }
     }
@@ -270,6 +280,23 @@ pub fn lift(cand: &ShellCandidate, to: Basis) -> Result<ShellCandidate, SearchEr
     })
 }
 
+/// `V(e/λ)` (the sublevel sets scaled by `λ`), the same α, γ_b and box; `None` for a basis
+/// without polynomial degrees ([`Basis::degrees`]) or a `λ` that is not finite and positive.
+pub fn dilate(cand: &ShellCandidate, lambda: f64) -> Option<ShellCandidate> {
+    if !(lambda.is_finite() && lambda > 0.0) {
+        return None;
+    }
+    let d = cand.basis.degrees()?;
+    let n = d.len();
+    let mut p = cand.p.clone();
+    for i in 0..n {
+        for j in 0..n {
+            p[i * n + j] *= lambda.powi(-(d[i] + d[j]));
+        }
+    }
+    Some(ShellCandidate { p, ..cand.clone() })
+}
+
 /// Runs the verifier on `cand`; `Ok(Some)` when proven.
 pub fn prove(cand: &ShellCandidate, opts: &BnbOptions) -> Result<Option<Proven>, SearchError> {
     let report = verify_shell(cand, opts).map_err(|e| SearchError::Input(e.to_string()))?;
@@ -410,7 +437,17 @@ fn step(
     trace: &mut Vec<StepRecord>,
     solves: &mut usize,
 ) -> Result<Option<Proven>, SearchError> {
-    let pc = &prev.candidate;
+    // the predictor (the option's page): the dilated previous V centres the step
+    let m_prev = prev.candidate.pbox.m_sigma();
+    let predicted = (opts.predictor != 0.0 && pbox.m_sigma() > m_prev && m_prev > 0.0)
+        .then(|| {
+            dilate(
+                &prev.candidate,
+                (pbox.m_sigma() / m_prev).powf(opts.predictor),
+            )
+        })
+        .flatten();
+    let pc = predicted.as_ref().unwrap_or(&prev.candidate);
     let band = band_samples(pc, opts);
     let base = band.shell.clone();
     if base.is_empty() {
@@ -1012,6 +1049,43 @@ mod tests {
             max_solves: 12,
             ..ContinuationOptions::default()
         }
+    }
+
+    #[test]
+    fn a_dilated_v_is_v_of_the_scaled_error() {
+        let q = lift(&e1_seed(), Basis::Quartic).unwrap();
+        // a generic quartic: every entry nonzero, so every degree pair is exercised
+        let n = q.basis.dim();
+        let mut c = q.clone();
+        for i in 0..n {
+            for j in 0..n {
+                c.p[i * n + j] +=
+                    0.01 * (1.0 + ((i + j) % 3) as f64) + if i == j { 1.0 } else { 0.0 };
+            }
+        }
+        let lam = 1.37;
+        let d = dilate(&c, lam).unwrap();
+        for e in [[0.1, -0.05, 0.3], [-0.2, 0.07, -0.4], [0.0, 0.0, 0.0]] {
+            let s = [e[0] / lam, e[1] / lam, e[2] / lam];
+            let (a, b) = (
+                basis::v_value(d.basis, &d.p, &e),
+                basis::v_value(c.basis, &c.p, &s),
+            );
+            assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()), "{a} vs {b}");
+        }
+        // the quadratic: P / λ²; no dilation of the trig basis
+        let s = e1_seed();
+        assert_eq!(dilate(&s, 2.0).unwrap().p[0], s.p[0] / 4.0);
+        assert!(dilate(
+            &ShellCandidate {
+                basis: Basis::Trig,
+                p: vec![0.0; 49],
+                ..s.clone()
+            },
+            2.0
+        )
+        .is_none());
+        assert!(dilate(&s, 0.0).is_none());
     }
 
     #[test]

@@ -122,6 +122,7 @@ pub fn attempts(
     let left = cfg.options.max_solves.saturating_sub(quad.report.solves);
     let stage_opts = ContinuationOptions {
         max_solves: left,
+        predictor: cfg.lift_predictor,
         ..opts.clone()
     };
     let mut out = Vec::new();

@@ -167,6 +167,7 @@ fn run_nonlinear(
             progress: Some(on_step),
             ..ContinuationOptions::default()
         },
+        ..ShellFrontierConfig::new(hi)
     };
     let run = largest_m_sigma_shell(gains, pbox, &cfg)?;
     bar.finish_and_clear();

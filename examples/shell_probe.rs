@@ -1,0 +1,112 @@
+//! Continues a committed shell certificate's candidate (development): the fastest reproduction
+//! of a frontier stall, and the bench of the options that might move it.
+//!
+//! `cargo run --release --example shell_probe -- FILE --target M [--gamma-b G] [--rho R]
+//!  [--margin M] [--alpha-factors a,b,…] [--rays N] [--no-guards] [--step H] [--min-step H]
+//!  [--max-solves N] [--bound-weight W] [--beta B] [--predictor X] [--out FILE]`
+//!
+//! FILE is a certificate file with one shell certificate; its `V`, α, γ_b, gains and box are
+//! proven again by the verifier (with `--gamma-b G < γ_b` the same `V` on the thinner shell
+//! `{1 ≤ V ≤ G}`, which the proof of the thicker one already covers) and continued in `M_σ`
+//! towards `--target` with the continuation options given. Prints every step (SDP status,
+//! verdict, times) and the result; `--out` exports the last proven candidate.
+
+use slipcert::certificate::format::{CertificateFile, Claims};
+use slipcert::certificate::shell::continuation::{continuation, prove, ContinuationOptions};
+use slipcert::certificate::shell::{export, ShellCandidate, ShellExport};
+use slipcert::model::{Gains, ParamBox};
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let file = args.first().expect("FILE").clone();
+    let mut opts = ContinuationOptions {
+        progress: Some(|s| {
+            eprintln!(
+                "  M_σ {:.5} α {:.4} ρ {:.3} {} {:?} cells {} bound {:.4} sdp {:.1} s ({} rows, {} rounds) total {:.1} s",
+                s.m_sigma, s.alpha, s.rho, s.sdp, s.verdict, s.cells, s.bound, s.sdp_s, s.sdp_rows,
+                s.sdp_rounds, s.time_s
+            )
+        }),
+        ..ContinuationOptions::default()
+    };
+    let mut target = None;
+    let mut gamma_b = None;
+    let mut out = None;
+    let mut i = 1;
+    while i < args.len() {
+        let v = || args[i + 1].clone();
+        match args[i].as_str() {
+            "--target" => target = Some(v().parse::<f64>().unwrap()),
+            "--gamma-b" => gamma_b = Some(v().parse::<f64>().unwrap()),
+            "--rho" => opts.rho = v().parse().unwrap(),
+            "--margin" => opts.margin = v().parse().unwrap(),
+            "--rays" => opts.rays = v().parse().unwrap(),
+            "--step" => opts.step = v().parse().unwrap(),
+            "--min-step" => opts.min_step = v().parse().unwrap(),
+            "--max-solves" => opts.max_solves = v().parse().unwrap(),
+            "--bound-weight" => opts.bound_weight = v().parse().unwrap(),
+            "--beta" => opts.beta = v().parse().unwrap(),
+            "--predictor" => opts.predictor = v().parse().unwrap(),
+            "--alpha-factors" => {
+                opts.alpha_factors = v().split(',').map(|x| x.parse().unwrap()).collect()
+            }
+            "--out" => out = Some(v()),
+            "--no-guards" => {
+                opts.guards = false;
+                i -= 1;
+            }
+            s => panic!("unknown argument {s}"),
+        }
+        i += 2;
+    }
+    let doc = CertificateFile::from_json(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let cert = &doc.certificates[0];
+    let Claims::Shell(s) = &cert.claims else {
+        panic!("not a shell certificate")
+    };
+    let g = cert.gains;
+    let b = cert.param_box;
+    let n = s.basis.dim();
+    let cand = ShellCandidate {
+        basis: s.basis,
+        p: (0..n * n).map(|k| s.p[k / n][k % n]).collect(),
+        alpha: s.alpha,
+        gamma_b: gamma_b.unwrap_or(s.gamma_b),
+        gains: Gains::new(g.k1, g.k2, g.k3).unwrap(),
+        pbox: ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma).unwrap(),
+    };
+    let t0 = Instant::now();
+    let start = prove(&cand, &opts.bnb)
+        .unwrap()
+        .expect("the start is proven");
+    eprintln!(
+        "start proven at M_σ = {} (γ_b {}) in {:.1} s",
+        cand.pbox.m_sigma(),
+        cand.gamma_b,
+        t0.elapsed().as_secs_f64()
+    );
+    let res = continuation(&start, target.expect("--target"), &opts).unwrap();
+    println!(
+        "reached M_σ = {} ({}; {} SDPs, {:.1} s)",
+        res.best.candidate.pbox.m_sigma(),
+        res.reason,
+        res.solves,
+        res.time_s
+    );
+    if let Some(path) = out {
+        match export(&res.best.candidate, &opts.bnb).unwrap() {
+            ShellExport::Certified(mut c) => {
+                if let Claims::Shell(s) = &mut c.claims {
+                    s.proof.time_s = None;
+                }
+                let f = CertificateFile {
+                    certificates: vec![*c],
+                };
+                std::fs::write(&path, f.to_json()).unwrap();
+                println!("written {path}");
+            }
+            other => println!("export: {other:?}"),
+        }
+    }
+}
