@@ -65,7 +65,9 @@ pub struct ShellFrontierConfig {
 /// The predictor of the lifted class: the previous `V` dilated linearly in `M_σ`
 /// (measured on the (18) box, continuing the committed quartic certificate at
 /// `M_σ = 0.038`: without it every step beyond ≈ 0.0405 was infeasible or refuted; with it
-/// the step to 0.043 was proven by its first SDP).
+/// the step to 0.043 was proven by its first SDP, and it went on to 0.044875). At a box both
+/// reach, the dilated `V` ends looser (V's box: quartic `‖e‖ ≤ 1.884` against 1.560), so
+/// `certify --nonlinear` continues its richer classes without it.
 pub const LIFT_PREDICTOR: f64 = 1.0;
 
 impl ShellFrontierConfig {

@@ -120,9 +120,12 @@ pub fn attempts(
         .seed_m_sigma
         .map_or(cfg.options.clone(), |m0| walk_options(&cfg.options, m0));
     let left = cfg.options.max_solves.saturating_sub(quad.report.solves);
+    // no predictor here (the frontier's lifted class has one): the dilated V reaches further
+    // in M_σ but ends looser at a box the class reaches anyway — measured on V's box (0.3 m/s,
+    // M_σ = 0.5): quartic ‖e‖ ≤ 1.884 with it, 1.560 without, for the same CPU time
     let stage_opts = ContinuationOptions {
         max_solves: left,
-        predictor: cfg.lift_predictor,
+        predictor: 0.0,
         ..opts.clone()
     };
     let mut out = Vec::new();
