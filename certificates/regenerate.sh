@@ -53,4 +53,12 @@ if [ -n "${CARGO_TARGET_DIR:-}" ]; then ex="$CARGO_TARGET_DIR/release/examples/s
 # the quadratic homotopy from the E1 seed at M_σ = 0.002 stalls at ≈ 0.0334; lifted, the quartic one (margin
 # 0.5% of α, no guard rows) reaches 0.038 (~30 s). Beyond ≈ 0.0384 every step SDP was infeasible.
 "$ex" --case paper18 --lift --shrink 0 --rho 0.1 --alpha-factors 1,0.7,1.4,0.5 --rays 2000 --margin 0.005 --no-guards --target 0.038 --out "$out" >/dev/null
+# The reference (18) box at M_σ = 0.044875: that 0.038 certificate continued in the quartic class with the
+# predictor (each step centred on the previous V dilated by λ = M_σ'/M_σ, docs/math.md §9), guard rows, margin
+# 0.5% of α, 2000 rays, 60 SDPs (~15 min on 2 loaded cores). Without the predictor the same continuation stops at
+# 0.0405; beyond 0.044875 every step (0.0469–0.05) was infeasible or refuted.
+cargo build --release --quiet --example shell_probe
+pr=target/release/examples/shell_probe
+if [ -n "${CARGO_TARGET_DIR:-}" ]; then pr="$CARGO_TARGET_DIR/release/examples/shell_probe"; fi
+"$pr" "$out/shell-quartic-paper-box-msigma0.038.json" --target 0.05 --rho 0.1 --alpha-factors 1,0.7,1.4,0.5 --rays 2000 --margin 0.005 --max-solves 60 --predictor 1 --out "$out/shell-quartic-paper-box-msigma0.044875.json" >/dev/null 2>&1
 echo "regenerated: $(ls "$out"/*.json | wc -l) certificates"
