@@ -58,4 +58,12 @@ if [ -n "${CARGO_TARGET_DIR:-}" ]; then ex="$CARGO_TARGET_DIR/release/examples/s
 # --refine 30`, 27 + 19 walks, 54 min on 2 shared cores) at the best point it found: (k1, k2, k3) =
 # (1.936…, 11, 6.4) certifies M_σ = 0.8454 in the quadratic basis, where the paper's gains stall at 0.104 (~30 s).
 "$bin" tune --nonlinear --vref 0.6 --max 1.0 --budget 200 --k1-range 1.9360617934922943 --k2-range 11.000000000000002 --k3-range 6.4 --k1 1.9360617934922943 --k2 11.000000000000002 --k3 6.4 --refine 0 --quiet --reproducible --out "$out/shell-quadratic-straight-v0.6-msigma0.845-tuned.json" >/dev/null
+# The reference (18) box at M_σ = 0.044875: that 0.038 certificate continued in the quartic class with the
+# predictor (each step centred on the previous V dilated by λ = M_σ'/M_σ, docs/math.md §9), guard rows, margin
+# 0.5% of α, 2000 rays, 60 SDPs (~15 min on 2 loaded cores). Without the predictor the same continuation stops at
+# 0.0405; beyond 0.044875 every step (0.0469–0.05) was infeasible or refuted.
+cargo build --release --quiet --example shell_probe
+pr=target/release/examples/shell_probe
+if [ -n "${CARGO_TARGET_DIR:-}" ]; then pr="$CARGO_TARGET_DIR/release/examples/shell_probe"; fi
+"$pr" "$out/shell-quartic-paper-box-msigma0.038.json" --target 0.05 --rho 0.1 --alpha-factors 1,0.7,1.4,0.5 --rays 2000 --margin 0.005 --max-solves 60 --predictor 1 --out "$out/shell-quartic-paper-box-msigma0.044875.json" >/dev/null 2>&1
 echo "regenerated: $(ls "$out"/*.json | wc -l) certificates"
