@@ -130,6 +130,7 @@ impl TuneObjective {
                     max_solves,
                     ..ContinuationOptions::default()
                 },
+                lift_predictor: crate::analysis::frontier::shell::LIFT_PREDICTOR,
             }),
             _ => None,
         }
