@@ -139,6 +139,18 @@ fn qf(x: f64, name: &'static str) -> Result<Q, VerifyError> {
     exact::q(x).map_err(|_| InvalidValue::not_finite(name, x).into())
 }
 
+fn dy(x: f64, name: &'static str) -> Result<exact::Dyadic, VerifyError> {
+    exact::Dyadic::from_f64(x).map_err(|_| InvalidValue::not_finite(name, x).into())
+}
+
+/// The exact product of f64 values, as a reduced rational (dyadic arithmetic: no gcd per
+/// factor).
+fn product(xs: &[&exact::Dyadic]) -> Q {
+    xs.iter()
+        .fold(exact::Dyadic::from_integer(1), |acc, x| &acc * *x)
+        .to_q()
+}
+
 /// Checks a certificate. `Err` only for malformed inputs; failed claims are in the report.
 pub fn verify_certificate(cert: &Certificate) -> Result<VerifyReport, VerifyError> {
     // the controller and the embedding are enums: an unknown one is a format error
@@ -220,14 +232,16 @@ fn model_vertices(
 ) -> Result<Vertices, VerifyError> {
     match (embedding, model) {
         (Embedding::E0, None) => {
-            let k1 = qf(gains.k1(), "k1")?;
-            let k2 = qf(gains.k2(), "k2")?;
-            let k3 = qf(gains.k3(), "k3")?;
+            // the entries are ring expressions in f64 data: dyadic, computed without a gcd
+            // per operation and converted to the same reduced rationals
+            let k1 = dy(gains.k1(), "k1")?;
+            let k2 = dy(gains.k2(), "k2")?;
+            let k3 = dy(gains.k3(), "k3")?;
             let corners = box_corners(
-                &qf(pbox.mu(), "mu")?,
-                &qf(pbox.m_v(), "m_v")?,
-                &qf(pbox.m_omega(), "m_omega")?,
-                &qf(pbox.m_sigma(), "m_sigma")?,
+                &dy(pbox.mu(), "mu")?,
+                &dy(pbox.m_v(), "m_v")?,
+                &dy(pbox.m_omega(), "m_omega")?,
+                &dy(pbox.m_sigma(), "m_sigma")?,
             );
             Ok(Vertices {
                 exact: crate::embedding::distinct(
@@ -235,7 +249,7 @@ fn model_vertices(
                         .iter()
                         .map(|[v, w, s]| {
                             let a = e0_vertex(&k1, &k2, &k3, v, w, s);
-                            QMat::from_fn(3, 3, |i, j| a[i][j].clone())
+                            QMat::from_fn(3, 3, |i, j| a[i][j].to_q())
                         })
                         .collect(),
                 ),
@@ -667,16 +681,25 @@ fn verify_lemma1(
         }
         _ => {}
     }
-    let qd = qf(d, "domain")?;
-    let beta = qf(c.beta, "beta")?;
     let c1 = qf(c.c1, "c1")?;
     let c2 = qf(c.c2, "c2")?;
     let c3 = qf(c.c3, "c3")?;
     let c4 = qf(c.c4, "c4")?;
     let rho = qf(c.rho, "rho")?;
     let zero = Q::from_integer(0.into());
-    let one = Q::from_integer(1.into());
-    let two = Q::from_integer(2.into());
+    // the derived numbers are products of f64 data: dyadic arithmetic (module `exact`)
+    let (dd, dbeta) = (dy(d, "domain")?, dy(c.beta, "beta")?);
+    let (dc1, dc2, dc3, dc4) = (
+        dy(c.c1, "c1")?,
+        dy(c.c2, "c2")?,
+        dy(c.c3, "c3")?,
+        dy(c.c4, "c4")?,
+    );
+    let drho = dy(c.rho, "rho")?;
+    let (one, two) = (
+        exact::Dyadic::from_integer(1),
+        exact::Dyadic::from_integer(2),
+    );
 
     let verts = model_vertices(embedding, gains, pbox, &c.domain, c.model.as_ref(), report)?;
     check_listed_vertices(report, &verts.f64, &c.vertices);
@@ -713,19 +736,18 @@ fn verify_lemma1(
     }
 
     // Derived numbers.
-    check_le(report, "c4 ≥ 2 c2", &(&two * &c2), &c4, false);
+    check_le(report, "c4 ≥ 2 c2", &product(&[&two, &dc2]), &c4, false);
     report.push("rho > 0", rho > zero, format!("rho = {}", c.rho));
     // rho ≤ (c3/c4) sqrt(c1/c2)  ⇔  rho² c4² c2 ≤ c3² c1  (all positive)
     check_le(
         report,
         "rho ≤ (c3/c4)·sqrt(c1/c2)",
-        &(&rho * &rho * &c4 * &c4 * &c2),
-        &(&c3 * &c3 * &c1),
+        &product(&[&drho, &drho, &dc4, &dc4, &dc2]),
+        &product(&[&dc3, &dc3, &dc1]),
         false,
     );
-    let m_v = qf(pbox.m_v(), "m_v")?;
-    let m_sigma = qf(pbox.m_sigma(), "m_sigma")?;
-    let delta_exact = &m_v * &m_sigma;
+    let delta_exact = product(&[&dy(pbox.m_v(), "m_v")?, &dy(pbox.m_sigma(), "m_sigma")?]);
+    let rho_beta_d = product(&[&drho, &dbeta, &dd]);
     check_le(
         report,
         "delta ≥ M_v·M_σ",
@@ -741,7 +763,7 @@ fn verify_lemma1(
         report,
         "delta_max ≤ rho·beta·d",
         &qf(c.delta_max, "delta_max")?,
-        &(&rho * &beta * &qd),
+        &rho_beta_d,
         false,
     );
     if c.admissible {
@@ -749,7 +771,7 @@ fn verify_lemma1(
             report,
             "admissible: M_v·M_σ < rho·beta·d",
             &delta_exact,
-            &(&rho * &beta * &qd),
+            &rho_beta_d,
             true,
         );
     }
@@ -774,19 +796,19 @@ fn verify_lemma1(
             report,
             &format!("u_b ≥ M_v·M_σ/(rho·beta){unheld}"),
             &delta_exact,
-            &(&qf(u_b, "u_b")? * &rho * &beta),
+            &product(&[&dy(u_b, "u_b")?, &drho, &dbeta]),
             false,
         );
     }
     if let Some(basin_radius) = c.basin_radius {
         // basin ≤ sqrt(c1/c2) d  ⇔  basin² c2 ≤ c1 d²
-        let basin = qf(basin_radius, "basin_radius")?;
+        let basin = dy(basin_radius, "basin_radius")?;
         positive(report, "basin_radius", basin_radius);
         check_le(
             report,
             &format!("basin_radius ≤ sqrt(c1/c2)·d{unheld}"),
-            &(&basin * &basin * &c2),
-            &(&c1 * &qd * &qd),
+            &product(&[&basin, &basin, &dc2]),
+            &product(&[&dc1, &dd, &dd]),
             false,
         );
     }
@@ -795,8 +817,8 @@ fn verify_lemma1(
     check_le(
         report,
         &format!("decay_rate ≤ (1 − beta)·c3/(2 c2){unheld}"),
-        &(&two * &c2 * &qf(c.decay_rate, "decay_rate")?),
-        &((&one - &beta) * &c3),
+        &product(&[&two, &dc2, &dy(c.decay_rate, "decay_rate")?]),
+        &product(&[&(one - dbeta), &dc3]),
         false,
     );
     Ok(())

@@ -106,6 +106,27 @@ pub fn check_negative_definite(m: &QMat) -> Result<Definiteness, ExactError> {
 /// The integer matrix `L·A` (row-major, optionally negated) and `L`, the least
 /// common multiple of the entries' denominators (a power of two for f64 data).
 fn integer_scaled(a: &[Q], negate: bool) -> (Vec<BigInt>, BigInt) {
+    // all denominators powers of two (f64 data): L is the largest, no gcd needed
+    let ks: Option<Vec<u64>> = a
+        .iter()
+        .map(|x| super::matrix::dyadic_parts(x).map(|p| p.1))
+        .collect();
+    if let Some(ks) = ks {
+        let k = ks.iter().copied().max().unwrap_or(0);
+        let w = a
+            .iter()
+            .zip(&ks)
+            .map(|(x, kx)| {
+                let v = x.numer() << (k - kx);
+                if negate {
+                    -v
+                } else {
+                    v
+                }
+            })
+            .collect();
+        return (w, BigInt::one() << k);
+    }
     let mut l = BigInt::one();
     for x in a {
         if !x.denom().is_one() {

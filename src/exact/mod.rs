@@ -5,6 +5,8 @@
 //! dyadic rational and [`q`] converts it without rounding. On top of that this
 //! module provides:
 //!
+//! - [`Dyadic`], exact `m · 2^e` arithmetic for ring expressions in f64 data (no gcd per
+//!   operation; converts to the same reduced [`Q`]);
 //! - [`QMat`], a small dense rational matrix (row-major) with exact products,
 //!   block assembly, [`QMat::determinant`] and [`QMat::inverse`];
 //! - definiteness tests by exact elimination: [`check_positive_definite`]
@@ -31,6 +33,7 @@ use num_traits::{One, Signed, ToPrimitive, Zero};
 use thiserror::Error;
 
 mod definite;
+mod dyadic;
 mod matrix;
 mod roots;
 mod trig;
@@ -40,6 +43,7 @@ pub use definite::{
     check_positive_semidefinite, max_eigenvalue_bracket, min_eigenvalue_bracket, Definiteness,
     EigenvalueBracket, Semidefiniteness,
 };
+pub use dyadic::Dyadic;
 pub use matrix::QMat;
 pub use roots::{sqrt_lower, sqrt_upper, SQRT_BITS};
 pub use trig::{
@@ -130,7 +134,33 @@ pub enum ExactError {
 /// # Errors
 /// [`ExactError::NotFinite`] for NaN and ±∞.
 pub fn q(x: f64) -> Result<Q, ExactError> {
-    Q::from_float(x).ok_or(ExactError::NotFinite { value: x })
+    if !x.is_finite() {
+        return Err(ExactError::NotFinite { value: x });
+    }
+    // x = ±m · 2^e from its bits; lowest terms by the trailing zeros of m (no gcd)
+    let bits = x.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i64;
+    let frac = bits & ((1u64 << 52) - 1);
+    let (m, e) = if biased == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1u64 << 52), biased - 1075)
+    };
+    if m == 0 {
+        return Ok(Q::zero());
+    }
+    let tz = m.trailing_zeros();
+    let (m, e) = (m >> tz, e + i64::from(tz));
+    let n = if bits >> 63 == 1 {
+        -BigInt::from(m)
+    } else {
+        BigInt::from(m)
+    };
+    Ok(if e >= 0 {
+        Q::from_integer(n << e.unsigned_abs())
+    } else {
+        Q::new_raw(n, BigInt::one() << e.unsigned_abs())
+    })
 }
 
 /// The integer `n` as a rational.
@@ -438,6 +468,40 @@ pub(crate) mod tests {
         );
         assert_eq!(q_ratio(6, -4), Q::new((-3).into(), 2.into()));
         assert_eq!(q_int(-7) + q_ratio(1, 2), q_ratio(-13, 2));
+    }
+
+    /// The gcd-free conversion gives the same reduced fraction (numerator and denominator)
+    /// as num-rational's own, for normal, subnormal, integer and huge doubles of both signs.
+    #[test]
+    fn q_equals_num_rationals_from_float_in_lowest_terms() {
+        let mut rng = Rng(7);
+        let mut xs = vec![
+            1.0,
+            0.5,
+            3.0,
+            6.0,
+            0.1,
+            1e300,
+            1e-300,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            2.5e-320,
+            (1u64 << 53) as f64,
+            2f64.powi(80) * 3.0,
+        ];
+        for _ in 0..2000 {
+            xs.push(f64::from_bits(
+                rng.next_u64() & !(0x7ffu64 << 52) | (rng.next_u64() % 2047) << 52,
+            ));
+        }
+        for x in xs {
+            for v in [x, -x] {
+                let a = q(v).unwrap();
+                let b = Q::from_float(v).unwrap();
+                assert_eq!((a.numer(), a.denom()), (b.numer(), b.denom()), "{v:e}");
+            }
+        }
     }
 
     #[test]
