@@ -45,6 +45,110 @@ fn scale_col(c: &mut [f64], beta: f64) {
     }
 }
 
+/// Largest `m`, `n`, `k` of the direct small-product path of [`dgemm_`].
+const SMALL_PRODUCT_MAX: usize = 8;
+
+/// Whether [`dgemm_`] computes `op(A)·op(B)` by [`small_product_fma`] instead of faer: for
+/// `2 ≤ m, n, k ≤ SMALL_PRODUCT_MAX` (the 3×3 blocks of Clarabel's PSD cones, thousands of
+/// calls per solve, where faer's dispatch costs several times the 27 multiply-adds) on an
+/// x86-64 CPU with AVX2 and FMA. There faer runs nano-gemm's kernels, whose arithmetic per
+/// entry is the same: `acc = a₀b₀`, then `acc = fma(a_l, b_l, acc)` for `l = 1 … k−1`, then
+/// `c = α·acc` or `c = fma(α, acc, c)`; so both paths give bitwise the same result (a test
+/// compares them), and the solver's iterates do not depend on the path. Vectors
+/// (`m`, `n` or `k` = 1) and everything else keep faer.
+fn small_product_available(m: usize, n: usize, k: usize) -> bool {
+    let small = |x: usize| (2..=SMALL_PRODUCT_MAX).contains(&x);
+    if !(small(m) && small(n) && small(k)) {
+        return false;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// The shape and scalars of a small product: `C := α·op(A)·op(B)` (`add = false`) or
+/// `C := C + α·op(A)·op(B)` (`add = true`, `C` already scaled by `β`).
+struct SmallOp {
+    m: usize,
+    n: usize,
+    k: usize,
+    alpha: f64,
+    add: bool,
+}
+
+/// The small product of [`small_product_available`] on column-major storage: `(data,
+/// leading dimension, transposed)` for `A` and `B`, `(data, ldc)` for `C`.
+///
+/// # Safety
+/// The CPU must support FMA (x86-64); the slices must hold the extents the shapes imply.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+unsafe fn small_product_fma(
+    op: &SmallOp,
+    (a, lda, ta): (&[f64], usize, bool),
+    (b, ldb, tb): (&[f64], usize, bool),
+    (c, ldc): (&mut [f64], usize),
+) {
+    if (op.m, op.n, op.k) == (3, 3, 3) {
+        // the PSD cones' case: operands in registers, nine independent chains (same
+        // arithmetic per entry as the general loop below)
+        let mut x = [[0.0; 3]; 3];
+        let mut y = [[0.0; 3]; 3];
+        for r in 0..3 {
+            for l in 0..3 {
+                x[r][l] = if ta { a[r * lda + l] } else { a[l * lda + r] };
+                y[l][r] = if tb { b[l * ldb + r] } else { b[r * ldb + l] };
+            }
+        }
+        for j in 0..3 {
+            for i in 0..3 {
+                let mut acc = x[i][0] * y[0][j];
+                acc = x[i][1].mul_add(y[1][j], acc);
+                acc = x[i][2].mul_add(y[2][j], acc);
+                let cij = &mut c[j * ldc + i];
+                *cij = if op.add {
+                    op.alpha.mul_add(acc, *cij)
+                } else {
+                    op.alpha * acc
+                };
+            }
+        }
+        return;
+    }
+    for j in 0..op.n {
+        for i in 0..op.m {
+            // op(A)(i, l) and op(B)(l, j)
+            let av = |l: usize| if ta { a[i * lda + l] } else { a[l * lda + i] };
+            let bv = |l: usize| if tb { b[l * ldb + j] } else { b[j * ldb + l] };
+            let mut acc = av(0) * bv(0);
+            for l in 1..op.k {
+                acc = av(l).mul_add(bv(l), acc);
+            }
+            let cij = &mut c[j * ldc + i];
+            *cij = if op.add {
+                op.alpha.mul_add(acc, *cij)
+            } else {
+                op.alpha * acc
+            };
+        }
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+unsafe fn small_product_fma(
+    _: &SmallOp,
+    _: (&[f64], usize, bool),
+    _: (&[f64], usize, bool),
+    _: (&mut [f64], usize),
+) {
+    unreachable!("small_product_available is false off x86-64")
+}
+
 /// General matrix–matrix product `C := α·op(A)·op(B) + β·C` (BLAS `DGEMM`).
 ///
 /// `op(X)` is `X` for `'N'` and `Xᵀ` for `'T'` or `'C'` (case-insensitive); `op(A)` is
@@ -53,7 +157,8 @@ fn scale_col(c: &mut [f64], beta: f64) {
 ///
 /// Guarantees, as reference BLAS: `β = 0` sets `C` without reading it (NaN in the old
 /// `C` does not propagate); `α = 0` or `k = 0` does not read `A` or `B`. The product is
-/// computed by faer's `matmul`, sequentially. Invalid arguments (bad option, negative
+/// computed by faer's `matmul`, sequentially (small products by the same arithmetic without
+/// faer's dispatch: `small_product_available`). Invalid arguments (bad option, negative
 /// dimension, too small leading dimension, null pointer) make it return without
 /// touching memory.
 ///
@@ -118,6 +223,20 @@ pub unsafe extern "C" fn dgemm_(
             }
         }
         if !compute {
+            return;
+        }
+        if small_product_available(m, n, k) {
+            let asl = slice(a, extent(rows_a, cols_a, lda));
+            let bsl = slice(b, extent(rows_b, cols_b, ldb));
+            let op = SmallOp {
+                m,
+                n,
+                k,
+                alpha,
+                add: beta != 0.0,
+            };
+            // SAFETY: the CPU has FMA (checked by small_product_available)
+            unsafe { small_product_fma(&op, (asl, lda, ta), (bsl, ldb, tb), (cs, ldc)) };
             return;
         }
         let av = mat_ref(a, rows_a, cols_a, lda);
@@ -619,6 +738,92 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// The direct small-product path gives bitwise what faer's `matmul` (nano-gemm) gives,
+    /// for every shape it takes, every transpose, padded views, `β` ∈ {0, 1, other} and data
+    /// with cancellation, so Clarabel's iterates are the same on either path.
+    #[test]
+    fn small_products_are_bitwise_those_of_faer() {
+        use faer::{Accum, MatMut, MatRef, Par};
+        let mut rng = Rng::new(9);
+        let mut checked = 0;
+        for m in 1..=SMALL_PRODUCT_MAX + 1 {
+            for n in 1..=SMALL_PRODUCT_MAX + 1 {
+                for (k, case) in
+                    (1..=SMALL_PRODUCT_MAX + 1).flat_map(|k| (0..12).map(move |c| (k, c)))
+                {
+                    let ta = [b'N', b'T'][case % 2];
+                    let tb = [b'N', b'T'][(case / 2) % 2];
+                    let beta = [0.0, 1.0, -0.7][case / 4];
+                    let alpha = [1.0, -1.0, 0.3 + rng.uniform()][(m + k + case) % 3];
+                    let (ra, ca) = if ta == b'T' { (k, m) } else { (m, k) };
+                    let (rb, cb) = if tb == b'T' { (n, k) } else { (k, n) };
+                    // entries of mixed magnitude and sign: rounding matters
+                    let big =
+                        |rng: &mut Rng| rng.uniform() * 10f64.powi((rng.next_u64() % 7) as i32 - 3);
+                    let a = Cm::from_fn(ra, ca, 1, |_, _| 0.0);
+                    let mut a = a;
+                    let mut b = Cm::from_fn(rb, cb, 2, |_, _| 0.0);
+                    for j in 0..ca {
+                        for i in 0..ra {
+                            a.set(i, j, big(&mut rng));
+                        }
+                    }
+                    for j in 0..cb {
+                        for i in 0..rb {
+                            b.set(i, j, big(&mut rng));
+                        }
+                    }
+                    let mut c = Cm::random(&mut rng, m, n, 1, f64::NAN);
+                    let mut want = c.clone();
+                    gemm(
+                        ta, tb, m as i32, n as i32, k as i32, alpha, &a, &b, beta, &mut c,
+                    );
+                    // faer directly, as dgemm_ called it before the small path
+                    for j in 0..n {
+                        for i in 0..m {
+                            let v = want.get(i, j);
+                            want.set(i, j, if beta == 0.0 { 0.0 } else { beta * v });
+                        }
+                    }
+                    let av = MatRef::from_column_major_slice_with_stride(&a.data, ra, ca, a.ld);
+                    let bv = MatRef::from_column_major_slice_with_stride(&b.data, rb, cb, b.ld);
+                    let av = if ta == b'T' { av.transpose() } else { av };
+                    let bv = if tb == b'T' { bv.transpose() } else { bv };
+                    let ld = want.ld;
+                    let len = want.data.len();
+                    let wv = MatMut::from_column_major_slice_with_stride_mut(
+                        &mut want.data[..len],
+                        m,
+                        n,
+                        ld,
+                    );
+                    let accum = if beta == 0.0 {
+                        Accum::Replace
+                    } else {
+                        Accum::Add
+                    };
+                    faer::linalg::matmul::matmul(wv, accum, av, bv, alpha, Par::Seq);
+                    for j in 0..n {
+                        for i in 0..m {
+                            assert_eq!(
+                                c.get(i, j).to_bits(),
+                                want.get(i, j).to_bits(),
+                                "{m}x{n}x{k} {ta}{tb} alpha={alpha} beta={beta}: C({i},{j})"
+                            );
+                        }
+                    }
+                    checked += usize::from(small_product_available(m, n, k));
+                }
+            }
+        }
+        // on an x86-64 CPU with FMA the small path really ran (7³ shapes, 12 cases each)
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            assert_eq!(checked, 12 * (SMALL_PRODUCT_MAX - 1).pow(3));
         }
     }
 
