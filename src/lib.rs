@@ -76,8 +76,9 @@
 //! ## Using the library
 //!
 //! The entry points are re-exported here: [`certify`] (Lemma 1) and [`certify_ellipsoid`]
-//! search a certificate, [`verify`] re-checks one exactly, [`simulate`] runs a scenario and
-//! [`falsify`] attacks a certificate with adversarial slip. Outcome and error enums are
+//! search a certificate, [`verify`] re-checks one exactly, [`simulate`] runs a scenario,
+//! [`falsify`] attacks a certificate with adversarial slip and [`tune`] searches the gains
+//! for the best certified objective (`examples/slippery_floor.rs` walks through all five). Outcome and error enums are
 //! `#[non_exhaustive]`: match them with a wildcard arm.
 //!
 //! Certify the linearization (E0) on a small box with Lemma 1, then re-check the
@@ -122,6 +123,9 @@ pub mod plot;
 pub mod sim;
 
 pub use analysis::falsify::{falsify, FalsifyConfig, FalsifyError, FalsifyReport, Verdict};
+pub use analysis::tune::{
+    rule17, tune, Evaluation, GainRange, Rule17, TuneConfig, TuneError, TuneObjective, TuneResult,
+};
 pub use certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
 pub use certificate::format::{CertificateFile, FormatError, Objective};
 pub use certificate::verify::VerifyError;
@@ -131,4 +135,6 @@ pub use certificate::{
 };
 pub use embedding::Embedding;
 pub use model::{Gains, ParamBox};
-pub use sim::{simulate, Sampling, Scenario, SimConfig, SimError, SimResult};
+pub use sim::{
+    simulate, ReferenceProfile, Sampling, Scenario, SimConfig, SimError, SimResult, SlipProfile,
+};
