@@ -94,31 +94,12 @@ unsafe fn small_product_fma(
     (b, ldb, tb): (&[f64], usize, bool),
     (c, ldc): (&mut [f64], usize),
 ) {
-    if (op.m, op.n, op.k) == (3, 3, 3) {
-        // the PSD cones' case: operands in registers, nine independent chains (same
-        // arithmetic per entry as the general loop below)
-        let mut x = [[0.0; 3]; 3];
-        let mut y = [[0.0; 3]; 3];
-        for r in 0..3 {
-            for l in 0..3 {
-                x[r][l] = if ta { a[r * lda + l] } else { a[l * lda + r] };
-                y[l][r] = if tb { b[l * ldb + r] } else { b[r * ldb + l] };
-            }
-        }
-        for j in 0..3 {
-            for i in 0..3 {
-                let mut acc = x[i][0] * y[0][j];
-                acc = x[i][1].mul_add(y[1][j], acc);
-                acc = x[i][2].mul_add(y[2][j], acc);
-                let cij = &mut c[j * ldc + i];
-                *cij = if op.add {
-                    op.alpha.mul_add(acc, *cij)
-                } else {
-                    op.alpha * acc
-                };
-            }
-        }
-        return;
+    match (op.m, op.n, op.k) {
+        // the PSD cones' cases (3×3 blocks of Lemma 1, 4×4 of the ellipsoid LMIs): operands
+        // in registers, independent chains (the same arithmetic per entry as the loop below)
+        (3, 3, 3) => return square_fma::<3>(op, (a, lda, ta), (b, ldb, tb), (c, ldc)),
+        (4, 4, 4) => return square_fma::<4>(op, (a, lda, ta), (b, ldb, tb), (c, ldc)),
+        _ => {}
     }
     for j in 0..op.n {
         for i in 0..op.m {
@@ -128,6 +109,43 @@ unsafe fn small_product_fma(
             let mut acc = av(0) * bv(0);
             for l in 1..op.k {
                 acc = av(l).mul_add(bv(l), acc);
+            }
+            let cij = &mut c[j * ldc + i];
+            *cij = if op.add {
+                op.alpha.mul_add(acc, *cij)
+            } else {
+                op.alpha * acc
+            };
+        }
+    }
+}
+
+/// [`small_product_fma`] for `m = n = k = N`, unrolled.
+///
+/// # Safety
+/// As [`small_product_fma`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+#[inline]
+unsafe fn square_fma<const N: usize>(
+    op: &SmallOp,
+    (a, lda, ta): (&[f64], usize, bool),
+    (b, ldb, tb): (&[f64], usize, bool),
+    (c, ldc): (&mut [f64], usize),
+) {
+    let mut x = [[0.0; N]; N];
+    let mut y = [[0.0; N]; N];
+    for r in 0..N {
+        for l in 0..N {
+            x[r][l] = if ta { a[r * lda + l] } else { a[l * lda + r] };
+            y[l][r] = if tb { b[l * ldb + r] } else { b[r * ldb + l] };
+        }
+    }
+    for j in 0..N {
+        for i in 0..N {
+            let mut acc = x[i][0] * y[0][j];
+            for l in 1..N {
+                acc = x[i][l].mul_add(y[l][j], acc);
             }
             let cij = &mut c[j * ldc + i];
             *cij = if op.add {
