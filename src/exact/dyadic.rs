@@ -148,7 +148,7 @@ mod tests {
     #[test]
     fn ring_operations_equal_rational_arithmetic() {
         let mut rng = Rng(3);
-        let mut pick = |rng: &mut Rng| match rng.next_u64() % 7 {
+        let pick = |rng: &mut Rng| match rng.next_u64() % 7 {
             0 => 0.0,
             1 => -0.0,
             2 => (rng.next_u64() % 7) as f64 - 3.0,

@@ -657,7 +657,7 @@ mod tests {
         };
         let mut rng = Rng(11);
         for round in 0..200 {
-            let mut entry = |rng: &mut Rng| match rng.next_u64() % 6 {
+            let entry = |rng: &mut Rng| match rng.next_u64() % 6 {
                 0 => 0.0,
                 1 => (rng.next_u64() % 9) as f64 - 4.0,
                 2 => rng.uniform(-1.0, 1.0) * 1e-12,
