@@ -340,15 +340,24 @@ fn fmt_value(v: Option<f64>) -> String {
         .unwrap_or_else(|| "none".into())
 }
 
+/// `1.234x`, or what an infinite ratio means (the bound is 0, e.g. for `M_ω = 0`).
+fn ratio(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.3}x")
+    } else {
+        "the bound is 0".into()
+    }
+}
+
 fn rule17_line(r: &Rule17, gains: [f64; 3]) -> String {
     format!(
-        "rule (17): k2 = {:.4} vs k2 > {:.4} ({:.3}x), k3 = {:.4} vs k3 > {:.4} ({:.3}x): {}",
+        "rule (17): k2 = {:.4} vs k2 > {:.4} ({}), k3 = {:.4} vs k3 > {:.4} ({}): {}",
         gains[1],
         r.k2_min,
-        r.k2_ratio,
+        ratio(r.k2_ratio),
         gains[2],
         r.k3_min,
-        r.k3_ratio,
+        ratio(r.k3_ratio),
         if r.holds { "holds" } else { "does NOT hold" }
     )
 }
@@ -647,4 +656,29 @@ pub fn run(a: &TuneArgs) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rule_17_on_a_straight_line_says_the_bound_is_0_not_infx() {
+        let r = Rule17 {
+            k2_min: 0.0,
+            k3_min: 0.0,
+            k2_ratio: f64::INFINITY,
+            k3_ratio: f64::INFINITY,
+            holds: true,
+        };
+        let line = rule17_line(&r, [1.0, 22.0, 0.8]);
+        assert!(!line.contains("inf"), "{line}");
+        assert!(line.contains("k2 > 0.0000 (the bound is 0)"), "{line}");
+        let r = Rule17 {
+            k2_ratio: 2.5,
+            k2_min: 8.8,
+            ..r
+        };
+        assert!(rule17_line(&r, [1.0, 22.0, 0.8]).contains("(2.500x)"));
+    }
 }
