@@ -340,16 +340,21 @@ fn bad_certificate_corpus_is_what_its_generator_makes() {
 }
 
 /// Found while hardening: `equilibrium --vref 1000 --sigma 0.5` integrated 10⁷ stiff steps
-/// (21 s on a loaded machine) and then failed with the ODE's message printed twice. The
-/// confirming run now has a step budget and says "undecided" (exit 0: the linear analysis
-/// stands); the ODE options' rule names its number in exponent form.
+/// (21 s on a loaded machine) and then failed with the ODE's message printed twice. That run
+/// now stops at its spin-away (t = 0.5 s); a stiff run that neither settles nor diverges
+/// (`--sigma 0.01`: 10⁷ steps without the budget) has a step budget and says "undecided"
+/// (exit 0: the linear analysis stands); the ODE options' rule names its number in exponent
+/// form.
 #[test]
 fn a_stiff_equilibrium_run_is_undecided_quickly_and_ode_messages_are_said_once() {
     let t = Instant::now();
-    let o = run(&["equilibrium", "--vref", "1000", "--sigma", "0.5"]);
+    let o = run(&["equilibrium", "--vref", "1000", "--sigma", "0.01"]);
     let took = t.elapsed();
     assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
     assert!(stdout(&o).contains("undecided: the run spent its 1000000 integrator steps"));
+    let o = run(&["equilibrium", "--vref", "1000", "--sigma", "0.5"]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+    assert!(stdout(&o).contains("spins away"), "{}", stdout(&o));
     assert!(took < Duration::from_secs(5), "took {took:?}");
     let o = run(&["simulate", "--rtol", "1e-300"]);
     assert_bad_input(&o, "rtol must be finite and > 10·f64::EPSILON (got 1e-300)");
