@@ -134,33 +134,8 @@ pub enum ExactError {
 /// # Errors
 /// [`ExactError::NotFinite`] for NaN and ±∞.
 pub fn q(x: f64) -> Result<Q, ExactError> {
-    if !x.is_finite() {
-        return Err(ExactError::NotFinite { value: x });
-    }
     // x = ±m · 2^e from its bits; lowest terms by the trailing zeros of m (no gcd)
-    let bits = x.to_bits();
-    let biased = ((bits >> 52) & 0x7ff) as i64;
-    let frac = bits & ((1u64 << 52) - 1);
-    let (m, e) = if biased == 0 {
-        (frac, -1074)
-    } else {
-        (frac | (1u64 << 52), biased - 1075)
-    };
-    if m == 0 {
-        return Ok(Q::zero());
-    }
-    let tz = m.trailing_zeros();
-    let (m, e) = (m >> tz, e + i64::from(tz));
-    let n = if bits >> 63 == 1 {
-        -BigInt::from(m)
-    } else {
-        BigInt::from(m)
-    };
-    Ok(if e >= 0 {
-        Q::from_integer(n << e.unsigned_abs())
-    } else {
-        Q::new_raw(n, BigInt::one() << e.unsigned_abs())
-    })
+    Ok(dyadic::Dyadic::from_f64(x)?.to_q())
 }
 
 /// The integer `n` as a rational.
