@@ -16,7 +16,7 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::analysis::equilibrium::{straight_line, EquilibriumError, Stability};
+use crate::analysis::equilibrium::{straight_line, Equilibrium, EquilibriumError, Stability};
 use crate::analysis::falsify::{falsify, FalsifyConfig, FalsifyError, Verdict};
 use crate::analysis::frontier::{largest_m_sigma, Frontier};
 use crate::analysis::stability::{
@@ -705,24 +705,51 @@ pub fn falsify_config() -> FalsifyConfig {
 /// certificate searches, which need only the scenarios' configurations, alongside the
 /// simulations; the equilibria and the shell rows, which read the runs, after them.
 pub fn reproduce(cfg: &PaperConfig) -> Result<Paper, PaperError> {
+    reproduce_with(cfg, |_, _| ()).map(|(paper, ())| paper)
+}
+
+/// [`reproduce`], calling `on_runs` with the five runs and I's unnormalized-sinc run as soon
+/// as the simulations are done, alongside the rest of the work (e.g. to draw the figures while
+/// the certificates are searched); returns its result next to the [`Paper`].
+///
+/// Everything that does not read a simulation starts at once, in parallel with the
+/// simulations: the certificate searches with their falsification runs, the equilibria with
+/// their stability analysis, and the falsification of the shell certificates the scenario
+/// boxes pick (a function of the certificate alone). What reads the runs (distances to the
+/// equilibria, the simulated behaviour, the window amplitudes) is assembled at the end.
+pub fn reproduce_with<R: Send>(
+    cfg: &PaperConfig,
+    on_runs: impl FnOnce(&[PaperRun], &SimResult) -> R + Send,
+) -> Result<(Paper, R), PaperError> {
     let jobs = sim_jobs();
     let gains = jobs[0].2.gains;
     let configs: Vec<(Scenario, SimConfig)> = jobs[..Scenario::ALL.len()]
         .iter()
         .map(|(_, s, c)| (*s, c.clone()))
         .collect();
-    let (from_runs, certificates) = rayon::join(
+    let scenarios: Vec<Scenario> = configs.iter().map(|(s, _)| *s).collect();
+    let (from_runs, (certificates, (analyses, shell_plan))) = rayon::join(
         || -> Result<_, PaperError> {
             let (runs, unnormalized_i) = run_all(jobs, &cfg.sampling)?;
-            let (equilibria, shell) = rayon::join(
-                || equilibria(&runs),
-                || shell::shell_report(&gains, &runs, cfg.reprove_shell),
-            );
-            Ok((runs, unnormalized_i, equilibria?, shell?))
+            let hooked = on_runs(&runs, &unnormalized_i);
+            Ok((runs, unnormalized_i, hooked))
         },
-        || certificate_search(&gains, &configs),
+        || {
+            rayon::join(
+                || certificate_search(&gains, &configs),
+                || {
+                    rayon::join(
+                        || equilibrium_analyses(&configs),
+                        || shell::shell_plan(&gains, &scenarios, cfg.reprove_shell),
+                    )
+                },
+            )
+        },
     );
-    let (runs, unnormalized_i, equilibria, (shell_certificates, shell_files)) = from_runs?;
+    let (runs, unnormalized_i, hooked) = from_runs?;
+    let equilibria = equilibria(analyses?, &runs);
+    let (shell_certificates, shell_files) =
+        shell::shell_report(&gains, &shell_plan?, &runs, cfg.reprove_shell)?;
     let (certificates, found) = certificate_report(certificates?, &runs);
     let scenarios = runs.iter().map(scenario_report).collect();
     let table2 = runs.iter().map(table2_row).collect();
@@ -743,13 +770,16 @@ pub fn reproduce(cfg: &PaperConfig) -> Result<Paper, PaperError> {
         certificates,
         shell_certificates,
     };
-    Ok(Paper {
-        report,
-        runs,
-        unnormalized_i,
-        certificates: found,
-        shell_files,
-    })
+    Ok((
+        Paper {
+            report,
+            runs,
+            unnormalized_i,
+            certificates: found,
+            shell_files,
+        },
+        hooked,
+    ))
 }
 
 /// The five scenarios plus scenario I with the other sinc convention (last).
@@ -770,20 +800,36 @@ fn run_all(
     jobs: Vec<(String, Scenario, SimConfig)>,
     sampling: &Sampling,
 ) -> Result<(Vec<PaperRun>, SimResult), PaperError> {
-    let mut runs = jobs
+    // Longest first (IV integrates its spin-away to the end: most of the simulation work), so
+    // that it does not start last on a busy pool; collected back in job order.
+    let order = [3, 2, 0, 5, 1, 4];
+    debug_assert_eq!(order.len(), jobs.len());
+    let mut slots: Vec<Option<(String, Scenario, SimConfig)>> =
+        jobs.into_iter().map(Some).collect();
+    let ordered: Vec<(usize, (String, Scenario, SimConfig))> = order
+        .iter()
+        .map(|&i| (i, slots[i].take().expect("each job once")))
+        .collect();
+    let mut done = ordered
         .into_par_iter()
-        .map(|(name, scenario, config)| {
+        .with_max_len(1)
+        .map(|(i, (name, scenario, config))| {
             let result = simulate(&config, sampling).map_err(|source| PaperError::Simulation {
                 scenario: name,
                 source,
             })?;
-            Ok(PaperRun {
-                scenario,
-                config,
-                result,
-            })
+            Ok((
+                i,
+                PaperRun {
+                    scenario,
+                    config,
+                    result,
+                },
+            ))
         })
         .collect::<Result<Vec<_>, PaperError>>()?;
+    done.sort_by_key(|(i, _)| *i);
+    let mut runs: Vec<PaperRun> = done.into_iter().map(|(_, r)| r).collect();
     let other = runs.pop().expect("six runs").result;
     Ok((runs, other))
 }
@@ -878,33 +924,67 @@ fn sinc_comparison(normalized: &SimResult, unnormalized: &SimResult) -> SincComp
     }
 }
 
-fn equilibria(runs: &[PaperRun]) -> Result<Vec<EquilibriumReport>, PaperError> {
-    let jobs: Vec<_> = runs
+/// The equilibrium of a scenario's steady regime with its stability analysis: what
+/// [`equilibria`] reports, computed from the configuration alone (alongside the simulations).
+struct EquilibriumAnalysis {
+    scenario: Scenario,
+    v_ref: f64,
+    sigma: f64,
+    q: Equilibrium,
+    critical_sigma: Option<f64>,
+    near: Behaviour,
+}
+
+fn equilibrium_analyses(
+    configs: &[(Scenario, SimConfig)],
+) -> Result<Vec<EquilibriumAnalysis>, PaperError> {
+    let jobs: Vec<_> = configs
         .iter()
-        .filter_map(|run| run.scenario.steady_regime().map(|r| (run, r)))
+        .filter_map(|(s, c)| s.steady_regime().map(|r| (*s, c, r)))
         .collect();
     jobs.into_par_iter()
-        .map(|(run, (v_ref, sigma))| {
-            let gains = &run.config.gains;
+        .map(|(scenario, config, (v_ref, sigma))| {
+            let gains = &config.gains;
             let q = straight_line(gains, v_ref, sigma)?;
+            let c = critical(gains, &CriticalSearch::new(Parameter::Sigma, v_ref))?;
+            let near = simulate_near(gains, &q, &BehaviourConfig::default())?;
+            Ok(EquilibriumAnalysis {
+                scenario,
+                v_ref,
+                sigma,
+                q,
+                critical_sigma: c.critical.map(|c| c.value),
+                near: near.behaviour,
+            })
+        })
+        .collect()
+}
+
+fn equilibria(analyses: Vec<EquilibriumAnalysis>, runs: &[PaperRun]) -> Vec<EquilibriumReport> {
+    analyses
+        .into_iter()
+        .map(|a| {
+            let run = runs
+                .iter()
+                .find(|r| r.scenario == a.scenario)
+                .expect("a run per scenario");
+            let q = &a.q;
             let distance_at_end = (0..3)
                 .map(|i| (run.result.final_error[i] - q.e[i]).abs())
                 .fold(0.0, f64::max);
-            let c = critical(gains, &CriticalSearch::new(Parameter::Sigma, v_ref))?;
-            let near = simulate_near(gains, &q, &BehaviourConfig::default())?;
             let simulated = run_behaviour(&run.result);
             let stable = q.stability.is_stable();
-            Ok(EquilibriumReport {
+            EquilibriumReport {
                 simulation: run.scenario.name(),
-                v_ref,
-                sigma,
+                v_ref: a.v_ref,
+                sigma: a.sigma,
                 e: [q.e[0], q.e[1], q.e[2]],
                 eigenvalues: q.eigenvalues.map(|z| ComplexValue { re: z.re, im: z.im }),
                 stability: q.stability.into(),
                 stable,
                 description: q.stability.describe(),
                 distance_at_end,
-                critical_sigma: c.critical.map(|c| c.value),
+                critical_sigma: a.critical_sigma,
                 predicted: if stable {
                     "settles at e*"
                 } else {
@@ -912,8 +992,8 @@ fn equilibria(runs: &[PaperRun]) -> Result<Vec<EquilibriumReport>, PaperError> {
                 },
                 agrees: stable == (simulated == RunBehaviour::Settles),
                 simulated,
-                near_equilibrium: near.behaviour,
-            })
+                near_equilibrium: a.near,
+            }
         })
         .collect()
 }

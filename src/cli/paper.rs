@@ -14,8 +14,8 @@ use clap::Args;
 use super::io::write_atomic;
 use super::simulate::{titles, FigureData};
 use slipcert::analysis::paper::{
-    reproduce, EllipsoidResult, Lemma1Result, NotFoundCause, PaperConfig, PaperReport, PaperRun,
-    PaperValues, ProofCheck, ShellScenarioResult, Table2Row,
+    reproduce_with, EllipsoidResult, Lemma1Result, NotFoundCause, PaperConfig, PaperReport,
+    PaperRun, PaperValues, ProofCheck, ShellScenarioResult, Table2Row,
 };
 use slipcert::plot;
 use slipcert::sim::{ReferenceProfile, Sampling, Scenario, SincConvention, SlipProfile, SlipState};
@@ -844,16 +844,20 @@ fn write_all(dir: &std::path::Path, files: &[(String, Vec<u8>)]) -> anyhow::Resu
 pub fn run(a: &PaperArgs) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&a.out_dir)
         .with_context(|| format!("cannot create folder {}", a.out_dir.display()))?;
-    let paper = reproduce(&PaperConfig {
-        sampling: Sampling {
-            output_step: Some(FIGURE_STEP),
-            keep_window_samples: true,
-            ..Sampling::default()
+    // the figures need only the runs: drawn while the certificates are searched
+    let (paper, figures) = reproduce_with(
+        &PaperConfig {
+            sampling: Sampling {
+                output_step: Some(FIGURE_STEP),
+                keep_window_samples: true,
+                ..Sampling::default()
+            },
+            reprove_shell: a.reprove,
         },
-        reprove_shell: a.reprove,
-    })?;
+        |runs, _| figure_files(runs),
+    )?;
+    let figures = figures?;
     let rep = &paper.report;
-    let figures = figure_files(&paper.runs)?;
     let mut json = serde_json::to_string_pretty(rep)?;
     json.push('\n');
     // Render everything first, then write (each file atomically): figures and certificates

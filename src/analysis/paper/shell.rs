@@ -15,12 +15,13 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::{BoxBounds, FalsifySettings, FalsifyVerdict, PaperError, PaperRun};
-use crate::analysis::falsify::{falsify, FalsifyConfig};
+use crate::analysis::falsify::{falsify, FalsifyConfig, FalsifyReport};
 use crate::certificate::format::CertificateFile;
 use crate::certificate::shell::Basis;
 use crate::certificate::verify::verify_certificate;
 use crate::certificate::Certificate;
 use crate::model::{Gains, ParamBox};
+use crate::sim::Scenario;
 
 /// A committed shell certificate embedded in the binary.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -242,28 +243,75 @@ fn case(run: &PaperRun) -> Option<Case> {
     })
 }
 
+/// The certificate [`row_for`] reports for a steady box: the one with the smallest `‖e‖` bound
+/// among those whose box contains it (an index into `embedded`).
+fn best_for(gains: &Gains, steady: &ParamBox, embedded: &[Embedded]) -> Option<usize> {
+    embedded
+        .iter()
+        .enumerate()
+        .filter(|(_, e)| contains(&e.cert, gains, steady))
+        .min_by(|a, b| radius(a.1).total_cmp(&radius(b.1)))
+        .map(|(i, _)| i)
+}
+
+/// The steady box of a case: its straight line, `|σ|`.
+fn steady_box(v_ref: f64, sigma: f64) -> Result<ParamBox, PaperError> {
+    Ok(ParamBox::new(v_ref, v_ref, 0.0, sigma.abs())?)
+}
+
+/// The falsification of every embedded certificate that is the best for one of the steady
+/// regimes `(v_ref, σ)` (`None` for the others), in parallel. The falsification of a
+/// certificate depends only on the certificate, the gains and `fc`, not on the simulation, so
+/// it runs alongside the simulations; a certificate picked by several boxes is attacked once.
+/// (A row whose simulation diverged does not show it.)
+fn falsify_picked(
+    gains: &Gains,
+    regimes: &[(f64, f64)],
+    embedded: &[Embedded],
+    fc: &FalsifyConfig,
+) -> Result<Vec<Option<FalsifyReport>>, PaperError> {
+    let mut picked = vec![false; embedded.len()];
+    for &(v_ref, sigma) in regimes {
+        if let Some(i) = best_for(gains, &steady_box(v_ref, sigma)?, embedded) {
+            picked[i] = true;
+        }
+    }
+    embedded
+        .par_iter()
+        .zip(&picked)
+        .map(|(e, &p)| {
+            p.then(|| falsify(gains, &e.cert.guarantee(), fc, &|| {}))
+                .transpose()
+                .map_err(PaperError::from)
+        })
+        .collect()
+}
+
+/// The row of case `c`; `falsified[i]` is the falsification of `embedded[i]` by
+/// [`falsify_picked`] (present for the certificate this case picks).
 fn row_for(
     gains: &Gains,
     c: &Case,
     embedded: &[Embedded],
+    falsified: &[Option<FalsifyReport>],
     fc: &FalsifyConfig,
 ) -> Result<ShellScenarioRow, PaperError> {
-    let steady = ParamBox::new(c.v_ref, c.v_ref, 0.0, c.sigma.abs())?;
-    let best = embedded
-        .iter()
-        .filter(|e| contains(&e.cert, gains, &steady))
-        .min_by(|a, b| radius(a).total_cmp(&radius(b)));
+    let steady = steady_box(c.v_ref, c.sigma)?;
+    let best = best_for(gains, &steady, embedded);
     let max_abs = c.window.map(|w| w.1);
     let result = match (&c.diverged, best) {
         (Some(d), _) => ShellScenarioResult::NeverCertified {
             diverged: d.clone(),
         },
-        (None, Some(e)) => {
+        (None, Some(i)) => {
+            let e = &embedded[i];
             let s = e
                 .cert
                 .shell_claims()
                 .expect("parsed as a shell certificate");
-            let rep = falsify(gains, &e.cert.guarantee(), fc, &|| {})?;
+            let rep = falsified[i]
+                .as_ref()
+                .expect("the picked certificate was falsified");
             ShellScenarioResult::Certified {
                 file: e.file.to_string(),
                 basis: s.basis,
@@ -312,22 +360,45 @@ fn row_for(
     })
 }
 
-/// The shell section of the report, and the embedded files as `(file, committed text)` for
-/// the caller to write.
-pub(super) fn shell_report(
+/// What the shell section computes before the simulations are known: the embedded
+/// certificates (re-proven if asked) and the falsification of those the scenario boxes pick.
+pub(super) struct ShellPlan {
+    embedded: Vec<Embedded>,
+    falsified: Vec<Option<FalsifyReport>>,
+}
+
+/// The [`ShellPlan`] for the scenarios with a steady regime among `scenarios`.
+pub(super) fn shell_plan(
     gains: &Gains,
-    runs: &[PaperRun],
+    scenarios: &[Scenario],
     reprove: bool,
-) -> Result<(ShellCertificateReport, Vec<(String, String)>), PaperError> {
+) -> Result<ShellPlan, PaperError> {
     let embedded = EMBEDDED_SHELL_CERTIFICATES
         .par_iter()
         .map(|e| parse(e, reprove))
         .collect::<Result<Vec<_>, _>>()?;
+    let regimes: Vec<(f64, f64)> = scenarios.iter().filter_map(|s| s.steady_regime()).collect();
+    let falsified = falsify_picked(gains, &regimes, &embedded, &shell_falsify_config())?;
+    Ok(ShellPlan {
+        embedded,
+        falsified,
+    })
+}
+
+/// The shell section of the report, and the embedded files as `(file, committed text)` for
+/// the caller to write.
+pub(super) fn shell_report(
+    gains: &Gains,
+    plan: &ShellPlan,
+    runs: &[PaperRun],
+    reprove: bool,
+) -> Result<(ShellCertificateReport, Vec<(String, String)>), PaperError> {
+    let embedded = &plan.embedded;
     let fc = shell_falsify_config();
-    let cases: Vec<Case> = runs.iter().filter_map(case).collect();
-    let rows = cases
-        .par_iter()
-        .map(|c| row_for(gains, c, &embedded, &fc))
+    let rows = runs
+        .iter()
+        .filter_map(case)
+        .map(|c| row_for(gains, &c, embedded, &plan.falsified, &fc))
         .collect::<Result<Vec<_>, _>>()?;
     Ok((
         ShellCertificateReport {
@@ -405,6 +476,10 @@ mod tests {
             late_window: 10.0,
             ..FalsifyConfig::default()
         };
+        // the falsification of every certificate picked by the boxes of the cases below
+        let falsified =
+            falsify_picked(&Gains::PAPER, &[(0.6, m), (0.6, 2.0 * m)], &embedded, &fc).unwrap();
+        assert_eq!(falsified.iter().filter(|f| f.is_some()).count(), 1);
         let mk = |sigma: f64, diverged: Option<String>, amp: f64| Case {
             simulation: "test",
             v_ref: 0.6,
@@ -412,7 +487,14 @@ mod tests {
             diverged,
             window: Some((amp, [0.0, 0.0, amp])),
         };
-        let r = row_for(&Gains::PAPER, &mk(m, None, 0.05), &embedded, &fc).unwrap();
+        let r = row_for(
+            &Gains::PAPER,
+            &mk(m, None, 0.05),
+            &embedded,
+            &falsified,
+            &fc,
+        )
+        .unwrap();
         let ShellScenarioResult::Certified {
             file,
             radius,
@@ -431,7 +513,14 @@ mod tests {
         let found = f.found_norm.unwrap();
         assert!(found > 0.0 && found <= *radius, "{found} vs {radius}");
         // an amplitude beyond the e3 bound is reported as outside
-        let r = row_for(&Gains::PAPER, &mk(m, None, 10.0), &embedded, &fc).unwrap();
+        let r = row_for(
+            &Gains::PAPER,
+            &mk(m, None, 10.0),
+            &embedded,
+            &falsified,
+            &fc,
+        )
+        .unwrap();
         assert!(matches!(
             r.result,
             ShellScenarioResult::Certified {
@@ -439,7 +528,14 @@ mod tests {
                 ..
             }
         ));
-        let r = row_for(&Gains::PAPER, &mk(2.0 * m, None, 0.1), &embedded, &fc).unwrap();
+        let r = row_for(
+            &Gains::PAPER,
+            &mk(2.0 * m, None, 0.1),
+            &embedded,
+            &falsified,
+            &fc,
+        )
+        .unwrap();
         assert_eq!(
             r.result,
             ShellScenarioResult::NoneFound {
@@ -452,6 +548,7 @@ mod tests {
             &Gains::PAPER,
             &mk(m, Some("spun".into()), 0.1),
             &embedded,
+            &falsified,
             &fc,
         )
         .unwrap();
