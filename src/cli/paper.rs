@@ -844,43 +844,57 @@ fn write_all(dir: &std::path::Path, files: &[(String, Vec<u8>)]) -> anyhow::Resu
 pub fn run(a: &PaperArgs) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&a.out_dir)
         .with_context(|| format!("cannot create folder {}", a.out_dir.display()))?;
-    // the figures need only the runs: drawn while the certificates are searched
-    let (paper, figures) = reproduce_with(
-        &PaperConfig {
-            sampling: Sampling {
-                output_step: Some(FIGURE_STEP),
-                keep_window_samples: true,
-                ..Sampling::default()
+    // The figures need only the runs: drawn, and written by a thread of their own, while the
+    // certificates are searched (each file's write waits for its fsync: that wait overlaps
+    // the computation instead of following it).
+    let (paper, figures, json) = std::thread::scope(|scope| -> anyhow::Result<_> {
+        let dir = a.out_dir.clone();
+        let (paper, drawn) = reproduce_with(
+            &PaperConfig {
+                sampling: Sampling {
+                    output_step: Some(FIGURE_STEP),
+                    keep_window_samples: true,
+                    ..Sampling::default()
+                },
+                reprove_shell: a.reprove,
             },
-            reprove_shell: a.reprove,
-        },
-        |runs, _| figure_files(runs),
-    )?;
-    let figures = figures?;
+            |runs, _| -> anyhow::Result<_> {
+                let figures = figure_files(runs)?;
+                let bytes: Vec<(String, Vec<u8>)> = figures
+                    .iter()
+                    .map(|f| (f.file.clone(), f.svg.clone().into_bytes()))
+                    .collect();
+                let writer = scope.spawn(move || write_all(&dir, &bytes));
+                Ok((figures, writer))
+            },
+        )?;
+        let (figures, writer) = drawn?;
+        let rep = &paper.report;
+        let mut json = serde_json::to_string_pretty(rep)?;
+        json.push('\n');
+        // Then the certificates; the page and the report that refer to them all last.
+        let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+        for c in &paper.certificates {
+            files.push((c.file.clone(), c.certificate.to_json().into_bytes()));
+        }
+        for (file, text) in &paper.shell_files {
+            files.push((file.clone(), text.clone().into_bytes()));
+        }
+        files.push((TABLE2_CSV.to_string(), table2_csv(&rep.table2).into_bytes()));
+        let pages: Vec<(String, Vec<u8>)> = vec![
+            (REPORT_JSON.to_string(), json.clone().into_bytes()),
+            (
+                REPORT_HTML.to_string(),
+                html::page(rep, &figures).into_bytes(),
+            ),
+        ];
+        let written = write_all(&a.out_dir, &files);
+        writer.join().expect("the figure writer panicked")?;
+        written?;
+        write_all(&a.out_dir, &pages)?;
+        Ok((paper, figures, json))
+    })?;
     let rep = &paper.report;
-    let mut json = serde_json::to_string_pretty(rep)?;
-    json.push('\n');
-    // Render everything first, then write (each file atomically): figures and certificates
-    // before the page and the report that refer to them.
-    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
-    let mut pages: Vec<(String, Vec<u8>)> = Vec::new();
-    for f in &figures {
-        files.push((f.file.clone(), f.svg.clone().into_bytes()));
-    }
-    for c in &paper.certificates {
-        files.push((c.file.clone(), c.certificate.to_json().into_bytes()));
-    }
-    for (file, text) in &paper.shell_files {
-        files.push((file.clone(), text.clone().into_bytes()));
-    }
-    files.push((TABLE2_CSV.to_string(), table2_csv(&rep.table2).into_bytes()));
-    pages.push((REPORT_JSON.to_string(), json.clone().into_bytes()));
-    pages.push((
-        REPORT_HTML.to_string(),
-        html::page(rep, &figures).into_bytes(),
-    ));
-    write_all(&a.out_dir, &files)?;
-    write_all(&a.out_dir, &pages)?;
     if a.json {
         print!("{json}");
     } else {

@@ -353,6 +353,15 @@ impl<'a> Checker<'a> {
     }
 
     /// Checks one sample; `false` when the trial must stop (diverged).
+    /// `excess ← excess·e^{−α (t − t_last)}`; nothing to compute once the envelope has reached
+    /// 1 (`excess = 0`, the usual case late in a run: the same value without the `exp`).
+    #[inline(always)]
+    fn decay_excess(&mut self, alpha: f64, t: f64) {
+        if self.excess != 0.0 {
+            self.excess *= (-alpha * (t - self.last_t)).exp();
+        }
+    }
+
     pub(super) fn check(&mut self, t: f64, e: &[f64; 3]) -> bool {
         let ev = Vector3::new(e[0], e[1], e[2]);
         let norm = ev.norm();
@@ -385,7 +394,7 @@ impl<'a> Checker<'a> {
                 self.record(Claim::Region, t, e[k].abs(), region[k], e);
             }
             let v = self.prep.lyapunov.value(e);
-            self.excess *= (-alpha * (t - self.last_t)).exp();
+            self.decay_excess(alpha, t);
             let bound = 1.0 + self.excess;
             // The slack is ≥ 0, so below `bound (1 + rel)` the claim holds whatever it is: the
             // gradient (the costliest part of a sample) is computed only above.
@@ -419,7 +428,7 @@ impl<'a> Checker<'a> {
                 radius,
                 components,
             } => {
-                self.excess *= (-alpha * (t - self.last_t)).exp();
+                self.decay_excess(alpha, t);
                 let bound = 1.0 + self.excess;
                 let slack = 2.0 * pe.norm() * eps + self.prep.lam_max * eps * eps;
                 if v > bound * (1.0 + rel) + slack {
