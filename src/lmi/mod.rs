@@ -21,6 +21,11 @@
 //! (cheap to build in the thousands: no matrix per term) are placed after all matrix
 //! constraints, as one `NonnegativeConeT(k)` block with `b = c` and column entries `−a_v`.
 //!
+//! Power-cone constraints `x^α y^{1−α} ≥ |z|` (`x, y ≥ 0`) on three scalar variables, added
+//! with [`LmiProblem::power_cone`], come last: one `PowerConeT(α)` block each, `s = (x, y, z)`
+//! (`b = 0`, column entries `−1`). With them a concave weighted geometric mean of two
+//! variables can be maximized in one solve.
+//!
 //! The sparsity pattern of `A` depends only on *which* variables appear in *which*
 //! constraint (coefficients that happen to be zero are stored explicitly), so a problem
 //! rebuilt with new numbers and the same structure can be loaded into an existing solver
@@ -69,6 +74,14 @@ pub enum LmiError {
     /// [`SdpSolver::update`] was given a problem of another structure.
     #[error("updated problem has a different structure ({0})")]
     StructureChanged(&'static str),
+    /// A power cone's exponent is not in `(0, 1)`.
+    #[error("power cone {index}: exponent {alpha} is not in (0, 1)")]
+    PowerExponent {
+        /// Index of the power cone (in the order added).
+        index: usize,
+        /// The offending exponent.
+        alpha: f64,
+    },
     /// Clarabel rejected the problem data or settings.
     #[error("Clarabel setup failed: {0}")]
     Setup(String),
@@ -302,6 +315,7 @@ pub struct LmiProblem {
     n_vars: usize,
     constraints: Vec<MatExpr>,
     linear: Vec<LinearRow>,
+    power: Vec<(f64, [ScalarVar; 3])>,
     objective: BTreeMap<ScalarVar, f64>,
 }
 
@@ -375,6 +389,20 @@ impl LmiProblem {
             }
         });
         self.linear.push(LinearRow { constant, terms: t });
+        self
+    }
+
+    /// Adds `(x, y, z)` in the power cone `x^α y^{1−α} ≥ |z|`, `x, y ≥ 0` (`0 < α < 1`,
+    /// checked by [`LmiProblem::compile`]). Power cones come after every other constraint in
+    /// the compiled problem (module docs).
+    pub fn power_cone(
+        &mut self,
+        alpha: f64,
+        x: ScalarVar,
+        y: ScalarVar,
+        z: ScalarVar,
+    ) -> &mut Self {
+        self.power.push((alpha, [x, y, z]));
         self
     }
 
@@ -455,7 +483,27 @@ impl LmiProblem {
         if !self.linear.is_empty() {
             cones.push(SupportedConeT::NonnegativeConeT(self.linear.len()));
         }
-        let m = row0 + self.linear.len();
+        let mut m = row0 + self.linear.len();
+        for (k, (alpha, vars)) in self.power.iter().enumerate() {
+            if !(*alpha > 0.0 && *alpha < 1.0) {
+                return Err(LmiError::PowerExponent {
+                    index: k,
+                    alpha: *alpha,
+                });
+            }
+            for (r, v) in vars.iter().enumerate() {
+                if v.0 >= self.n_vars {
+                    return Err(LmiError::Dimension(format!(
+                        "power cone {k} uses variable {} of {}",
+                        v.0, self.n_vars
+                    )));
+                }
+                b.push(0.0);
+                cols[v.0].push((m + r, -1.0));
+            }
+            cones.push(SupportedConeT::PowerConeT(*alpha));
+            m += 3;
+        }
         let mut colptr = Vec::with_capacity(self.n_vars + 1);
         let mut rowval = Vec::new();
         let mut nzval = Vec::new();
@@ -1039,6 +1087,36 @@ mod tests {
         assert!(matches!(
             s.update(&p2.compile().unwrap()),
             Err(LmiError::StructureChanged(_))
+        ));
+    }
+
+    /// max z s.t. x^{2/3} y^{1/3} ≥ |z|, x + y ≤ 3 has the optimum x = 2, y = 1, z = 2^{2/3}
+    /// (the weighted AM–GM equality case); swapping the roles of x and y in the cone, or a
+    /// wrong sign in its rows, gives another answer. An exponent outside (0, 1) is an error.
+    #[test]
+    fn power_cone_maximizes_a_weighted_geometric_mean() {
+        let mut p = LmiProblem::new();
+        let (x, y, z) = (p.scalar(), p.scalar(), p.scalar());
+        p.psd(
+            MatExpr::identity(2, 3.0)
+                .plus(&MatExpr::scalar_times(x, -DMatrix::identity(2, 2)))
+                .plus(&MatExpr::scalar_times(y, -DMatrix::identity(2, 2))),
+        );
+        p.power_cone(2.0 / 3.0, x, y, z);
+        p.minimize_term(z, -1.0);
+        let out = solve(&p).unwrap();
+        assert!(out.status.is_solved(), "{:?}", out.status);
+        let (vx, vy, vz) = (out.value(x), out.value(y), out.value(z));
+        // the optimum is flat (z is off by the square of the point's error): the point to 1e-3
+        assert!(
+            (vx - 2.0).abs() < 1e-3 && (vy - 1.0).abs() < 1e-3,
+            "{vx} {vy}"
+        );
+        assert!((vz - 4f64.cbrt()).abs() < 1e-7, "{vz}");
+        p.power_cone(1.0, x, y, z);
+        assert!(matches!(
+            p.compile(),
+            Err(LmiError::PowerExponent { index: 1, .. })
         ));
     }
 
