@@ -1,13 +1,15 @@
 //! Timing of the certificate pipelines.
 //!
 //! Lemma 1 for the box μ = 0.1, M_v = 0.6, M_ω = 0.7, M_σ = 0.1: the whole search
-//! (`certify`: existence SDP, κ search, back-off, exact self-check), `verify` alone, and the whole `slipcert certify` process. Then the invariant
+//! (`certify`: the one-shot SDP of the largest ρ, back-off, exact self-check; and the fallback
+//! existence SDP + κ search alone), `verify` alone, and the whole `slipcert certify` process. Then the invariant
 //! ellipsoid on E0 (straight box of simulation II) and on E1 (straight box v_ref = 0.6,
 //! M_σ = 0.05: domain iteration and α searches included, plus export and exact check).
 //! Run: `cargo run --release --example bench_certify`.
 
 use std::time::Instant;
 
+use slipcert::certificate::lemma1::{best_rho, RhoSearch};
 use slipcert::{
     certify, certify_ellipsoid, verify, EllipsoidConfig, EllipsoidOutcome, Embedding, Gains,
     Lemma1Config, Lemma1Outcome, ParamBox,
@@ -41,20 +43,21 @@ fn main() {
         other => panic!("{other:?}"),
     };
     println!(
-        "whole search (certify: existence + kappa search + back-off + exact self-check, {} SDP solves): min {min:.2} ms, median {med:.2} ms (at most {:.3} ms per solve)",
+        "whole search (certify: the one-shot SDP of the largest rho + back-off + exact self-check, {} SDP solves): min {min:.2} ms, median {med:.2} ms (at most {:.3} ms per solve)",
         cert.solver.solves,
         min / f64::from(cert.solver.solves)
     );
-    let base = Lemma1Config {
-        kappa_steps: 2,
-        ..cfg
+    let verts = slipcert::embedding::VertexModel::E0
+        .build(&gains, &pbox)
+        .unwrap()
+        .vertices;
+    let (fmin, fmed) = time(50, || best_rho(&verts, cfg.kappa_steps).unwrap());
+    let fsolves = match best_rho(&verts, cfg.kappa_steps).unwrap() {
+        RhoSearch::Found { solves, .. } => solves,
+        other => panic!("{other:?}"),
     };
-    let (bmin, bmed) = time(50, || certify(&gains, &pbox, &base).unwrap());
     println!(
-        "  of which the kappa search beyond its first two probes (at most {} more solves; it stops when rho is flat): about {:.2} ms (min), {:.2} ms (median)",
-        cfg.kappa_steps - 2,
-        min - bmin,
-        med - bmed
+        "  the fallback it replaces when that SDP gives no certificate (existence SDP + golden-section kappa search, {fsolves} solves, no export): min {fmin:.2} ms, median {fmed:.2} ms"
     );
     let (min, med) = time(50, || verify(&cert).unwrap());
     println!(

@@ -1,14 +1,19 @@
 //! Throughput of E0 Lemma 1 certificates (not a test): 1,000 distinct, deterministic
-//! (gains, box) pairs, each one full [`certify`] as the library exposes it — existence SDP,
-//! κ search by Clarabel, back-off, the exact rational check that makes it a certificate — and
-//! its JSON text, spread over rayon's threads. Prints certificates per second (median of the
+//! (gains, box) pairs, each one full [`certify`] as the library exposes it — the SDPs by
+//! Clarabel, back-off, the exact rational check that makes it a certificate — and
+//! its JSON text, spread over rayon's threads. (The search is one SDP, the largest ρ in closed
+//! form through a power cone; the existence SDP and κ search run only when it does not
+//! yield a certificate.) Prints certificates per second (median of the
 //! runs) and how the outcomes split. Target: ≥ 300 certificates/s on 2 cores.
 //!
 //! The set: gains k1 ∈ [0.5, 2], k2 ∈ [10, 40], k3 ∈ [0.5, 2] and boxes μ ∈ [0.05, 0.3],
 //! M_v ∈ [μ + 0.2, 1.1], M_ω ∈ [0, 0.7], M_σ ∈ [0.02, 0.4], on a low-discrepancy
 //! (additive-recurrence) sequence, so every run certifies the same 1,000 problems.
 //!
-//! Run: `cargo run --release --example bench_lemma1_throughput [-- --n 1000 --runs 5]`.
+//! Run: `cargo run --release --example bench_lemma1_throughput [-- --n 1000 --runs 5]`;
+//! `-- --stages` prints per-stage times on one thread; `-- --dump FILE` writes one line per
+//! problem (index, outcome, certified ρ, `delta_max`, `u_b`, back-off, solves) to compare the
+//! quality of two versions of the search.
 
 use std::time::Instant;
 
@@ -110,11 +115,11 @@ fn cpu_seconds() -> Option<f64> {
     Some(ticks / 100.0) // USER_HZ, 100 on Linux
 }
 
-/// One thread, stage by stage: stages 1–2 (vertices, existence SDP and κ search), the whole
-/// `certify` (so stage 3 = back-off + exact check is the difference), `verify` alone and
-/// the JSON text alone.
+/// One thread, stage by stage: the search (vertices and the one-shot SDP of
+/// [`slipcert::certificate::lemma1::optimal_rho`]), the whole `certify` (so back-off + exact
+/// check, and the rare fallback, are the difference), `verify` alone and the JSON text alone.
 fn stages(set: &[(Gains, ParamBox)], cfg: &Lemma1Config) {
-    use slipcert::certificate::lemma1::best_rho;
+    use slipcert::certificate::lemma1::optimal_rho;
     use slipcert::embedding::VertexModel;
     let time = |f: &mut dyn FnMut()| {
         let t = Instant::now();
@@ -124,7 +129,7 @@ fn stages(set: &[(Gains, ParamBox)], cfg: &Lemma1Config) {
     let search = time(&mut || {
         for (g, b) in set {
             let v = VertexModel::E0.build(g, b).unwrap().vertices;
-            std::hint::black_box(best_rho(&v, cfg.kappa_steps).unwrap());
+            std::hint::black_box(optimal_rho(&v).unwrap());
         }
     });
     let certs: Vec<_> = set
@@ -159,10 +164,42 @@ fn stages(set: &[(Gains, ParamBox)], cfg: &Lemma1Config) {
     }
     println!("back-off margins used: {backoffs:?}");
     println!(
-        "per problem, one thread: existence + kappa search {search:.2} ms, whole certify {whole:.2} ms \
-         (back-off + exact check {:.2} ms), verify alone {check:.2} ms, JSON {json:.3} ms",
+        "per problem, one thread: one-shot SDP {search:.2} ms, whole certify {whole:.2} ms \
+         (back-off + exact check + fallbacks {:.2} ms), verify alone {check:.2} ms, JSON {json:.3} ms",
         whole - search
     );
+}
+
+/// One tab-separated line per problem: index, outcome, ρ, `delta_max`, `u_b` (empty when not
+/// admissible), back-off margin and SDP solves of the certificate.
+fn dump(set: &[(Gains, ParamBox)], cfg: &Lemma1Config, path: &str) {
+    use std::fmt::Write;
+    let lines: Vec<String> = set
+        .par_iter()
+        .enumerate()
+        .map(
+            |(i, (g, b))| match certify(g, b, cfg).expect("valid input") {
+                Lemma1Outcome::Certified(c) => {
+                    let l = c.lemma1_claims().expect("a Lemma 1 certificate");
+                    format!(
+                        "{i}\tcertified\t{:e}\t{:e}\t{}\t{:e}\t{}",
+                        l.rho,
+                        l.delta_max,
+                        l.u_b.map_or(String::new(), |u| format!("{u:e}")),
+                        l.margins.backoff,
+                        c.solver.solves
+                    )
+                }
+                Lemma1Outcome::NoCertificate(_) => format!("{i}\tno_cqlf"),
+                _ => format!("{i}\tinconclusive"),
+            },
+        )
+        .collect();
+    let mut out = String::from("i\toutcome\trho\tdelta_max\tu_b\tbackoff\tsolves\n");
+    for l in lines {
+        writeln!(out, "{l}").expect("writing to a String");
+    }
+    std::fs::write(path, out).expect("writable dump file");
 }
 
 fn main() {
@@ -173,6 +210,15 @@ fn main() {
         record_time: false,
         ..Lemma1Config::default()
     };
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(path) = args
+        .iter()
+        .position(|a| a == "--dump")
+        .and_then(|i| args.get(i + 1))
+    {
+        dump(&set, &cfg, path);
+        return;
+    }
     if std::env::args().any(|a| a == "--stages") {
         stages(&set, &cfg);
         return;

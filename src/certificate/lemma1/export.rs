@@ -6,7 +6,7 @@ use nalgebra::Matrix3;
 use crate::embedding::{Embedding, VertexModel};
 use crate::model::{Gains, InvalidValue, ParamBox};
 
-use super::search::{best_rho, rho_of, RhoSearch};
+use super::search::{best_rho, optimal_rho, rho_of, RhoSearch};
 use super::{Infeasibility, Lemma1Config, Lemma1Domain, Lemma1Outcome, NoCqlf};
 use crate::certificate::error::CertificateError;
 use crate::certificate::format::{
@@ -102,6 +102,21 @@ pub(super) fn certify_fixed(
         return Err(InvalidValue::new("beta", cfg.beta, "0 < beta < 1").into());
     }
     let vm = setup(gains, pbox, cfg)?;
+    // 2'. the largest ρ in one solve; when its P passes the exact check, that is the answer
+    let opt = optimal_rho(&vm.vertices)?;
+    if opt.rho > 0.0 && opt.rho.is_finite() {
+        let info = SolverInfo {
+            status: "solved".to_string(),
+            iterations: opt.iterations,
+            solves: 1,
+            solve_time_s: cfg.record_time.then_some(opt.solve_time_s),
+        };
+        if let Ok(cert) = backed_off(gains, pbox, cfg, &vm, &opt.p, &info) {
+            return Ok(Lemma1Outcome::Certified(Box::new(cert)));
+        }
+    }
+    // 1–2. otherwise (no CQLF, solver trouble, or a P that failed the exact check): the
+    // existence SDP, its infeasibility proof, and the κ search
     let (p, solves, iterations, time_s) = match best_rho(&vm.vertices, cfg.kappa_steps)? {
         RhoSearch::Found {
             p,
@@ -115,22 +130,42 @@ pub(super) fn certify_fixed(
         }
         RhoSearch::Trouble(reason) => return Ok(Lemma1Outcome::Inconclusive { reason }),
     };
-
-    // 3. export with back-off, checked exactly
     let solver_info = SolverInfo {
         status: "solved".to_string(),
-        iterations,
-        solves,
-        solve_time_s: if cfg.record_time { Some(time_s) } else { None },
+        iterations: iterations + opt.iterations,
+        solves: solves + 1,
+        solve_time_s: if cfg.record_time {
+            Some(time_s + opt.solve_time_s)
+        } else {
+            None
+        },
     };
+    match backed_off(gains, pbox, cfg, &vm, &p, &solver_info) {
+        Ok(cert) => Ok(Lemma1Outcome::Certified(Box::new(cert))),
+        Err(last_failure) => Ok(Lemma1Outcome::Inconclusive {
+            reason: format!("no backed-off certificate passed the exact check ({last_failure})"),
+        }),
+    }
+}
+
+/// 3. Export with back-off, checked exactly: the margin grows from 1e-9 by factors of 10 up to
+/// 1e-3 until the certificate passes; `Err` carries the last failed claim.
+fn backed_off(
+    gains: &Gains,
+    pbox: &ParamBox,
+    cfg: &Lemma1Config,
+    vm: &Setup,
+    p: &Matrix3<f64>,
+    solver_info: &SolverInfo,
+) -> Result<Certificate, String> {
     let mut margin = 1e-9;
     let mut last_failure = String::new();
     while margin <= 1e-3 {
-        match export(gains, pbox, cfg, &vm, &p, margin, &solver_info) {
+        match export(gains, pbox, cfg, vm, p, margin, solver_info) {
             Some(cert) => {
                 let report = crate::certificate::verify::verify(&cert);
                 if report.is_valid() {
-                    return Ok(Lemma1Outcome::Certified(Box::new(cert)));
+                    return Ok(cert);
                 }
                 last_failure = report.first_failure().unwrap_or_default();
             }
@@ -141,9 +176,7 @@ pub(super) fn certify_fixed(
         }
         margin *= 10.0;
     }
-    Ok(Lemma1Outcome::Inconclusive {
-        reason: format!("no backed-off certificate passed the exact check ({last_failure})"),
-    })
+    Err(last_failure)
 }
 
 /// Builds the exported certificate with relative back-off `margin`; `None` when the solution

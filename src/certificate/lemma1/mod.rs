@@ -2,7 +2,13 @@
 //! `V = eᵀPe` over the vertices of an embedding (docs/math.md §3).
 //!
 //! Search:
-//! 1. *Existence* — `P ⪰ I`, `A_jᵀP + PA_j ⪯ −I` for all vertices, minimizing the `t` of
+//! 1. *Largest ρ, in one solve* — ρ = (c3/c4)·sqrt(c1/c2) is scale-free in `P`; with `c2 = 1`
+//!    and `c1 = m` it is `c3·√m/2`, and `c3^{2/3} m^{1/3}` is concave (a weighted geometric
+//!    mean), so `max τ  s.t.  mI ⪯ P ⪯ I, A_jᵀP + PA_j ⪯ −c3 I, (c3, m, τ) ∈ K_pow(2/3)`
+//!    attains the largest ρ of any `P` ([`optimal_rho`]; docs/math.md §3). When its `P`
+//!    passes stage 3 that is the answer. Otherwise (no CQLF, solver trouble, or a `P` that
+//!    fails the exact check) the search falls back on stages 1′–2′.
+//! 1′. *Existence* — `P ⪰ I`, `A_jᵀP + PA_j ⪯ −I` for all vertices, minimizing the `t` of
 //!    `P ⪯ tI`. This system is feasible exactly when a common quadratic Lyapunov function
 //!    (CQLF) exists (scale any strict solution). Clarabel's certificate of primal
 //!    infeasibility (its dual ray) is only a claim: the ray is exported as a
@@ -10,10 +16,10 @@
 //!    derived in [`crate::certificate::verify`]); only a ray that passes is reported as
 //!    [`Lemma1Outcome::NoCertificate`]. A ray that fails, and Clarabel's reduced-accuracy
 //!    infeasibility (`AlmostPrimalInfeasible`), are [`Lemma1Outcome::Inconclusive`].
-//! 2. *Quality* — ρ = (c3/c4)·sqrt(c1/c2) is scale-free in `P`; for fixed `κ` the SDP
+//! 2′. *Quality by κ search* — for fixed `κ` the SDP
 //!    `max c3  s.t. I ⪯ P ⪯ κI, A_jᵀP + PA_j ⪯ −c3 I` is solved, and `κ` is searched by golden
-//!    section on `log κ` for the largest ρ. One Clarabel problem is set up once and only its
-//!    right-hand side `b` changes between `κ` values.
+//!    section on `log κ` for the largest ρ ([`best_rho`]). One Clarabel problem is set up once
+//!    and only its right-hand side `b` changes between `κ` values.
 //! 3. *Export* — the constants are backed off (c1, c3 shrunk, c2 grown by a small relative
 //!    margin, derived numbers rounded in their sound direction) and the certificate is
 //!    checked by the exact verifier before it is returned; the margin grows until it passes.
@@ -21,7 +27,8 @@
 //! On E1 the vertices depend on the domain; [`Lemma1Domain::BestRadius`] searches the radius
 //! maximizing `ρ(d)·d` ([`best_radius`]).
 //!
-//! Files: [`search`] (stages 1 and 2), `export` (stage 3 and the infeasibility proof),
+//! Files: [`search`] (stages 1, 1′ and 2′), `export` (the order of the stages, stage 3 and
+//! the infeasibility proof),
 //! `best_radius` (the E1 radius search).
 
 use crate::embedding::e1::Factorization;
@@ -38,9 +45,9 @@ pub mod search;
 mod tests;
 
 pub use best_radius::{best_radius, BEST_RADIUS_STEPS};
-pub use search::{best_rho, RhoSearch};
+pub use search::{best_rho, optimal_rho, OptimalRho, RhoSearch};
 
-/// Relative flatness of ρ over the last four κ probes at which the κ search stops.
+/// Relative flatness of ρ over the last four κ probes at which the fallback κ search stops.
 pub const KAPPA_FLAT: f64 = 1e-5;
 
 /// Lemma 1's domain.
@@ -63,8 +70,9 @@ pub struct Lemma1Config {
     pub domain: Lemma1Domain,
     /// Lemma 1's `β ∈ (0, 1)`.
     pub beta: f64,
-    /// Largest number of golden-section steps on `log κ` (each one SDP solve); the search
-    /// stops earlier once ρ is flat to [`KAPPA_FLAT`].
+    /// Largest number of golden-section steps on `log κ` (each one SDP solve) of the fallback
+    /// κ search, which runs only when the one-shot SDP of [`optimal_rho`] does not yield a
+    /// certificate; it stops earlier once ρ is flat to [`KAPPA_FLAT`].
     pub kappa_steps: usize,
     /// Whether to record solve times (off for byte-reproducible output).
     pub record_time: bool,
@@ -134,7 +142,7 @@ pub enum Lemma1Outcome {
     },
 }
 
-/// Runs the Lemma 1 search for a box (see the module docs for the three stages); with
+/// Runs the Lemma 1 search for a box (see the module docs for the stages); with
 /// [`Lemma1Domain::BestRadius`] the E1 radius search of [`best_radius`] (at most
 /// [`BEST_RADIUS_STEPS`] radii).
 pub fn certify(

@@ -1,5 +1,6 @@
-//! Stages 1 and 2 of the Lemma 1 search: the existence SDP (with its infeasibility ray) and
-//! the golden-section κ search for the largest ρ.
+//! The SDPs of the Lemma 1 search: the largest ρ in one solve ([`optimal_rho`], stage 1), and
+//! the fallback — the existence SDP (with its infeasibility ray) and the golden-section κ
+//! search for the largest ρ ([`best_rho`], stages 1′ and 2′).
 
 use nalgebra::{DMatrix, Matrix3};
 
@@ -115,8 +116,9 @@ pub enum RhoSearch {
     Trouble(String),
 }
 
-/// Stages 1 and 2 of the module docs for any vertex list: the existence SDP, then the
-/// golden-section κ search (at most `kappa_steps` solves) for the largest ρ.
+/// Stages 1′ and 2′ of the module docs for any vertex list: the existence SDP, then the
+/// golden-section κ search (at most `kappa_steps` solves) for the largest ρ. (The search
+/// [`crate::certificate::certify`] runs first is [`optimal_rho`], one solve.)
 pub fn best_rho(verts: &[Matrix3<f64>], kappa_steps: usize) -> Result<RhoSearch, LmiError> {
     let dverts: Vec<DMatrix<f64>> = verts
         .iter()
@@ -183,6 +185,69 @@ pub fn best_rho(verts: &[Matrix3<f64>], kappa_steps: usize) -> Result<RhoSearch,
         solves: 1 + ks.solves,
         iterations: feas.iterations + ks.iterations,
         solve_time_s: feas.solve_time_s + ks.time_s,
+    })
+}
+
+/// The result of [`optimal_rho`]: the `P` of the largest ρ, in f64 (not yet backed off or
+/// verified).
+#[derive(Debug, Clone, PartialEq)]
+pub struct OptimalRho {
+    /// How the solve ended (`Solved`, possibly with reduced accuracy, when `p` is meaningful).
+    pub status: SdpStatus,
+    /// The `P` found (normalized to `P ⪯ I`).
+    pub p: Matrix3<f64>,
+    /// Its ρ in f64 (`−∞` unless `P ≻ 0` and every vertex has `A_jᵀP + PA_j ≺ 0` in f64).
+    pub rho: f64,
+    /// Interior-point iterations.
+    pub iterations: u32,
+    /// Solver seconds.
+    pub solve_time_s: f64,
+}
+
+/// The largest ρ = (c3/(2c2))·sqrt(c1/c2) over all `P`, in one SDP. ρ is scale-free in `P`, so
+/// normalize `c2 = 1`: with `c1 = m`, ρ = c3·√m / 2, and `(2ρ)^{2/3} = c3^{2/3} m^{1/3}` is a
+/// weighted geometric mean — concave — so
+///
+/// `max τ  s.t.  mI ⪯ P ⪯ I,  A_jᵀP + PA_j ⪯ −c3 I,  (c3, m, τ) ∈ K_pow(2/3)`
+///
+/// (`x^{2/3} y^{1/3} ≥ |z|`) attains the largest ρ exactly (up to the solver's tolerance)
+/// instead of searching κ = c2/c1. When no CQLF exists its optimum is τ = 0; the verdict and
+/// the infeasibility proof then come from the existence SDP of [`best_rho`].
+pub fn optimal_rho(verts: &[Matrix3<f64>]) -> Result<OptimalRho, LmiError> {
+    let mut q = LmiProblem::new();
+    let pv = q.symmetric(3);
+    let c3 = q.scalar();
+    let m = q.scalar();
+    let tau = q.scalar();
+    let pe = MatExpr::sym(&pv);
+    q.psd(
+        pe.clone()
+            .plus(&MatExpr::scalar_times(m, -DMatrix::identity(3, 3))),
+    );
+    q.psd(MatExpr::identity(3, 1.0).plus(&pe.clone().scaled(-1.0)));
+    for a in verts {
+        let a = DMatrix::from_fn(3, 3, |i, j| a[(i, j)]);
+        q.nsd(
+            pe.clone()
+                .lyapunov(&a)
+                .plus(&MatExpr::scalar_times(c3, DMatrix::identity(3, 3))),
+        );
+    }
+    q.power_cone(2.0 / 3.0, c3, m, tau);
+    q.minimize_term(tau, -1.0);
+    let out = SdpSolver::new(&q.compile()?)?.solve();
+    let p = to_m3(&out.sym_value(&pv));
+    let rho = if out.status.is_solved() && p.iter().all(|x| x.is_finite()) {
+        rho_of(&p, verts).0
+    } else {
+        f64::NEG_INFINITY
+    };
+    Ok(OptimalRho {
+        status: out.status,
+        p,
+        rho,
+        iterations: out.iterations,
+        solve_time_s: out.solve_time_s,
     })
 }
 

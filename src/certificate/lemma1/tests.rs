@@ -103,27 +103,82 @@ fn straight_slow_box_is_certified_and_verifies() {
     assert!((u_b * c.rho * c.beta - b.delta()).abs() < 1e-12 * u_b.max(1.0));
 }
 
-/// ρ is scale-free in P and the κ search is golden section: a finer search must not
-/// find a much better ρ than the default one (within 2%).
+/// The one-shot SDP attains the largest ρ: no fixed-κ SDP on a fine grid of κ (200 values,
+/// ratio 1.035, over [1, 1e3]) finds a better `P`, the grid comes within 0.1 % of it, and the
+/// golden-section search of the fallback finds no more (it stops on a flat stretch of ρ(κ),
+/// here 0.47 % below). With the wrong exponent in the power cone (1/3: c3·m² instead of
+/// c3²·m) the optimum would be another, worse `P`.
 #[test]
-fn kappa_search_is_converged() {
+fn one_shot_sdp_attains_the_largest_rho() {
     let b = ParamBox::new(0.1, 0.6, 0.7, 0.1).unwrap();
-    let rho_with = |steps| match certify(
-        &Gains::PAPER,
-        &b,
-        &Lemma1Config {
-            kappa_steps: steps,
-            ..reproducible()
-        },
-    )
-    .unwrap()
-    {
-        Lemma1Outcome::Certified(c) => c.lemma1_claims().unwrap().rho,
-        other => panic!("{other:?}"),
+    let vm = setup(&Gains::PAPER, &b, &reproducible()).unwrap();
+    let opt = optimal_rho(&vm.vertices).unwrap();
+    assert_eq!(
+        opt.status,
+        SdpStatus::Solved {
+            reduced_accuracy: false
+        }
+    );
+    let dverts: Vec<_> = vm
+        .vertices
+        .iter()
+        .map(|a| nalgebra::DMatrix::from_fn(3, 3, |i, j| a[(i, j)]))
+        .collect();
+    let mut ks = super::search::KappaSdp::new(dverts, 1.0).unwrap();
+    let grid = (0..200)
+        .map(|i| {
+            let (out, p, _) = ks.solve(1e3f64.powf(i as f64 / 199.0)).unwrap();
+            assert!(out.status.is_solved());
+            let p = Matrix3::from_fn(|i, j| 0.5 * (p[(i, j)] + p[(j, i)]));
+            super::search::rho_of(&p, &vm.vertices).0
+        })
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(opt.rho >= grid * (1.0 - 1e-7), "{} vs grid {grid}", opt.rho);
+    assert!(opt.rho <= grid * (1.0 + 1e-3), "{} vs grid {grid}", opt.rho);
+    let RhoSearch::Found { rho: golden, .. } = best_rho(&vm.vertices, 40).unwrap() else {
+        panic!("a CQLF exists")
     };
-    let (coarse, fine) = (rho_with(14), rho_with(40));
-    assert!(fine >= coarse * 0.999);
-    assert!(coarse >= fine * 0.98, "coarse {coarse} vs fine {fine}");
+    assert!(opt.rho >= golden * (1.0 - 1e-7), "{} vs {golden}", opt.rho);
+    // and certify states it, in one solve
+    let Lemma1Outcome::Certified(c) = certify(&Gains::PAPER, &b, &reproducible()).unwrap() else {
+        panic!()
+    };
+    assert_eq!(c.solver.solves, 1);
+    let rho = c.lemma1_claims().unwrap().rho;
+    assert!(
+        rho <= opt.rho && rho >= opt.rho * (1.0 - 1e-8),
+        "{rho} vs {}",
+        opt.rho
+    );
+}
+
+/// When the one-shot SDP gives no answer, certify falls back on the existence SDP and the κ
+/// search instead of reporting the failure as "no certificate". On this box (the first
+/// problem of examples/bench_lemma1_throughput.rs) Clarabel ends the one-shot SDP with
+/// InsufficientProgress; whatever it does, the certificate verifies and its solve count says
+/// which path it took.
+#[test]
+fn a_failed_one_shot_sdp_falls_back_on_the_kappa_search() {
+    let g = Gains::new(1.1173885302230824, 19.930018567808556, 0.8863007149289964).unwrap();
+    let b = ParamBox::new(
+        0.09764050716424429,
+        0.40155493953709964,
+        0.05170023125497947,
+        0.028787152139321086,
+    )
+    .unwrap();
+    let vm = setup(&g, &b, &reproducible()).unwrap();
+    let opt = optimal_rho(&vm.vertices).unwrap();
+    let Lemma1Outcome::Certified(c) = certify(&g, &b, &reproducible()).unwrap() else {
+        panic!()
+    };
+    assert!(verify(&c).is_valid());
+    assert_eq!(
+        c.solver.solves == 1,
+        opt.status.is_solved(),
+        "{:?}",
+        opt.status
+    );
 }
 
 #[test]
