@@ -799,6 +799,16 @@ impl std::fmt::Debug for SdpSolver {
 impl SdpSolver {
     /// Sets up Clarabel for a compiled problem (with [`default_settings`]).
     pub fn new(problem: &Compiled) -> Result<Self, LmiError> {
+        Self::with_settings(problem, default_settings())
+    }
+
+    /// Sets up Clarabel for a compiled problem with other settings (start from
+    /// [`default_settings`]: presolve and chordal decomposition must stay off for
+    /// [`SdpSolver::update`]).
+    pub fn with_settings(
+        problem: &Compiled,
+        settings: DefaultSettings<f64>,
+    ) -> Result<Self, LmiError> {
         let n = problem.cols();
         let p = CscMatrix::zeros((n, n));
         let solver = DefaultSolver::new(
@@ -807,7 +817,7 @@ impl SdpSolver {
             &problem.a,
             &problem.b,
             &problem.cones,
-            default_settings(),
+            settings,
         )
         .map_err(|e| LmiError::Setup(e.to_string()))?;
         Ok(SdpSolver {

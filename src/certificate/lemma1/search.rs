@@ -235,7 +235,14 @@ pub fn optimal_rho(verts: &[Matrix3<f64>]) -> Result<OptimalRho, LmiError> {
     }
     q.power_cone(2.0 / 3.0, c3, m, tau);
     q.minimize_term(tau, -1.0);
-    let out = SdpSolver::new(&q.compile()?)?.solve();
+    // Tighter gaps than the default 1e-8: τ = (2ρ)^{2/3} is small for a small ρ (3.5e-4 at
+    // ρ = 3e-6, the paper box at the CQLF frontier), where an absolute gap of 1e-8 would be
+    // 3e-5 relative; at 1e-12 / 1e-10 no certificate of the throughput bench's 1,000 is looser
+    // than the golden-section search's (at about 10 % more CPU).
+    let mut settings = crate::lmi::default_settings();
+    settings.tol_gap_abs = 1e-12;
+    settings.tol_gap_rel = 1e-10;
+    let out = SdpSolver::with_settings(&q.compile()?, settings)?.solve();
     let p = to_m3(&out.sym_value(&pv));
     let rho = if out.status.is_solved() && p.iter().all(|x| x.is_finite()) {
         rho_of(&p, verts).0
