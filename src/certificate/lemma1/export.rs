@@ -92,7 +92,7 @@ pub(super) fn setup(
     })
 }
 
-/// The search at a given domain (a ball or, E1, a box): validation, stages 1–3.
+/// The search at a given domain (a ball or, E1, a box): validation, stages 1–4.
 pub(super) fn certify_fixed(
     gains: &Gains,
     pbox: &ParamBox,
@@ -102,7 +102,7 @@ pub(super) fn certify_fixed(
         return Err(InvalidValue::new("beta", cfg.beta, "0 < beta < 1").into());
     }
     let vm = setup(gains, pbox, cfg)?;
-    // 2'. the largest ρ in one solve; when its P passes the exact check, that is the answer
+    // 1. the largest ρ in one solve; when its P passes the exact check, that is the answer
     let opt = optimal_rho(&vm.vertices)?;
     if opt.rho > 0.0 && opt.rho.is_finite() {
         let info = SolverInfo {
@@ -115,7 +115,7 @@ pub(super) fn certify_fixed(
             return Ok(Lemma1Outcome::Certified(Box::new(cert)));
         }
     }
-    // 1–2. otherwise (no CQLF, solver trouble, or a P that failed the exact check): the
+    // 2–3. otherwise (no CQLF, solver trouble, or a P that failed the exact check): the
     // existence SDP, its infeasibility proof, and the κ search
     let (p, solves, iterations, time_s) = match best_rho(&vm.vertices, cfg.kappa_steps)? {
         RhoSearch::Found {
@@ -148,8 +148,8 @@ pub(super) fn certify_fixed(
     }
 }
 
-/// 3. Export with back-off, checked exactly: the margin grows from 1e-9 by factors of 10 up to
-/// 1e-3 until the certificate passes; `Err` carries the last failed claim.
+/// Stage 4, export with back-off, checked exactly: the margin grows from 1e-9 by factors of
+/// ten up to 1e-3 until the certificate passes; `Err` carries the last failed claim.
 fn backed_off(
     gains: &Gains,
     pbox: &ParamBox,

@@ -6,9 +6,9 @@
 //!    and `c1 = m` it is `c3·√m/2`, and `c3^{2/3} m^{1/3}` is concave (a weighted geometric
 //!    mean), so `max τ  s.t.  mI ⪯ P ⪯ I, A_jᵀP + PA_j ⪯ −c3 I, (c3, m, τ) ∈ K_pow(2/3)`
 //!    attains the largest ρ of any `P` ([`optimal_rho`]; docs/math.md §3). When its `P`
-//!    passes stage 3 that is the answer. Otherwise (no CQLF, solver trouble, or a `P` that
-//!    fails the exact check) the search falls back on stages 1′–2′.
-//! 1′. *Existence* — `P ⪰ I`, `A_jᵀP + PA_j ⪯ −I` for all vertices, minimizing the `t` of
+//!    passes stage 4 that is the answer. Otherwise (no CQLF, solver trouble, or a `P` that
+//!    fails the exact check) the search falls back on stages 2–3.
+//! 2. *Existence* (fallback) — `P ⪰ I`, `A_jᵀP + PA_j ⪯ −I` for all vertices, minimizing the `t` of
 //!    `P ⪯ tI`. This system is feasible exactly when a common quadratic Lyapunov function
 //!    (CQLF) exists (scale any strict solution). Clarabel's certificate of primal
 //!    infeasibility (its dual ray) is only a claim: the ray is exported as a
@@ -16,18 +16,18 @@
 //!    derived in [`crate::certificate::verify`]); only a ray that passes is reported as
 //!    [`Lemma1Outcome::NoCertificate`]. A ray that fails, and Clarabel's reduced-accuracy
 //!    infeasibility (`AlmostPrimalInfeasible`), are [`Lemma1Outcome::Inconclusive`].
-//! 2′. *Quality by κ search* — for fixed `κ` the SDP
+//! 3. *Quality by κ search* (fallback) — for fixed `κ` the SDP
 //!    `max c3  s.t. I ⪯ P ⪯ κI, A_jᵀP + PA_j ⪯ −c3 I` is solved, and `κ` is searched by golden
 //!    section on `log κ` for the largest ρ ([`best_rho`]). One Clarabel problem is set up once
 //!    and only its right-hand side `b` changes between `κ` values.
-//! 3. *Export* — the constants are backed off (c1, c3 shrunk, c2 grown by a small relative
+//! 4. *Export* — the constants are backed off (c1, c3 shrunk, c2 grown by a small relative
 //!    margin, derived numbers rounded in their sound direction) and the certificate is
 //!    checked by the exact verifier before it is returned; the margin grows until it passes.
 //!
 //! On E1 the vertices depend on the domain; [`Lemma1Domain::BestRadius`] searches the radius
 //! maximizing `ρ(d)·d` ([`best_radius`]).
 //!
-//! Files: [`search`] (stages 1, 1′ and 2′), `export` (the order of the stages, stage 3 and
+//! Files: [`search`] (stages 1–3), `export` (the order of the stages, stage 4 and
 //! the infeasibility proof),
 //! `best_radius` (the E1 radius search).
 

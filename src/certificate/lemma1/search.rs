@@ -1,6 +1,6 @@
 //! The SDPs of the Lemma 1 search: the largest ρ in one solve ([`optimal_rho`], stage 1), and
 //! the fallback — the existence SDP (with its infeasibility ray) and the golden-section κ
-//! search for the largest ρ ([`best_rho`], stages 1′ and 2′).
+//! search for the largest ρ ([`best_rho`], stages 2 and 3).
 
 use nalgebra::{DMatrix, Matrix3};
 
@@ -89,7 +89,7 @@ fn to_m3(m: &DMatrix<f64>) -> Matrix3<f64> {
     (s + s.transpose()) * 0.5
 }
 
-/// The result of stages 1 and 2 (existence, then the κ search) on a vertex list, in f64.
+/// The result of stages 2 and 3 (existence, then the κ search) on a vertex list, in f64.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RhoSearch {
     /// A CQLF; the `P` with the largest ρ found (not yet backed off or verified).
@@ -116,7 +116,7 @@ pub enum RhoSearch {
     Trouble(String),
 }
 
-/// Stages 1′ and 2′ of the module docs for any vertex list: the existence SDP, then the
+/// Stages 2 and 3 of the module docs for any vertex list: the existence SDP, then the
 /// golden-section κ search (at most `kappa_steps` solves) for the largest ρ. (The search
 /// [`crate::certificate::certify`] runs first is [`optimal_rho`], one solve.)
 pub fn best_rho(verts: &[Matrix3<f64>], kappa_steps: usize) -> Result<RhoSearch, LmiError> {
@@ -269,7 +269,7 @@ pub(super) enum Existence {
     Inconclusive(String),
 }
 
-/// The status mapping of stage 1. `AlmostPrimalInfeasible` is never taken as a proof.
+/// The status mapping of stage 2 (existence). `AlmostPrimalInfeasible` is never taken as a proof.
 pub(super) fn existence_verdict(status: SdpStatus) -> Existence {
     match status {
         SdpStatus::Solved { .. } => Existence::Feasible,
