@@ -15,7 +15,7 @@ out=certificates
 # Simulation II's box: reference (18), σ = 0.1.
 "$bin" certify --msigma 0.1 --reproducible --out "$out/e0-lemma1-sim2-box.json" >/dev/null
 # An admissible Lemma 1 certificate (the others are not: δ ≥ ρβd, so they state no u_b and no basin):
-# straight-ish driving at up to 0.6 m/s, |σ| ≤ 0.005 (δ = 0.003 < ρβd ≈ 0.0066).
+# straight-ish driving at up to 0.6 m/s, |σ| ≤ 0.005 (δ = 0.003 < ρβd ≈ 0.0053).
 "$bin" certify --mu 0.1 --mv 0.6 --momega 0.7 --msigma 0.005 --reproducible --out "$out/e0-lemma1-admissible-mv0.6-msigma0.005.json" >/dev/null
 # Simulation V's box: straight line at v_ref = 0.3, σ = 0.5.
 "$bin" certify --mu 0.3 --mv 0.3 --momega 0 --msigma 0.5 --reproducible --out "$out/e0-lemma1-sim5-box.json" >/dev/null
