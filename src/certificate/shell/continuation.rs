@@ -376,7 +376,7 @@ const SHRINK_WEIGHT: f64 = 100.0;
 
 /// At fixed Θ, repeats the step with the bound as objective (`w_t` = [`SHRINK_WEIGHT`]) while it proves a
 /// smaller `1/√t*`, at most `rounds` accepted steps; returns the proven candidate with the
-/// smallest bound. `reached` is true when the bound is at most `target_bound`.
+/// smallest bound (the start when no step made it smaller). `reached` is true when the bound is at most `target_bound`.
 pub fn shrink(
     start: &Proven,
     target_bound: f64,
@@ -403,8 +403,13 @@ pub fn shrink(
             Some(p) => {
                 let b = lin_bound(&p.candidate);
                 let gain = bound - b;
-                best = p;
-                bound = b;
+                // a proven step whose bound is larger is not kept (the objective trades the
+                // bound against the margin: measured, a quadratic round on II's box went
+                // from 0.614 to 0.658 with a wide band)
+                if gain > 0.0 {
+                    best = p;
+                    bound = b;
+                }
                 if gain < 1e-4 * bound {
                     reason = "the bound stopped improving".into();
                     break;
@@ -1160,6 +1165,51 @@ mod tests {
         let (act, full, _) = both_ways(0.15, 0.29);
         assert_eq!(full.status, "primal_infeasible");
         assert_eq!(act.status, full.status);
+    }
+
+    /// A proven shrink step can end with a larger ball bound (its objective trades the bound
+    /// against the margin; with a wide band the quadratic's does on the committed 0.08
+    /// certificate): it is not kept.
+    #[test]
+    fn shrink_never_returns_a_larger_bound_than_its_start() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/certificates/shell-quadratic-straight-v0.6-msigma0.08.json"
+        );
+        let doc: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let mut p3 = [[0.0; 3]; 3];
+        for (i, row) in p3.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = doc["p"][i][j].as_f64().unwrap();
+            }
+        }
+        let seed = quadratic_seed(
+            &p3,
+            doc["alpha"].as_f64().unwrap(),
+            doc["gamma_b"].as_f64().unwrap(),
+            &Gains::PAPER,
+            &ParamBox::new(0.6, 0.6, 0.0, 0.08).unwrap(),
+        );
+        let start = prove(&seed, &coarse().bnb).unwrap().unwrap();
+        let b0 = lin_bound(&start.candidate);
+        let o = ContinuationOptions {
+            beta: 0.5,
+            rho: 0.2,
+            rays: 1500,
+            ..coarse()
+        };
+        let r = shrink(&start, 0.0, 2, &o).unwrap();
+        let worse = r
+            .trace
+            .iter()
+            .any(|s| s.verdict == Some("proven") && s.bound > b0);
+        assert!(
+            worse,
+            "this box's first proven step is looser than the seed"
+        );
+        assert!(lin_bound(&r.best.candidate) <= b0);
+        assert_eq!(r.best.candidate, start.candidate);
     }
 
     #[test]
