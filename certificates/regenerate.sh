@@ -32,7 +32,7 @@ out=certificates
 # A shell certificate on the true dynamics (docs/math.md §9): straight line at 0.6 m/s, |σ| ≤ 0.08, beyond
 # the E1 ellipsoid's reach (≈ 0.056): the E1 seed at M_σ = 0.04 carried to 0.08 by the homotopy in M_σ, proven
 # by branch and bound; re-proven by verify in ~0.2 s.
-"$bin" certify --nonlinear --mu 0.6 --mv 0.6 --momega 0 --msigma 0.08 --reproducible --out "$out/shell-quadratic-straight-v0.6-msigma0.08.json" >/dev/null
+"$bin" certify --nonlinear --mu 0.6 --mv 0.6 --momega 0 --msigma 0.08 --shrink 0 --reproducible --out "$out/shell-quadratic-straight-v0.6-msigma0.08.json" >/dev/null
 # Quartic shell certificates from the continuation search (examples/shell_search.rs; docs/math.md §9),
 # each exported by shell::export (proven, sound bounds, re-verified by verify) with no wall-clock field.
 # The search is deterministic (Clarabel, and a verifier whose result does not depend on the threads).

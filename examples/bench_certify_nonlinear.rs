@@ -6,13 +6,26 @@
 //! and on the (18) box (to 0.05) — long runs (minutes).
 //!
 //! Each case runs the release binary next to this example (`cargo build --release` first) as
-//! a child process, once per repetition, and prints the wall time of each run, the exit code
-//! and the lines that state the result (the best basis and its bounds, or why none).
+//! a child process, once per repetition, with the default options (`--shrink 1`: one round of
+//! bound shrinking per basis, included in the time), and prints the median, least and largest
+//! wall time, the median user CPU time of the child (Linux: from `/proc/self/stat`; "?"
+//! elsewhere), the exit code and the lines that state the result (the best basis and its
+//! bounds, or why none).
 //!
 //! Run: `cargo run --release --example bench_certify_nonlinear [-- --runs N] [--frontier]
 //! [--only NAME]`.
 
 use std::path::PathBuf;
+
+/// User CPU seconds of this process's waited-for children so far (Linux `/proc/self/stat`,
+/// field 16 `cutime`, in clock ticks of 1/100 s as on every Linux this runs on).
+fn children_user_s() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = s.rsplit(')').next()?;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    // after the ")": field 3 is f[0], so cutime (field 16) is f[13]
+    f.get(13)?.parse::<f64>().ok().map(|t| t / 100.0)
+}
 use std::process::Command;
 use std::time::Instant;
 
@@ -116,6 +129,12 @@ fn main() {
             .to_vec(),
         ));
     }
+    if let Ok(l) = std::fs::read_to_string("/proc/loadavg") {
+        println!(
+            "load average (1, 5, 15 min): {}",
+            l.split_whitespace().take(3).collect::<Vec<_>>().join(", ")
+        );
+    }
     println!(
         "whole-process timing of {} ({} run{} per case)",
         bin.display(),
@@ -127,20 +146,29 @@ fn main() {
             continue;
         }
         let mut times = Vec::new();
+        let mut users = Vec::new();
         let mut last = None;
         for _ in 0..runs {
+            let u0 = children_user_s();
             let t = Instant::now();
             let out = Command::new(&bin)
                 .args(args)
                 .output()
                 .expect("run slipcert");
             times.push(t.elapsed().as_secs_f64());
+            if let (Some(a), Some(b)) = (u0, children_user_s()) {
+                users.push(b - a);
+            }
             last = Some(out);
         }
+        users.sort_by(f64::total_cmp);
+        let user = users
+            .get(users.len() / 2)
+            .map_or("?".to_string(), |u| format!("{u:.1} s"));
         let out = last.expect("at least one run");
         times.sort_by(f64::total_cmp);
         println!(
-            "{name}: median {:.1} s (min {:.1}, max {:.1}), exit {:?} — slipcert {}",
+            "{name}: median {:.1} s wall (min {:.1}, max {:.1}), user CPU {user}, exit {:?} — slipcert {}",
             times[times.len() / 2],
             times[0],
             times[times.len() - 1],

@@ -87,9 +87,14 @@ pub struct CertifyArgs {
     /// bound.
     #[arg(long)]
     pub nonlinear: bool,
-    /// With --nonlinear: rounds of bound shrinking per basis (each an SDP and a proof).
-    #[arg(long, default_value_t = 0, value_name = "N")]
-    pub shrink: usize,
+    /// With --nonlinear: rounds of bound shrinking per basis at the box (each an SDP and a
+    /// proof) [default: 1]; 0: none (a richer basis that takes no step then holds the
+    /// quadratic's own V and is reported as such).
+    #[arg(long, value_name = "N")]
+    pub shrink: Option<usize>,
+    /// With --nonlinear: one line per stage on stderr (walk, steps, shrink, export; times).
+    #[arg(long)]
+    pub verbose: bool,
 }
 
 /// `--domain`: a radius or a box.

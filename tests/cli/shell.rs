@@ -207,3 +207,70 @@ fn certify_nonlinear_continues_in_a_richer_basis_where_the_quadratic_stalls() {
     let ver = run(&["verify", out.to_str().unwrap()]);
     assert_eq!(code(&ver), 0, "{}", stdout(&ver));
 }
+
+/// Default options (`--shrink 1`, the wide-band shrink) on the 0.6 m/s line at M_σ = 0.05, where
+/// the quadratic reaches the box: the quartic and the lifted basis are each shrunk from the
+/// quadratic's V to a strictly smaller proven ‖e‖ bound (before, they were that V written in
+/// their basis, the same bound), the quartic's is the best and the one written, and it verifies.
+/// With `--shrink 0` the richer bases are reported as the quadratic's own V (not exported and
+/// re-verified a second time) and the quadratic is written.
+#[test]
+fn certify_nonlinear_shrinks_the_richer_bases_by_default_and_reports_an_unshrunk_lift_as_such() {
+    let d = tmp("shell-certify-shrink");
+    let out = d.join("shell.json");
+    let args = |extra: &[&'static str]| {
+        let mut a = vec![
+            "certify",
+            "--nonlinear",
+            "--mu",
+            "0.6",
+            "--mv",
+            "0.6",
+            "--momega",
+            "0",
+            "--msigma",
+            "0.05",
+            "--json",
+            "--reproducible",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        a
+    };
+    let o = run(&args(&[]));
+    let s = stdout(&o);
+    assert_eq!(code(&o), 0, "{s}");
+    let v: Value = serde_json::from_str(&s).unwrap();
+    let kinds = v["kinds"].as_array().unwrap();
+    let radius = |b: &str| {
+        let k = kinds.iter().find(|k| k["basis"] == b).unwrap();
+        assert_eq!(k["status"], "certified", "{k}");
+        k["radius"].as_f64().unwrap()
+    };
+    let (q, l, r4) = (radius("quadratic"), radius("lifted"), radius("quartic"));
+    assert!(r4 < q && l < q, "quartic {r4}, lifted {l}, quadratic {q}");
+    let basis_written = || {
+        let f: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        f.get("certificates").map_or(&f, |c| &c[0])["basis"].clone()
+    };
+    assert_eq!(basis_written(), "quartic");
+    let ver = run(&["verify", out.to_str().unwrap()]);
+    assert_eq!(code(&ver), 0, "{}", stdout(&ver));
+
+    let o = run(&args(&["--shrink", "0"]));
+    let s = stdout(&o);
+    assert_eq!(code(&o), 0, "{s}");
+    let v: Value = serde_json::from_str(&s).unwrap();
+    for k in v["kinds"].as_array().unwrap() {
+        let want = match k["basis"].as_str().unwrap() {
+            "quadratic" => "certified",
+            "trig" => "none_found",
+            _ => "same_as_quadratic",
+        };
+        assert_eq!(k["status"], want, "{k}");
+    }
+    assert_eq!(basis_written(), "quadratic");
+    let ver = run(&["verify", out.to_str().unwrap()]);
+    assert_eq!(code(&ver), 0, "{}", stdout(&ver));
+}
