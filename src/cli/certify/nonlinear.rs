@@ -424,7 +424,7 @@ pub fn run(args: &CertifyArgs, gains: &Gains, pbox: &ParamBox) -> anyhow::Result
                     );
                 }
                 KindOutcome::SameAsQuadratic => println!(
-                    "  {:<9} the quadratic's V written in this basis (the same function: its certificate below; --shrink N to improve it)",
+                    "  {:<9} the quadratic's V written in this basis (the same function: see the quadratic's line; --shrink N to improve it)",
                     b.name()
                 ),
                 KindOutcome::NoneFound(r) => {
