@@ -3,7 +3,8 @@
 //!
 //! 1. `P` has the basis' shape, is exactly symmetric and `P ⪰ 0` (rational LDLᵀ);
 //! 2. `α > 0`, `γ_b > 1`, `w̄ ≥ M_v·M_σ` (exact), `R`'s half-widths positive, the stated bounds
-//!    `≥ 0`;
+//!    `≥ 0`, and `V(0) < 1` exactly (the ultimate set holds `e = 0`: an empty or off-origin
+//!    `{V ≤ 1}` would make every other claim vacuous);
 //! 3. [`verify_shell_in_region`] on the stated `R`: `V > γ_b` on the six faces and `ψ ≤ 0` on
 //!    the shell, within [`ShellProof::verify_max_cells`] cells (at most
 //!    [`crate::certificate::format::MAX_VERIFY_CELLS`]; a larger budget is refused as
@@ -148,7 +149,35 @@ pub(super) fn verify_shell_claims(
             c.radius, c.component_bounds
         ),
     );
-    if !(sym && region_ok && c.alpha > 0.0 && c.gamma_b > 1.0) {
+    // V(0) < 1: the set the error converges into holds e = 0 (the robot on its reference).
+    // Without it a P whose {V ≤ 1} misses the origin — or is empty, with an empty shell that
+    // any ψ satisfies — would pass every other check and state bounds of a set no trajectory
+    // that starts on the reference is in. z(0) has entries 0 and 1 exactly in every basis.
+    let z0 = c.basis.eval(&[0.0f64; 3]);
+    let ones: Vec<usize> = (0..n).filter(|&i| z0[i] != 0.0).collect();
+    let v0 = if z0.iter().all(|&x| x == 0.0 || x == 1.0) {
+        let mut v = exact::Q::from_integer(0.into());
+        for &i in &ones {
+            for &j in &ones {
+                v += pq.get(i, j);
+            }
+        }
+        Some(v)
+    } else {
+        None
+    };
+    let origin_ok = v0
+        .as_ref()
+        .is_some_and(|v| *v < exact::Q::from_integer(1.into()));
+    report.push(
+        "V(0) < 1 (e = 0 lies in the ultimate set)",
+        origin_ok,
+        match &v0 {
+            Some(v) => format!("V(0) = {} (exact)", exact::fmt_q(v)),
+            None => format!("z(0) of the {} basis is not a 0/1 vector", c.basis.name()),
+        },
+    );
+    if !(sym && region_ok && origin_ok && c.alpha > 0.0 && c.gamma_b > 1.0) {
         report.push(
             "psi ≤ 0 on the shell (branch and bound)",
             false,
@@ -293,6 +322,37 @@ mod tests {
         let mut c = cert();
         claims(&mut c).proof.verify_max_cells = 10;
         assert!(first_failure(&c).contains("not verified (budget)"));
+    }
+
+    #[test]
+    fn a_p_whose_unit_set_misses_the_origin_fails_before_any_branch_and_bound() {
+        let c = cert();
+        let r = verify_certificate(&c).expect("well-formed");
+        let check = r
+            .checks
+            .iter()
+            .find(|k| k.claim.starts_with("V(0) < 1"))
+            .expect("the origin check is reported");
+        assert!(check.passed, "{}", check.detail);
+        // adding 1 to P's constant entry keeps P ⪰ 0 but lifts V(0) above 1: {V ≤ 1} no
+        // longer holds e = 0 (and for a large shift is empty, its shell vacuously "proven")
+        let mut c = Certificate::from_json(include_str!(
+            "../../../certificates/shell-quartic-straight-v0.3-msigma0.5.json"
+        ))
+        .unwrap();
+        let s = claims(&mut c);
+        assert!(
+            s.basis.eval(&[0.0f64; 3])[0] == 1.0,
+            "a basis with a constant term"
+        );
+        s.p[0][0] += 1.0;
+        assert!(
+            first_failure(&c).starts_with("V(0) < 1"),
+            "{}",
+            first_failure(&c)
+        );
+        let r = verify_certificate(&c).expect("well-formed");
+        assert!(r.checks.iter().any(|k| k.detail.contains("not attempted")));
     }
 
     #[test]
