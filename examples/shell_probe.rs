@@ -3,7 +3,10 @@
 //!
 //! `cargo run --release --example shell_probe -- FILE --target M [--gamma-b G] [--rho R]
 //!  [--margin M] [--alpha-factors a,b,…] [--rays N] [--no-guards] [--step H] [--min-step H]
-//!  [--max-solves N] [--bound-weight W] [--beta B] [--predictor X] [--out FILE]`
+//!  [--max-solves N] [--bound-weight W] [--beta B] [--predictor X] [--cex-rounds N]
+//!  [--points-per-ray N] [--margin-cap M] [--max-cex N] [--min-rho R] [--cex-shells K]
+//!  [--cex-spread D] [--outer-guards a,b,…] [--outer-monotone] [--rays-from-minimum]
+//!  [--out FILE]`
 //!
 //! FILE is a certificate file with one shell certificate; its `V`, α, γ_b, gains and box are
 //! proven again by the verifier (with `--gamma-b G < γ_b` the same `V` on the thinner shell
@@ -15,7 +18,11 @@ use slipcert::certificate::format::{CertificateFile, Claims};
 use slipcert::certificate::shell::continuation::{continuation, prove, ContinuationOptions};
 use slipcert::certificate::shell::{export, ShellCandidate, ShellExport};
 use slipcert::model::{Gains, ParamBox};
+use std::sync::OnceLock;
 use std::time::Instant;
+
+/// The start candidate (for the progress lines' counterexample report).
+static START: OnceLock<ShellCandidate> = OnceLock::new();
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -26,7 +33,26 @@ fn main() {
                 "  M_σ {:.5} α {:.4} ρ {:.3} {} {:?} cells {} bound {:.4} sdp {:.1} s ({} rows, {} rounds) total {:.1} s",
                 s.m_sigma, s.alpha, s.rho, s.sdp, s.verdict, s.cells, s.bound, s.sdp_s, s.sdp_rows,
                 s.sdp_rounds, s.time_s
-            )
+            );
+            if let (Some(c), false) = (START.get(), s.counterexamples.is_empty()) {
+                // where the refutation is, in the start's V and in e
+                let vs: Vec<f64> = s.counterexamples.iter().map(|e| c.v(e)).collect();
+                let (lo, hi) = vs
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                        (a.min(v), b.max(v))
+                    });
+                let mut m = [0.0f64; 3];
+                for e in &s.counterexamples {
+                    for a in 0..3 {
+                        m[a] = m[a].max(e[a].abs());
+                    }
+                }
+                eprintln!(
+                    "    {} counterexamples: V_start in [{lo:.3}, {hi:.3}], max |e_i| {:.3} {:.3} {:.3}; first {:?}",
+                    vs.len(), m[0], m[1], m[2], s.counterexamples[0]
+                );
+            }
         }),
         ..ContinuationOptions::default()
     };
@@ -47,6 +73,24 @@ fn main() {
             "--max-solves" => opts.max_solves = v().parse().unwrap(),
             "--bound-weight" => opts.bound_weight = v().parse().unwrap(),
             "--beta" => opts.beta = v().parse().unwrap(),
+            "--cex-rounds" => opts.cex_rounds = v().parse().unwrap(),
+            "--points-per-ray" => opts.points_per_ray = v().parse().unwrap(),
+            "--margin-cap" => opts.margin_cap = v().parse().unwrap(),
+            "--max-cex" => opts.bnb.max_counterexamples = v().parse().unwrap(),
+            "--min-rho" => opts.min_rho = v().parse().unwrap(),
+            "--cex-shells" => opts.cex_shells = v().parse().unwrap(),
+            "--cex-spread" => opts.cex_spread = v().parse().unwrap(),
+            "--outer-guards" => {
+                opts.outer_guard_factors = v().split(',').map(|x| x.parse().unwrap()).collect()
+            }
+            "--rays-from-minimum" => {
+                opts.rays_from_minimum = true;
+                i -= 1;
+            }
+            "--outer-monotone" => {
+                opts.outer_monotone = true;
+                i -= 1;
+            }
             "--predictor" => opts.predictor = v().parse().unwrap(),
             "--alpha-factors" => {
                 opts.alpha_factors = v().split(',').map(|x| x.parse().unwrap()).collect()
@@ -76,6 +120,7 @@ fn main() {
         gains: Gains::new(g.k1, g.k2, g.k3).unwrap(),
         pbox: ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma).unwrap(),
     };
+    let _ = START.set(cand.clone());
     let t0 = Instant::now();
     let start = prove(&cand, &opts.bnb)
         .unwrap()

@@ -96,6 +96,22 @@ pub struct ContinuationOptions {
     /// rays, `e·∇V ≥ 0` at the band samples (the new shell stays where the samples are).
     /// Not used for [`Basis::Quadratic`], whose sublevel sets are ellipsoids already.
     pub guards: bool,
+    /// Where the outer guard points sit along each ray, as multiples of the ray's crossing
+    /// of `γ_b (1 + β)` (default `[1, 1.3]`).
+    pub outer_guard_factors: Vec<f64>,
+    /// Also require `e·∇V ≥ 0` at the outer guard points (`V` grows outward beyond the band
+    /// too, so the new shell cannot reappear between the outer guards). Default `false`.
+    pub outer_monotone: bool,
+    /// Points added around each counterexample of the verifier: the corners and face centres
+    /// of the boxes `e ± k·δ` (`k = 1 … cex_shells`, `δ_a = cex_spread · r_a`, `r` the
+    /// verifier's region), 26 per `k`. Default 0 (only the counterexample itself).
+    pub cex_shells: usize,
+    /// Relative spread `δ_a / r_a` of the points around a counterexample.
+    pub cex_spread: f64,
+    /// Cast the sampler's rays (and the guards' `V grows outward`) from the f64 minimizer of
+    /// the previous `V` instead of from 0: when the slip moves the sublevel set away from the
+    /// origin, `V(0)` approaches 1 and rays from 0 miss much of the band. Default `false`.
+    pub rays_from_minimum: bool,
     /// Enter the sampled rows by an active-set loop (the same SDP answer, far fewer rows per
     /// solve; see `solve_step`). `false`: every row in every solve.
     pub active_set: bool,
@@ -134,6 +150,11 @@ impl Default for ContinuationOptions {
                 ..BnbOptions::default()
             },
             guards: true,
+            outer_guard_factors: vec![1.0, 1.3],
+            outer_monotone: false,
+            cex_shells: 0,
+            cex_spread: 0.01,
+            rays_from_minimum: false,
             active_set: true,
             predictor: 0.0,
             progress: None,
@@ -177,6 +198,9 @@ pub struct StepRecord {
     pub sdp_rows: usize,
     /// SDP solves of the active-set loop.
     pub sdp_rounds: usize,
+    /// The verifier's counterexample points of this attempt (added to the samples of the
+    /// next solve), empty unless it was refuted.
+    pub counterexamples: Vec<[f64; 3]>,
 }
 
 /// What [`continuation`] / [`shrink`] return.
@@ -499,6 +523,7 @@ fn step(
                                 sdp_s: ts.elapsed().as_secs_f64(),
                                 sdp_rows: 0,
                                 sdp_rounds: 0,
+                                counterexamples: Vec::new(),
                             },
                         );
                         break;
@@ -523,6 +548,7 @@ fn step(
                             sdp_s,
                             sdp_rows: sdp.rows_used,
                             sdp_rounds: sdp.rounds,
+                            counterexamples: Vec::new(),
                         },
                     );
                     // a smaller trust region is a subset: infeasible too
@@ -530,6 +556,25 @@ fn step(
                 };
                 // verify checks P ⪰ 0 exactly: prove (and later export) an exactly PSD P
                 let Some(p) = super::export::exactly_psd(&p, pc.basis.dim()) else {
+                    record(
+                        opts,
+                        trace,
+                        StepRecord {
+                            m_sigma: pbox.m_sigma(),
+                            alpha,
+                            rho,
+                            samples: pts.len(),
+                            sdp: "solved_not_psd",
+                            verdict: None,
+                            cells: 0,
+                            bound: f64::NAN,
+                            time_s: ts.elapsed().as_secs_f64(),
+                            sdp_s,
+                            sdp_rows: sdp.rows_used,
+                            sdp_rounds: sdp.rounds,
+                            counterexamples: Vec::new(),
+                        },
+                    );
                     break;
                 };
                 let cand = ShellCandidate {
@@ -558,6 +603,7 @@ fn step(
                         sdp_s,
                         sdp_rows: sdp.rows_used,
                         sdp_rounds: sdp.rounds,
+                        counterexamples: report.counterexamples.iter().map(|c| c.e).collect(),
                     },
                 );
                 match report.verdict {
@@ -569,6 +615,11 @@ fn step(
                     }
                     Verdict::Counterexample(_) => {
                         pts.extend(report.counterexamples.iter().map(|c| c.e));
+                        if let (Some(r), true) = (report.region, opts.cex_shells > 0) {
+                            for c in &report.counterexamples {
+                                pts.extend(neighbours(&c.e, &r, opts));
+                            }
+                        }
                     }
                     Verdict::Inconclusive(_) => break,
                 }
@@ -577,6 +628,22 @@ fn step(
         }
     }
     Ok(None)
+}
+
+/// The points around a counterexample `e` ([`ContinuationOptions::cex_shells`]).
+fn neighbours(e: &[f64; 3], r: &[f64; 3], opts: &ContinuationOptions) -> Vec<[f64; 3]> {
+    let mut out = Vec::with_capacity(26 * opts.cex_shells);
+    for k in 1..=opts.cex_shells {
+        let d = r.map(|ra| k as f64 * opts.cex_spread * ra);
+        for u in 0..27 {
+            if u == 13 {
+                continue;
+            }
+            let o = [u / 9, (u / 3) % 3, u % 3].map(|x| x as f64 - 1.0);
+            out.push([0, 1, 2].map(|a| (e[a] + o[a] * d[a]).clamp(-r[a], r[a])));
+        }
+    }
+    out
 }
 
 fn record(opts: &ContinuationOptions, trace: &mut Vec<StepRecord>, r: StepRecord) {
@@ -710,12 +777,19 @@ fn solve_step(
             v_coefs(e, 1.0, &mut a);
             rows.push(-hi, &a, 0.0);
         }
-        for e in pts {
-            // e·∇V = 2 zᵀ P (J_z e) ≥ 0
+        let monotone: Vec<&[f64; 3]> = if opts.outer_monotone {
+            pts.iter().chain(&band.outer).collect()
+        } else {
+            pts.iter().collect()
+        };
+        let o = band.centre;
+        for e in monotone {
+            // (e − o)·∇V = 2 zᵀ P (J_z (e − o)) ≥ 0
             let (z, jz) = basis.jacobian(e);
+            let d = [e[0] - o[0], e[1] - o[1], e[2] - o[2]];
             let y: Vec<f64> = jz
                 .iter()
-                .map(|r| r[0] * e[0] + r[1] * e[1] + r[2] * e[2])
+                .map(|r| r[0] * d[0] + r[1] * d[1] + r[2] * d[2])
                 .collect();
             for (k, &(i, j)) in pairs.iter().enumerate() {
                 let c = if i == j {
@@ -927,12 +1001,18 @@ pub fn band_samples(c: &ShellCandidate, opts: &ContinuationOptions) -> Band {
     let hi = c.gamma_b * (1.0 + opts.beta);
     let v = |e: &[f64; 3]| basis::v_value(c.basis, &c.p, e);
     let mut band = Band::default();
-    if v(&[0.0; 3]) >= lo {
+    let o = if opts.rays_from_minimum {
+        v_minimizer(c)
+    } else {
+        [0.0; 3]
+    };
+    band.centre = o;
+    if v(&o) >= lo {
         return band;
     }
-    // first crossing of `level` along u from 0 (march, then bisect)
+    // first crossing of `level` along u from o (march, then bisect)
     let cross = |u: &[f64; 3], level: f64| -> Option<f64> {
-        let at = |s: f64| [s * u[0], s * u[1], s * u[2]];
+        let at = |s: f64| [o[0] + s * u[0], o[1] + s * u[1], o[2] + s * u[2]];
         let (mut a, mut h) = (0.0, 1e-3);
         while a < 20.0 {
             let b = a + h;
@@ -969,6 +1049,7 @@ pub fn band_samples(c: &ShellCandidate, opts: &ContinuationOptions) -> Band {
         let rad = (1.0 - y * y).sqrt();
         let th = golden * i as f64;
         let d = [rad * th.cos() * ext[0], y * ext[1], rad * th.sin() * ext[2]];
+        let at = |s: f64| [o[0] + s * d[0], o[1] + s * d[1], o[2] + s * d[2]];
         let (Some(s0), Some(s1)) = (cross(&d, lo), cross(&d, hi)) else {
             continue;
         };
@@ -977,20 +1058,18 @@ pub fn band_samples(c: &ShellCandidate, opts: &ContinuationOptions) -> Band {
         for j in 0..k {
             let f = (j as f64 + off) / k as f64;
             let s = s0 + (s1 - s0) * f;
-            out.push([s * d[0], s * d[1], s * d[2]]);
+            out.push(at(s));
         }
         // the exact crossings too (the shell's faces)
         if k >= 2 {
-            out.push([s0 * d[0], s0 * d[1], s0 * d[2]]);
-            out.push([s1 * d[0], s1 * d[1], s1 * d[2]]);
+            out.push(at(s0));
+            out.push(at(s1));
         }
         for f in [0.5, 1.0] {
-            band.inner
-                .push([f * s0 * d[0], f * s0 * d[1], f * s0 * d[2]]);
+            band.inner.push(at(f * s0));
         }
-        for f in [1.0, 1.3] {
-            band.outer
-                .push([f * s1 * d[0], f * s1 * d[1], f * s1 * d[2]]);
+        for &f in &opts.outer_guard_factors {
+            band.outer.push(at(f * s1));
         }
     }
     band
@@ -1003,8 +1082,47 @@ pub struct Band {
     pub shell: Vec<[f64; 3]>,
     /// Points with `V_prev ≤ 1 − β` (on the inner crossing and half-way to 0).
     pub inner: Vec<[f64; 3]>,
-    /// Points with `V_prev ≥ γ_b (1 + β)` (on the outer crossing and 30% beyond).
+    /// Points with `V_prev ≥ γ_b (1 + β)` (at [`ContinuationOptions::outer_guard_factors`]
+    /// times the outer crossing).
     pub outer: Vec<[f64; 3]>,
+    /// Where the rays start (0, or the minimizer of `V_prev` with
+    /// [`ContinuationOptions::rays_from_minimum`]).
+    pub centre: [f64; 3],
+}
+
+/// An f64 minimizer of `V` (damped Newton from 0, each step accepted only if `V` decreases;
+/// a proposal for the sampler, not a claim).
+fn v_minimizer(c: &ShellCandidate) -> [f64; 3] {
+    use nalgebra::{Matrix3, Vector3};
+    let v = |e: &[f64; 3]| basis::v_value(c.basis, &c.p, e);
+    let mut x = [0.0; 3];
+    let mut vx = v(&x);
+    for _ in 0..60 {
+        let (_, g, h) = basis::v_hessian(c.basis, &c.p, &x);
+        let hm = Matrix3::from_fn(|i, j| h[i][j]);
+        let gv = Vector3::new(g[0], g[1], g[2]);
+        let scale = hm.diagonal().abs().max().max(1e-12);
+        let mut lam = 0.0;
+        let mut moved = false;
+        for _ in 0..40 {
+            let m = hm + Matrix3::identity() * lam;
+            if let Some(d) = m.cholesky().map(|ch| ch.solve(&(-gv))) {
+                let xn = [x[0] + d[0], x[1] + d[1], x[2] + d[2]];
+                let vn = v(&xn);
+                if vn.is_finite() && vn < vx {
+                    moved = (vx - vn) > 1e-15 * vx.abs().max(1.0);
+                    x = xn;
+                    vx = vn;
+                    break;
+                }
+            }
+            lam = if lam == 0.0 { 1e-6 * scale } else { lam * 4.0 };
+        }
+        if !moved {
+            break;
+        }
+    }
+    x
 }
 
 #[cfg(test)]
@@ -1086,6 +1204,98 @@ mod tests {
         )
         .is_none());
         assert!(dilate(&s, 0.0).is_none());
+    }
+
+    /// `V = (e − c)ᵀ Q (e − c) + v_min` written in the quartic basis (constant and linear
+    /// blocks only): its minimizer is `c`, its minimum `v_min`.
+    fn shifted_quadratic(c: [f64; 3], v_min: f64) -> ShellCandidate {
+        let q = [[40.0, 3.0, 0.5], [3.0, 30.0, -1.0], [0.5, -1.0, 4.0]];
+        let n = Basis::Quartic.dim();
+        let mut p = vec![0.0; n * n];
+        let qc: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|j| q[i][j] * c[j]).sum())
+            .collect();
+        p[0] = (0..3).map(|i| c[i] * qc[i]).sum::<f64>() + v_min;
+        for i in 0..3 {
+            p[i + 1] = -qc[i];
+            p[(i + 1) * n] = -qc[i];
+            for j in 0..3 {
+                p[(i + 1) * n + j + 1] = q[i][j];
+            }
+        }
+        ShellCandidate {
+            basis: Basis::Quartic,
+            p,
+            alpha: 0.1,
+            gamma_b: 1.2,
+            gains: Gains::PAPER,
+            pbox: ParamBox::new(0.6, 0.6, 0.0, 0.05).unwrap(),
+        }
+    }
+
+    #[test]
+    fn the_minimizer_of_a_shifted_quadratic_is_its_centre() {
+        let c = [-0.05, 0.03, 0.2];
+        let x = v_minimizer(&shifted_quadratic(c, 0.4));
+        for a in 0..3 {
+            assert!((x[a] - c[a]).abs() < 1e-9, "{x:?} vs {c:?}");
+        }
+    }
+
+    #[test]
+    fn rays_from_the_minimum_sample_a_band_that_misses_the_origin() {
+        // V(0) = 1.25 > 1 − β: rays from 0 find no band; from the minimizer they do, and
+        // every sample lies where it is said to
+        let cand = shifted_quadratic([-0.15, 0.1, 0.3], 0.3);
+        let opts = ContinuationOptions {
+            rays: 200,
+            ..ContinuationOptions::default()
+        };
+        assert!(cand.v(&[0.0; 3]) > 1.0 - opts.beta);
+        assert!(band_samples(&cand, &opts).shell.is_empty());
+        let o = ContinuationOptions {
+            rays_from_minimum: true,
+            outer_guard_factors: vec![1.0, 1.2, 1.5],
+            ..opts
+        };
+        let band = band_samples(&cand, &o);
+        assert!((band.centre[0] + 0.15).abs() < 1e-9);
+        assert!(band.shell.len() >= 3 * 200);
+        let (lo, hi) = (1.0 - o.beta, cand.gamma_b * (1.0 + o.beta));
+        for e in &band.shell {
+            let v = cand.v(e);
+            assert!(v >= lo - 1e-6 && v <= hi + 1e-6, "V = {v}");
+        }
+        for e in &band.inner {
+            assert!(cand.v(e) <= lo + 1e-6);
+        }
+        assert_eq!(band.outer.len(), 3 * band.inner.len() / 2);
+        for e in &band.outer {
+            assert!(cand.v(e) >= hi - 1e-6);
+        }
+    }
+
+    #[test]
+    fn the_points_around_a_counterexample_are_26_per_shell_inside_r() {
+        let opts = ContinuationOptions {
+            cex_shells: 2,
+            cex_spread: 0.1,
+            ..ContinuationOptions::default()
+        };
+        let r = [1.0, 2.0, 4.0];
+        let e = [0.95, 0.0, -1.0];
+        let pts = neighbours(&e, &r, &opts);
+        assert_eq!(pts.len(), 52);
+        assert!(!pts.contains(&e));
+        // the first shell: offsets ±0.1 r (clamped to R at e1 = 1)
+        assert!(pts.contains(&[0.85, -0.2, -1.4]));
+        assert!(pts.contains(&[1.0, 0.2, -0.6]));
+        assert!(pts.contains(&[0.75, 0.4, -1.8]));
+        for p in &pts {
+            for a in 0..3 {
+                assert!(p[a].abs() <= r[a]);
+            }
+        }
     }
 
     #[test]
