@@ -6,7 +6,7 @@
 //!  [--max-solves N] [--bound-weight W] [--beta B] [--predictor X] [--cex-rounds N]
 //!  [--points-per-ray N] [--margin-cap M] [--max-cex N] [--min-rho R] [--cex-shells K]
 //!  [--cex-spread D] [--outer-guards a,b,…] [--outer-monotone] [--rays-from-minimum]
-//!  [--out FILE]`
+//!  [--lift BASIS] [--out FILE] [--export-variants G:A,…]`
 //!
 //! FILE is a certificate file with one shell certificate; its `V`, α, γ_b, gains and box are
 //! proven again by the verifier (with `--gamma-b G < γ_b` the same `V` on the thinner shell
@@ -59,6 +59,8 @@ fn main() {
     let mut target = None;
     let mut gamma_b = None;
     let mut out = None;
+    let mut lift_to = None;
+    let mut export_variants: Vec<(f64, f64)> = Vec::new();
     let mut i = 1;
     while i < args.len() {
         let v = || args[i + 1].clone();
@@ -96,6 +98,17 @@ fn main() {
                 opts.alpha_factors = v().split(',').map(|x| x.parse().unwrap()).collect()
             }
             "--out" => out = Some(v()),
+            "--export-variants" => {
+                // g1:a1,g2:a2,…: γ_b and a factor of α
+                export_variants = v()
+                    .split(',')
+                    .map(|x| {
+                        let (g, a) = x.split_once(':').unwrap();
+                        (g.parse().unwrap(), a.parse().unwrap())
+                    })
+                    .collect()
+            }
+            "--lift" => lift_to = Some(slipcert::certificate::shell::Basis::parse(&v()).unwrap()),
             "--no-guards" => {
                 opts.guards = false;
                 i -= 1;
@@ -120,6 +133,11 @@ fn main() {
         gains: Gains::new(g.k1, g.k2, g.k3).unwrap(),
         pbox: ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma).unwrap(),
     };
+
+    let cand = match lift_to {
+        Some(b) => slipcert::certificate::shell::continuation::lift(&cand, b).unwrap(),
+        None => cand,
+    };
     let _ = START.set(cand.clone());
     let t0 = Instant::now();
     let start = prove(&cand, &opts.bnb)
@@ -140,18 +158,35 @@ fn main() {
         res.time_s
     );
     if let Some(path) = out {
-        match export(&res.best.candidate, &opts.bnb).unwrap() {
-            ShellExport::Certified(mut c) => {
-                if let Claims::Shell(s) = &mut c.claims {
-                    s.proof.time_s = None;
+        // the proven V as found; when its proof is too long for `verify`'s cell budget, the
+        // same V with the thinner shells and smaller rates of `--export-variants` (each a
+        // weaker claim that the found proof already implies: V ≥ 1 on the shell, so a smaller
+        // α only lowers ψ; a smaller γ_b only drops shell points), the first that exports
+        let best = &res.best.candidate;
+        let mut variants = vec![(best.gamma_b, best.alpha)];
+        for &(g, a) in &export_variants {
+            variants.push((g.min(best.gamma_b), best.alpha * a));
+        }
+        for (g, a) in variants {
+            let c = ShellCandidate {
+                gamma_b: g,
+                alpha: a,
+                ..best.clone()
+            };
+            match export(&c, &opts.bnb).unwrap() {
+                ShellExport::Certified(mut c) => {
+                    if let Claims::Shell(s) = &mut c.claims {
+                        s.proof.time_s = None;
+                    }
+                    let f = CertificateFile {
+                        certificates: vec![*c],
+                    };
+                    std::fs::write(&path, f.to_json()).unwrap();
+                    println!("written {path} (γ_b {g}, α {a})");
+                    return;
                 }
-                let f = CertificateFile {
-                    certificates: vec![*c],
-                };
-                std::fs::write(&path, f.to_json()).unwrap();
-                println!("written {path}");
+                other => println!("export at γ_b {g}, α {a}: {other:?}"),
             }
-            other => println!("export: {other:?}"),
         }
     }
 }

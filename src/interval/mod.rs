@@ -339,7 +339,7 @@ pub struct PointMatrix {
 }
 
 /// Most rows or columns of a [`PointMatrix`].
-pub const POINT_MATRIX_MAX: usize = 16;
+pub const POINT_MATRIX_MAX: usize = 20;
 
 impl PointMatrix {
     /// The row-major `n × n` matrix `p` (`n ≤ POINT_MATRIX_MAX`; panics otherwise).
@@ -372,8 +372,8 @@ impl PointMatrix {
     /// `k` in the order of `cols`, no reassociation and no FMA in Rust), and the rounding error
     /// of `s_i = fl(Σ P_ik m_k)` is bounded by the standard estimate
     /// `|s_i − Σ P_ik m_k| ≤ γ_n Σ |P_ik m_k| + n·η` (`γ_n = n u / (1 − n u)`, `u = 2⁻⁵³`,
-    /// `η = 2⁻¹⁰⁷⁴` the underflow of each product; sums do not underflow). For `n ≤ 16`,
-    /// `γ_n < 2⁻⁴⁸`, so with `w_k ≥ r_k + 2⁻⁴⁸ |m_k|` (rounded up) the half-width needed is
+    /// `η = 2⁻¹⁰⁷⁴` the underflow of each product; sums do not underflow). For `n ≤ 20`
+    /// (indeed for `n ≤ 31`), `γ_n < 32 u = 2⁻⁴⁸`, so with `w_k ≥ r_k + 2⁻⁴⁸ |m_k|` (rounded up) the half-width needed is
     /// at most `B_i + nη`, `B_i = Σ |P_ik| w_k`; the computed `B̂_i = fl(Σ |P_ik| w_k)` (all
     /// terms ≥ 0) has `B_i ≤ (B̂_i + nη)/(1 − γ_n)`, so any `h_i ≥ (1 + 2⁻⁴⁷)(B̂_i + (2n + 1)η)`
     /// suffices: `out[i] = [s_i − h_i, s_i + h_i]` rounded outward. It is

@@ -31,10 +31,20 @@ pub enum Basis {
     Trig,
     /// `z = (1, e1, e2, e3, e1², e2², e3², e1 e2, e1 e3, e2 e3)`: V is a quartic polynomial.
     Quartic,
+    /// The quartic's `z` followed by the ten cubic monomials `e1³, e2³, e3³, e1² e2, e1² e3,
+    /// e1 e2², e2² e3, e1 e3², e2 e3², e1 e2 e3`: V is a sextic polynomial (every monomial of
+    /// degree ≤ 3 in `z`; the quartic's V is the sextic's with the cubic block zero).
+    Sextic,
 }
 
 /// Every basis, in a fixed order.
-pub const ALL_BASES: [Basis; 4] = [Basis::Quadratic, Basis::Lifted, Basis::Trig, Basis::Quartic];
+pub const ALL_BASES: [Basis; 5] = [
+    Basis::Quadratic,
+    Basis::Lifted,
+    Basis::Trig,
+    Basis::Quartic,
+    Basis::Sextic,
+];
 
 impl Basis {
     /// Length of `z`.
@@ -43,6 +53,7 @@ impl Basis {
             Basis::Quadratic => 3,
             Basis::Lifted | Basis::Trig => 7,
             Basis::Quartic => 10,
+            Basis::Sextic => 20,
         }
     }
 
@@ -53,6 +64,7 @@ impl Basis {
             Basis::Lifted => "lifted",
             Basis::Trig => "trig",
             Basis::Quartic => "quartic",
+            Basis::Sextic => "sextic",
         }
     }
 
@@ -66,7 +78,7 @@ impl Basis {
     pub fn linear_indices(&self) -> [usize; 3] {
         match self {
             Basis::Quadratic => [0, 1, 2],
-            Basis::Lifted | Basis::Trig | Basis::Quartic => [1, 2, 3],
+            Basis::Lifted | Basis::Trig | Basis::Quartic | Basis::Sextic => [1, 2, 3],
         }
     }
 
@@ -87,6 +99,7 @@ impl Basis {
                     Mono::One => 0,
                     Mono::Lin(_) => 1,
                     Mono::Quad(..) => 2,
+                    Mono::Cubic(..) => 3,
                 })
                 .collect(),
         )
@@ -115,13 +128,35 @@ impl Basis {
                 e1 * e3,
                 e2 * e3,
             ],
+            Basis::Sextic => vec![
+                one,
+                e1,
+                e2,
+                e3,
+                e1 * e1,
+                e2 * e2,
+                e3 * e3,
+                e1 * e2,
+                e1 * e3,
+                e2 * e3,
+                e1 * e1 * e1,
+                e2 * e2 * e2,
+                e3 * e3 * e3,
+                e1 * e1 * e2,
+                e1 * e1 * e3,
+                e1 * e2 * e2,
+                e2 * e2 * e3,
+                e1 * e3 * e3,
+                e2 * e3 * e3,
+                e1 * e2 * e3,
+            ],
         }
     }
 
     /// The monomials of a polynomial basis, in the order of [`Basis::eval`] (`None` for
     /// [`Basis::Trig`]). A test checks them against [`Basis::eval`].
     fn monomials(&self) -> Option<&'static [Mono]> {
-        use Mono::{Lin, One, Quad};
+        use Mono::{Cubic, Lin, One, Quad};
         match self {
             Basis::Quadratic => Some(&[Lin(0), Lin(1), Lin(2)]),
             Basis::Lifted => Some(&[
@@ -146,12 +181,35 @@ impl Basis {
                 Quad(0, 2),
                 Quad(1, 2),
             ]),
+            Basis::Sextic => Some(&[
+                One,
+                Lin(0),
+                Lin(1),
+                Lin(2),
+                Quad(0, 0),
+                Quad(1, 1),
+                Quad(2, 2),
+                Quad(0, 1),
+                Quad(0, 2),
+                Quad(1, 2),
+                Cubic(0, 0, 0),
+                Cubic(1, 1, 1),
+                Cubic(2, 2, 2),
+                Cubic(0, 0, 1),
+                Cubic(0, 0, 2),
+                Cubic(0, 1, 1),
+                Cubic(1, 1, 2),
+                Cubic(0, 2, 2),
+                Cubic(1, 2, 2),
+                Cubic(0, 1, 2),
+            ]),
         }
     }
 
-    /// `z`, `J_z`, `∇²z` of a polynomial basis in closed form (monomials of degree ≤ 2: `J_z`
-    /// linear in `e`, `∇²z` constant), the same numbers the nested duals give without their
-    /// products of zeros and ones; `None` for [`Basis::Trig`].
+    /// `z`, `J_z`, `∇²z` of a polynomial basis in closed form (for monomials of degree ≤ 2
+    /// `J_z` is linear in `e` and `∇²z` constant: the same numbers the nested duals give
+    /// without their products of zeros and ones; for the cubic monomials the same values up
+    /// to rounding, [`cubic_derivatives`]); `None` for [`Basis::Trig`].
     fn poly_derivatives<T: Scalar>(&self, e: &[T; 3]) -> Option<BasisDerivatives<T>> {
         let monos = self.monomials()?;
         let zero = T::from_f64(0.0);
@@ -181,6 +239,12 @@ impl Basis {
                     jr[b] = e[a];
                     hr[a][b] = one;
                     hr[b][a] = one;
+                }
+                Mono::Cubic(a, b, c) => {
+                    let (zk, j3, h3) = cubic_derivatives(e, a, b, c);
+                    z.push(zk);
+                    jr = j3;
+                    hr = h3;
                 }
             }
             j.push(jr);
@@ -215,12 +279,106 @@ impl Basis {
     }
 }
 
-/// A monomial of a polynomial basis: `1`, `e_a` or `e_a e_b` (`a ≤ b`).
+/// A monomial of a polynomial basis: `1`, `e_a`, `e_a e_b` (`a ≤ b`) or `e_a e_b e_c`
+/// (`a ≤ b ≤ c`).
 #[derive(Debug, Clone, Copy)]
 enum Mono {
     One,
     Lin(usize),
     Quad(usize, usize),
+    Cubic(usize, usize, usize),
+}
+
+impl Mono {
+    /// Whether `z_k` contains `e_a` (so `∂z_k/∂e_a ≢ 0`).
+    fn contains(&self, a: usize) -> bool {
+        match *self {
+            Mono::One => false,
+            Mono::Lin(b) => b == a,
+            Mono::Quad(b, c) => b == a || c == a,
+            Mono::Cubic(b, c, d) => b == a || c == a || d == a,
+        }
+    }
+
+    /// Whether `∂²z_k/∂e_a∂e_b ≢ 0` (`a ≤ b`): one `e_a` and one further `e_b` divide it.
+    fn second_nonzero(&self, a: usize, b: usize) -> bool {
+        let mut cnt = [0usize; 3];
+        match *self {
+            Mono::One | Mono::Lin(_) => return false,
+            Mono::Quad(x, y) => {
+                cnt[x] += 1;
+                cnt[y] += 1;
+            }
+            Mono::Cubic(x, y, w) => {
+                cnt[x] += 1;
+                cnt[y] += 1;
+                cnt[w] += 1;
+            }
+        }
+        if a == b {
+            cnt[a] >= 2
+        } else {
+            cnt[a] >= 1 && cnt[b] >= 1
+        }
+    }
+}
+
+/// `z_k = e_a e_b e_c` (`a ≤ b ≤ c`), its gradient and Hessian in closed form, each entry
+/// one product of the form the verifier's cell evaluation uses (`bnb/eval.rs` writes the
+/// same expressions): `z` as [`Basis::eval`] forms it, and, with `m_x` the multiplicity of
+/// `e_x`, `∂z/∂e_x = m_x · (z without one e_x)`, `∂²z/∂e_x∂e_y` likewise.
+#[allow(clippy::type_complexity)]
+pub(super) fn cubic_derivatives<T: Scalar>(
+    e: &[T; 3],
+    a: usize,
+    b: usize,
+    c: usize,
+) -> (T, [T; 3], [[T; 3]; 3]) {
+    let zero = T::from_f64(0.0);
+    let z = e[a] * e[b] * e[c];
+    let mut cnt = [0usize; 3];
+    for x in [a, b, c] {
+        cnt[x] += 1;
+    }
+    // the product of the remaining factors after removing `rm` (in increasing index order)
+    let rest = |rm: &[usize]| -> Option<T> {
+        let mut left = cnt;
+        for &x in rm {
+            if left[x] == 0 {
+                return None;
+            }
+            left[x] -= 1;
+        }
+        let mut acc: Option<T> = None;
+        for x in 0..3 {
+            for _ in 0..left[x] {
+                acc = Some(match acc {
+                    None => e[x],
+                    Some(v) => v * e[x],
+                });
+            }
+        }
+        Some(acc.unwrap_or(T::from_f64(1.0)))
+    };
+    let mut j = [zero; 3];
+    let mut h = [[zero; 3]; 3];
+    for x in 0..3 {
+        if let Some(r) = rest(&[x]) {
+            j[x] = r.mul_f64(cnt[x] as f64);
+        }
+        for y in x..3 {
+            if let Some(r) = rest(&[x, y]) {
+                let m = if x == y {
+                    (cnt[x] * (cnt[x] - 1)) as f64
+                } else {
+                    (cnt[x] * cnt[y]) as f64
+                };
+                h[x][y] = r.mul_f64(m);
+                h[y][x] = h[x][y];
+            }
+        }
+    }
+    (z, j, h)
 }
 
 /// `(z, rows ∂z_i/∂e, Hessians ∂²z_i/∂e²)`, as returned by [`Basis::second_derivatives`].
@@ -318,11 +476,7 @@ fn v_hessian_poly<T: Scalar>(
     let y = mat_vec(p, &z);
     let two = T::from_f64(2.0);
     let zero = T::from_f64(0.0);
-    let has = |k: usize, a: usize| match monos[k] {
-        Mono::One => false,
-        Mono::Lin(b) => b == a,
-        Mono::Quad(b, c) => b == a || c == a,
-    };
+    let has = |k: usize, a: usize| monos[k].contains(a);
     // the monomials containing e_a
     let nz: [Vec<usize>; 3] = [0, 1, 2].map(|a| (0..n).filter(|&k| has(k, a)).collect());
     let mut g = [zero; 3];
@@ -356,7 +510,7 @@ fn v_hessian_poly<T: Scalar>(
                 acc = if t == 0 { term } else { acc + term };
             }
             for k in 0..n {
-                if matches!(monos[k], Mono::Quad(c, d) if (c, d) == (a, b)) {
+                if monos[k].second_nonzero(a, b) {
                     acc = acc + y[k] * h[k][a][b];
                 }
             }
@@ -614,8 +768,20 @@ mod tests {
                 assert_eq!(z, b.eval(&e), "{}", b.name());
                 for k in 0..z.len() {
                     assert_eq!(z[k], zd[k].v.v);
-                    assert_eq!(j[k], zd[k].v.d, "{} J row {k}", b.name());
-                    assert_eq!(h[k], [zd[k].d[0].d, zd[k].d[1].d, zd[k].d[2].d]);
+                    let hd = [zd[k].d[0].d, zd[k].d[1].d, zd[k].d[2].d];
+                    if matches!(b.monomials().unwrap()[k], Mono::Cubic(..)) {
+                        // the duals' product rule sums the same terms in another order
+                        let near = |x: f64, y: f64| (x - y).abs() <= 1e-14 * (1.0 + y.abs());
+                        for a in 0..3 {
+                            assert!(near(j[k][a], zd[k].v.d[a]), "{} J row {k}", b.name());
+                            for c in 0..3 {
+                                assert!(near(h[k][a][c], hd[a][c]), "{} H row {k}", b.name());
+                            }
+                        }
+                    } else {
+                        assert_eq!(j[k], zd[k].v.d, "{} J row {k}", b.name());
+                        assert_eq!(h[k], hd);
+                    }
                 }
                 // interval enclosures contain the point values
                 let x = e.map(|c| Interval::new(c - 0.1, c + 0.1));

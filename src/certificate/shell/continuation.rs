@@ -279,9 +279,23 @@ pub fn e1_seed(
 }
 
 /// The same `V` in a richer basis: the quadratic matrix goes into the `e`-block
-/// ([`Basis::linear_indices`]), zeros elsewhere. Only from [`Basis::Quadratic`] into a basis
-/// that contains `e` linearly (for [`Basis::Trig`] `e3` would become `sin e3`: a different V).
+/// ([`Basis::linear_indices`]), zeros elsewhere. From [`Basis::Quadratic`] into a basis
+/// that contains `e` linearly (for [`Basis::Trig`] `e3` would become `sin e3`: a different V),
+/// and from [`Basis::Quartic`] into [`Basis::Sextic`] (whose `z` begins with the quartic's:
+/// the quartic's matrix is the leading block).
 pub fn lift(cand: &ShellCandidate, to: Basis) -> Result<ShellCandidate, SearchError> {
+    if cand.basis == Basis::Quartic && to == Basis::Sextic {
+        let (m, n) = (cand.basis.dim(), to.dim());
+        let mut p = vec![0.0; n * n];
+        for i in 0..m {
+            p[i * n..i * n + m].copy_from_slice(&cand.p[i * m..(i + 1) * m]);
+        }
+        return Ok(ShellCandidate {
+            basis: to,
+            p,
+            ..cand.clone()
+        });
+    }
     if cand.basis != Basis::Quadratic || !to.contains_e_linearly() {
         return Err(SearchError::Input(format!(
             "cannot lift a {} candidate into the {} basis",
@@ -1231,6 +1245,29 @@ mod tests {
             gains: Gains::PAPER,
             pbox: ParamBox::new(0.6, 0.6, 0.0, 0.05).unwrap(),
         }
+    }
+
+    #[test]
+    fn a_quartic_lifted_into_the_sextic_is_the_same_v() {
+        let mut q = lift(&e1_seed(), Basis::Quartic).unwrap();
+        for (k, x) in q.p.iter_mut().enumerate() {
+            let (i, j) = (k / 10, k % 10);
+            *x += 0.01 * (1.0 + ((i + j) % 4) as f64);
+        }
+        let s = lift(&q, Basis::Sextic).unwrap();
+        assert_eq!(s.basis, Basis::Sextic);
+        for e in [[0.1, -0.05, 0.3], [-0.2, 0.07, -0.4], [0.0, 0.0, 0.0]] {
+            let (a, b) = (q.v(&e), s.v(&e));
+            assert!((a - b).abs() <= 1e-14 * (1.0 + a.abs()), "{a} vs {b}");
+        }
+        // only quadratic -> richer and quartic -> sextic
+        assert!(lift(&s, Basis::Quartic).is_err());
+        assert!(lift(&q, Basis::Lifted).is_err());
+        // the sextic dilates like a polynomial: the cubic entries by λ^(3 + deg)
+        let d = dilate(&s, 2.0).unwrap();
+        let e = [0.3, -0.1, 0.5];
+        let half = [0.15, -0.05, 0.25];
+        assert!((d.v(&e) - s.v(&half)).abs() <= 1e-13);
     }
 
     #[test]

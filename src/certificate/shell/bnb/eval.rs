@@ -17,12 +17,14 @@
 
 #![allow(clippy::needless_range_loop)] // index loops read like the sums
 
-use super::super::basis::{error_rhs_with_trig, Basis};
+use super::super::basis::{cubic_derivatives, error_rhs_with_trig, Basis};
 use crate::interval::{Interval, PointMatrix};
 use crate::model::{Gains, Theta};
 
 /// Largest basis dimension.
-const NMAX: usize = 10;
+const NMAX: usize = 20;
+/// Most structurally nonzero Hessian entries `(k, a ≤ b)` of a basis (the sextic's).
+const HMAX: usize = 24;
 const ZERO: Interval = Interval { lo: 0.0, hi: 0.0 };
 const ONE: Interval = Interval { lo: 1.0, hi: 1.0 };
 const TWO: Interval = Interval { lo: 2.0, hi: 2.0 };
@@ -72,15 +74,67 @@ fn layout(basis: Basis) -> Layout {
                 (9, 1, 2),
             ],
         },
+        Basis::Sextic => Layout {
+            n: 20,
+            nz: [
+                &[1, 4, 7, 8, 10, 13, 14, 15, 17, 19],
+                &[2, 5, 7, 9, 11, 13, 15, 16, 18, 19],
+                &[3, 6, 8, 9, 12, 14, 16, 17, 18, 19],
+            ],
+            hess: &SEXTIC_HESS,
+        },
     }
 }
+
+/// The sextic's structurally nonzero `∂²z_k/∂e_a∂e_b` (`a ≤ b`), in the order of `k`: the
+/// quartic's six constants, then per cubic monomial those of [`cubic_derivatives`].
+const SEXTIC_HESS: [(usize, usize, usize); HMAX] = [
+    (4, 0, 0),
+    (5, 1, 1),
+    (6, 2, 2),
+    (7, 0, 1),
+    (8, 0, 2),
+    (9, 1, 2),
+    (10, 0, 0),
+    (11, 1, 1),
+    (12, 2, 2),
+    (13, 0, 0),
+    (13, 0, 1),
+    (14, 0, 0),
+    (14, 0, 2),
+    (15, 0, 1),
+    (15, 1, 1),
+    (16, 1, 1),
+    (16, 1, 2),
+    (17, 0, 2),
+    (17, 2, 2),
+    (18, 1, 2),
+    (18, 2, 2),
+    (19, 0, 1),
+    (19, 0, 2),
+    (19, 1, 2),
+];
+
+/// The sextic's cubic monomials `(a, b, c)`, `z_k = e_a e_b e_c` for `k = 10 …`.
+const SEXTIC_CUBICS: [(usize, usize, usize); 10] = [
+    (0, 0, 0),
+    (1, 1, 1),
+    (2, 2, 2),
+    (0, 0, 1),
+    (0, 0, 2),
+    (0, 1, 1),
+    (1, 1, 2),
+    (0, 2, 2),
+    (1, 2, 2),
+    (0, 1, 2),
+];
 
 /// `z`, `J_z` (row `k`: `∂z_k/∂e`; entries outside the layout are 0) and the values of the
 /// layout's Hessian entries.
 struct Derivs {
     z: [Interval; NMAX],
     j: [[Interval; 3]; NMAX],
-    hz: [Interval; 6],
+    hz: [Interval; HMAX],
 }
 
 /// Closed-form `z(e)`, `J_z(e)`, `∇²z(e)` ([`Basis::eval`] differentiated by hand; the tests
@@ -91,7 +145,7 @@ fn derivs(basis: Basis, e: &[Interval; 3], sc: (Interval, Interval)) -> Derivs {
     let mut d = Derivs {
         z: [ZERO; NMAX],
         j: [[ZERO; 3]; NMAX],
-        hz: [ZERO; 6],
+        hz: [ZERO; HMAX],
     };
     match basis {
         Basis::Quadratic => {
@@ -122,11 +176,11 @@ fn derivs(basis: Basis, e: &[Interval; 3], sc: (Interval, Interval)) -> Derivs {
             d.j[5] = [ZERO, s, e2 * c];
             d.j[6] = [s, ZERO, e1 * c];
             // (3,2,2) −sin, (4,2,2) cos, (5,1,2) cos, (5,2,2) −e2 sin, (6,0,2) cos, (6,2,2) −e1 sin
-            d.hz = [-s, c, c, -(e2 * s), c, -(e1 * s)];
+            d.hz[..6].copy_from_slice(&[-s, c, c, -(e2 * s), c, -(e1 * s)]);
         }
         Basis::Quartic => {
             // (1, e1, e2, e3, e1², e2², e3², e1 e2, e1 e3, e2 e3), products as Basis::eval forms them
-            d.z = [
+            d.z[..10].copy_from_slice(&[
                 ONE,
                 e1,
                 e2,
@@ -137,7 +191,7 @@ fn derivs(basis: Basis, e: &[Interval; 3], sc: (Interval, Interval)) -> Derivs {
                 e1 * e2,
                 e1 * e3,
                 e2 * e3,
-            ];
+            ]);
             d.j[1][0] = ONE;
             d.j[2][1] = ONE;
             d.j[3][2] = ONE;
@@ -147,7 +201,24 @@ fn derivs(basis: Basis, e: &[Interval; 3], sc: (Interval, Interval)) -> Derivs {
             d.j[7] = [e2, e1, ZERO];
             d.j[8] = [e3, ZERO, e1];
             d.j[9] = [ZERO, e3, e2];
-            d.hz = [TWO, TWO, TWO, ONE, ONE, ONE];
+            d.hz[..6].copy_from_slice(&[TWO, TWO, TWO, ONE, ONE, ONE]);
+        }
+        Basis::Sextic => {
+            // the quartic's ten entries, then the cubic monomials by the one closed form
+            // shared with Basis::second_derivatives
+            let mut q = derivs(Basis::Quartic, e, sc);
+            for (i, &(a, b, c)) in SEXTIC_CUBICS.iter().enumerate() {
+                let k = 10 + i;
+                let (zk, jk, hk) = cubic_derivatives(e, a, b, c);
+                q.z[k] = zk;
+                q.j[k] = jk;
+                for (t, &(kk, ha, hb)) in SEXTIC_HESS.iter().enumerate() {
+                    if kk == k {
+                        q.hz[t] = hk[ha][hb];
+                    }
+                }
+            }
+            d = q;
         }
     }
     d
@@ -336,8 +407,15 @@ mod tests {
     }
 
     fn close(a: &Interval, b: &Interval, what: &str) {
+        close_with(a, b, what, 0.0)
+    }
+
+    /// [`close`], the tolerance at least `extra` (the sextic's sums of 20 terms up to
+    /// `|P| |e|⁶` cancel to results far smaller than their terms, so the end-point and the
+    /// midpoint-radius enclosures differ by more ulps of the result).
+    fn close_with(a: &Interval, b: &Interval, what: &str, extra: f64) {
         // same enclosure up to rounding: the ends agree to ~1e-12 of the magnitude
-        let tol = 1e-12 * (1.0 + a.mag().max(b.mag()));
+        let tol = (1e-12 * (1.0 + a.mag().max(b.mag()))).max(extra);
         assert!(
             (a.lo - b.lo).abs() <= tol && (a.hi - b.hi).abs() <= tol,
             "{what}: {a:?} vs {b:?}"
@@ -363,12 +441,19 @@ mod tests {
                 let (v, g, h) = ev.v_grad_hess(&x, None);
                 let (v2, g2) = ev.v_grad(&x, None);
                 let (vo, go, ho) = v_hessian(b, &p, &x);
-                close(&v, &vo, "V");
+                // the sextic's terms: ~Σ|P| (1 + |e|)⁶, rounded at 2⁻⁵³ each
+                let extra = if b == Basis::Sextic {
+                    let mag = 1.0 + c.iter().fold(w, |m, x| m.max(x.abs() + w));
+                    1e-15 * p.iter().map(|x| x.abs()).sum::<f64>() * mag.powi(6)
+                } else {
+                    0.0
+                };
+                close_with(&v, &vo, "V", extra);
                 assert_eq!((v, g), (v2, g2));
                 for a in 0..3 {
-                    close(&g[a], &go[a], "grad");
+                    close_with(&g[a], &go[a], "grad", extra);
                     for k in 0..3 {
-                        close(&h[a][k], &ho[a][k], "hess");
+                        close_with(&h[a][k], &ho[a][k], "hess", extra);
                     }
                 }
                 // point values at the centre and at random points of the box
@@ -389,9 +474,9 @@ mod tests {
                 let cp = c.map(Interval::point);
                 let (vp, gp) = ev.v_grad(&cp, None);
                 let (vq, gq) = v_gradient(b, &p, &cp);
-                close(&vp, &vq, "V(c)");
+                close_with(&vp, &vq, "V(c)", extra);
                 for a in 0..3 {
-                    close(&gp[a], &gq[a], "grad(c)");
+                    close_with(&gp[a], &gq[a], "grad(c)", extra);
                 }
             }
         }

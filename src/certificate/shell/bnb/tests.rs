@@ -451,6 +451,54 @@ fn quartic_and_trig_candidates_are_handled() {
     assert!(proven >= 1);
 }
 
+#[test]
+fn sextic_candidates_are_handled() {
+    // The E0 quadratic written in the sextic basis, plus small squares of the quadratic and
+    // the cubic monomials: the verifier proves it, its bounds hold on dense samples, and a
+    // cubic block large enough to make V steep is refuted by a real point or still proven
+    // (never a false claim: dense_check on every proof).
+    let pbox = straight(0.6, 0.02);
+    let base = quad_candidate(pbox, 1.0 / 1.1, 0.5, 1.2);
+    let q = quartic_from_quadratic(&base.p, 1e-3);
+    for cubic in [1e-3, 10.0, 1e3] {
+        let n = Basis::Sextic.dim();
+        let mut p = vec![0.0; n * n];
+        for i in 0..10 {
+            p[i * n..i * n + 10].copy_from_slice(&q[i * 10..(i + 1) * 10]);
+        }
+        for k in 10..n {
+            p[k * n + k] = cubic;
+        }
+        let sextic = ShellCandidate {
+            basis: Basis::Sextic,
+            p,
+            ..base.clone()
+        };
+        let rep = verify_shell(&sextic, &BnbOptions::default()).unwrap();
+        eprintln!(
+            "sextic (cubic {cubic:e}): {} cells {}, margin {:e}, region {:?}, {:.3} s",
+            rep.verdict.name(),
+            rep.cells,
+            rep.margin,
+            rep.region,
+            rep.time_s
+        );
+        let r = rep.region.expect("a region");
+        match &rep.verdict {
+            Verdict::Proven => {
+                let b = sublevel_bounds(sextic.basis, &sextic.p, &r, 1.0, 1e-3, 1_000_000);
+                assert!(b.converged);
+                dense_check(&sextic, &r, Some(&b));
+            }
+            Verdict::Counterexample(c) => check_counterexample(&sextic, c),
+            v => panic!("sextic inconclusive: {v:?}"),
+        }
+        if cubic == 1e-3 {
+            assert_eq!(rep.verdict, Verdict::Proven);
+        }
+    }
+}
+
 /// Samples points of the shell (by bisection along rays from 0 to levels in [1, γ_b]) and
 /// checks ψ ≤ 1e-9 at all 8 corners; with `bounds`, also that points of {V ≤ 1} respect them.
 fn dense_check(cand: &ShellCandidate, r: &[f64; 3], bounds: Option<&SublevelBounds>) {
