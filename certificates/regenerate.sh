@@ -66,4 +66,15 @@ cargo build --release --quiet --example shell_probe
 pr=target/release/examples/shell_probe
 if [ -n "${CARGO_TARGET_DIR:-}" ]; then pr="$CARGO_TARGET_DIR/release/examples/shell_probe"; fi
 "$pr" "$out/shell-quartic-paper-box-msigma0.038.json" --target 0.05 --rho 0.1 --alpha-factors 1,0.7,1.4,0.5 --rays 2000 --margin 0.005 --max-solves 60 --predictor 1 --out "$out/shell-quartic-paper-box-msigma0.044875.json" >/dev/null 2>&1
+# The reference (18) box at M_σ = 0.04838: the 0.044875 certificate continued in four runs with the sampler's
+# drift options (docs/math.md §9: outer guards at 1–1.6× the band, V growing outward there, points around each
+# counterexample; rays from V's minimizer in the last run), the basin lowered to γ_b = 1.05 in the third
+# (~6 min on 2 loaded cores; the intermediate candidates at 0.046875, 0.047375, 0.04788 are not kept).
+tmp=$(mktemp -d)
+c="--rays 2000 --predictor 1 --cex-rounds 6 --cex-shells 2 --outer-guards 1,1.1,1.2,1.35,1.6 --outer-monotone"
+"$pr" "$out/shell-quartic-paper-box-msigma0.044875.json" --target 0.046875 --rho 0.1 --alpha-factors 1,0.7 --margin 0.005 --max-solves 40 --step 0.002 --min-step 0.001 --beta 0.2 $c --out "$tmp/a.json" >/dev/null 2>&1
+"$pr" "$tmp/a.json" --target 0.05 --rho 0.3 --alpha-factors 1,0.7,0.5 --margin 0.002 --max-solves 40 --step 0.001 --min-step 0.0005 --beta 0.2 $c --out "$tmp/b.json" >/dev/null 2>&1
+"$pr" "$tmp/b.json" --target 0.04788 --gamma-b 1.05 --rho 0.3 --alpha-factors 1,0.5 --margin 0.002 --max-solves 40 --step 0.001 --min-step 0.0005 --beta 0.2 $c --out "$tmp/c.json" >/dev/null 2>&1
+"$pr" "$tmp/c.json" --target 0.05 --rho 0.1 --alpha-factors 1,0.5 --margin 0.002 --max-solves 60 --step 0.001 --min-step 0.0005 --beta 0.1 $c --rays-from-minimum --out "$out/shell-quartic-paper-box-msigma0.04838.json" >/dev/null 2>&1
+rm -r "$tmp"
 echo "regenerated: $(ls "$out"/*.json | wc -l) certificates"

@@ -596,7 +596,7 @@ fn in_basis(g: &Guarantee, to: crate::certificate::shell::Basis) -> Guarantee {
 /// every shell file) is broken by 1,000 adversarial trials of 40 s each (all adversary kinds,
 /// initial errors at 0, on the basin's boundary and inside it; the late window is the last
 /// 15 s, where the found bounds of 200 s runs are already reached), and the committed
-/// quadratic shell written in the lifted and quartic bases (the basis code path of every
+/// quadratic shell written in the lifted, quartic and sextic bases (the basis code path of every
 /// check) holds over 200 trials. About 2 s of CPU per certificate: worth it, it is the bar
 /// itself (`examples/bench_falsify` runs 1,000 trials of 200 s on one file).
 #[test]
@@ -620,7 +620,7 @@ fn every_committed_nonlinear_certificate_survives_1000_adversarial_trials() {
         .cloned()
         .collect();
     for (name, gains, g) in quadratic {
-        for to in [Basis::Lifted, Basis::Quartic] {
+        for to in [Basis::Lifted, Basis::Quartic, Basis::Sextic] {
             list.push((
                 format!("{name} in the {} basis", to.name()),
                 gains,
