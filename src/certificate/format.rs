@@ -438,7 +438,8 @@ pub struct ShellClaims {
 }
 
 /// The largest [`ShellProof::verify_max_cells`] `verify` grants (500,000 cells; export writes
-/// twice the cells its proofs used, at most 332,234 for the committed certificates). A larger
+/// twice the cells its proofs used, capped here: the committed (18)-box certificate at
+/// M_σ = 0.04838 uses 360,565 and states 500,000). A larger
 /// request is malformed input: the re-proof's time and memory grow with the budget (about
 /// 2 µs and 40 bytes per cell here, so a tampered file that spends the whole budget is answered
 /// in about a second), and the number comes from the file.
