@@ -308,6 +308,8 @@ pub fn attempts(
             Basis::Trig => trig.clone(),
             Basis::Lifted => lifted.clone(),
             Basis::Quadratic => quad_out.clone(),
+            // not in ORDER: its proofs at the boxes tried needed ~1M cells, past verify's cap
+            Basis::Sextic => KindOutcome::NoneFound("not tried by certify --nonlinear".into()),
         };
         out.push((basis, o));
     }
