@@ -278,3 +278,77 @@ fn the_checker_sees_a_wrong_import() {
     );
     assert_eq!(sup[0], ["certificate", "format", "X"]);
 }
+
+/// The names of the `[dependencies]` of a Cargo.toml (not dev- or build-dependencies), with
+/// `-` read as `_` as in paths.
+fn dependency_names(toml: &str) -> BTreeSet<String> {
+    let mut out = BTreeSet::new();
+    let mut inside = false;
+    for line in toml.lines().map(str::trim) {
+        if line.starts_with('[') {
+            inside = line == "[dependencies]";
+        } else if inside {
+            if let Some((name, _)) = line.split_once('=') {
+                let name = name.trim();
+                if !name.is_empty() && !name.starts_with('#') {
+                    out.insert(name.replace('-', "_"));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The crates `src/cli` and `main.rs` name (outside test code) that the fuzz manifest
+/// `fuzz_toml` does not depend on, each with a file that names it.
+fn missing_from_fuzz(fuzz_toml: &str) -> BTreeSet<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let main_deps = dependency_names(&std::fs::read_to_string(root.join("Cargo.toml")).unwrap());
+    let fuzz_deps = dependency_names(fuzz_toml);
+    let mut files = Vec::new();
+    rust_files(&src().join("cli"), &mut files);
+    files.push(src().join("main.rs"));
+    let mut missing = BTreeSet::new();
+    for f in &files {
+        let code = without_tests(&std::fs::read_to_string(f).unwrap());
+        for dep in main_deps.difference(&fuzz_deps) {
+            let named = code.match_indices(&format!("{dep}::")).any(|(i, _)| {
+                // a path that starts with the crate's name, not one that ends with it
+                !code[..i]
+                    .chars()
+                    .next_back()
+                    .is_some_and(|c| c.is_alphanumeric() || c == '_' || c == ':')
+            });
+            if named {
+                missing.insert(format!("{dep} (named in {})", f.display()));
+            }
+        }
+    }
+    missing
+}
+
+/// `fuzz/` compiles `src/cli` into its harness by path (fuzz/src/lib.rs), so every crate the
+/// binary's code names must be a dependency of the fuzz crate too — else the documented fuzz
+/// run does not build (it did not: `rayon` and `serde` were missing after src/cli began to use
+/// them, and nothing in `cargo test` builds the nightly-only fuzz workspace).
+#[test]
+fn the_fuzz_crate_depends_on_every_crate_the_cli_names() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let fuzz_toml = std::fs::read_to_string(root.join("fuzz/Cargo.toml")).unwrap();
+    let missing = missing_from_fuzz(&fuzz_toml);
+    assert!(
+        missing.is_empty(),
+        "fuzz/Cargo.toml lacks what src/cli uses: {missing:?}"
+    );
+    // the check sees a dependency taken away (src/cli names rayon in several files)
+    let without: String = fuzz_toml
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("rayon"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let missing = missing_from_fuzz(&without);
+    assert!(
+        !missing.is_empty() && missing.iter().all(|m| m.starts_with("rayon ")),
+        "{missing:?}"
+    );
+}
