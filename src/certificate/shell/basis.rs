@@ -128,28 +128,23 @@ impl Basis {
                 e1 * e3,
                 e2 * e3,
             ],
-            Basis::Sextic => vec![
-                one,
-                e1,
-                e2,
-                e3,
-                e1 * e1,
-                e2 * e2,
-                e3 * e3,
-                e1 * e2,
-                e1 * e3,
-                e2 * e3,
-                e1 * e1 * e1,
-                e2 * e2 * e2,
-                e3 * e3 * e3,
-                e1 * e1 * e2,
-                e1 * e1 * e3,
-                e1 * e2 * e2,
-                e2 * e2 * e3,
-                e1 * e3 * e3,
-                e2 * e3 * e3,
-                e1 * e2 * e3,
-            ],
+            Basis::Sextic => {
+                // the quartic's z, then the ten cubic monomials
+                let mut z = Basis::Quartic.eval(e);
+                z.extend([
+                    e1 * e1 * e1,
+                    e2 * e2 * e2,
+                    e3 * e3 * e3,
+                    e1 * e1 * e2,
+                    e1 * e1 * e3,
+                    e1 * e2 * e2,
+                    e2 * e2 * e3,
+                    e1 * e3 * e3,
+                    e2 * e3 * e3,
+                    e1 * e2 * e3,
+                ]);
+                z
+            }
         }
     }
 
