@@ -327,8 +327,21 @@ impl Div for Interval {
     }
 }
 
+/// The transpose of the row-major `n × n` matrix `p`.
+fn transpose(n: usize, p: &[f64]) -> Vec<f64> {
+    let mut t = vec![0.0; n * n];
+    for i in 0..n {
+        for k in 0..n {
+            t[k * n + i] = p[i * n + k];
+        }
+    }
+    t
+}
+
 /// A point (f64) matrix prepared for products with interval vectors ([`PointMatrix::mul_cols_into`]):
 /// its transpose and the transpose of `|P|`, so that the rows are summed side by side.
+/// Optionally a matrix known only up to a radius ([`PointMatrix::with_radius`]): every matrix
+/// in `P ± R` (entrywise) is then covered by the products.
 #[derive(Debug, Clone)]
 pub struct PointMatrix {
     n: usize,
@@ -336,6 +349,8 @@ pub struct PointMatrix {
     t: Vec<f64>,
     /// `abs_t[k·n + i] = |P_ik|`.
     abs_t: Vec<f64>,
+    /// `rad_t[k·n + i] = R_ik ≥ 0`, or empty for a point matrix.
+    rad_t: Vec<f64>,
 }
 
 /// Most rows or columns of a [`PointMatrix`].
@@ -348,14 +363,43 @@ impl PointMatrix {
             n <= POINT_MATRIX_MAX && p.len() == n * n,
             "PointMatrix::new: bad size"
         );
-        let mut t = vec![0.0; n * n];
-        for i in 0..n {
-            for k in 0..n {
-                t[k * n + i] = p[i * n + k];
-            }
-        }
+        let t = transpose(n, p);
         let abs_t = t.iter().map(|x| x.abs()).collect();
-        PointMatrix { n, t, abs_t }
+        PointMatrix {
+            n,
+            t,
+            abs_t,
+            rad_t: Vec::new(),
+        }
+    }
+
+    /// The set of matrices `{M : |M_ik − P_ik| ≤ R_ik}` (`p`, `rad` row-major `n × n`, every
+    /// `R_ik ≥ 0`; panics otherwise): the products of [`PointMatrix::mul_cols_into`] then
+    /// enclose `M x` for every such `M` — the form of a matrix computed in f64 with a
+    /// rigorous bound of its error.
+    pub fn with_radius(n: usize, p: &[f64], rad: &[f64]) -> PointMatrix {
+        let (pt, rt) = (transpose(n, p), transpose(n, rad));
+        PointMatrix::with_radius_transposed(n, pt, rt)
+    }
+
+    /// [`PointMatrix::with_radius`] of `Mᵀ` and `Rᵀ` given `M`, `R` row-major (no copy: the
+    /// storage is the transpose). For a matrix known to be symmetric, `M ± R` and
+    /// `Mᵀ ± Rᵀ` hold it alike.
+    pub fn with_radius_transposed(n: usize, p_t: Vec<f64>, rad_t: Vec<f64>) -> PointMatrix {
+        assert!(
+            n <= POINT_MATRIX_MAX
+                && p_t.len() == n * n
+                && rad_t.len() == n * n
+                && rad_t.iter().all(|r| *r >= 0.0),
+            "PointMatrix::with_radius: bad size or radius"
+        );
+        let abs_t = p_t.iter().map(|x| x.abs()).collect();
+        PointMatrix {
+            n,
+            t: p_t,
+            abs_t,
+            rad_t,
+        }
     }
 
     /// The dimension `n`.
@@ -379,6 +423,12 @@ impl PointMatrix {
     /// suffices: `out[i] = [s_i − h_i, s_i + h_i]` rounded outward. It is
     /// the end-point form's enclosure up to a few ulps at a fraction of its cost. A non-finite
     /// end, or an overflow, gives [`Interval::ENTIRE`]. Tested against exact rationals.
+    ///
+    /// With a radius `R` ([`PointMatrix::with_radius`]) the exact value for any `M ∈ P ± R`
+    /// differs from the point matrix's by `Σ (M_ik − P_ik) x_k`, at most `Σ R_ik a_k` with
+    /// `a_k ≥ |m_k| + r_k` (rounded up); these `n` further non-negative terms are summed
+    /// into the same `B̂_i`, a sum of at most `2n ≤ 40` terms, whose `γ_{2n} < 2⁻⁴⁷` and
+    /// `(2n)·η` underflow the same `1 + 2⁻⁴⁶` and a tail of `(4n + 2)η` cover.
     pub fn mul_cols_into(&self, cols: &[usize], xs: &[Interval], out: &mut [Interval]) {
         const ETA: f64 = f64::from_bits(1); // 2^-1074, the least subnormal
         const TWO_M48: f64 = 1.0 / 281_474_976_710_656.0; // 2^-48, exact
@@ -403,12 +453,20 @@ impl PointMatrix {
                 *si += c * m;
                 *bi += ac * w;
             }
+            if !self.rad_t.is_empty() {
+                let a = up(m.abs() + r);
+                for (bi, &rr) in b[..n].iter_mut().zip(&self.rad_t[k * n..(k + 1) * n]) {
+                    *bi += rr * a;
+                }
+            }
         }
         // h_i = fl(fl(B̂_i + (2n + 2)η)·(1 + 2⁻⁴⁶)) ≥ (1 + 2⁻⁴⁷)(B̂_i + (2n + 1)η): two
         // roundings of relative size ≤ u = 2⁻⁵³ cost less than the extra 2⁻⁴⁷ of the factor,
         // and when a result is subnormal (absolute error ≤ η/2, sums exact) the extra η of
         // the tail covers it.
-        let tail = ETA * (2 * cols.len() + 2) as f64; // exact: a small multiple of 2^-1074
+        // exact: a small multiple of 2^-1074 (twice the terms with a radius)
+        let terms = if self.rad_t.is_empty() { 1 } else { 2 } * cols.len();
+        let tail = ETA * (2 * terms + 2) as f64;
         for ((o, &si), &bi) in out[..n].iter_mut().zip(&s[..n]).zip(&b[..n]) {
             let h = (bi + tail) * ONE_P46;
             let (lo, hi) = (down(si - h), up(si + h));

@@ -201,6 +201,30 @@ impl Basis {
         }
     }
 
+    /// The monomials of a basis whose span is closed under shifts `e ↦ c + e` (every
+    /// monomial's divisors are in the basis too), each as the sorted indices of its factors
+    /// (`e1 e3 ↦ [0, 2]`, `1 ↦ []`), in the order of [`Basis::eval`]. Then
+    /// `z(c + d) = T(c) z(d)` with a matrix `T(c)` whose entries are products of the
+    /// components of `c` (the bnb's shifted evaluation, `docs/math.md §9`). `None` for
+    /// [`Basis::Trig`] (not polynomial) and [`Basis::Quadratic`] (no constant nor its
+    /// divisors). A test checks the closure.
+    pub(crate) fn shift_monomials(&self) -> Option<Vec<Vec<usize>>> {
+        if *self == Basis::Quadratic {
+            return None;
+        }
+        Some(
+            self.monomials()?
+                .iter()
+                .map(|m| match *m {
+                    Mono::One => vec![],
+                    Mono::Lin(a) => vec![a],
+                    Mono::Quad(a, b) => vec![a, b],
+                    Mono::Cubic(a, b, c) => vec![a, b, c],
+                })
+                .collect(),
+        )
+    }
+
     /// `z`, `J_z`, `∇²z` of a polynomial basis in closed form (for monomials of degree ≤ 2
     /// `J_z` is linear in `e` and `∇²z` constant: the same numbers the nested duals give
     /// without their products of zeros and ones; for the cubic monomials the same values up

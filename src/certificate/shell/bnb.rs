@@ -353,8 +353,14 @@ impl Problem<'_> {
         let (s3, c3) = x[2].sin_cos();
         let c = mid3(x);
         let (sc, cc) = sin_cos_point(c[2]);
-        // V and ∇V first; ∇²V (three more products with P) only for a cell not pruned.
-        let (vn, grad, partial) = self.ev.v_grad_partial(x, Some((s3, c3)));
+        // V and ∇V first; ∇²V (three more products with P) only for a cell not pruned. For a
+        // polynomial basis by the shifted evaluator at X − c' (VEval::shifted: the same
+        // quantities, enclosed far more tightly on a small cell).
+        let shifted = self.ev.shifted(&c);
+        let (vn, grad, partial) = match &shifted {
+            Some((cs, evq)) => evq.v_grad_partial(&offsets(x, cs), None),
+            None => self.ev.v_grad_partial(x, Some((s3, c3))),
+        };
         let dx = offsets(x, &c);
         let cpt = c.map(Interval::point);
         let (vc, gc) = self.ev.v_grad(&cpt, Some((sc, cc)));
@@ -370,7 +376,10 @@ impl Problem<'_> {
         if vcell.v.hi < 1.0 {
             return Step::Inside;
         }
-        let hess = self.ev.hess(&partial);
+        let hess = match &shifted {
+            Some((_, evq)) => evq.hess(&partial),
+            None => self.ev.hess(&partial),
+        };
         let alpha = Interval::point(cand.alpha);
         let one = Interval::point(1.0);
         // Only points with 1 ≤ V ≤ γ_b matter: the natural form may use V ∩ [1, γ_b].

@@ -229,7 +229,77 @@ pub(super) struct VEval {
     basis: Basis,
     lay: Layout,
     p: PointMatrix,
+    /// `P` row-major, and the entries of the shift matrix `T(c)` (empty: no shifted form).
+    p_rows: Vec<f64>,
+    shift: Vec<ShiftEntry>,
 }
+
+/// One structurally nonzero entry `T_kj(c) = mult · Π_f c_f` of the shift matrix of a basis:
+/// `z_k(c + d) = Σ_j T_kj(c) z_j(d)` (`z_k` a monomial, `z_j` a divisor of it).
+#[derive(Debug, Clone, Copy)]
+struct ShiftEntry {
+    k: usize,
+    j: usize,
+    /// How many ways the divisor arises (1, 2 or 3: `e1² = (c1 + d1)²` has `2 c1 d1`).
+    mult: f64,
+    /// Indices of the factors of `c` (at most 3; `nf` used).
+    f: [usize; 3],
+    nf: usize,
+}
+
+/// The shift entries of a basis closed under shifts ([`Basis::shift_monomials`]), sorted by
+/// `(k, j, factors)`, equal terms merged into `mult`.
+fn shift_entries(basis: Basis) -> Vec<ShiftEntry> {
+    let Some(monos) = basis.shift_monomials() else {
+        return Vec::new();
+    };
+    let mut out: Vec<ShiftEntry> = Vec::new();
+    for (k, fac) in monos.iter().enumerate() {
+        for mask in 0u32..(1 << fac.len()) {
+            let (mut sub, mut cf) = (Vec::new(), Vec::new());
+            for (i, &a) in fac.iter().enumerate() {
+                if mask & (1 << i) != 0 {
+                    sub.push(a);
+                } else {
+                    cf.push(a);
+                }
+            }
+            sub.sort_unstable();
+            cf.sort_unstable();
+            let j = monos
+                .iter()
+                .position(|m| *m == sub)
+                .expect("Basis::shift_monomials: closed under division");
+            let mut f = [0usize; 3];
+            f[..cf.len()].copy_from_slice(&cf);
+            match out
+                .iter_mut()
+                .find(|e| e.k == k && e.j == j && e.nf == cf.len() && e.f[..e.nf] == cf[..])
+            {
+                Some(e) => e.mult += 1.0,
+                None => out.push(ShiftEntry {
+                    k,
+                    j,
+                    mult: 1.0,
+                    f,
+                    nf: cf.len(),
+                }),
+            }
+        }
+    }
+    out
+}
+
+/// `2⁻⁴⁶`, the relative error bound of [`VEval::shifted`]'s `Q`.
+const TWO_M46: f64 = 1.0 / 70_368_744_177_664.0;
+/// `2⁻⁷⁰⁰` (biased exponent `1023 − 700`): covers every underflow in [`VEval::shifted`]'s `Q`.
+const TINY: f64 = f64::from_bits(323u64 << 52);
+/// Most entries of a shift table (the sextic's: `1 + 3·2 + 6·4 + 10·8 = 111`, fewer after merging).
+const SHIFT_MAX: usize = 128;
+/// Largest `|c_a|` for which [`VEval::shifted`] is used (no overflow of `T`, `Q`).
+const SHIFT_MAX_C: f64 = 1.0e3;
+/// Smaller `|c_a|` are taken as 0 by [`VEval::shifted`] (no underflow in `T`).
+const SHIFT_MIN_C: f64 = 1.0e-90;
 
 impl VEval {
     /// The evaluator of `V = z(e)ᵀ P z(e)` (`p` row-major, `dim × dim`).
@@ -239,7 +309,97 @@ impl VEval {
             basis,
             p: PointMatrix::new(lay.n, p),
             lay,
+            p_rows: p.to_vec(),
+            shift: {
+                let sh = shift_entries(basis);
+                assert!(sh.len() <= SHIFT_MAX, "shift table too long");
+                sh
+            },
         }
+    }
+
+    /// The **shifted** evaluator about a point near `c`: with `c'` = `c` with components below
+    /// [`SHIFT_MIN_C`] in magnitude set to 0, returns `(c', W)` where `W` evaluates
+    /// `d ↦ V(c' + d) = z(d)ᵀ Q z(d)`, `Q = T(c')ᵀ P T(c')` (`z(c' + d) = T(c') z(d)`,
+    /// [`Basis::shift_monomials`]). On a cell `X`, `W` at `D = X − c'` (a box about 0)
+    /// encloses `V`, `∇V`, `∇²V` on `X` (the derivatives in `d` and `e` agree) with far less
+    /// overestimation than `self` at `X`: the cancellations between the entries of `P`
+    /// happen once, in `Q`, instead of between interval terms that each carry the cell's
+    /// width. `None` without a shift table (trig, quadratic) or with `|c_a| > `
+    /// [`SHIFT_MAX_C`] or non-finite values.
+    ///
+    /// `Q` is formed in f64 as `Q̂ = fl(T̂ᵀ fl(P T̂))` with a rigorous radius: `T̂_kj` is a
+    /// product of at most three f64 (two roundings; `mult ∈ {2, 3}` one more at most), so
+    /// `T = T̂ + E`, `|E| ≤ ε|T̂|`, `ε = γ₃/(1 − γ₃)`; the two products are sums of at most
+    /// `n ≤ 20` terms each, `|Q̂ − T̂ᵀPT̂| ≤ γ_n (2 + γ_n) A`, `A = |T̂|ᵀ|P||T̂|`, and
+    /// `|TᵀPT − T̂ᵀPT̂| ≤ (2ε + ε²) A`. With `γ₂₀ < 2.23·10⁻¹⁵` the sum is below
+    /// `5.2·10⁻¹⁵ A < 2⁻⁴⁷ A`; `A` itself is computed as `Â` (non-negative terms, so
+    /// `A ≤ Â (1 + γ_n)² + …`), and `R = fl(Â·2⁻⁴⁶) + 2⁻⁷⁰⁰` (rounded up) covers it with a
+    /// factor 2 to spare. Underflow: `|c'_a| ∈ {0} ∪ [10⁻⁹⁰, 10³]`, so the products in `T̂`
+    /// do not underflow; each product in `P T̂` and `T̂ᵀ(·)` errs by at most `2⁻¹⁰⁷⁴` more,
+    /// at most `n (n·3·10⁹ + 1)·2⁻¹⁰⁷⁴ < 2⁻⁷⁰⁰` in all. `Q` is then any matrix in
+    /// `Q̂ ± R` ([`PointMatrix::with_radius`]).
+    pub(super) fn shifted(&self, c: &[f64; 3]) -> Option<([f64; 3], VEval)> {
+        if self.shift.is_empty() || c.iter().any(|x| !(x.abs() <= SHIFT_MAX_C)) {
+            return None;
+        }
+        let c = c.map(|x| if x.abs() < SHIFT_MIN_C { 0.0 } else { x });
+        let n = self.lay.n;
+        let p = &self.p_rows;
+        // T̂ entries
+        let mut tv = [0.0f64; SHIFT_MAX];
+        for (t, e) in tv.iter_mut().zip(&self.shift) {
+            let mut v = 1.0;
+            for &a in &e.f[..e.nf] {
+                v *= c[a];
+            }
+            *t = e.mult * v;
+        }
+        let tv = &tv[..self.shift.len()];
+        // Y = P T̂, Yabs = |P||T̂| (column j of Y from the entries (k, j))
+        let mut y = [0.0f64; NMAX * NMAX];
+        let mut ya = [0.0f64; NMAX * NMAX];
+        for (e, &t) in self.shift.iter().zip(tv) {
+            let ta = t.abs();
+            for i in 0..n {
+                let pik = p[i * n + e.k];
+                y[i * n + e.j] += pik * t;
+                ya[i * n + e.j] += pik.abs() * ta;
+            }
+        }
+        // Q = T̂ᵀ Y, A = |T̂|ᵀ Yabs (row j of Q from the entries (k, j): Q_jm += T_kj Y_km)
+        let mut q = vec![0.0f64; n * n];
+        let mut a = vec![0.0f64; n * n];
+        for (e, &t) in self.shift.iter().zip(tv) {
+            let ta = t.abs();
+            let (qr, ar) = (
+                &mut q[e.j * n..(e.j + 1) * n],
+                &mut a[e.j * n..(e.j + 1) * n],
+            );
+            let (yr, yar) = (&y[e.k * n..(e.k + 1) * n], &ya[e.k * n..(e.k + 1) * n]);
+            for m in 0..n {
+                qr[m] += t * yr[m];
+                ar[m] += ta * yar[m];
+            }
+        }
+        for r in a.iter_mut() {
+            *r = (*r * TWO_M46 + TINY).next_up();
+        }
+        if !q.iter().chain(&a).all(|x| x.is_finite()) {
+            return None;
+        }
+        // Q is symmetric, so Q̂ᵀ ± Rᵀ holds it as well as Q̂ ± R: the row-major Q̂ is the
+        // transposed storage of Q̂ᵀ (no copy).
+        Some((
+            c,
+            VEval {
+                basis: self.basis,
+                p: PointMatrix::with_radius_transposed(n, q, a),
+                lay: layout(self.basis),
+                p_rows: Vec::new(),
+                shift: Vec::new(),
+            },
+        ))
     }
 
     fn sc(&self, e: &[Interval; 3], sc: Option<(Interval, Interval)>) -> (Interval, Interval) {
