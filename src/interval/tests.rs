@@ -372,3 +372,72 @@ fn point_matrix_products_enclose_the_exact_product() {
     );
     assert_eq!(out[0], Interval::ENTIRE);
 }
+
+/// A matrix known up to a radius: the products enclose `M x` for every `M` in `P ± R`
+/// (exact rationals, at the end points of the boxes and with `M` at corners of the ball), the
+/// transposed constructor is the same matrix set, and a radius only widens.
+#[test]
+fn point_matrix_with_radius_encloses_every_matrix_in_the_ball() {
+    let mut rng = Rng(97);
+    for trial in 0..600 {
+        let n = 1 + trial % 20;
+        let p: Vec<f64> = (0..n * n).map(|_| rng.uniform(-3.0, 3.0)).collect();
+        let rad: Vec<f64> = (0..n * n)
+            .map(|k| match k % 3 {
+                0 => 0.0,
+                1 => p[k].abs() * 10f64.powf(rng.uniform(-16.0, -3.0)),
+                _ => 10f64.powf(rng.uniform(-300.0, -1.0)),
+            })
+            .collect();
+        let xs: Vec<Interval> = (0..n)
+            .map(|_| {
+                let m = rng.uniform(-2.0, 2.0);
+                let w = 10f64.powf(rng.uniform(-12.0, 0.0));
+                Interval::new(m - w, m + w)
+            })
+            .collect();
+        let pm = PointMatrix::with_radius(n, &p, &rad);
+        let mut out = vec![Interval::point(0.0); n];
+        pm.mul_into(&xs, &mut out);
+        // the transposed storage of the transposes: the same set
+        let pt: Vec<f64> = (0..n * n).map(|k| p[(k % n) * n + k / n]).collect();
+        let rt: Vec<f64> = (0..n * n).map(|k| rad[(k % n) * n + k / n]).collect();
+        let pm2 = PointMatrix::with_radius_transposed(n, pt, rt);
+        let mut out2 = vec![Interval::point(0.0); n];
+        pm2.mul_into(&xs, &mut out2);
+        assert_eq!(out, out2);
+        let mut plain = vec![Interval::point(0.0); n];
+        PointMatrix::new(n, &p).mul_into(&xs, &mut plain);
+        for i in 0..n {
+            assert!(out[i].lo <= plain[i].lo && plain[i].hi <= out[i].hi);
+        }
+        for _ in 0..3 {
+            let signs: Vec<f64> = (0..n * n)
+                .map(|_| {
+                    if rng.uniform(0.0, 1.0) < 0.5 {
+                        -1.0
+                    } else {
+                        1.0
+                    }
+                })
+                .collect();
+            let point: Vec<f64> = xs
+                .iter()
+                .map(|x| {
+                    if rng.uniform(0.0, 1.0) < 0.5 {
+                        x.lo
+                    } else {
+                        x.hi
+                    }
+                })
+                .collect();
+            for i in 0..n {
+                let exact = (0..n).fold(q(0.0), |acc, k| {
+                    let m = q(p[i * n + k]) + q(signs[i * n + k]) * q(rad[i * n + k]);
+                    acc + m * q(point[k])
+                });
+                assert!(holds(&out[i], &exact), "row {i} of {n}: {:?}", out[i]);
+            }
+        }
+    }
+}

@@ -642,6 +642,162 @@ mod tests {
         }
     }
 
+    /// The shift table expands `z(c + d) = T(c) z(d)` for every polynomial basis closed
+    /// under shifts (and only those have one).
+    #[test]
+    fn shift_tables_expand_z_of_a_shifted_point() {
+        let mut rng = Rng(57);
+        for b in ALL_BASES {
+            let table = shift_entries(b);
+            assert_eq!(
+                table.is_empty(),
+                matches!(b, Basis::Quadratic | Basis::Trig)
+            );
+            assert!(table.len() <= SHIFT_MAX);
+            for _ in 0..200 {
+                let c = [0, 1, 2].map(|_| rng.uniform(-2.0, 2.0));
+                let d = [0, 1, 2].map(|_| rng.uniform(-2.0, 2.0));
+                let zs: Vec<f64> = b.eval(&[c[0] + d[0], c[1] + d[1], c[2] + d[2]]);
+                let zd: Vec<f64> = b.eval(&d);
+                let mut tz = vec![0.0; b.dim()];
+                for e in &table {
+                    let cf: f64 = e.f[..e.nf].iter().map(|&a| c[a]).product();
+                    tz[e.k] += e.mult * cf * zd[e.j];
+                }
+                if !table.is_empty() {
+                    for k in 0..b.dim() {
+                        assert!(
+                            (tz[k] - zs[k]).abs() < 1e-11,
+                            "{b:?} z_{k}: {} vs {}",
+                            tz[k],
+                            zs[k]
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// The shifted `Q̂ ± R` holds the exact `Q = T(c')ᵀ P T(c')` (rationals), read off as the
+    /// products of the shifted matrix with the unit vectors; tiny centre components are set
+    /// to 0 and huge ones refused.
+    #[test]
+    fn shifted_q_encloses_the_exact_q() {
+        use crate::exact::q as qx;
+        let mut rng = Rng(59);
+        for b in [Basis::Lifted, Basis::Quartic, Basis::Sextic] {
+            let n = b.dim();
+            for trial in 0..40 {
+                let p: Vec<f64> = random_p(&mut rng, n)
+                    .iter()
+                    .map(|x| x * 10f64.powi(trial % 7))
+                    .collect();
+                let ev = VEval::new(b, &p);
+                let mut c = [0, 1, 2].map(|_| rng.uniform(-1.0, 1.0));
+                if trial % 5 == 1 {
+                    c[trial as usize % 3] = 1e-95;
+                }
+                if trial % 5 == 2 {
+                    c[1] = 0.0;
+                }
+                let (cs, evq) = ev.shifted(&c).expect("a shifted evaluator");
+                for a in 0..3 {
+                    assert_eq!(cs[a], if c[a].abs() < SHIFT_MIN_C { 0.0 } else { c[a] });
+                }
+                // exact T(c') and Q
+                let table = shift_entries(b);
+                let mut t = vec![qx(0.0).unwrap(); n * n];
+                for e in &table {
+                    let mut v = qx(e.mult).unwrap();
+                    for &a in &e.f[..e.nf] {
+                        v *= qx(cs[a]).unwrap();
+                    }
+                    t[e.k * n + e.j] += v;
+                }
+                for j in 0..n {
+                    let mut unit = [ZERO; NMAX];
+                    unit[j] = ONE;
+                    let mut col = [ZERO; NMAX];
+                    evq.p.mul_into(&unit[..n], &mut col);
+                    for i in 0..n {
+                        // Q_ij = Σ_kl T_ki P_kl T_lj
+                        let mut exact = qx(0.0).unwrap();
+                        for k in 0..n {
+                            for l in 0..n {
+                                if t[k * n + i] != qx(0.0).unwrap()
+                                    && t[l * n + j] != qx(0.0).unwrap()
+                                {
+                                    exact +=
+                                        &t[k * n + i] * qx(p[k * n + l]).unwrap() * &t[l * n + j];
+                                }
+                            }
+                        }
+                        let (lo, hi) = (qx(col[i].lo).unwrap(), qx(col[i].hi).unwrap());
+                        assert!(lo <= exact && exact <= hi, "{b:?} Q_{i}{j}: {:?}", col[i]);
+                    }
+                }
+            }
+            assert!(VEval::new(b, &random_p(&mut rng, n))
+                .shifted(&[0.0, 2e3, 0.0])
+                .is_none());
+        }
+        assert!(VEval::new(Basis::Trig, &random_p(&mut rng, 7))
+            .shifted(&[0.1; 3])
+            .is_none());
+    }
+
+    /// On small cells the shifted enclosures of `V`, `∇V`, `∇²V` contain the point values
+    /// and are much narrower than the direct ones (the reason for the shift: a direct
+    /// evaluation of a sextic with entries that cancel is several times too wide).
+    #[test]
+    fn shifted_enclosures_contain_point_values_and_are_tighter() {
+        let mut rng = Rng(61);
+        for b in [Basis::Lifted, Basis::Quartic, Basis::Sextic] {
+            let n = b.dim();
+            let p: Vec<f64> = random_p(&mut rng, n).iter().map(|x| 100.0 * x).collect();
+            let ev = VEval::new(b, &p);
+            let (mut ws, mut wd) = (0.0, 0.0);
+            for _ in 0..200 {
+                let c = [0, 1, 2].map(|_| rng.uniform(-0.6, 0.6));
+                let w = 10f64.powf(rng.uniform(-4.0, -2.0));
+                let x = c.map(|m| Interval::new(m - w, m + w));
+                let (cs, evq) = ev.shifted(&c).unwrap();
+                let d = [0, 1, 2].map(|a| x[a] - Interval::point(cs[a]));
+                let (v, g, part) = evq.v_grad_partial(&d, None);
+                let h = evq.hess(&part);
+                let (vd, _, partd) = ev.v_grad_partial(&x, None);
+                let _ = ev.hess(&partd);
+                ws += v.hi - v.lo;
+                wd += vd.hi - vd.lo;
+                assert!(
+                    v.hi - v.lo <= (vd.hi - vd.lo) * 1.000001 + 1e-12,
+                    "{b:?}: {v:?} vs {vd:?}"
+                );
+                for _ in 0..4 {
+                    let e = [0, 1, 2].map(|a| c[a] + w * rng.uniform(-1.0, 1.0));
+                    let (pv, pg, ph) = v_hessian(b, &p, &e);
+                    let tol = 1e-11 * (1.0 + pv.abs());
+                    assert!(v.lo <= pv + tol && pv - tol <= v.hi, "{b:?} V {v:?} {pv}");
+                    for a in 0..3 {
+                        assert!(
+                            g[a].lo <= pg[a] + 1e-9 && pg[a] - 1e-9 <= g[a].hi,
+                            "{b:?} grad"
+                        );
+                        for k in 0..3 {
+                            assert!(
+                                h[a][k].lo <= ph[a][k] + 1e-8 && ph[a][k] - 1e-8 <= h[a][k].hi,
+                                "{b:?} hess"
+                            );
+                        }
+                    }
+                }
+            }
+            // measured (this P): lifted 1.5×, quartic 3.0×, sextic 5.3× (more products that cancel)
+            let gain = if b == Basis::Lifted { 1.2 } else { 2.0 };
+            assert!(ws * gain < wd, "{b:?}: shifted widths {ws} vs direct {wd}");
+        }
+    }
+
     /// The hand-written `∂F/∂e` encloses the duals' and the duals' enclose the exact values.
     #[test]
     fn hand_written_rhs_jacobian_matches_the_duals() {
