@@ -402,6 +402,19 @@ impl PointMatrix {
         }
     }
 
+    /// An enclosure of the entry `(i, k)` of every matrix of the set (`P_ik ± R_ik`,
+    /// rounded outward; `P_ik` itself for a point matrix).
+    pub fn entry(&self, i: usize, k: usize) -> Interval {
+        let m = self.t[k * self.n + i];
+        match self.rad_t.get(k * self.n + i) {
+            Some(&r) => Interval {
+                lo: down(m - r),
+                hi: up(m + r),
+            },
+            None => Interval { lo: m, hi: m },
+        }
+    }
+
     /// The dimension `n`.
     pub fn n(&self) -> usize {
         self.n

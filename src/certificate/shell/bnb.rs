@@ -363,7 +363,11 @@ impl Problem<'_> {
         };
         let dx = offsets(x, &c);
         let cpt = c.map(Interval::point);
-        let (vc, gc) = self.ev.v_grad(&cpt, Some((sc, cc)));
+        let (vc, gc) = match &shifted {
+            // the shift's centre is c itself (no component flushed): V(c), ∇V(c) from Q
+            Some((cs, evq)) if *cs == c => evq.centre_values(),
+            _ => self.ev.v_grad(&cpt, Some((sc, cc))),
+        };
         let vcell = VCell {
             v: vn.meet(&(vc + dot3(&grad, &dx))),
             c,

@@ -302,6 +302,14 @@ const SHIFT_MAX_C: f64 = 1.0e3;
 const SHIFT_MIN_C: f64 = 1.0e-90;
 
 impl VEval {
+    /// For a shifted evaluator ([`VEval::shifted`]), `V` and `∇V` at its centre `c'`
+    /// (`d = 0`): `z(0) = (1, 0, …)`, so `V(c') = Q_00` and `∇V(c')_a = 2 Q_{ℓ_a 0}` with
+    /// `ℓ_a` the index of `e_a` ([`Basis::linear_indices`]), read off `Q̂ ± R`.
+    pub(super) fn centre_values(&self) -> (Interval, [Interval; 3]) {
+        let lin = self.basis.linear_indices();
+        (self.p.entry(0, 0), lin.map(|l| TWO * self.p.entry(l, 0)))
+    }
+
     /// The evaluator of `V = z(e)ᵀ P z(e)` (`p` row-major, `dim × dim`).
     pub(super) fn new(basis: Basis, p: &[f64]) -> Self {
         let lay = layout(basis);
@@ -367,19 +375,30 @@ impl VEval {
                 ya[i * n + e.j] += pik.abs() * ta;
             }
         }
-        // Q = T̂ᵀ Y, A = |T̂|ᵀ Yabs (row j of Q from the entries (k, j): Q_jm += T_kj Y_km)
+        // Q = T̂ᵀ Y, A = |T̂|ᵀ Yabs (row j of Q from the entries (k, j): Q_jm += T_kj Y_km),
+        // the upper triangle m ≥ j only, then mirrored: Q is symmetric, so an enclosure of
+        // Q_jm is one of Q_mj
         let mut q = vec![0.0f64; n * n];
         let mut a = vec![0.0f64; n * n];
         for (e, &t) in self.shift.iter().zip(tv) {
             let ta = t.abs();
             let (qr, ar) = (
-                &mut q[e.j * n..(e.j + 1) * n],
-                &mut a[e.j * n..(e.j + 1) * n],
+                &mut q[e.j * n + e.j..(e.j + 1) * n],
+                &mut a[e.j * n + e.j..(e.j + 1) * n],
             );
-            let (yr, yar) = (&y[e.k * n..(e.k + 1) * n], &ya[e.k * n..(e.k + 1) * n]);
-            for m in 0..n {
+            let (yr, yar) = (
+                &y[e.k * n + e.j..(e.k + 1) * n],
+                &ya[e.k * n + e.j..(e.k + 1) * n],
+            );
+            for m in 0..qr.len() {
                 qr[m] += t * yr[m];
                 ar[m] += ta * yar[m];
+            }
+        }
+        for j in 0..n {
+            for m in 0..j {
+                q[j * n + m] = q[m * n + j];
+                a[j * n + m] = a[m * n + j];
             }
         }
         for r in a.iter_mut() {
@@ -762,6 +781,17 @@ mod tests {
                 let w = 10f64.powf(rng.uniform(-4.0, -2.0));
                 let x = c.map(|m| Interval::new(m - w, m + w));
                 let (cs, evq) = ev.shifted(&c).unwrap();
+                // the centre values from Q hold V(c), ∇V(c)
+                let (vc, gc) = evq.centre_values();
+                let (pv, pg) = v_gradient(b, &p, &c);
+                assert!((vc.lo - 1e-9..=vc.hi + 1e-9).contains(&pv), "{b:?} V(c)");
+                for a in 0..3 {
+                    assert!(
+                        gc[a].lo - 1e-9 <= pg[a] && pg[a] <= gc[a].hi + 1e-9,
+                        "{b:?} ∇V(c)"
+                    );
+                    assert!(gc[a].hi - gc[a].lo < 1e-9 * (1.0 + pg[a].abs()));
+                }
                 let d = [0, 1, 2].map(|a| x[a] - Interval::point(cs[a]));
                 let (v, g, part) = evq.v_grad_partial(&d, None);
                 let h = evq.hess(&part);
