@@ -76,5 +76,11 @@ c="--rays 2000 --predictor 1 --cex-rounds 6 --cex-shells 2 --outer-guards 1,1.1,
 "$pr" "$tmp/a.json" --target 0.05 --rho 0.3 --alpha-factors 1,0.7,0.5 --margin 0.002 --max-solves 40 --step 0.001 --min-step 0.0005 --beta 0.2 $c --out "$tmp/b.json" >/dev/null 2>&1
 "$pr" "$tmp/b.json" --target 0.04788 --gamma-b 1.05 --rho 0.3 --alpha-factors 1,0.5 --margin 0.002 --max-solves 40 --step 0.001 --min-step 0.0005 --beta 0.2 $c --out "$tmp/c.json" >/dev/null 2>&1
 "$pr" "$tmp/c.json" --target 0.05 --rho 0.1 --alpha-factors 1,0.5 --margin 0.002 --max-solves 60 --step 0.001 --min-step 0.0005 --beta 0.1 $c --rays-from-minimum --out "$out/shell-quartic-paper-box-msigma0.04838.json" >/dev/null 2>&1
+# The reference (18) box at M_σ = 0.05: the 0.044875 quartic lifted into the sextic basis (the quartic's z
+# plus the ten cubic monomials: the same V, proven again at once) and continued in two steps with the same
+# drift options (~2 min on 2 loaded cores; 141,891 and 271,689 verifier cells with the shifted evaluation,
+# docs/math.md §9; the intermediate 0.046875 candidate is not kept).
+"$pr" "$out/shell-quartic-paper-box-msigma0.044875.json" --lift sextic --target 0.046875 --rho 0.1 --alpha-factors 1,0.7 --margin 0.005 --max-solves 40 --step 0.002 --min-step 0.001 --beta 0.2 $c --out "$tmp/s.json" >/dev/null 2>&1
+"$pr" "$tmp/s.json" --target 0.05 --step 0.003125 --min-step 0.001 --rho 0.1 --alpha-factors 1,0.7 --margin 0.05 --max-solves 6 --beta 0.2 $c --out "$out/shell-sextic-paper-box-msigma0.05.json" >/dev/null 2>&1
 rm -r "$tmp"
 echo "regenerated: $(ls "$out"/*.json | wc -l) certificates"

@@ -46,6 +46,12 @@
 //! parallel with rayon, results merged in cell order, so counts and the verdict do not depend
 //! on the thread count). For a cell with centre `c` (an f64 point of `X`):
 //!
+//! * For the polynomial bases (lifted, quartic, sextic) `V`, `∇V`, `∇²V` on `X` come from
+//!   the **shifted** evaluator: `V(c + d) = z(d)ᵀ Q z(d)`, `Q = T(c)ᵀ P T(c)` formed per cell
+//!   in f64 with a rigorous radius and evaluated on `D = X − c` (`eval::VEval::shifted`,
+//!   `docs/math.md §9`): the cancellations between entries of `P` happen once, in `Q`, instead
+//!   of between interval terms that each carry the cell's width (2.6–3.3× fewer cells for the
+//!   (18) box's sextics); below, "`V(X)`" etc. mean those enclosures.
 //! * `z(X)`, `J_z(X)` by interval duals, `V(X) ⊆ zᵀ(Pz)` (natural) `∩ (V(c) + ∇V(X)·(X − c))`
 //!   (mean value theorem: `V(e) = V(c) + ∇V(ξ)·(e − c)` with `ξ ∈ X`). If `V > γ_b` or
 //!   `V < 1` on all of `X` the cell holds no shell point: pruned.
