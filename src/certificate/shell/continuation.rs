@@ -366,16 +366,17 @@ pub fn continuation(
     let mut h = opts.step;
     let mut reason = String::new();
     while best.candidate.pbox.m_sigma() < target_m_sigma {
+        // the budget first: a step cut short by it halves h too, and is no failed step
+        if solves >= opts.max_solves {
+            reason = format!("budget of {} SDP solves spent", opts.max_solves);
+            break;
+        }
         if h < opts.min_step {
             reason = format!(
                 "step in M_σ below {} at M_σ = {}",
                 opts.min_step,
                 best.candidate.pbox.m_sigma()
             );
-            break;
-        }
-        if solves >= opts.max_solves {
-            reason = format!("budget of {} SDP solves spent", opts.max_solves);
             break;
         }
         let s = (best.candidate.pbox.m_sigma() + h).min(target_m_sigma);
@@ -1348,6 +1349,27 @@ mod tests {
             .expect("E1 seed proven");
         assert!(p.report.margin <= 0.0);
         assert!(p.report.region.is_some());
+    }
+
+    /// A walk that spends its budget says so, even when the cut-short step also took the step
+    /// below its floor (here every failed step does: `min_step = step`).
+    #[test]
+    fn a_spent_budget_is_reported_as_the_budget() {
+        let start = prove(&e1_seed(), &coarse().bnb).unwrap().unwrap();
+        let opts = ContinuationOptions {
+            max_solves: 1,
+            step: 0.05,
+            min_step: 0.05,
+            ..coarse()
+        };
+        let res = continuation(&start, 0.5, &opts).unwrap();
+        assert!(!res.reached);
+        assert_eq!(res.solves, 1);
+        assert!(
+            res.reason.contains("budget of 1 SDP solves"),
+            "{}",
+            res.reason
+        );
     }
 
     #[test]
