@@ -438,11 +438,12 @@ pub struct ShellClaims {
 }
 
 /// The largest [`ShellProof::verify_max_cells`] `verify` grants (500,000 cells; export writes
-/// twice the cells its proofs used, capped here: the committed (18)-box certificate at
-/// M_σ = 0.04838 uses 360,565 and states 500,000). A larger
-/// request is malformed input: the re-proof's time and memory grow with the budget (about
-/// 2 µs and 40 bytes per cell here, so a tampered file that spends the whole budget is answered
-/// in about a second), and the number comes from the file.
+/// twice the cells its proofs used, capped here: the committed (18)-box certificates at
+/// M_σ = 0.04838 (quartic) and 0.05 (sextic) use 320,285 and 271,689 and state 500,000). A larger
+/// request is malformed input: the re-proof's time and memory grow with the budget (single-thread
+/// CPU per cell about 2.3 µs for the quadratic basis, 6.7 µs for the quartic, 13 µs for the
+/// sextic; about 40 bytes per cell), so a tampered file that spends the whole budget costs at
+/// most about 6.5 s of CPU (a sextic), about 3.5 s on two cores, and the number comes from the file.
 pub const MAX_VERIFY_CELLS: u64 = 500_000;
 
 /// The smallest [`ShellProof::bound_tolerance`] `verify` accepts (`1e-4`; the search writes
