@@ -389,11 +389,15 @@ pub fn continuation(
             &mut trace,
             &mut solves,
         )? {
-            Some(p) => {
+            StepEnd::Proven(p) => {
                 best = p;
                 h *= 1.5;
             }
-            None => h *= 0.5,
+            StepEnd::Failed => h *= 0.5,
+            StepEnd::NoSamples(why) => {
+                reason = why;
+                break;
+            }
         }
     }
     let reached = best.candidate.pbox.m_sigma() >= target_m_sigma;
@@ -439,7 +443,11 @@ pub fn shrink(
         }
         let pbox = best.candidate.pbox;
         match step(&best, &pbox, SHRINK_WEIGHT, opts, &mut trace, &mut solves)? {
-            Some(p) => {
+            StepEnd::NoSamples(why) => {
+                reason = why;
+                break;
+            }
+            StepEnd::Proven(p) => {
                 let b = lin_bound(&p.candidate);
                 let gain = bound - b;
                 // a proven step whose bound is larger is not kept (the objective trades the
@@ -454,7 +462,7 @@ pub fn shrink(
                     break;
                 }
             }
-            None => {
+            StepEnd::Failed => {
                 reason = "no further step proven".into();
                 break;
             }
@@ -471,8 +479,19 @@ pub fn shrink(
     })
 }
 
+/// How one [`step`] ended (outcomes; `Err` is for bad input and breakdowns).
+enum StepEnd {
+    /// The step's candidate, proven.
+    Proven(Proven),
+    /// Nothing proven (every trust region and α tried, or the budget ran out).
+    Failed,
+    /// The sampler found no point of the band: the walk cannot go on from this `V` (the
+    /// reason says why; e.g. rays cast from 0 once `V(0) ≥ 1 − β`).
+    NoSamples(String),
+}
+
 /// One step from `prev` to the box `pbox`: trust regions from `opts.rho` down to
-/// `opts.min_rho`, α factors, counterexample rounds. `Ok(None)` when nothing was proven.
+/// `opts.min_rho`, α factors, counterexample rounds.
 fn step(
     prev: &Proven,
     pbox: &ParamBox,
@@ -480,7 +499,7 @@ fn step(
     opts: &ContinuationOptions,
     trace: &mut Vec<StepRecord>,
     solves: &mut usize,
-) -> Result<Option<Proven>, SearchError> {
+) -> Result<StepEnd, SearchError> {
     // the predictor (the option's page): the dilated previous V centres the step
     let m_prev = prev.candidate.pbox.m_sigma();
     let predicted = (opts.predictor != 0.0 && pbox.m_sigma() > m_prev && m_prev > 0.0)
@@ -495,9 +514,18 @@ fn step(
     let band = band_samples(pc, opts);
     let base = band.shell.clone();
     if base.is_empty() {
-        return Err(SearchError::Input(
-            "no sample on the previous candidate's shell (is V(0) < 1?)".into(),
-        ));
+        let o = band.centre;
+        return Ok(StepEnd::NoSamples(format!(
+            "no sample of the band {{{} ≤ V ≤ {}}} on rays from ({}, {}, {}), where V = {} \
+             (rays start inside the band once V there is ≥ 1 − β; \
+             rays_from_minimum casts them from V's minimizer)",
+            1.0 - opts.beta,
+            pc.gamma_b * (1.0 + opts.beta),
+            o[0],
+            o[1],
+            o[2],
+            pc.v(&o)
+        )));
     }
     let t_prev = lin_t(pc).unwrap_or(1.0);
     for &af in &opts.alpha_factors {
@@ -507,7 +535,7 @@ fn step(
             let mut pts = base.clone();
             for _ in 0..opts.cex_rounds.max(1) {
                 if *solves >= opts.max_solves {
-                    return Ok(None);
+                    return Ok(StepEnd::Failed);
                 }
                 let ts = Instant::now();
                 *solves += 1;
@@ -628,7 +656,7 @@ fn step(
                 );
                 match report.verdict {
                     Verdict::Proven => {
-                        return Ok(Some(Proven {
+                        return Ok(StepEnd::Proven(Proven {
                             candidate: cand,
                             report,
                         }))
@@ -647,7 +675,7 @@ fn step(
             rho *= 0.5;
         }
     }
-    Ok(None)
+    Ok(StepEnd::Failed)
 }
 
 /// The points around a counterexample `e` ([`ContinuationOptions::cex_shells`]).
@@ -1349,6 +1377,65 @@ mod tests {
             .expect("E1 seed proven");
         assert!(p.report.margin <= 0.0);
         assert!(p.report.region.is_some());
+    }
+
+    /// A proven `V` whose value at 0 lies inside the sampling band leaves rays from 0 no band
+    /// to sample: the walk ends with that reason (an outcome), not an input error (exit 2 in
+    /// the CLI); from `V`'s minimizer the same step samples.
+    #[test]
+    fn a_band_without_samples_ends_the_walk_with_its_reason() {
+        use crate::certificate::format::{CertificateFile, Claims};
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/certificates/shell-quartic-paper-box-msigma0.04838.json"
+        ))
+        .unwrap();
+        let f = CertificateFile::from_json(&text).unwrap();
+        let c = &f.certificates[0];
+        let Claims::Shell(sc) = &c.claims else {
+            panic!("a shell certificate")
+        };
+        let n = sc.basis.dim();
+        let cand = ShellCandidate {
+            basis: sc.basis,
+            p: (0..n * n).map(|k| sc.p[k / n][k % n]).collect(),
+            alpha: sc.alpha,
+            gamma_b: sc.gamma_b,
+            gains: Gains::new(c.gains.k1, c.gains.k2, c.gains.k3).unwrap(),
+            pbox: ParamBox::new(
+                c.param_box.mu,
+                c.param_box.m_v,
+                c.param_box.m_omega,
+                c.param_box.m_sigma,
+            )
+            .unwrap(),
+        };
+        let v0 = cand.v(&[0.0; 3]);
+        assert!(v0 > 0.9 && v0 < 1.0, "V(0) = {v0}");
+        let start = prove(&cand, &coarse().bnb)
+            .unwrap()
+            .expect("the committed file is proven");
+        let opts = ContinuationOptions {
+            beta: 0.1,
+            ..coarse()
+        };
+        let res = continuation(&start, 0.05, &opts).unwrap();
+        assert!(!res.reached);
+        assert_eq!(res.solves, 0);
+        assert!(
+            res.reason.contains("no sample of the band"),
+            "{}",
+            res.reason
+        );
+        assert!(!band_samples(
+            &cand,
+            &ContinuationOptions {
+                rays_from_minimum: true,
+                ..opts
+            }
+        )
+        .shell
+        .is_empty());
     }
 
     /// A walk that spends its budget says so, even when the cut-short step also took the step
