@@ -203,6 +203,30 @@ pub struct StepRecord {
     pub counterexamples: Vec<[f64; 3]>,
 }
 
+impl StepRecord {
+    /// An attempt at `m_sigma`, `alpha`, `rho` with `samples` samples whose SDP ended as `sdp`,
+    /// before anything else is known: no verifier run (`verdict: None`, 0 cells, bound NaN, no
+    /// counterexamples), times, rows and rounds 0 — the record's other fields are set with
+    /// struct update syntax where the step knows them.
+    fn attempt(m_sigma: f64, alpha: f64, rho: f64, samples: usize, sdp: &'static str) -> Self {
+        StepRecord {
+            m_sigma,
+            alpha,
+            rho,
+            samples,
+            sdp,
+            verdict: None,
+            cells: 0,
+            bound: f64::NAN,
+            time_s: 0.0,
+            sdp_s: 0.0,
+            sdp_rows: 0,
+            sdp_rounds: 0,
+            counterexamples: Vec::new(),
+        }
+    }
+}
+
 /// What [`continuation`] / [`shrink`] return.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContinuationResult {
@@ -539,6 +563,7 @@ fn step(
                 }
                 let ts = Instant::now();
                 *solves += 1;
+                let attempt = |sdp| StepRecord::attempt(pbox.m_sigma(), alpha, rho, pts.len(), sdp);
                 let sdp = solve_step(
                     pc,
                     pbox,
@@ -559,19 +584,9 @@ fn step(
                             opts,
                             trace,
                             StepRecord {
-                                m_sigma: pbox.m_sigma(),
-                                alpha,
-                                rho,
-                                samples: pts.len(),
-                                sdp: status,
-                                verdict: None,
-                                cells: 0,
-                                bound: f64::NAN,
                                 time_s: ts.elapsed().as_secs_f64(),
                                 sdp_s: ts.elapsed().as_secs_f64(),
-                                sdp_rows: 0,
-                                sdp_rounds: 0,
-                                counterexamples: Vec::new(),
+                                ..attempt(status)
                             },
                         );
                         break;
@@ -584,19 +599,11 @@ fn step(
                         opts,
                         trace,
                         StepRecord {
-                            m_sigma: pbox.m_sigma(),
-                            alpha,
-                            rho,
-                            samples: pts.len(),
-                            sdp: sdp.status,
-                            verdict: None,
-                            cells: 0,
-                            bound: f64::NAN,
                             time_s: ts.elapsed().as_secs_f64(),
                             sdp_s,
                             sdp_rows: sdp.rows_used,
                             sdp_rounds: sdp.rounds,
-                            counterexamples: Vec::new(),
+                            ..attempt(sdp.status)
                         },
                     );
                     // a smaller trust region is a subset: infeasible too
@@ -608,19 +615,11 @@ fn step(
                         opts,
                         trace,
                         StepRecord {
-                            m_sigma: pbox.m_sigma(),
-                            alpha,
-                            rho,
-                            samples: pts.len(),
-                            sdp: "solved_not_psd",
-                            verdict: None,
-                            cells: 0,
-                            bound: f64::NAN,
                             time_s: ts.elapsed().as_secs_f64(),
                             sdp_s,
                             sdp_rows: sdp.rows_used,
                             sdp_rounds: sdp.rounds,
-                            counterexamples: Vec::new(),
+                            ..attempt("solved_not_psd")
                         },
                     );
                     break;
@@ -639,11 +638,6 @@ fn step(
                     opts,
                     trace,
                     StepRecord {
-                        m_sigma: pbox.m_sigma(),
-                        alpha,
-                        rho,
-                        samples: pts.len(),
-                        sdp: sdp.status,
                         verdict: Some(report.verdict.name()),
                         cells: report.cells,
                         bound: lin_bound(&cand),
@@ -652,6 +646,7 @@ fn step(
                         sdp_rows: sdp.rows_used,
                         sdp_rounds: sdp.rounds,
                         counterexamples: report.counterexamples.iter().map(|c| c.e).collect(),
+                        ..attempt(sdp.status)
                     },
                 );
                 match report.verdict {
