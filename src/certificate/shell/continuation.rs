@@ -414,7 +414,7 @@ pub fn continuation(
             &mut solves,
         )? {
             StepEnd::Proven(p) => {
-                best = p;
+                best = *p;
                 h *= 1.5;
             }
             StepEnd::Failed => h *= 0.5,
@@ -478,7 +478,7 @@ pub fn shrink(
                 // bound against the margin: measured, a quadratic round on II's box went
                 // from 0.614 to 0.658 with a wide band)
                 if gain > 0.0 {
-                    best = p;
+                    best = *p;
                     bound = b;
                 }
                 if gain < 1e-4 * bound {
@@ -505,8 +505,8 @@ pub fn shrink(
 
 /// How one [`step`] ended (outcomes; `Err` is for bad input and breakdowns).
 enum StepEnd {
-    /// The step's candidate, proven.
-    Proven(Proven),
+    /// The step's candidate, proven (boxed: the other outcomes are small).
+    Proven(Box<Proven>),
     /// Nothing proven (every trust region and α tried, or the budget ran out).
     Failed,
     /// The sampler found no point of the band: the walk cannot go on from this `V` (the
@@ -651,10 +651,10 @@ fn step(
                 );
                 match report.verdict {
                     Verdict::Proven => {
-                        return Ok(StepEnd::Proven(Proven {
+                        return Ok(StepEnd::Proven(Box::new(Proven {
                             candidate: cand,
                             report,
-                        }))
+                        })))
                     }
                     Verdict::Counterexample(_) => {
                         pts.extend(report.counterexamples.iter().map(|c| c.e));
