@@ -340,7 +340,7 @@ impl VEval {
     /// at most `n (n·3·10⁹ + 1)·2⁻¹⁰⁷⁴ < 2⁻⁷⁰⁰` in all. `Q` is then any matrix in
     /// `Q̂ ± R` ([`PointMatrix::with_radius`]).
     pub(super) fn shifted(&self, c: &[f64; 3]) -> Option<([f64; 3], VEval)> {
-        if self.shift.is_empty() || c.iter().any(|x| !(x.abs() <= SHIFT_MAX_C)) {
+        if self.shift.is_empty() || c.iter().any(|x| x.is_nan() || x.abs() > SHIFT_MAX_C) {
             return None;
         }
         let c = c.map(|x| if x.abs() < SHIFT_MIN_C { 0.0 } else { x });
