@@ -12,9 +12,9 @@
 pub mod shell;
 
 pub use shell::{
-    largest_m_sigma_shell, stage, walk, walk_options, ShellFrontier, ShellFrontierBest,
-    ShellFrontierConfig, ShellFrontierError, ShellFrontierRun, ShellFrontierStatus, ShellWalk,
-    StageOutcome, StageReport, LIFT_PREDICTOR,
+    drift_options, largest_m_sigma_shell, stage, walk, walk_options, ShellFrontier,
+    ShellFrontierBest, ShellFrontierConfig, ShellFrontierError, ShellFrontierRun,
+    ShellFrontierStatus, ShellWalk, StageOutcome, StageReport, LIFT_PREDICTOR, THEN_STEP,
 };
 
 /// What a single probe of the frontier found.

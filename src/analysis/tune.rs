@@ -131,6 +131,8 @@ impl TuneObjective {
                     ..ContinuationOptions::default()
                 },
                 lift_predictor: crate::analysis::frontier::shell::LIFT_PREDICTOR,
+                // no sextic class per gain point: its SDPs take 30–200 s each
+                then_to: None,
             }),
             _ => None,
         }

@@ -117,4 +117,22 @@ fn frontier_nonlinear_bad_input_exits_2() {
     assert_bad_input(&o, "--mu");
     let o = run(&["frontier", "--budget", "3"]);
     assert_bad_input(&o, "required");
+    // the sextic follows the quartic only (its z begins with the quartic's)
+    for lift in ["lifted", "none"] {
+        let o = run(&[
+            "frontier",
+            "--nonlinear",
+            "--vref",
+            "0.6",
+            "--lift",
+            lift,
+            "--then",
+            "sextic",
+        ]);
+        assert_bad_input(&o, "--then sextic");
+    }
+    let o = run(&["frontier", "--then", "sextic"]);
+    assert_bad_input(&o, "required");
+    let o = run(&["frontier", "--nonlinear", "--then", "quartic"]);
+    assert_bad_input(&o, "--then");
 }

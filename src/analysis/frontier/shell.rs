@@ -18,15 +18,23 @@
 //!    ([`lift`], the same function of `e`, so it is proven again at once) and continued there
 //!    ([`ShellFrontierConfig::lift_to`], the quartic by default); when it gets no further the
 //!    quadratic is reported (the same `V` in the simpler basis);
-//! 4. the last proven candidate is exported ([`export`]: bounds of `{V ≤ 1} ∩ R`, rounding,
+//! 4. when the quartic stalls below `hi` in turn: its last proven `V` lifted into the sextic
+//!    ([`ShellFrontierConfig::then_to`], by default; the sextic's `z` is the quartic's plus
+//!    the ten cubic monomials) and continued with the sampler's drift options
+//!    ([`drift_options`]: a wide band, outer guards with `V` growing outward, points around
+//!    each counterexample, proofs held to `verify`'s cell cap). On the (18) box the quartic
+//!    stalls near `M_σ = 0.0468` and the sextic takes it to 0.05 in two steps; each sextic
+//!    SDP takes 30–200 s, so the class is the walk's last. Each stage reports which class
+//!    proved what; when the sextic gets no further the quartic is reported;
+//! 5. the last proven candidate is exported ([`export`]: bounds of `{V ≤ 1} ∩ R`, rounding,
 //!    re-verification by the full `verify`), so the reported bounds are the ones `verify`
 //!    checks.
 //!
 //! The pieces are public so that `certify --nonlinear` makes the same calls at its box's `M_σ`
-//! without the export of a stalled candidate: [`walk`] (steps 1–3), [`stage`] (one class of
-//! step 2 or 3) and [`walk_options`] (the step floor below).
+//! without the export of a stalled candidate: [`walk`] (steps 1–4), [`stage`] (one class of
+//! steps 2–4) and [`walk_options`] (the step floor below).
 //!
-//! The budget is [`ContinuationOptions::max_solves`] SDP solves for the whole walk (both
+//! The budget is [`ContinuationOptions::max_solves`] SDP solves for the whole walk (all
 //! classes together): deterministic, unlike a wall clock. The smallest step in `M_σ` is
 //! capped by the seed: `min_step ≤ M_σ,seed / 4`: a box whose frontier is small gets a floor of its own scale.
 
@@ -35,7 +43,7 @@ use std::time::Instant;
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::certificate::format::ShellClaims;
+use crate::certificate::format::{ShellClaims, MAX_VERIFY_CELLS};
 use crate::certificate::shell::continuation::{
     continuation, e1_seed, lift, prove, ContinuationOptions, Proven, SearchError,
 };
@@ -60,6 +68,10 @@ pub struct ShellFrontierConfig {
     /// [`ContinuationOptions::predictor`] of the richer classes (the lift and beyond; the
     /// quadratic class uses `options.predictor`). Default [`LIFT_PREDICTOR`].
     pub lift_predictor: f64,
+    /// The class the lifted class is lifted into in turn when it stalls below `hi` (`None`:
+    /// no further class); continued with [`drift_options`]. Only [`Basis::Sextic`] after
+    /// [`Basis::Quartic`] (the sextic's `z` begins with the quartic's). Default: the sextic.
+    pub then_to: Option<Basis>,
 }
 
 /// The predictor of the lifted class: the previous `V` dilated linearly in `M_σ`
@@ -78,8 +90,41 @@ impl ShellFrontierConfig {
             lift_to: Some(Basis::Quartic),
             options: ContinuationOptions::default(),
             lift_predictor: LIFT_PREDICTOR,
+            then_to: Some(Basis::Sextic),
         }
     }
+}
+
+/// Step of the last class ([`ShellFrontierConfig::then_to`]) as a fraction of the `M_σ` it
+/// starts from (0.002 at the (18) box's 0.0468), and its floor (half of it: one halving).
+pub const THEN_STEP: f64 = 0.043;
+
+/// The continuation options of the last class ([`ShellFrontierConfig::then_to`]) from
+/// `options` (the walk's; their budget, verifier, predictor and progress are kept) and the
+/// `M_σ` it starts from: the drift options the sextic was measured to need on the (18) box
+/// (`examples/shell_probe.rs`, docs/math.md §9): a band β = 0.2, 2000 rays, trust region
+/// 0.1, margin 0.5 % of α, α factors 1 and 0.7, six counterexample rounds with two shells of
+/// points around each counterexample, outer guards at 1–1.6× the band's outer crossing with
+/// `V` growing outward there too. Its steps are [`THEN_STEP`] of the start, its floor half
+/// of that (a sextic SDP takes 30–200 s: no long series of ever smaller steps), and every
+/// proof is held to `verify`'s cell cap ([`MAX_VERIFY_CELLS`]): a candidate whose proof
+/// needs more cells than a certificate file may ask for is not accepted, so the class's last
+/// proven candidate exports.
+pub fn drift_options(options: &ContinuationOptions, from_m_sigma: f64) -> ContinuationOptions {
+    let mut o = options.clone();
+    o.rho = 0.1;
+    o.alpha_factors = vec![1.0, 0.7];
+    o.margin = 0.005;
+    o.step = THEN_STEP * from_m_sigma;
+    o.min_step = 0.5 * o.step;
+    o.beta = 0.2;
+    o.rays = 2000;
+    o.cex_rounds = 6;
+    o.cex_shells = 2;
+    o.outer_guard_factors = vec![1.0, 1.1, 1.2, 1.35, 1.6];
+    o.outer_monotone = true;
+    o.bnb.max_cells = o.bnb.max_cells.min(MAX_VERIFY_CELLS);
+    o
 }
 
 /// Bad input to [`largest_m_sigma_shell`] (outcomes are [`ShellFrontierStatus`]).
@@ -121,7 +166,7 @@ pub enum ShellFrontierStatus {
     SeedNotProven,
 }
 
-/// One class of the walk (quadratic, then the lifted class).
+/// One class of the walk (quadratic, then the lifted class, then the last class).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StageReport {
     /// The basis of this stage.
@@ -395,7 +440,7 @@ pub fn largest_m_sigma_shell(
     Ok(finish(w.report, w.best, &cfg.options, t0))
 }
 
-/// The walk of [`largest_m_sigma_shell`] (steps 1–3 of the module page) without the export.
+/// The walk of [`largest_m_sigma_shell`] (steps 1–4 of the module page) without the export.
 pub fn walk(
     gains: &Gains,
     pbox: &ParamBox,
@@ -423,6 +468,15 @@ pub fn walk(
                 value: b.name().to_string(),
                 rule:
                     "a basis richer than the quadratic that contains e linearly (lifted, quartic)",
+            });
+        }
+    }
+    if let Some(b) = cfg.then_to {
+        if b != Basis::Sextic || cfg.lift_to != Some(Basis::Quartic) {
+            return Err(ShellFrontierError::Config {
+                name: "then_to",
+                value: b.name().to_string(),
+                rule: "the sextic after the quartic (lift_to = quartic): the only class whose z begins with the lifted class's",
             });
         }
     }
@@ -460,8 +514,9 @@ pub fn walk(
     let mut best = start;
     let mut stage_bases = vec![Basis::Quadratic];
     stage_bases.extend(cfg.lift_to);
+    stage_bases.extend(cfg.then_to);
     report.status = ShellFrontierStatus::Stalled;
-    for &basis in &stage_bases {
+    for (k, &basis) in stage_bases.iter().enumerate() {
         if best.candidate.pbox.m_sigma() >= cfg.hi {
             break;
         }
@@ -471,6 +526,12 @@ pub fn walk(
             report.reason = format!("budget of {} SDP solves spent", cfg.options.max_solves);
             break;
         }
+        let base = if k == 2 {
+            // the last class (then_to): the drift options it needs (drift_options)
+            drift_options(&options, from)
+        } else {
+            options.clone()
+        };
         let opts = ContinuationOptions {
             max_solves: left,
             predictor: if basis == Basis::Quadratic {
@@ -478,7 +539,7 @@ pub fn walk(
             } else {
                 cfg.lift_predictor
             },
-            ..options.clone()
+            ..base
         };
         let out = stage(&best, basis, cfg.hi, &opts)?;
         let r = out.report.clone();
@@ -519,6 +580,69 @@ mod tests {
         assert_eq!(failed_beyond(t, 0.09), None);
     }
 
+    /// The committed quartic certificate of Simulation V's box (straight 0.3 m/s, M_σ = 0.5),
+    /// proven again.
+    fn committed_quartic() -> Proven {
+        use crate::certificate::format::{CertificateFile, Claims};
+        use crate::certificate::shell::ShellCandidate;
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/certificates/shell-quartic-straight-v0.3-msigma0.5.json"
+        );
+        let doc = CertificateFile::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let cert = &doc.certificates[0];
+        let Claims::Shell(s) = &cert.claims else {
+            panic!("not a shell certificate")
+        };
+        let n = s.basis.dim();
+        let (b, g) = (cert.param_box, cert.gains);
+        let cand = ShellCandidate {
+            basis: s.basis,
+            p: (0..n * n).map(|k| s.p[k / n][k % n]).collect(),
+            alpha: s.alpha,
+            gamma_b: s.gamma_b,
+            gains: Gains::new(g.k1, g.k2, g.k3).unwrap(),
+            pbox: ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma).unwrap(),
+        };
+        prove(&cand, &ContinuationOptions::default().bnb)
+            .unwrap()
+            .expect("the committed certificate is proven")
+    }
+
+    /// The last class of the walk: the quartic's V lifted into the sextic and continued with
+    /// the drift options goes beyond the quartic's M_σ, says so in the sextic's name, and what
+    /// it proved exports into a certificate that `verify` accepts (its proof was held to
+    /// verify's cell cap). Fewer rays than the walk's keep the test short; the rest is the
+    /// walk's stage.
+    #[test]
+    fn the_sextic_stage_continues_a_quartic_and_its_result_exports() {
+        let q = committed_quartic();
+        let m0 = q.candidate.pbox.m_sigma();
+        let hi = m0 * (1.0 + THEN_STEP);
+        let o = ContinuationOptions {
+            max_solves: 8,
+            ..drift_options(&ContinuationOptions::default(), m0)
+        };
+        assert!(o.bnb.max_cells <= MAX_VERIFY_CELLS);
+        assert!(o.outer_monotone && o.cex_shells == 2);
+        let o = ContinuationOptions { rays: 600, ..o };
+        let out = stage(&q, Basis::Sextic, hi, &o).unwrap();
+        let r = &out.report;
+        assert_eq!(r.basis, Basis::Sextic);
+        assert_eq!(r.from_m_sigma, m0);
+        assert!(!r.solver_failure, "{r:?}");
+        assert!(r.reached_m_sigma > m0, "{r:?}");
+        let best = out.best.unwrap();
+        assert_eq!(best.candidate.basis, Basis::Sextic);
+        assert_eq!(best.candidate.pbox.m_sigma(), r.reached_m_sigma);
+        assert!(best.report.cells <= MAX_VERIFY_CELLS);
+        let Ok(ShellExport::Certified(c)) = export(&best.candidate, &o.bnb) else {
+            panic!("the stage's result does not export")
+        };
+        let v = crate::certificate::verify::verify(&c);
+        assert!(v.is_valid(), "{:?}", v.first_failure());
+    }
+
     #[test]
     fn bad_settings_are_refused() {
         let b = ParamBox::new(0.6, 0.6, 0.0, 0.1).unwrap();
@@ -533,5 +657,20 @@ mod tests {
         };
         let e = largest_m_sigma_shell(&Gains::PAPER, &b, &cfg).unwrap_err();
         assert!(e.to_string().contains("lift_to = trig"), "{e}");
+        // the sextic lifts only from the quartic
+        for lift_to in [None, Some(Basis::Lifted)] {
+            let cfg = ShellFrontierConfig {
+                lift_to,
+                ..ShellFrontierConfig::new(0.1)
+            };
+            let e = largest_m_sigma_shell(&Gains::PAPER, &b, &cfg).unwrap_err();
+            assert!(e.to_string().contains("then_to = sextic"), "{e}");
+        }
+        let cfg = ShellFrontierConfig {
+            then_to: Some(Basis::Trig),
+            ..ShellFrontierConfig::new(0.1)
+        };
+        let e = largest_m_sigma_shell(&Gains::PAPER, &b, &cfg).unwrap_err();
+        assert!(e.to_string().contains("then_to = trig"), "{e}");
     }
 }

@@ -238,6 +238,7 @@ pub fn attempts(
     let hi = pbox.m_sigma();
     let mut cfg = ShellFrontierConfig {
         lift_to: None,
+        then_to: None,
         ..ShellFrontierConfig::new(hi)
     };
     // at most half the first step: the first failure must not end the walk

@@ -39,16 +39,26 @@ pub struct FrontierArgs {
     pub vref: Option<f64>,
     /// Shell certificates V = z(e)ᵀPz(e) proven on the true dynamics (replaces --method,
     /// --embedding and --tol): the continuation in M_σ from the E1 seed, quadratic first,
-    /// then lifted into --lift when the quadratic stalls. Long for the paper's boxes.
+    /// then lifted into --lift when the quadratic stalls, then into --then when that stalls.
+    /// Long for the paper's boxes.
     #[arg(long)]
     pub nonlinear: bool,
     /// With --nonlinear: the richer basis the stalled quadratic is lifted into.
     #[arg(long, value_enum, default_value_t = LiftArg::Quartic, requires = "nonlinear")]
     pub lift: LiftArg,
+    /// With --nonlinear: the class the stalled quartic is lifted into in turn (sextic: z is the
+    /// quartic's plus the ten cubic monomials; its SDPs take 30–200 s each) [default: sextic
+    /// with --lift quartic, none otherwise].
+    #[arg(long, value_enum, value_name = "CLASS", requires = "nonlinear")]
+    pub then: Option<ThenArg>,
     /// With --nonlinear: budget of SDP solves for the whole walk (each solve is followed by
     /// a proof).
     #[arg(long, default_value_t = 400, value_name = "N", requires = "nonlinear")]
     pub budget: usize,
+    /// With --nonlinear: one line per attempted step on stderr (M_σ, α, trust region, SDP status,
+    /// verdict, cells, seconds) instead of the progress line.
+    #[arg(long, requires = "nonlinear")]
+    pub verbose: bool,
     // `--out FILE` (with --nonlinear: the last proven certificate) and `--quiet` are the
     // map's (`args.map.shard.out`, `args.map.quiet`): one flag each for the whole command.
 }
@@ -71,6 +81,25 @@ impl LiftArg {
             LiftArg::Quartic => Some(Basis::Quartic),
             LiftArg::Lifted => Some(Basis::Lifted),
             LiftArg::None => None,
+        }
+    }
+}
+
+/// `--then` of `frontier --nonlinear`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ThenArg {
+    /// The quartic's z plus the ten cubic monomials (n = 20): V sextic.
+    Sextic,
+    /// No further class.
+    None,
+}
+
+impl ThenArg {
+    /// The basis (`None`: no further class).
+    pub fn basis(self) -> Option<Basis> {
+        match self {
+            ThenArg::Sextic => Some(Basis::Sextic),
+            ThenArg::None => None,
         }
     }
 }

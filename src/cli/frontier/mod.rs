@@ -5,7 +5,7 @@
 mod args;
 pub mod map;
 
-pub use args::{FrontierArgs, FrontierMethod, LiftArg};
+pub use args::{FrontierArgs, FrontierMethod, LiftArg, ThenArg};
 
 use std::process::ExitCode;
 use std::sync::OnceLock;
@@ -18,6 +18,7 @@ use slipcert::analysis::frontier::{
 };
 use slipcert::certificate::format::CertificateFile;
 use slipcert::certificate::shell::continuation::{ContinuationOptions, StepRecord};
+use slipcert::certificate::shell::Basis;
 
 /// Exit 0 when some M_σ ≥ 0 has a certificate, 1 when not even M_σ = 0 has one.
 pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
@@ -125,7 +126,24 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
 /// function pointer, so the bar lives here).
 static BAR: OnceLock<ProgressBar> = OnceLock::new();
 
+/// Whether `--verbose` step lines go to stderr (set once by `run_nonlinear`).
+static VERBOSE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 fn on_step(r: &StepRecord) {
+    if VERBOSE.load(std::sync::atomic::Ordering::Relaxed) {
+        eprintln!(
+            "step M_σ = {:.6} α = {:.4e} ρ = {:.3} samples {}: {}{} cells {} ({:.1} s, SDP {:.1} s)",
+            r.m_sigma,
+            r.alpha,
+            r.rho,
+            r.samples,
+            r.sdp,
+            r.verdict.map(|v| format!(", {v}")).unwrap_or_default(),
+            r.cells,
+            r.time_s,
+            r.sdp_s
+        );
+    }
     if let Some(bar) = BAR.get() {
         bar.set_message(format!(
             "trying M_σ = {:.5} (α = {:.3}, {}{})",
@@ -147,7 +165,8 @@ fn run_nonlinear(
     if args.budget == 0 {
         anyhow::bail!("--budget 0 violates the rule budget >= 1");
     }
-    let bar = if args.map.quiet {
+    VERBOSE.store(args.verbose, std::sync::atomic::Ordering::Relaxed);
+    let bar = if args.map.quiet || args.verbose {
         ProgressBar::hidden()
     } else {
         let bar = ProgressBar::new_spinner();
@@ -159,9 +178,23 @@ fn run_nonlinear(
         bar
     };
     let bar = BAR.get_or_init(|| bar);
+    let lift_to = args.lift.basis();
+    let then_to = match args.then {
+        Some(t) => {
+            if t == ThenArg::Sextic && lift_to != Some(Basis::Quartic) {
+                anyhow::bail!(
+                    "--then sextic violates the rule: the sextic follows the quartic (--lift quartic)"
+                );
+            }
+            t.basis()
+        }
+        None if lift_to == Some(Basis::Quartic) => Some(Basis::Sextic),
+        None => None,
+    };
     let cfg = ShellFrontierConfig {
         hi,
-        lift_to: args.lift.basis(),
+        lift_to,
+        then_to,
         options: ContinuationOptions {
             max_solves: args.budget,
             progress: Some(on_step),
