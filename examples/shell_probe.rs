@@ -6,12 +6,15 @@
 //!  [--max-solves N] [--bound-weight W] [--beta B] [--predictor X] [--cex-rounds N]
 //!  [--points-per-ray N] [--margin-cap M] [--max-cex N] [--min-rho R] [--cex-shells K]
 //!  [--cex-spread D] [--outer-guards a,b,…] [--outer-monotone] [--rays-from-minimum]
-//!  [--lift BASIS] [--out FILE] [--export-variants G:A,…]`
+//!  [--lift BASIS] [--frontier-stage] [--out FILE] [--export-variants G:A,…]`
 //!
 //! FILE is a certificate file with one shell certificate; its `V`, α, γ_b, gains and box are
 //! proven again by the verifier (with `--gamma-b G < γ_b` the same `V` on the thinner shell
 //! `{1 ≤ V ≤ G}`, which the proof of the thicker one already covers) and continued in `M_σ`
-//! towards `--target` with the continuation options given. Prints every step (SDP status,
+//! towards `--target` with the continuation options given. With `--frontier-stage` (and
+//! `--lift BASIS`) the continuation is the frontier's last class instead: `stage` with
+//! `drift_options` of the options given (only `--max-solves`, `--max-cex` and `--predictor`
+//! of the flags above then matter) and the frontier's predictor, from the file's `V`. Prints every step (SDP status,
 //! verdict, times) and the result; `--out` exports the last proven candidate.
 
 use slipcert::certificate::format::{CertificateFile, Claims};
@@ -60,6 +63,7 @@ fn main() {
     let mut gamma_b = None;
     let mut out = None;
     let mut lift_to = None;
+    let mut frontier_stage = false;
     let mut export_variants: Vec<(f64, f64)> = Vec::new();
     let mut i = 1;
     while i < args.len() {
@@ -109,6 +113,10 @@ fn main() {
                     .collect()
             }
             "--lift" => lift_to = Some(slipcert::certificate::shell::Basis::parse(&v()).unwrap()),
+            "--frontier-stage" => {
+                frontier_stage = true;
+                i -= 1;
+            }
             "--no-guards" => {
                 opts.guards = false;
                 i -= 1;
@@ -134,6 +142,34 @@ fn main() {
         pbox: ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma).unwrap(),
     };
 
+    if frontier_stage {
+        use slipcert::analysis::frontier::{drift_options, stage, LIFT_PREDICTOR};
+        let basis = lift_to.expect("--frontier-stage needs --lift BASIS");
+        let start = prove(&cand, &opts.bnb)
+            .unwrap()
+            .expect("the start is proven");
+        let m0 = cand.pbox.m_sigma();
+        let o = ContinuationOptions {
+            predictor: LIFT_PREDICTOR,
+            ..drift_options(&opts, m0)
+        };
+        let _ = START.set(cand.clone());
+        let res = stage(&start, basis, target.expect("--target"), &o).unwrap();
+        println!("{:?}", res.report);
+        if let (Some(path), Some(b)) = (&out, &res.best) {
+            match export(&b.candidate, &o.bnb).unwrap() {
+                ShellExport::Certified(c) => {
+                    let f = CertificateFile {
+                        certificates: vec![*c],
+                    };
+                    std::fs::write(path, f.to_json()).unwrap();
+                    println!("written {path}");
+                }
+                other => println!("export: {other:?}"),
+            }
+        }
+        return;
+    }
     let cand = match lift_to {
         Some(b) => slipcert::certificate::shell::continuation::lift(&cand, b).unwrap(),
         None => cand,

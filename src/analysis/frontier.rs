@@ -12,9 +12,10 @@
 pub mod shell;
 
 pub use shell::{
-    drift_options, largest_m_sigma_shell, stage, walk, walk_options, ShellFrontier,
+    drift_options, largest_m_sigma_shell, stage, then_reserve, walk, walk_options, ShellFrontier,
     ShellFrontierBest, ShellFrontierConfig, ShellFrontierError, ShellFrontierRun,
-    ShellFrontierStatus, ShellWalk, StageOutcome, StageReport, LIFT_PREDICTOR, THEN_STEP,
+    ShellFrontierStatus, ShellWalk, StageOutcome, StageReport, LIFT_PREDICTOR, THEN_RESERVE,
+    THEN_STEP,
 };
 
 /// What a single probe of the frontier found.

@@ -35,7 +35,7 @@
 //! steps 2–4) and [`walk_options`] (the step floor below).
 //!
 //! The budget is [`ContinuationOptions::max_solves`] SDP solves for the whole walk (all
-//! classes together): deterministic, unlike a wall clock. The smallest step in `M_σ` is
+//! classes together; the classes before the last leave it [`then_reserve`] of them): deterministic, unlike a wall clock. The smallest step in `M_σ` is
 //! capped by the seed: `min_step ≤ M_σ,seed / 4`: a box whose frontier is small gets a floor of its own scale.
 
 use std::time::Instant;
@@ -94,6 +94,19 @@ impl ShellFrontierConfig {
         }
     }
 }
+
+/// SDP solves of the walk's budget kept for the last class ([`ShellFrontierConfig::then_to`]):
+/// [`THEN_RESERVE`], at most a quarter of the budget. Measured on the (18) box: the quartic's
+/// failing steps near its stall cost up to 36 solves each (three α, four trust regions, three
+/// counterexample rounds), and from scratch it spent more than 300 of the default 400 before
+/// its step floor; the sextic's two steps from there took 2.
+pub fn then_reserve(max_solves: usize) -> usize {
+    THEN_RESERVE.min(max_solves / 4)
+}
+
+/// Most SDP solves [`then_reserve`] keeps for the last class (the budget the sextic's drift
+/// runs from the (18) box's 0.044875 quartic were given).
+pub const THEN_RESERVE: usize = 40;
 
 /// Step of the last class ([`ShellFrontierConfig::then_to`]) as a fraction of the `M_σ` it
 /// starts from (0.002 at the (18) box's 0.0468), and its floor (half of it: one halving).
@@ -526,6 +539,15 @@ pub fn walk(
             report.reason = format!("budget of {} SDP solves spent", cfg.options.max_solves);
             break;
         }
+        // the classes before the last one leave it its share of the budget (then_reserve)
+        let reserve = if cfg.then_to.is_some() && k < 2 {
+            then_reserve(cfg.options.max_solves)
+        } else {
+            0
+        };
+        let Some(left) = left.checked_sub(reserve).filter(|&l| l > 0) else {
+            continue;
+        };
         let base = if k == 2 {
             // the last class (then_to): the drift options it needs (drift_options)
             drift_options(&options, from)
@@ -641,6 +663,14 @@ mod tests {
         };
         let v = crate::certificate::verify::verify(&c);
         assert!(v.is_valid(), "{:?}", v.first_failure());
+    }
+
+    /// The last class's share: never the whole of a small budget (`--budget 1` still walks).
+    #[test]
+    fn the_reserve_of_the_last_class_is_at_most_a_quarter_of_the_budget() {
+        assert_eq!(then_reserve(400), THEN_RESERVE);
+        assert_eq!(then_reserve(100), 25);
+        assert_eq!(then_reserve(3), 0);
     }
 
     #[test]
