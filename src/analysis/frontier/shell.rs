@@ -98,8 +98,9 @@ impl ShellFrontierConfig {
 /// SDP solves of the walk's budget kept for the last class ([`ShellFrontierConfig::then_to`]):
 /// [`THEN_RESERVE`], at most a quarter of the budget. Measured on the (18) box: the quartic's
 /// failing steps near its stall cost up to 36 solves each (three α, four trust regions, three
-/// counterexample rounds), and from scratch it spent more than 300 of the default 400 before
-/// its step floor; the sextic's two steps from there took 2.
+/// counterexample rounds); from scratch with the default 400 the quadratic took 162 and the
+/// quartic the other 238 (to `M_σ = 0.04715`, before its step floor), and the sextic never
+/// ran. Lifted from the quartic's stall, the sextic's steps to 0.05 took 2–3 solves.
 pub fn then_reserve(max_solves: usize) -> usize {
     THEN_RESERVE.min(max_solves / 4)
 }
