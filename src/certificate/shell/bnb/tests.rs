@@ -58,6 +58,23 @@ pub(crate) fn quartic_from_quadratic(p3: &[f64], eps: f64) -> Vec<f64> {
     p
 }
 
+/// The quadratic `eᵀPe` written in the sextic basis, plus `eps·Σ (quadratic monomials)²` and
+/// `eps²·Σ (cubic monomials)²`: every block of the shifted `Q` is then nonzero.
+fn sextic_from_quadratic(p3: &[f64], eps: f64) -> Vec<f64> {
+    let n = 20;
+    let q = quartic_from_quadratic(p3, eps);
+    let mut p = vec![0.0; n * n];
+    for i in 0..10 {
+        for j in 0..10 {
+            p[i * n + j] = q[i * 10 + j];
+        }
+    }
+    for k in 10..n {
+        p[k * n + k] = eps * eps;
+    }
+    p
+}
+
 fn straight(m_v: f64, m_sigma: f64) -> ParamBox {
     ParamBox::new(m_v, m_v, 0.0, m_sigma).unwrap()
 }
@@ -566,14 +583,20 @@ proptest! {
         scale in 0.6f64..1.1,
         alpha_factor in 0.1f64..1.0,
         gamma_b in 1.05f64..1.5,
-        quartic in proptest::bool::ANY,
+        basis in 0usize..3,
     ) {
         let pbox = ParamBox::new(0.9 * m_v, m_v, m_omega, m_sigma).unwrap();
         let (p, a) = e0_ellipsoid(&straight(0.6, 0.02));
         let p3 = sym_vec(&p, scale);
+        // the quartic and the sextic take the shifted evaluation (eval::VEval::shifted)
+        let (basis, p) = match basis {
+            0 => (Basis::Quadratic, p3),
+            1 => (Basis::Quartic, quartic_from_quadratic(&p3, 1e-3)),
+            _ => (Basis::Sextic, sextic_from_quadratic(&p3, 1e-3)),
+        };
         let cand = ShellCandidate {
-            basis: if quartic { Basis::Quartic } else { Basis::Quadratic },
-            p: if quartic { quartic_from_quadratic(&p3, 1e-3) } else { p3 },
+            basis,
+            p,
             alpha: a * alpha_factor,
             gamma_b,
             gains: Gains::PAPER,
@@ -587,5 +610,41 @@ proptest! {
             Verdict::Counterexample(c) => check_counterexample(&cand, c),
             Verdict::Inconclusive(_) => {}
         }
+    }
+}
+
+/// The committed (18)-box certificates — the sextic at M_σ = 0.05 and the quartic at 0.04838,
+/// the two largest proofs, both through the shifted evaluation — show no violation of
+/// `ψ ≤ 0` at 10,000 shell points sampled on their stated regions (sampling is no proof; a
+/// sampled violation of a proven claim would be a bug of the verifier).
+#[test]
+fn committed_18_box_certificates_have_no_sampled_violation() {
+    use crate::certificate::format::{CertificateFile, Claims};
+    for file in [
+        "shell-sextic-paper-box-msigma0.05.json",
+        "shell-quartic-paper-box-msigma0.04838.json",
+    ] {
+        let path = format!("{}/certificates/{file}", env!("CARGO_MANIFEST_DIR"));
+        let f = CertificateFile::from_json(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let c = &f.certificates[0];
+        let Claims::Shell(sc) = &c.claims else {
+            panic!("{file}: a shell certificate")
+        };
+        let n = sc.basis.dim();
+        let cand = ShellCandidate {
+            basis: sc.basis,
+            p: (0..n * n).map(|k| sc.p[k / n][k % n]).collect(),
+            alpha: sc.alpha,
+            gamma_b: sc.gamma_b,
+            gains: Gains::new(c.gains.k1, c.gains.k2, c.gains.k3).unwrap(),
+            pbox: ParamBox::new(
+                c.param_box.mu,
+                c.param_box.m_v,
+                c.param_box.m_omega,
+                c.param_box.m_sigma,
+            )
+            .unwrap(),
+        };
+        dense_check(&cand, &sc.region, None);
     }
 }
