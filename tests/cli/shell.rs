@@ -154,6 +154,39 @@ fn certify_nonlinear_reports_every_basis_and_writes_a_certificate_that_verifies(
     assert_eq!(code(&o), 0, "{}", stdout(&o));
 }
 
+/// IV's box (0.6 m/s, M_σ = 1: the robot spins away): every basis is "none found" (never "none
+/// exists"), the answer is no (exit 1), nothing claims a bound, and the text points to the
+/// frontier's sextic class. ≈ 6 s.
+#[test]
+fn certify_nonlinear_on_ivs_box_finds_nothing_and_says_where_to_look_next() {
+    let o = run(&[
+        "certify",
+        "--nonlinear",
+        "--mu",
+        "0.6",
+        "--mv",
+        "0.6",
+        "--momega",
+        "0",
+        "--msigma",
+        "1",
+    ]);
+    let s = stdout(&o);
+    assert_eq!(code(&o), 1, "{s}");
+    for b in ["quartic", "trig", "lifted", "quadratic"] {
+        assert!(
+            s.lines().any(|l| l.trim_start().starts_with(b)
+                && l.contains("none found (not a proof that none exists)")),
+            "{b}: {s}"
+        );
+    }
+    assert!(!s.contains("certified"), "{s}");
+    assert!(
+        s.contains("frontier --nonlinear") && s.contains("sextic"),
+        "{s}"
+    );
+}
+
 /// Where the quadratic homotopy stalls below the box (0.6 m/s line: at M_σ ≈ 0.112 < 0.12), the
 /// richer bases continue from its last proven V to the box, as `frontier --nonlinear` does: the
 /// quadratic is "none found beyond" its stall point (never "none exists"), a richer basis is

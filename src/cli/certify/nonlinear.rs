@@ -18,7 +18,10 @@
 //! function): it is reported as such and not exported a second time. A basis that stops below
 //! the box is reported as none found beyond the last `M_σ` it proved. The trig basis has no seed
 //! (a quadratic in `e` is not a function of `sin e3`, `1 − cos e3`): reported as none found.
-//! "None found" is never "none exists". `--verbose` prints one line per stage on stderr.
+//! "None found" is never "none exists". The sextic basis is not tried (its SDPs alone take
+//! 30–200 s, past the 10 s a search for one box should take); when no basis reaches the box the
+//! text output says that `frontier --nonlinear`, which walks the sextic after the quartic, may
+//! go further. `--verbose` prints one line per stage on stderr.
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -309,7 +312,7 @@ pub fn attempts(
             Basis::Trig => trig.clone(),
             Basis::Lifted => lifted.clone(),
             Basis::Quadratic => quad_out.clone(),
-            // not in ORDER: its proofs at the boxes tried needed ~1M cells, past verify's cap
+            // not in ORDER: its SDPs take 30–200 s (frontier --nonlinear walks it)
             Basis::Sextic => KindOutcome::NoneFound("not tried by certify --nonlinear".into()),
         };
         out.push((basis, o));
@@ -447,6 +450,12 @@ pub fn run(args: &CertifyArgs, gains: &Gains, pbox: &ParamBox) -> anyhow::Result
                 println!();
                 println!("written to {}", path.display());
             }
+        } else {
+            println!();
+            println!(
+                "no basis reached the box; `slipcert frontier --nonlinear` with the same box walks \
+                 the sextic basis after the quartic and may go further (minutes)"
+            );
         }
     }
     Ok(if best.is_some() {
