@@ -20,7 +20,6 @@
 use slipcert::certificate::format::{CertificateFile, Claims};
 use slipcert::certificate::shell::continuation::{continuation, prove, ContinuationOptions};
 use slipcert::certificate::shell::{export, ShellCandidate, ShellExport};
-use slipcert::model::{Gains, ParamBox};
 use std::sync::OnceLock;
 use std::time::Instant;
 
@@ -126,20 +125,10 @@ fn main() {
         i += 2;
     }
     let doc = CertificateFile::from_json(&std::fs::read_to_string(&file).unwrap()).unwrap();
-    let cert = &doc.certificates[0];
-    let Claims::Shell(s) = &cert.claims else {
-        panic!("not a shell certificate")
-    };
-    let g = cert.gains;
-    let b = cert.param_box;
-    let n = s.basis.dim();
+    let from = ShellCandidate::from_certificate(&doc.certificates[0]).expect("a shell certificate");
     let cand = ShellCandidate {
-        basis: s.basis,
-        p: (0..n * n).map(|k| s.p[k / n][k % n]).collect(),
-        alpha: s.alpha,
-        gamma_b: gamma_b.unwrap_or(s.gamma_b),
-        gains: Gains::new(g.k1, g.k2, g.k3).unwrap(),
-        pbox: ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma).unwrap(),
+        gamma_b: gamma_b.unwrap_or(from.gamma_b),
+        ..from
     };
 
     if frontier_stage {

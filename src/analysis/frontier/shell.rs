@@ -606,27 +606,14 @@ mod tests {
     /// The committed quartic certificate of Simulation V's box (straight 0.3 m/s, M_σ = 0.5),
     /// proven again.
     fn committed_quartic() -> Proven {
-        use crate::certificate::format::{CertificateFile, Claims};
+        use crate::certificate::format::CertificateFile;
         use crate::certificate::shell::ShellCandidate;
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/certificates/shell-quartic-straight-v0.3-msigma0.5.json"
         );
         let doc = CertificateFile::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
-        let cert = &doc.certificates[0];
-        let Claims::Shell(s) = &cert.claims else {
-            panic!("not a shell certificate")
-        };
-        let n = s.basis.dim();
-        let (b, g) = (cert.param_box, cert.gains);
-        let cand = ShellCandidate {
-            basis: s.basis,
-            p: (0..n * n).map(|k| s.p[k / n][k % n]).collect(),
-            alpha: s.alpha,
-            gamma_b: s.gamma_b,
-            gains: Gains::new(g.k1, g.k2, g.k3).unwrap(),
-            pbox: ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma).unwrap(),
-        };
+        let cand = ShellCandidate::from_certificate(&doc.certificates[0]).unwrap();
         prove(&cand, &ContinuationOptions::default().bnb)
             .unwrap()
             .expect("the committed certificate is proven")

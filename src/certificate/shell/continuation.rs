@@ -1379,32 +1379,14 @@ mod tests {
     /// the CLI); from `V`'s minimizer the same step samples.
     #[test]
     fn a_band_without_samples_ends_the_walk_with_its_reason() {
-        use crate::certificate::format::{CertificateFile, Claims};
+        use crate::certificate::format::CertificateFile;
         let text = std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/certificates/shell-quartic-paper-box-msigma0.04838.json"
         ))
         .unwrap();
         let f = CertificateFile::from_json(&text).unwrap();
-        let c = &f.certificates[0];
-        let Claims::Shell(sc) = &c.claims else {
-            panic!("a shell certificate")
-        };
-        let n = sc.basis.dim();
-        let cand = ShellCandidate {
-            basis: sc.basis,
-            p: (0..n * n).map(|k| sc.p[k / n][k % n]).collect(),
-            alpha: sc.alpha,
-            gamma_b: sc.gamma_b,
-            gains: Gains::new(c.gains.k1, c.gains.k2, c.gains.k3).unwrap(),
-            pbox: ParamBox::new(
-                c.param_box.mu,
-                c.param_box.m_v,
-                c.param_box.m_omega,
-                c.param_box.m_sigma,
-            )
-            .unwrap(),
-        };
+        let cand = ShellCandidate::from_certificate(&f.certificates[0]).unwrap();
         let v0 = cand.v(&[0.0; 3]);
         assert!(v0 > 0.9 && v0 < 1.0, "V(0) = {v0}");
         let start = prove(&cand, &coarse().bnb)

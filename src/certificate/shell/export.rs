@@ -13,6 +13,28 @@ use super::bnb::{sublevel_bounds, verify_shell, BnbOptions, Counterexample, Verd
 use crate::certificate::format::{Certificate, ShellClaims, ShellProof, SolverInfo};
 use crate::certificate::verify::verify_certificate;
 
+impl ShellCandidate {
+    /// The candidate a shell certificate states: its basis, `P` (row-major), α, γ_b, gains and
+    /// box, as written (the file's numbers are trusted here: `verify` checks them). `None` for
+    /// a certificate of another method, or whose gains or box are not valid.
+    pub fn from_certificate(c: &Certificate) -> Option<ShellCandidate> {
+        let s = c.shell_claims()?;
+        let n = s.basis.dim();
+        if s.p.len() != n || s.p.iter().any(|row| row.len() != n) {
+            return None;
+        }
+        let (g, b) = (c.gains, c.param_box);
+        Some(ShellCandidate {
+            basis: s.basis,
+            p: s.p.iter().flatten().copied().collect(),
+            alpha: s.alpha,
+            gamma_b: s.gamma_b,
+            gains: crate::model::Gains::new(g.k1, g.k2, g.k3).ok()?,
+            pbox: crate::model::ParamBox::new(b.mu, b.m_v, b.m_omega, b.m_sigma).ok()?,
+        })
+    }
+}
+
 /// The outcome of [`export`].
 #[derive(Debug, Clone, PartialEq)]
 pub enum ShellExport {
@@ -273,6 +295,13 @@ mod tests {
         assert!(written[5 * n + 5] > 0.0);
         // what is written is what verify proves
         assert!(verify_certificate(&cert).unwrap().is_valid());
+        // and what from_certificate reads back: the written P, the candidate's α, γ_b, box
+        let back = ShellCandidate::from_certificate(&cert).unwrap();
+        assert_eq!(back.p, written);
+        assert_eq!(
+            (back.basis, back.alpha, back.gamma_b, back.pbox, back.gains),
+            (cand.basis, cand.alpha, cand.gamma_b, cand.pbox, cand.gains)
+        );
     }
 
     /// Issue 8's bound targets, on the committed files (their proofs are re-run by

@@ -619,7 +619,7 @@ proptest! {
 /// sampled violation of a proven claim would be a bug of the verifier).
 #[test]
 fn committed_18_box_certificates_have_no_sampled_violation() {
-    use crate::certificate::format::{CertificateFile, Claims};
+    use crate::certificate::format::CertificateFile;
     for file in [
         "shell-sextic-paper-box-msigma0.05.json",
         "shell-quartic-paper-box-msigma0.04838.json",
@@ -627,24 +627,8 @@ fn committed_18_box_certificates_have_no_sampled_violation() {
         let path = format!("{}/certificates/{file}", env!("CARGO_MANIFEST_DIR"));
         let f = CertificateFile::from_json(&std::fs::read_to_string(&path).unwrap()).unwrap();
         let c = &f.certificates[0];
-        let Claims::Shell(sc) = &c.claims else {
-            panic!("{file}: a shell certificate")
-        };
-        let n = sc.basis.dim();
-        let cand = ShellCandidate {
-            basis: sc.basis,
-            p: (0..n * n).map(|k| sc.p[k / n][k % n]).collect(),
-            alpha: sc.alpha,
-            gamma_b: sc.gamma_b,
-            gains: Gains::new(c.gains.k1, c.gains.k2, c.gains.k3).unwrap(),
-            pbox: ParamBox::new(
-                c.param_box.mu,
-                c.param_box.m_v,
-                c.param_box.m_omega,
-                c.param_box.m_sigma,
-            )
-            .unwrap(),
-        };
+        let cand = ShellCandidate::from_certificate(c).unwrap();
+        let sc = c.shell_claims().unwrap();
         dense_check(&cand, &sc.region, None);
     }
 }
