@@ -1,4 +1,4 @@
-//! Timing of the shell verifier (`certificate::shell::bnb`).
+//! Timing of the shell verifier (`certificate::bnb`).
 //!
 //! Candidates made without the search: the E0 invariant ellipsoid of least `|e2|` extent on the
 //! straight box `μ = M_v = 0.6`, `M_ω = 0`, `M_σ = 0.02`, scaled by `1/1.1`, `α` halved,
@@ -13,12 +13,12 @@
 //! Run: `cargo run --release --example bench_shell_verify [--runs N] [--committed-only]`
 //! (`RAYON_NUM_THREADS=1` for the single-core figure).
 
-use slipcert::certificate::ellipsoid::{search, EllipsoidSearch, Objective};
-use slipcert::certificate::format::CertificateFile;
-use slipcert::certificate::shell::bnb::{
+use slipcert::certificate::basis::{Basis, ShellCandidate};
+use slipcert::certificate::bnb::{
     sublevel_bounds, verify_shell, verify_shell_in_region, BnbOptions,
 };
-use slipcert::certificate::shell::{Basis, ShellCandidate};
+use slipcert::certificate::ellipsoid::{search, EllipsoidSearch, Objective};
+use slipcert::certificate::format::CertificateFile;
 use slipcert::certificate::verify::verify_certificate;
 use slipcert::embedding::e0_vertices;
 use slipcert::model::{Gains, ParamBox};

@@ -19,7 +19,9 @@
 
 use slipcert::certificate::format::{CertificateFile, Claims};
 use slipcert::certificate::shell::continuation::{continuation, prove, ContinuationOptions};
-use slipcert::certificate::shell::{export, ShellCandidate, ShellExport};
+use slipcert::certificate::shell::{export, ShellExport};
+
+use slipcert::certificate::basis::ShellCandidate;
 use std::sync::OnceLock;
 use std::time::Instant;
 
@@ -111,7 +113,7 @@ fn main() {
                     })
                     .collect()
             }
-            "--lift" => lift_to = Some(slipcert::certificate::shell::Basis::parse(&v()).unwrap()),
+            "--lift" => lift_to = Some(slipcert::certificate::basis::Basis::parse(&v()).unwrap()),
             "--frontier-stage" => {
                 frontier_stage = true;
                 i -= 1;

@@ -21,12 +21,14 @@
 //! `DIR/shell-<basis>-<box>-msigma<M_σ>.json`, with no wall-clock field, so the search and the
 //! file are reproducible; `--no-active-set`: every sampled row in every SDP.)
 
+use slipcert::certificate::bnb::sublevel_bounds;
 use slipcert::certificate::format::{CertificateFile, Claims};
-use slipcert::certificate::shell::bnb::sublevel_bounds;
 use slipcert::certificate::shell::continuation::{
     continuation, e1_seed, lift, prove, shrink, ContinuationOptions, ContinuationResult, Proven,
 };
-use slipcert::certificate::shell::{export, Basis, ShellExport};
+use slipcert::certificate::shell::{export, ShellExport};
+
+use slipcert::certificate::basis::Basis;
 use slipcert::model::{Gains, ParamBox};
 use std::time::Instant;
 

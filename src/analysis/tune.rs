@@ -35,10 +35,10 @@ use crate::analysis::frontier::largest_m_sigma_ellipsoid;
 use crate::analysis::frontier::{
     largest_m_sigma_shell, walk, ShellFrontierConfig, ShellFrontierError, ShellFrontierStatus,
 };
+use crate::certificate::basis::Basis;
 use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
 use crate::certificate::format::Objective;
 use crate::certificate::shell::continuation::ContinuationOptions;
-use crate::certificate::shell::Basis;
 use crate::certificate::{certify, Certificate, CertificateError, Lemma1Config, Lemma1Outcome};
 use crate::embedding::Embedding;
 use crate::model::{Gains, InvalidValue, ParamBox};

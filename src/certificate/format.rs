@@ -15,7 +15,7 @@ pub use crate::embedding::e1::E1Model;
 use crate::embedding::{Embedding, Validity};
 use crate::model::{Gains, ParamBox};
 
-pub use super::shell::basis::Basis;
+pub use super::basis::Basis;
 
 /// The schema identifier this version writes.
 pub const SCHEMA: &str = "slipcert-certificate/2";

@@ -1,8 +1,8 @@
 //! The f64 view of what a certificate promises about trajectories (what simulations and the
 //! falsifier check against; `verify` checks the numbers exactly).
 
+use super::basis::{v_gradient, v_value, Basis};
 use super::format::{BoxJson, Certificate, Claims, Level};
-use super::shell::basis::{v_gradient, v_value, Basis};
 
 /// Where a certificate's conclusions apply to initial errors.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -14,6 +14,8 @@
 //! * [`shell`] — `V = z(e)ᵀPz(e)` on the true dynamics: bases and the branch-and-bound
 //!   verifier;
 
+pub mod basis;
+pub mod bnb;
 pub mod ellipsoid;
 pub mod error;
 pub mod format;

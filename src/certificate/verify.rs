@@ -11,7 +11,7 @@
 //! which is stronger than the non-strict statements of Lemma 1.
 //!
 //! Shell certificates (`"method": "shell"`, docs/math.md §9) are re-proven by the interval
-//! branch and bound of [`crate::certificate::shell::bnb`] — outward-rounded, not exact
+//! branch and bound of [`crate::certificate::bnb`] — outward-rounded, not exact
 //! rationals, but every enclosure is rigorous — together with exact checks of `P`, `α`, `γ_b`
 //! and `w̄` (module `shell` of this file's folder; [`SHELL_VERIFY`]).
 //!

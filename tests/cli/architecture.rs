@@ -5,7 +5,8 @@
 //! ```
 //!
 //! with `ode` (imports nothing of the crate), `sim` (model, ode) and `plot` (nothing) beside,
-//! and no circle of files. Test code (`#[cfg(test)]` items, `tests.rs` files) is exempt.
+//! and no circle of files; inside `certificate/` the floors of [`certificate_floor`]. Test code
+//! (`#[cfg(test)]` items, `tests.rs` and `proptests.rs` files) is exempt.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -60,7 +61,8 @@ fn library_files() -> Vec<PathBuf> {
             let s = p.to_string_lossy();
             !(s == "main.rs"
                 || s.starts_with("cli/")
-                || p.file_name().is_some_and(|n| n == "tests.rs")
+                || p.file_name()
+                    .is_some_and(|n| n.to_string_lossy().ends_with("tests.rs"))
                 || p.components().any(|c| c.as_os_str() == "tests"))
         })
         .collect();
@@ -253,6 +255,96 @@ fn library_imports_run_one_way_and_form_no_circle() {
         "the dependency rule is broken:\n{}",
         wrong.join("\n")
     );
+}
+
+/// The floors inside `certificate/`: what a certificate claims and how it is checked below,
+/// the searches that produce certificates above. A file may import only its own submodule and
+/// the submodules on lower floors — never the face (`certificate/mod.rs`) it stands under.
+fn certificate_floor(sub: &str) -> Option<u8> {
+    Some(match sub {
+        // vocabulary: errors, the polynomial bases and candidates, the shared 1-d search
+        "error" | "golden" | "basis" => 1,
+        // the file format; the rigorous branch-and-bound verifier of shell claims
+        "format" | "bnb" => 2,
+        // what a certificate promises; the exact re-check of every claim
+        "guarantee" | "verify" => 3,
+        // the searches on polytopic models, each exported through `verify`
+        "lemma1" | "ellipsoid" => 4,
+        // the search on the true dynamics (seeded by the E1 ellipsoid)
+        "shell" => 5,
+        _ => return None,
+    })
+}
+
+/// The imports inside `certificate/` that break [`certificate_floor`]'s order.
+fn certificate_layering_errors(file: &Path, code: &str) -> Vec<String> {
+    let me = module_of(file);
+    if me.first().map(String::as_str) != Some("certificate") || me.len() < 2 {
+        return Vec::new(); // outside, or the face itself
+    }
+    let own = me[1].as_str();
+    let Some(floor) = certificate_floor(own) else {
+        return vec![format!(
+            "{}: `certificate::{own}` has no floor",
+            file.display()
+        )];
+    };
+    let mut wrong = Vec::new();
+    for p in imported_paths(file, code) {
+        if p.first().map(String::as_str) != Some("certificate") {
+            continue;
+        }
+        let Some(target) = p.get(1) else {
+            continue;
+        };
+        if target == own {
+            continue;
+        }
+        match certificate_floor(target) {
+            Some(t) if t < floor => {}
+            Some(t) => wrong.push(format!(
+                "{}: imports crate::{} (floor {t}) from floor {floor}",
+                file.display(),
+                p.join("::")
+            )),
+            // `crate::certificate::X` with X a re-export of the face: the face stands above
+            None => wrong.push(format!(
+                "{}: imports crate::{} through the face `certificate/mod.rs`",
+                file.display(),
+                p.join("::")
+            )),
+        }
+    }
+    wrong
+}
+
+#[test]
+fn imports_inside_certificate_run_down_from_the_searches_to_the_claims() {
+    let mut wrong = Vec::new();
+    for f in library_files() {
+        let code = without_tests(&std::fs::read_to_string(src().join(&f)).unwrap());
+        wrong.extend(certificate_layering_errors(&f, &code));
+    }
+    assert!(
+        wrong.is_empty(),
+        "imports inside certificate/ run back up:\n{}",
+        wrong.join("\n")
+    );
+    // the checker sees a wrong import: the verifier may not import a search
+    let bad = certificate_layering_errors(
+        Path::new("certificate/verify/shell.rs"),
+        "use crate::certificate::shell::continuation::X;\nuse super::super::bnb::Y;\n",
+    );
+    assert_eq!(bad.len(), 1, "{bad:?}");
+    assert!(
+        bad[0].contains("certificate::shell::continuation"),
+        "{bad:?}"
+    );
+    let face = certificate_layering_errors(
+        Path::new("certificate/format.rs"),
+        "use crate::certificate::Certificate;\n",
+    );
+    assert_eq!(face.len(), 1, "{face:?}");
 }
 
 #[test]

@@ -239,7 +239,7 @@ impl Prepared {
     fn new_shell(
         g: &Guarantee,
         pbox: ParamBox,
-        basis: crate::certificate::shell::Basis,
+        basis: crate::certificate::basis::Basis,
         p: &[f64],
     ) -> Result<Self, FalsifyError> {
         let n = basis.dim();

@@ -574,11 +574,11 @@ fn committed_nonlinear() -> Vec<(String, Gains, Guarantee)> {
 
 /// The same `V` as a quadratic shell guarantee, written in a richer basis that contains `e`
 /// (the quadratic's matrix in the `e`-block): the same function, so the same claims hold.
-fn in_basis(g: &Guarantee, to: crate::certificate::shell::Basis) -> Guarantee {
+fn in_basis(g: &Guarantee, to: crate::certificate::basis::Basis) -> Guarantee {
     let Lyapunov::Basis { basis, p } = &g.lyapunov else {
         panic!("a shell guarantee")
     };
-    assert_eq!(*basis, crate::certificate::shell::Basis::Quadratic);
+    assert_eq!(*basis, crate::certificate::basis::Basis::Quadratic);
     let (n, l) = (to.dim(), to.linear_indices());
     let mut q = vec![0.0; n * n];
     for a in 0..3 {
@@ -601,7 +601,7 @@ fn in_basis(g: &Guarantee, to: crate::certificate::shell::Basis) -> Guarantee {
 /// itself (`examples/bench_falsify` runs 1,000 trials of 200 s on one file).
 #[test]
 fn every_committed_nonlinear_certificate_survives_1000_adversarial_trials() {
-    use crate::certificate::shell::Basis;
+    use crate::certificate::basis::Basis;
     let mut list = committed_nonlinear();
     assert!(
         list.iter().any(|(_, _, g)| g.method == "shell"),
@@ -668,7 +668,7 @@ fn every_committed_nonlinear_certificate_survives_1000_adversarial_trials() {
 /// norm bound far below what trajectories reach is broken.
 #[test]
 fn falsify_samples_a_trig_basin_and_catches_a_false_trig_bound() {
-    use crate::certificate::shell::Basis;
+    use crate::certificate::basis::Basis;
     let g = shell_08();
     let Lyapunov::Basis { p, .. } = &g.lyapunov else {
         panic!()
@@ -722,7 +722,7 @@ fn falsify_samples_a_trig_basin_and_catches_a_false_trig_bound() {
 /// an error, not a run from outside it.
 #[test]
 fn shell_initial_errors_stay_in_a_basin_without_the_origin() {
-    use crate::certificate::shell::Basis;
+    use crate::certificate::basis::Basis;
     let g = shell_08();
     let Lyapunov::Basis { p, .. } = &g.lyapunov else {
         panic!()

@@ -5,7 +5,7 @@
 //! Bisection would need a fresh search per probe, and a search that fails says nothing (no
 //! proof that none exists), so the bracket it brackets is not a bracket. The continuation
 //! walks up in `M_σ` from a proven start and every accepted step is proven by the rigorous
-//! verifier ([`verify_shell`](crate::certificate::shell::verify_shell)); what it returns is the
+//! verifier ([`verify_shell`](crate::certificate::bnb::verify_shell)); what it returns is the
 //! last proven `M_σ` and the first step it could not take ("none found beyond", never "none
 //! exists").
 //!
@@ -47,7 +47,9 @@ use crate::certificate::format::{ShellClaims, MAX_VERIFY_CELLS};
 use crate::certificate::shell::continuation::{
     continuation, e1_seed, lift, prove, ContinuationOptions, Proven, SearchError,
 };
-use crate::certificate::shell::{export, Basis, ShellExport};
+use crate::certificate::shell::{export, ShellExport};
+
+use crate::certificate::basis::Basis;
 use crate::certificate::Certificate;
 use crate::model::{Gains, ParamBox};
 
@@ -277,7 +279,7 @@ fn seed(
     gains: &Gains,
     pbox: &ParamBox,
     hi: f64,
-) -> Result<Option<(f64, crate::certificate::shell::ShellCandidate)>, ShellFrontierError> {
+) -> Result<Option<(f64, crate::certificate::basis::ShellCandidate)>, ShellFrontierError> {
     let mut m = hi;
     for _ in 0..=SEED_HALVINGS {
         let b = pbox.with_m_sigma(m)?;
@@ -606,8 +608,8 @@ mod tests {
     /// The committed quartic certificate of Simulation V's box (straight 0.3 m/s, M_σ = 0.5),
     /// proven again.
     fn committed_quartic() -> Proven {
+        use crate::certificate::basis::ShellCandidate;
         use crate::certificate::format::CertificateFile;
-        use crate::certificate::shell::ShellCandidate;
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/certificates/shell-quartic-straight-v0.3-msigma0.5.json"

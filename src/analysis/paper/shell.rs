@@ -16,8 +16,8 @@ use serde::Serialize;
 
 use super::{BoxBounds, FalsifySettings, FalsifyVerdict, PaperError, PaperRun};
 use crate::analysis::falsify::{falsify, FalsifyConfig, FalsifyReport};
+use crate::certificate::basis::Basis;
 use crate::certificate::format::CertificateFile;
-use crate::certificate::shell::Basis;
 use crate::certificate::verify::verify_certificate;
 use crate::certificate::Certificate;
 use crate::model::{Gains, ParamBox};

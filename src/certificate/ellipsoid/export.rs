@@ -65,7 +65,7 @@ pub(super) fn export(
             backoff: m,
             model: what.model.clone(),
         };
-        let cert = crate::certificate::Certificate::header(
+        let cert = crate::certificate::format::Certificate::header(
             gains,
             pbox,
             cfg.embedding,

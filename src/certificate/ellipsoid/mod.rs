@@ -125,7 +125,7 @@ impl std::fmt::Display for NotFound {
 #[non_exhaustive]
 pub enum EllipsoidOutcome {
     /// An exactly verified certificate.
-    Certified(Box<crate::certificate::Certificate>),
+    Certified(Box<crate::certificate::format::Certificate>),
     /// No certificate was found (not a proof that none exists).
     NotFound {
         /// Why.

@@ -33,8 +33,8 @@ use std::time::Instant;
 
 use nalgebra::DMatrix;
 
-use super::basis::{self, Basis, ShellCandidate};
-use super::bnb::{verify_shell, BnbOptions, ShellReport, Verdict};
+use crate::certificate::basis::{self, Basis, ShellCandidate};
+use crate::certificate::bnb::{verify_shell, BnbOptions, ShellReport, Verdict};
 use thiserror::Error;
 
 use crate::lmi::{LmiError, LmiProblem, MatExpr, ScalarVar, SdpSolver, SdpStatus};
@@ -1031,7 +1031,7 @@ fn lin_t(c: &ShellCandidate) -> Option<f64> {
 }
 
 /// `1/√t*` (f64; `∞` without a `t* > 0`): the ball containing `{V ≤ 1}` for bases that
-/// contain `e` linearly. Sound bounds come from [`super::bnb::sublevel_bounds`].
+/// contain `e` linearly. Sound bounds come from [`crate::certificate::bnb::sublevel_bounds`].
 pub fn lin_bound(c: &ShellCandidate) -> f64 {
     lin_t(c).map_or(f64::INFINITY, |t| 1.0 / t.sqrt())
 }

@@ -8,8 +8,8 @@
 //! certificate with the full `verify` ([`verify_certificate`]). Only a certificate that passes
 //! that re-check is returned as [`ShellExport::Certified`].
 
-use super::basis::{ShellCandidate, ShellError};
-use super::bnb::{sublevel_bounds, verify_shell, BnbOptions, Counterexample, Verdict};
+use crate::certificate::basis::{ShellCandidate, ShellError};
+use crate::certificate::bnb::{sublevel_bounds, verify_shell, BnbOptions, Counterexample, Verdict};
 use crate::certificate::format::{Certificate, ShellClaims, ShellProof, SolverInfo};
 use crate::certificate::verify::verify_certificate;
 
@@ -174,9 +174,9 @@ pub fn exactly_psd(p: &[f64], n: usize) -> Option<Vec<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::certificate::basis::Basis;
     use crate::certificate::ellipsoid::{search, EllipsoidSearch, Objective};
     use crate::certificate::format::Claims;
-    use crate::certificate::shell::Basis;
     use crate::embedding::e0_vertices;
     use crate::model::{Gains, ParamBox};
 
@@ -273,7 +273,7 @@ mod tests {
         // negative: P is not PSD (verify would refuse it), export shifts and re-proves
         let q = e0_candidate(0.02);
         let n = 10;
-        let mut p = crate::certificate::shell::bnb::tests::quartic_from_quadratic(&q.p, 1e-3);
+        let mut p = crate::certificate::bnb::tests::quartic_from_quadratic(&q.p, 1e-3);
         p[5 * n + 5] = -1e-12;
         let cand = ShellCandidate {
             basis: Basis::Quartic,

@@ -15,11 +15,9 @@
 //!    `component_bounds` must be at least those sound bounds.
 
 use super::{qf, VerifyError, VerifyReport};
+use crate::certificate::basis::ShellCandidate;
+use crate::certificate::bnb::{sublevel_bounds, verify_shell_in_region, BnbOptions, Verdict};
 use crate::certificate::format::{ShellClaims, ShellProof};
-use crate::certificate::shell::basis::ShellCandidate;
-use crate::certificate::shell::bnb::{
-    sublevel_bounds, verify_shell_in_region, BnbOptions, Verdict,
-};
 use crate::exact::{self, QMat};
 use crate::model::{Gains, ParamBox};
 

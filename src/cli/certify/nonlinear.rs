@@ -31,7 +31,9 @@ use slipcert::analysis::frontier::{
 };
 use slipcert::certificate::format::CertificateFile;
 use slipcert::certificate::shell::continuation::{lin_bound, shrink, ContinuationOptions, Proven};
-use slipcert::certificate::shell::{export, Basis, ShellExport};
+use slipcert::certificate::shell::{export, ShellExport};
+
+use slipcert::certificate::basis::Basis;
 use slipcert::certificate::Certificate;
 use slipcert::model::{Gains, ParamBox};
 

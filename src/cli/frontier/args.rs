@@ -8,7 +8,7 @@ use clap::Args;
 use super::super::certify::{ModelArgs, ObjectiveArg};
 use super::super::equilibrium::parse_range;
 use super::super::shard::ShardArgs;
-use slipcert::certificate::shell::Basis;
+use slipcert::certificate::basis::Basis;
 use slipcert::embedding::Embedding;
 
 /// Arguments of `slipcert frontier`.

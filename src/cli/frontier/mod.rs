@@ -16,9 +16,9 @@ use slipcert::analysis::frontier::{
     largest_m_sigma, largest_m_sigma_ellipsoid, largest_m_sigma_shell, ShellFrontierConfig,
     ShellFrontierStatus,
 };
+use slipcert::certificate::basis::Basis;
 use slipcert::certificate::format::CertificateFile;
 use slipcert::certificate::shell::continuation::{ContinuationOptions, StepRecord};
-use slipcert::certificate::shell::Basis;
 
 /// Exit 0 when some M_σ ≥ 0 has a certificate, 1 when not even M_σ = 0 has one.
 pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
