@@ -126,8 +126,13 @@ pub use analysis::falsify::{falsify, FalsifyConfig, FalsifyError, FalsifyReport,
 pub use analysis::tune::{
     rule17, tune, Evaluation, GainRange, Rule17, TuneConfig, TuneError, TuneObjective, TuneResult,
 };
+pub use certificate::basis::Basis;
 pub use certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
 pub use certificate::format::{CertificateFile, FormatError, Objective};
+pub use certificate::shell::{
+    certify_nonlinear, BranchStatus, Event, NonlinearOutcome, NonlinearPlan, SearchError,
+    SearchOptions, StopReason, WalkStatus,
+};
 pub use certificate::verify::VerifyError;
 pub use certificate::{
     certify, verify_certificate as verify, Certificate, CertificateError, Guarantee, Lemma1Config,

@@ -7,16 +7,8 @@
 //! A solver failure inside the search is reported, never counted as "no certificate".
 //!
 //! Shell certificates on the true dynamics have their own frontier, walked by continuation
-//! instead of bisection: [`shell`] ([`largest_m_sigma_shell`]).
-
-pub mod shell;
-
-pub use shell::{
-    drift_options, largest_m_sigma_shell, stage, then_reserve, walk, walk_options, ShellFrontier,
-    ShellFrontierBest, ShellFrontierConfig, ShellFrontierError, ShellFrontierRun,
-    ShellFrontierStatus, ShellWalk, StageOutcome, StageReport, LIFT_PREDICTOR, THEN_RESERVE,
-    THEN_STEP,
-};
+//! instead of bisection (a failed search proves nothing, so bisection would bracket nothing):
+//! [`crate::certify_nonlinear`] with [`crate::NonlinearPlan::frontier`].
 
 /// What a single probe of the frontier found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -32,13 +32,12 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::analysis::frontier::largest_m_sigma_ellipsoid;
-use crate::analysis::frontier::{
-    largest_m_sigma_shell, walk, ShellFrontierConfig, ShellFrontierError, ShellFrontierStatus,
-};
 use crate::certificate::basis::Basis;
 use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
 use crate::certificate::format::Objective;
-use crate::certificate::shell::continuation::ContinuationOptions;
+use crate::certificate::shell::{
+    certify_nonlinear, check_box, NonlinearPlan, SearchError, WalkStatus,
+};
 use crate::certificate::{certify, Certificate, CertificateError, Lemma1Config, Lemma1Outcome};
 use crate::embedding::Embedding;
 use crate::model::{Gains, InvalidValue, ParamBox};
@@ -55,9 +54,9 @@ pub enum TuneError {
     /// A certificate search broke down (bad data for the solver layer, E1 domain).
     #[error(transparent)]
     Certificate(#[from] CertificateError),
-    /// The shell walk refused its input (bad settings, a box that is not one).
+    /// The shell search refused its input (bad settings, a box that is not one).
     #[error(transparent)]
-    Shell(#[from] ShellFrontierError),
+    Shell(#[from] SearchError),
 }
 
 /// What is optimized.
@@ -116,24 +115,16 @@ impl TuneObjective {
         matches!(self, TuneObjective::MaxMSigmaShell { .. })
     }
 
-    /// The shell walk's settings of [`TuneObjective::MaxMSigmaShell`] (`None` for the others).
-    pub fn shell_config(&self) -> Option<ShellFrontierConfig> {
+    /// The shell search of [`TuneObjective::MaxMSigmaShell`] at one gain point
+    /// ([`NonlinearPlan::tune`]; `export`: write the walk's last proven candidate), `None`
+    /// for the other objectives.
+    pub fn shell_plan(&self, export: bool) -> Option<NonlinearPlan> {
         match *self {
             TuneObjective::MaxMSigmaShell {
                 hi,
                 lift_to,
                 max_solves,
-            } => Some(ShellFrontierConfig {
-                hi,
-                lift_to,
-                options: ContinuationOptions {
-                    max_solves,
-                    ..ContinuationOptions::default()
-                },
-                lift_predictor: crate::analysis::frontier::shell::LIFT_PREDICTOR,
-                // no sextic class per gain point: its SDPs take 30–200 s each
-                then_to: None,
-            }),
+            } => Some(NonlinearPlan::tune(hi, lift_to, max_solves, export)),
             _ => None,
         }
     }
@@ -223,7 +214,7 @@ pub struct TuneConfig {
 impl TuneConfig {
     /// Checks the ranges (finite, `0 < lo ≤ hi`, `n ≥ 1`, at most [`MAX_GRID_POINTS`]),
     /// `min_step > 0`, and the objective's numbers.
-    pub fn validate(&self) -> Result<(), InvalidValue> {
+    pub fn validate(&self) -> Result<(), TuneError> {
         for (r, name) in self.ranges.iter().zip(["k1 range", "k2 range", "k3 range"]) {
             r.validate(name)?;
         }
@@ -232,41 +223,38 @@ impl TuneConfig {
             .iter()
             .fold(1usize, |a, r| a.saturating_mul(r.n));
         if points > MAX_GRID_POINTS {
-            return Err(InvalidValue::new(
+            return Err(TuneError::Invalid(InvalidValue::new(
                 "grid points",
                 points as f64,
                 "at most 1000000 grid points",
-            ));
+            )));
         }
         if !(self.min_step.is_finite() && self.min_step > 0.0) {
-            return Err(InvalidValue::new(
+            return Err(TuneError::Invalid(InvalidValue::new(
                 "min_step",
                 self.min_step,
                 "min_step > 0 and finite",
-            ));
+            )));
         }
-        // the lifted basis is checked by the walk (ShellFrontierError)
-        if let TuneObjective::MaxMSigmaShell { hi, max_solves, .. } = self.objective {
-            if !(hi.is_finite() && hi > 0.0) {
-                return Err(InvalidValue::new("max", hi, "max > 0 and finite"));
-            }
-            if max_solves == 0 {
-                return Err(InvalidValue::new("budget", 0.0, "budget >= 1"));
-            }
-            if self.pbox.m_v() <= 0.0 {
-                return Err(InvalidValue::new(
-                    "m_v",
-                    self.pbox.m_v(),
-                    "M_v > 0 for the shell walk",
-                ));
-            }
+        // the shell search's rules are its plan's (checked once, there)
+        if let Some(plan) = self.objective.shell_plan(false) {
+            plan.validate()?;
+            check_box(&self.pbox)?;
         }
         if let TuneObjective::MaxMSigma { hi, rel_tol } = self.objective {
             if !(hi.is_finite() && hi > 0.0) {
-                return Err(InvalidValue::new("max", hi, "max > 0 and finite"));
+                return Err(TuneError::Invalid(InvalidValue::new(
+                    "max",
+                    hi,
+                    "max > 0 and finite",
+                )));
             }
             if !(rel_tol > 0.0 && rel_tol < 1.0) {
-                return Err(InvalidValue::new("rel_tol", rel_tol, "0 < rel_tol < 1"));
+                return Err(TuneError::Invalid(InvalidValue::new(
+                    "rel_tol",
+                    rel_tol,
+                    "0 < rel_tol < 1",
+                )));
             }
         }
         Ok(())
@@ -330,26 +318,19 @@ type Valued = (Option<f64>, EvalStatus, Option<Box<Certificate>>);
 
 /// The shell objective at `g` (module docs): the walk, exported when `export`.
 fn evaluate_shell(g: &Gains, cfg: &TuneConfig, export: bool) -> Result<Valued, TuneError> {
-    let sc = cfg
+    let plan = cfg
         .objective
-        .shell_config()
+        .shell_plan(export)
         .expect("evaluate_shell is called for the shell objective");
-    let (report, best, cert) = if export {
-        let r = largest_m_sigma_shell(g, &cfg.pbox, &sc)?;
-        (r.report, r.best, r.certificate)
-    } else {
-        let w = walk(g, &cfg.pbox, &sc)?;
-        (w.report, w.best, None)
+    let out = certify_nonlinear(g, &cfg.pbox, &plan, |_| {})?;
+    let cert = match out.walk_certificate {
+        Some(Ok(c)) => Some(c),
+        _ => None,
     };
-    Ok(match (report.status, best) {
-        // the walk's proven candidates stay proven, but the search broke down: its value
-        // would be where it broke, not where it stalls
-        (ShellFrontierStatus::SolverFailure, _) => (None, EvalStatus::Inconclusive, None),
-        (ShellFrontierStatus::Reached | ShellFrontierStatus::Stalled, Some(b)) => (
-            Some(b.candidate.pbox.m_sigma()),
-            EvalStatus::Certified,
-            cert,
-        ),
+    Ok(match (out.walk.status, out.walk.best) {
+        (WalkStatus::Reached | WalkStatus::Stalled, Some(b)) => {
+            (Some(b.m_sigma()), EvalStatus::Certified, cert)
+        }
         _ => (None, EvalStatus::None, None),
     })
 }

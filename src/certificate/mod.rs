@@ -22,6 +22,7 @@ pub mod format;
 pub(crate) mod golden;
 pub mod guarantee;
 pub mod lemma1;
+pub mod rays;
 pub mod shell;
 pub mod verify;
 

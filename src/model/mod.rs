@@ -208,6 +208,18 @@ impl ParamBox {
         self.m_v * self.m_sigma
     }
 
+    /// The distinct corners of Θ, in the order of [`ParamBox::corners`] (a degenerate box,
+    /// `μ = M_v` or `M_ω = 0`, has fewer than 8).
+    pub fn distinct_corners(&self) -> Vec<Theta> {
+        let mut out: Vec<Theta> = Vec::with_capacity(8);
+        for th in self.corners() {
+            if !out.contains(&th) {
+                out.push(th);
+            }
+        }
+        out
+    }
+
     /// The 8 corners `(v_ref, ω_ref, σ)` of Θ in a fixed order
     /// (v slowest, σ fastest; lower end first).
     pub fn corners(&self) -> [Theta; 8] {

@@ -263,7 +263,7 @@ fn library_imports_run_one_way_and_form_no_circle() {
 fn certificate_floor(sub: &str) -> Option<u8> {
     Some(match sub {
         // vocabulary: errors, the polynomial bases and candidates, the shared 1-d search
-        "error" | "golden" | "basis" => 1,
+        "error" | "golden" | "basis" | "rays" => 1,
         // the file format; the rigorous branch-and-bound verifier of shell claims
         "format" | "bnb" => 2,
         // what a certificate promises; the exact re-check of every claim

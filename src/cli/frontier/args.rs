@@ -55,6 +55,10 @@ pub struct FrontierArgs {
     /// a proof).
     #[arg(long, default_value_t = 400, value_name = "N", requires = "nonlinear")]
     pub budget: usize,
+    /// With --nonlinear: stop after this many seconds of wall-clock time and report what was
+    /// proven by then (a partial answer: the last proven M_σ and its certificate).
+    #[arg(long, value_name = "SECONDS", requires = "nonlinear")]
+    pub time_limit: Option<f64>,
     /// With --nonlinear: one line per attempted step on stderr (M_σ, α, trust region, SDP status,
     /// verdict, cells, seconds) instead of the progress line.
     #[arg(long, requires = "nonlinear")]

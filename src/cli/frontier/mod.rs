@@ -5,20 +5,18 @@
 mod args;
 pub mod map;
 
-pub use args::{FrontierArgs, FrontierMethod, LiftArg, ThenArg};
+pub use args::{FrontierArgs, FrontierMethod, LiftArg};
 
 use std::process::ExitCode;
-use std::sync::OnceLock;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use slipcert::analysis::frontier::{
-    largest_m_sigma, largest_m_sigma_ellipsoid, largest_m_sigma_shell, ShellFrontierConfig,
-    ShellFrontierStatus,
-};
+use slipcert::analysis::frontier::{largest_m_sigma, largest_m_sigma_ellipsoid};
 use slipcert::certificate::basis::Basis;
 use slipcert::certificate::format::CertificateFile;
-use slipcert::certificate::shell::continuation::{ContinuationOptions, StepRecord};
+use slipcert::certificate::shell::{
+    certify_nonlinear, Event, NonlinearPlan, SearchError, StageReport, StepRecord, WalkStatus,
+};
 
 /// Exit 0 when some M_σ ≥ 0 has a certificate, 1 when not even M_σ = 0 has one.
 pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
@@ -39,6 +37,7 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
     if args.nonlinear {
         return run_nonlinear(args, &gains, &pbox, hi);
     }
+
     if args.map.shard.out.is_some() {
         anyhow::bail!(
             "--out needs --nonlinear (a certificate) or --map --shard K/N (a shard file)"
@@ -122,38 +121,77 @@ pub fn run(args: &FrontierArgs) -> anyhow::Result<ExitCode> {
     })
 }
 
-/// The progress line of `frontier --nonlinear` (the continuation reports through a plain
-/// function pointer, so the bar lives here).
-static BAR: OnceLock<ProgressBar> = OnceLock::new();
+/// The `--verbose` line of one attempted step.
+fn step_line(r: &StepRecord) -> String {
+    format!(
+        "step M_σ = {:.6} α = {:.4e} ρ = {:.3} samples {}: {}{} cells {} ({:.1} s, SDP {:.1} s)",
+        r.m_sigma,
+        r.alpha,
+        r.rho,
+        r.samples,
+        r.sdp,
+        r.verdict.map(|v| format!(", {v}")).unwrap_or_default(),
+        r.cells,
+        r.time_s,
+        r.sdp_s
+    )
+}
 
-/// Whether `--verbose` step lines go to stderr (set once by `run_nonlinear`).
-static VERBOSE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+/// The walk's classes as one line (`quadratic 0.03 → 0.06 (12 SDPs, 3.1 s); …`).
+fn stages_line(stages: &[StageReport]) -> String {
+    stages
+        .iter()
+        .map(|s| {
+            format!(
+                "{} {:.5} → {:.5} ({} SDPs, {:.1} s)",
+                s.basis.name(),
+                s.from_m_sigma,
+                s.reached_m_sigma,
+                s.solves,
+                s.time_s
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
 
-fn on_step(r: &StepRecord) {
-    if VERBOSE.load(std::sync::atomic::Ordering::Relaxed) {
-        eprintln!(
-            "step M_σ = {:.6} α = {:.4e} ρ = {:.3} samples {}: {}{} cells {} ({:.1} s, SDP {:.1} s)",
-            r.m_sigma,
-            r.alpha,
-            r.rho,
-            r.samples,
-            r.sdp,
-            r.verdict.map(|v| format!(", {v}")).unwrap_or_default(),
-            r.cells,
-            r.time_s,
-            r.sdp_s
+/// The plan of `frontier --nonlinear` from its flags; a rule broken is named by its flag.
+fn plan_of(args: &FrontierArgs, hi: f64) -> anyhow::Result<NonlinearPlan> {
+    let lift_to = args.lift.basis();
+    let then_to = match args.then {
+        Some(t) => t.basis(),
+        None if lift_to == Some(Basis::Quartic) => Some(Basis::Sextic),
+        None => None,
+    };
+    let mut plan = NonlinearPlan::frontier_with(hi, lift_to, then_to).map_err(|e| {
+        anyhow::anyhow!(
+            "--lift {} --then {}: {e}",
+            lift_to.map_or("none", |b| b.name()),
+            then_to.map_or("none", |b| b.name())
+        )
+    })?;
+    plan.budget = args.budget;
+    if let Some(t) = args.time_limit {
+        plan.time_limit = Some(
+            std::time::Duration::try_from_secs_f64(t)
+                .ok()
+                .filter(|d| !d.is_zero())
+                .ok_or_else(|| {
+                    anyhow::anyhow!("--time-limit {t} violates the rule time limit > 0 seconds")
+                })?,
         );
     }
-    if let Some(bar) = BAR.get() {
-        bar.set_message(format!(
-            "trying M_σ = {:.5} (α = {:.3}, {}{})",
-            r.m_sigma,
-            r.alpha,
-            r.sdp,
-            r.verdict.map(|v| format!(", {v}")).unwrap_or_default()
-        ));
-        bar.inc(1);
-    }
+    plan.validate().map_err(|e| match e {
+        SearchError::Option {
+            name: "budget",
+            value,
+            rule,
+        } => {
+            anyhow::anyhow!("--budget {value} violates the rule {rule}")
+        }
+        e => anyhow::anyhow!("{e}"),
+    })?;
+    Ok(plan)
 }
 
 fn run_nonlinear(
@@ -162,10 +200,7 @@ fn run_nonlinear(
     pbox: &slipcert::model::ParamBox,
     hi: f64,
 ) -> anyhow::Result<ExitCode> {
-    if args.budget == 0 {
-        anyhow::bail!("--budget 0 violates the rule budget >= 1");
-    }
-    VERBOSE.store(args.verbose, std::sync::atomic::Ordering::Relaxed);
+    let plan = plan_of(args, hi)?;
     let bar = if args.map.quiet || args.verbose {
         ProgressBar::hidden()
     } else {
@@ -177,48 +212,77 @@ fn run_nonlinear(
         bar.enable_steady_tick(std::time::Duration::from_millis(250));
         bar
     };
-    let bar = BAR.get_or_init(|| bar);
-    let lift_to = args.lift.basis();
-    let then_to = match args.then {
-        Some(t) => {
-            if t == ThenArg::Sextic && lift_to != Some(Basis::Quartic) {
-                anyhow::bail!(
-                    "--then sextic violates the rule: the sextic follows the quartic (--lift quartic)"
-                );
+    let verbose = args.verbose;
+    let observer = |e: &Event<'_>| {
+        if let Event::Step { record: r, .. } = e {
+            if verbose {
+                eprintln!("{}", step_line(r));
             }
-            t.basis()
+            bar.set_message(format!(
+                "trying M_σ = {:.5} (α = {:.3}, {}{})",
+                r.m_sigma,
+                r.alpha,
+                r.sdp,
+                r.verdict.map(|v| format!(", {v}")).unwrap_or_default()
+            ));
+            bar.inc(1);
         }
-        None if lift_to == Some(Basis::Quartic) => Some(Basis::Sextic),
-        None => None,
     };
-    let cfg = ShellFrontierConfig {
-        hi,
-        lift_to,
-        then_to,
-        options: ContinuationOptions {
-            max_solves: args.budget,
-            progress: Some(on_step),
-            ..ContinuationOptions::default()
-        },
-        ..ShellFrontierConfig::new(hi)
-    };
-    let run = largest_m_sigma_shell(gains, pbox, &cfg)?;
+    let out = certify_nonlinear(gains, pbox, &plan, observer)?;
     bar.finish_and_clear();
-    let f = &run.report;
-    if let (Some(path), Some(c)) = (&args.map.shard.out, &run.certificate) {
+    let f = &out.walk;
+    let certificate = match &out.walk_certificate {
+        Some(Ok(c)) => Some(c),
+        _ => None,
+    };
+    if let (Some(path), Some(c)) = (&args.map.shard.out, certificate) {
         let file = CertificateFile {
             certificates: vec![(**c).clone()],
         };
         super::io::write_atomic(path, file.to_json().as_bytes())?;
     }
+    let proven = f.best.as_ref().map(|b| {
+        let claims = certificate.and_then(|c| c.shell_claims());
+        serde_json::json!({
+            "m_sigma": b.m_sigma(),
+            "basis": b.candidate.basis,
+            "alpha": b.candidate.alpha,
+            "gamma_b": b.candidate.gamma_b,
+            "region": b.report.region,
+            "radius": claims.map(|s| s.radius),
+            "component_bounds": claims.map(|s| s.component_bounds),
+            "cells": b.report.cells,
+            "margin": b.report.margin,
+            "export_note": match &out.walk_certificate {
+                Some(Err(why)) => Some(why.to_string()),
+                _ => None,
+            },
+        })
+    });
     if args.json {
         let v = serde_json::json!({
             "parameter": "m_sigma",
             "method": "shell",
             "validity": "nonlinear",
             "box": {"mu": pbox.mu(), "m_v": pbox.m_v(), "m_omega": pbox.m_omega()},
-            "frontier": f,
-            "written": run.certificate.is_some() && args.map.shard.out.is_some(),
+            // the answer in the shape of `frontier`'s: the largest M_σ certified (its file
+            // passes verify), where the search found none (not a proof), no refutation
+            "certified": certificate.and(f.best.as_ref()).map(|b| b.m_sigma()),
+            "refuted": null,
+            "not_found": f.failed_at,
+            "frontier": {
+                "hi": hi,
+                "status": f.status,
+                "seed_m_sigma": f.seed_m_sigma,
+                "proven": proven,
+                "failed_at": f.failed_at,
+                "reason": f.stop.to_string(),
+                "stop": f.stop,
+                "stages": f.stages,
+                "solves": out.solves,
+                "time_s": out.time_s,
+            },
+            "written": certificate.is_some() && args.map.shard.out.is_some(),
         });
         println!("{v}");
     } else {
@@ -228,83 +292,64 @@ fn run_nonlinear(
             pbox.m_v(),
             pbox.m_omega()
         );
-        match &f.proven {
+        match &f.best {
             Some(b) => {
                 println!(
                     "  proven (branch and bound) up to M_σ = {:.6}: basis {}, α = {:.4e}, γ_b = {:.4e}",
-                    b.m_sigma,
-                    b.basis.name(),
-                    b.alpha,
-                    b.gamma_b
+                    b.m_sigma(),
+                    b.candidate.basis.name(),
+                    b.candidate.alpha,
+                    b.candidate.gamma_b
                 );
-                match (b.radius, b.component_bounds) {
-                    (Some(r), Some(c)) => println!(
-                        "  bound on {{V ≤ 1}} ∩ R: ‖e‖ ≤ {r:.4e}, |e_i| ≤ [{:.4e}, {:.4e}, {:.4e}]",
-                        c[0], c[1], c[2]
+                match (
+                    certificate.and_then(|c| c.shell_claims()),
+                    &out.walk_certificate,
+                ) {
+                    (Some(s), _) => println!(
+                        "  bound on {{V ≤ 1}} ∩ R: ‖e‖ ≤ {:.4e}, |e_i| ≤ [{:.4e}, {:.4e}, {:.4e}]",
+                        s.radius,
+                        s.component_bounds[0],
+                        s.component_bounds[1],
+                        s.component_bounds[2]
                     ),
-                    _ => println!(
-                        "  no certificate written: {}",
-                        b.export_note.as_deref().unwrap_or("export failed")
-                    ),
+                    (None, Some(Err(why))) => println!("  no certificate written: {why}"),
+                    (None, _) => println!("  no certificate written: export failed"),
                 }
             }
-            None => println!("  no M_σ proven: {}", f.reason),
+            None => println!("  no M_σ proven: {}", f.stop),
         }
         match f.status {
-            ShellFrontierStatus::Reached => println!("  reached the upper end M_σ = {hi}"),
-            ShellFrontierStatus::Stalled | ShellFrontierStatus::SolverFailure => {
+            WalkStatus::Reached => println!("  reached the upper end M_σ = {hi}"),
+            WalkStatus::Stalled => {
                 let at = f
                     .failed_at
                     .map(|m| format!("; first failing step: M_σ = {m:.6}"))
                     .unwrap_or_default();
                 println!(
                     "  none found beyond M_σ = {:.6} (not a proof that none exists){at}: {}",
-                    f.proven.as_ref().map_or(0.0, |b| b.m_sigma),
-                    f.reason
+                    f.best.as_ref().map_or(0.0, |b| b.m_sigma()),
+                    f.stop
                 );
             }
-            ShellFrontierStatus::NoSeed | ShellFrontierStatus::SeedNotProven => {}
+            WalkStatus::NoSeed | WalkStatus::SeedNotProven => {}
         }
         if let Some(m0) = f.seed_m_sigma {
-            let stages: Vec<String> = f
-                .stages
-                .iter()
-                .map(|s| {
-                    if s.solver_failure {
-                        format!(
-                            "{} from {:.5}: solver failure after {:.1} s",
-                            s.basis.name(),
-                            s.from_m_sigma,
-                            s.time_s
-                        )
-                    } else {
-                        format!(
-                            "{} {:.5} → {:.5} ({} SDPs, {:.1} s)",
-                            s.basis.name(),
-                            s.from_m_sigma,
-                            s.reached_m_sigma,
-                            s.solves,
-                            s.time_s
-                        )
-                    }
-                })
-                .collect();
+            let stages = stages_line(&f.stages);
             println!(
-                "  walk: E1 seed at M_σ = {m0}{}{}; {} SDP solves, {:.1} s",
+                "  walk: E1 seed at M_σ = {m0}{}{stages}; {} SDP solves, {:.1} s",
                 if stages.is_empty() { "" } else { "; " },
-                stages.join("; "),
-                f.solves,
-                f.time_s
+                out.solves,
+                out.time_s
             );
         }
-        if let (Some(path), Some(_)) = (&args.map.shard.out, &run.certificate) {
+        if let (Some(path), Some(_)) = (&args.map.shard.out, certificate) {
             println!(
                 "  written to {} (check it: slipcert verify)",
                 path.display()
             );
         }
     }
-    Ok(if f.proven.is_some() {
+    Ok(if f.best.is_some() {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
