@@ -60,3 +60,6 @@ pub use plan::{
     DEFAULT_BUDGET, DEFAULT_SHRINK_ROUNDS, SEED_HALVINGS,
 };
 pub use record::{Checked, Event, Line, SdpResult, StepRecord};
+
+#[cfg(test)]
+mod tests;
