@@ -45,6 +45,22 @@
 //!   in the box its model holds on, and the largest level set `{V ≤ γ_b}` in the box is the
 //!   certified basin.
 //!
+//! * **Shell certificates on the true dynamics** ([`certify_nonlinear`]): `V = z(e)ᵀPz(e)`
+//!   for a basis `z` (quadratic `e`; lifted, quartic, sextic monomials; trig terms in
+//!   `sin e3`, `1 − cos e3`), a rate `α > 0`, a basin level `γ_b > 1` and a box `R` with
+//!   `V > γ_b` on `∂R`, such that
+//!   `ψ(θ, e) = ∇V(e)·(f(θ, e) + g(θ)) + α (V(e) − 1) ≤ 0` on the shell
+//!   `{1 ≤ V ≤ γ_b} ∩ R` for every `θ ∈ Θ` — proven by interval branch and bound on the
+//!   nonlinear `f`, not on a polytope. Then `{V ≤ γ_b} ∩ R` is forward invariant and, while
+//!   `V ≥ 1`, `V − 1 ≤ (V(t0) − 1) e^{−α (t − t0)}`: trajectories from the basin approach the
+//!   ultimate set `{V ≤ 1} ∩ R` exponentially and stay once inside, and the sound bounds of
+//!   that set (`‖e‖ ≤ r`, `|e_i| ≤ b_i`) are the certified ultimate bounds. The search is a
+//!   homotopy: from the E1 ellipsoid (proven again as a shell certificate) it grows `M_σ` by
+//!   steps whose SDP is posed on samples of the previous, proven shell inside a trust region;
+//!   every accepted step is proven, the verifier's counterexamples join the samples, and a
+//!   class that stalls hands its `V` to a richer basis. What it runs is a
+//!   [`NonlinearPlan`] (presets for `certify`, `frontier` and `tune`).
+//!
 //! Export backs every constant off so that all inequalities hold strictly, and
 //! [`certificate::verify`] re-derives every claim from the certificate's own inputs in exact
 //! rational arithmetic ([`exact`]): the vertex matrices, the sound interval ends
@@ -75,11 +91,15 @@
 //!
 //! ## Using the library
 //!
-//! The entry points are re-exported here: [`certify`] (Lemma 1) and [`certify_ellipsoid`]
-//! search a certificate, [`verify`] re-checks one exactly, [`simulate`] runs a scenario,
-//! [`falsify`] attacks a certificate with adversarial slip and [`tune`] searches the gains
-//! for the best certified objective (`examples/slippery_floor.rs` walks through all five). Outcome and error enums are
-//! `#[non_exhaustive]`: match them with a wildcard arm.
+//! The entry points are re-exported here: [`certify`] (Lemma 1), [`certify_ellipsoid`] and
+//! [`certify_nonlinear`] (shell certificates on the true dynamics) search a certificate,
+//! [`verify`] re-checks one exactly, [`simulate`] runs a scenario, [`falsify`] attacks a
+//! certificate with adversarial slip, [`largest_m_sigma`] / [`largest_m_sigma_ellipsoid`]
+//! bisect the admissibility frontier and [`admissibility_map`] maps it over `M_v`, and
+//! [`tune`] searches the gains for the best certified objective
+//! (`examples/slippery_floor.rs` walks through most of them,
+//! `examples/nonlinear_certificate.rs` through the nonlinear search). Outcome and error enums
+//! are `#[non_exhaustive]`: match them with a wildcard arm.
 //!
 //! Certify the linearization (E0) on a small box with Lemma 1, then re-check the
 //! certificate from its JSON:
@@ -123,6 +143,8 @@ pub mod plot;
 pub mod sim;
 
 pub use analysis::falsify::{falsify, FalsifyConfig, FalsifyError, FalsifyReport, Verdict};
+pub use analysis::frontier::{largest_m_sigma, largest_m_sigma_ellipsoid, Frontier};
+pub use analysis::map::{admissibility_map, AdmissibilityMap, MapConfig};
 pub use analysis::tune::{
     rule17, tune, Evaluation, GainRange, Rule17, TuneConfig, TuneError, TuneObjective, TuneResult,
 };
@@ -130,8 +152,8 @@ pub use certificate::basis::Basis;
 pub use certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
 pub use certificate::format::{CertificateFile, FormatError, Objective};
 pub use certificate::shell::{
-    certify_nonlinear, BranchStatus, Event, NonlinearOutcome, NonlinearPlan, SearchError,
-    SearchOptions, StopReason, WalkStatus,
+    certify_nonlinear, BranchOutcome, BranchStatus, Event, NonlinearOutcome, NonlinearPlan,
+    SearchError, SearchOptions, StageReport, StopReason, WalkReport, WalkStatus,
 };
 pub use certificate::verify::VerifyError;
 pub use certificate::{

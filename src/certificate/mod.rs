@@ -1,18 +1,19 @@
 //! Certificates: how they are found, what they claim, how they are written and how they
-//! are checked exactly. Cut by method; no file imports a sibling that imports it back.
+//! are checked exactly. In floors, each importing only the floors below it (checked by
+//! `tests/cli/architecture.rs`):
 //!
-//! * [`lemma1`] — Lemma 1 (existence SDP, κ search, back-off, the E1 best radius) and the
-//!   exactly checked proof that no Lemma 1 certificate exists;
-//! * [`ellipsoid`] — invariant attracting ellipsoids (α search, the E1 domain iteration,
-//!   back-off);
-//! * [`format`](mod@format) — the JSON format (`slipcert-certificate/2`, reads `/1`);
-//! * [`verify`] — the exact re-check used by `slipcert verify` and by every export (its
-//!   arithmetic is [`crate::exact`]);
-//! * [`guarantee`] — the f64 view of what a certificate promises;
-//! * [`error`] — the layer's error type;
-//! * `golden` — the golden-section search the κ, α and radius searches share.
-//! * [`shell`] — `V = z(e)ᵀPz(e)` on the true dynamics: bases and the branch-and-bound
-//!   verifier;
+//! 1. the claim's vocabulary: [`basis`] (the bases `z(e)` of shell certificates, `V`, its
+//!    derivatives, the candidate type), [`rays`] (f64 rays through sublevel sets: proposals),
+//!    [`error`], `golden` (the golden-section search the κ, α and radius searches share);
+//! 2. [`format`](mod@format) — the JSON format (`slipcert-certificate/2`, reads `/1`) — and
+//!    [`bnb`], the rigorous branch-and-bound verifier of shell claims;
+//! 3. [`verify`] — the exact re-check used by `slipcert verify` and by every export (its
+//!    arithmetic is [`crate::exact`]) — and [`guarantee`], the f64 view of what a certificate
+//!    promises;
+//! 4. the searches on polytopic models: [`lemma1`] (existence SDP, the one-shot ρ SDP, the E1
+//!    best radius, and the exactly checked proof that none exists) and [`ellipsoid`]
+//!    (invariant attracting ellipsoids);
+//! 5. [`shell`] — the search on the true dynamics (seeded by the E1 ellipsoid).
 
 pub mod basis;
 pub mod bnb;
