@@ -1,12 +1,14 @@
-//! The homotopy search of `shell::continuation` on the paper's boxes, every reported
-//! candidate proven by the rigorous verifier `bnb::verify_shell`. Per target: basis, α, γ_b,
-//! `M_σ` reached, sound `‖e‖` and component bounds of `{V ≤ 1}` (`bnb::sublevel_bounds`),
-//! the verifier's cells / margin / time, and the search time.
+//! The homotopy search of the shell driver (`shell::certify_nonlinear`) on the paper's boxes,
+//! every reported candidate proven by the rigorous verifier `bnb::verify_shell`. Per target:
+//! basis, α, γ_b, `M_σ` reached, sound `‖e‖` and component bounds of `{V ≤ 1}`
+//! (`bnb::sublevel_bounds`), the verifier's cells / margin / time, and the search time.
 //!
 //! `cargo run --release --example shell_search [--case NAME] [--trace] [--shrink N]
 //!  [--rays N] [--lift] [--lift-at M] [--target M] [--no-active-set] [--out DIR]
 //!  [--rho R] [--margin M] [--alpha-factors a,b,…] [--max-solves N] [--no-guards]`
-//! (the last five set the `ContinuationOptions` fields of the same names)
+//! (the last five set the search options of the same names: `step.rho`, `step.margin`,
+//! `step.alpha_factors`, the plan's `budget` of SDP solves — per walk and per shrink, as the
+//! old `max_solves` was per call — and `step.guards = Guards::Off`)
 //!
 //! Per case: (1) the quadratic homotopy from the E1 seed to the target `M_σ` (or to
 //! `--lift-at M`); (2) that V lifted into the quartic basis (with `--lift`, `--lift-at`, or on
@@ -20,15 +22,24 @@
 //! `--out DIR`: export the last proven candidate of each case as a certificate file
 //! `DIR/shell-<basis>-<box>-msigma<M_σ>.json`, with no wall-clock field, so the search and the
 //! file are reproducible; `--no-active-set`: every sampled row in every SDP.)
+//!
+//! Each homotopy is a plan of one class from a proven start (`Start::Candidate`, steps of
+//! 0.01 in `M_σ` down to a floor of 0.001, no seed-relative cap on the floor); each shrink is a
+//! plan whose walk is already at its target and whose one branch shrinks the bound and exports
+//! (`ExportWhen::Always`): the shrunk candidate is read back from that certificate, which is
+//! also the file `--out` writes when the shrink is the case's last phase. Every plan proves its
+//! start again (the verifier is deterministic: the same proof).
 
+use slipcert::certificate::basis::{Basis, ShellCandidate};
 use slipcert::certificate::bnb::sublevel_bounds;
-use slipcert::certificate::format::{CertificateFile, Claims};
-use slipcert::certificate::shell::continuation::{
-    continuation, e1_seed, lift, prove, shrink, ContinuationOptions, ContinuationResult, Proven,
+use slipcert::certificate::format::{Certificate, CertificateFile, Claims};
+use slipcert::certificate::shell::seed::{e1_seed, prove};
+use slipcert::certificate::shell::transform::lift;
+use slipcert::certificate::shell::{
+    certify_nonlinear, export, Branch, BranchStatus, Event, ExportWhen, Guards, NonlinearPlan,
+    Proven, RowSelection, SearchError, SearchOptions, ShellExport, Shrink, Stage, StepFloor,
+    StepSize, StopReason, WalkStatus,
 };
-use slipcert::certificate::shell::{export, ShellExport};
-
-use slipcert::certificate::basis::Basis;
 use slipcert::model::{Gains, ParamBox};
 use std::time::Instant;
 
@@ -45,12 +56,183 @@ struct Case {
     file_box: &'static str,
 }
 
-/// Exports `p` (the verifier re-proves it, `verify` re-checks the written file) into `dir`.
-fn write_certificate(case: &Case, p: &Proven, dir: &str, opts: &ContinuationOptions) {
-    let c = &p.candidate;
+/// The options of every plan of a run.
+struct Run {
+    /// The search options of every stage.
+    options: SearchOptions,
+    /// SDP solves of each homotopy and of each shrink.
+    budget: usize,
+    /// Print every attempted step.
+    trace: bool,
+}
+
+/// A proven candidate with what its proof says (from the search's proof, or from the
+/// certificate its shrink exported — the same proof: the export re-proves it with the same
+/// verifier options).
+struct Found {
+    candidate: ShellCandidate,
+    region: [f64; 3],
+    cells: u64,
+    margin: f64,
+    verify_s: f64,
+    /// The certificate of this candidate, when a shrink exported it (`--out` writes it).
+    certificate: Option<(Box<Certificate>, f64)>,
+}
+
+impl Found {
+    fn of_proven(p: &Proven) -> Found {
+        Found {
+            candidate: p.candidate.clone(),
+            region: p.report.region.expect("proven candidates have a region"),
+            cells: p.report.cells,
+            margin: p.report.margin,
+            verify_s: p.report.time_s,
+            certificate: None,
+        }
+    }
+
+    fn of_certificate(cert: Box<Certificate>, export_s: f64) -> Option<Found> {
+        let candidate = ShellCandidate::from_certificate(&cert)?;
+        let s = cert.shell_claims()?;
+        Some(Found {
+            candidate,
+            region: s.region,
+            cells: s.proof.cells,
+            margin: s.proof.margin,
+            verify_s: s.proof.time_s.unwrap_or(f64::NAN),
+            certificate: Some((cert, export_s)),
+        })
+    }
+}
+
+/// What a homotopy or a shrink gave, for [`report`].
+struct Phase {
+    best: Found,
+    reached: bool,
+    solves: usize,
+    reason: StopReason,
+}
+
+/// The plan of a homotopy (or, with `shrink`, of a shrink) from `start`.
+fn plan(start: &ShellCandidate, target: f64, run: &Run, shrink: Option<Shrink>) -> NonlinearPlan {
+    let mut options = run.options.clone();
+    options.walk.first_step = StepSize::Absolute(0.01);
+    options.walk.min_step = StepFloor::Scaled {
+        absolute: 0.001,
+        of_target: 0.0,
+        at_most: f64::INFINITY,
+        // no seed-relative cap: any finite multiple that cannot bind (validate refuses ∞)
+        of_seed: f64::MAX,
+    };
+    let mut plan = NonlinearPlan::resume(start.clone(), target, options);
+    plan.budget = run.budget;
+    plan.export_walk = false;
+    plan.branches = shrink
+        .map(|s| Branch {
+            basis: start.basis,
+            stages: vec![Stage::Shrink(s)],
+            export: ExportWhen::Always,
+        })
+        .into_iter()
+        .collect();
+    plan
+}
+
+/// The observer of a run: `--trace` prints every attempt; the export's seconds are kept.
+fn observer<'a>(trace: bool, export_s: &'a mut f64) -> impl FnMut(&Event<'_>) + Send + 'a {
+    move |e: &Event<'_>| match e {
+        Event::Step { record, .. } if trace => eprintln!("  {record:?}"),
+        Event::Exported { time_s, .. } => *export_s = *time_s,
+        _ => {}
+    }
+}
+
+/// The homotopy in `M_σ` from `start` (proven again) towards `target`.
+fn continuation(
+    start: &ShellCandidate,
+    target: f64,
+    run: &Run,
+) -> Result<Option<Phase>, SearchError> {
+    let mut export_s = 0.0;
+    let out = certify_nonlinear(
+        &start.gains,
+        &start.pbox,
+        &plan(start, target, run, None),
+        observer(run.trace, &mut export_s),
+    )?;
+    let w = out.walk;
+    Ok(w.best.as_ref().map(|b| Phase {
+        best: Found::of_proven(b),
+        reached: w.status == WalkStatus::Reached,
+        solves: w.solves,
+        reason: w.stop.clone(),
+    }))
+}
+
+/// At the box of `start` (proven again), `rounds` rounds of shrinking the bound towards
+/// `target_bound`; the shrunk candidate read back from the certificate its branch exported.
+fn shrink(
+    start: &ShellCandidate,
+    target_bound: f64,
+    rounds: usize,
+    run: &Run,
+) -> Result<Result<Phase, String>, SearchError> {
+    let s = Shrink {
+        rounds,
+        until_bound: target_bound,
+        options: run.options.clone(),
+    };
+    let mut export_s = 0.0;
+    let out = certify_nonlinear(
+        &start.gains,
+        &start.pbox,
+        &plan(start, start.pbox.m_sigma(), run, Some(s)),
+        observer(run.trace, &mut export_s),
+    )?;
+    let Some(branch) = out.branches.into_iter().next() else {
+        return Ok(Err("no branch ran".into()));
+    };
+    let Some(stage) = branch.stages.last() else {
+        return Ok(Err(format!(
+            "the shrink did not run ({:?}; walk: {})",
+            branch.status, out.walk.stop
+        )));
+    };
+    let (reached, solves, reason) = (
+        stage.bound[1] <= target_bound,
+        stage.solves,
+        stage.stop.clone(),
+    );
+    match branch.status {
+        BranchStatus::Certified(c) => match Found::of_certificate(c, export_s) {
+            Some(best) => Ok(Ok(Phase {
+                best,
+                reached,
+                solves,
+                reason,
+            })),
+            None => Ok(Err(
+                "the exported certificate is not a shell certificate".into()
+            )),
+        },
+        BranchStatus::ExportFailed(f) => Ok(Err(format!(
+            "the shrunk candidate ({solves} SDPs; {reason}) was not exported: {f}"
+        ))),
+        other => Ok(Err(format!("{other:?}"))),
+    }
+}
+
+/// Writes the certificate of `p` into `dir`: the one its shrink exported, else exported here
+/// (the verifier re-proves it, `verify` re-checks the written file).
+fn write_certificate(case: &Case, p: Found, dir: &str, opts: &SearchOptions) {
+    let c = p.candidate;
     let t = Instant::now();
-    match export(c, &opts.bnb) {
-        Ok(ShellExport::Certified(mut cert)) => {
+    let exported = match p.certificate {
+        Some((cert, s)) => Ok((ShellExport::Certified(cert), s)),
+        None => export(&c, &opts.verifier).map(|e| (e, t.elapsed().as_secs_f64())),
+    };
+    match exported {
+        Ok((ShellExport::Certified(mut cert), seconds)) => {
             if let Claims::Shell(s) = &mut cert.claims {
                 s.proof.time_s = None;
             }
@@ -64,22 +246,16 @@ fn write_certificate(case: &Case, p: &Proven, dir: &str, opts: &ContinuationOpti
                 certificates: vec![*cert],
             };
             std::fs::write(&name, file.to_json()).expect("write the certificate");
-            println!(
-                "{:8} written {name} (export {:.1} s)",
-                case.name,
-                t.elapsed().as_secs_f64()
-            );
+            println!("{:8} written {name} (export {seconds:.1} s)", case.name);
         }
-        Ok(other) => println!("{:8} export failed: {other:?}", case.name),
+        Ok((other, _)) => println!("{:8} export failed: {other:?}", case.name),
         Err(e) => println!("{:8} export error: {e}", case.name),
     }
 }
 
-fn report(case: &Case, res: &ContinuationResult, t: f64) {
+fn report(case: &Case, res: &Phase, t: f64) {
     let c = &res.best.candidate;
-    let rep = &res.best.report;
-    let r = rep.region.expect("proven candidates have a region");
-    let b = sublevel_bounds(c.basis, &c.p, &r, 1.0, 1e-3, 400_000);
+    let b = sublevel_bounds(c.basis, &c.p, &res.best.region, 1.0, 1e-3, 400_000);
     let contains = case.steady.map(|(v, s)| {
         match slipcert::analysis::equilibrium::straight_line(&Gains::PAPER, v, s) {
             Ok(eq) => (0..3).all(|i| eq.e[i].abs() <= b.component_bounds[i]),
@@ -104,9 +280,9 @@ fn report(case: &Case, res: &ContinuationResult, t: f64) {
             Some(false) => " (MISSES e*)",
             None => "",
         },
-        rep.cells,
-        rep.margin,
-        rep.time_s,
+        res.best.cells,
+        res.best.margin,
+        res.best.verify_s,
         t,
         res.solves,
         res.reason
@@ -115,7 +291,12 @@ fn report(case: &Case, res: &ContinuationResult, t: f64) {
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let mut opts = ContinuationOptions::default();
+    let mut run = Run {
+        options: SearchOptions::default(),
+        budget: 400,
+        trace: false,
+    };
+    let opts = &mut run.options;
     let mut only: Option<String> = None;
     let mut shrink_rounds = 8;
     let mut lift_on_stall = false;
@@ -134,7 +315,7 @@ fn main() {
                 i += 1;
             }
             "--rays" => {
-                opts.rays = args[i + 1].parse().expect("--rays N");
+                opts.sampler.rays = args[i + 1].parse().expect("--rays N");
                 i += 1;
             }
             "--target" => {
@@ -150,28 +331,28 @@ fn main() {
                 i += 1;
             }
             "--rho" => {
-                opts.rho = args[i + 1].parse().expect("--rho R");
+                opts.step.rho = args[i + 1].parse().expect("--rho R");
                 i += 1;
             }
             "--margin" => {
-                opts.margin = args[i + 1].parse().expect("--margin M");
+                opts.step.margin = args[i + 1].parse().expect("--margin M");
                 i += 1;
             }
             "--max-solves" => {
-                opts.max_solves = args[i + 1].parse().expect("--max-solves N");
+                run.budget = args[i + 1].parse().expect("--max-solves N");
                 i += 1;
             }
             "--alpha-factors" => {
-                opts.alpha_factors = args[i + 1]
+                opts.step.alpha_factors = args[i + 1]
                     .split(',')
                     .map(|x| x.parse().expect("--alpha-factors a,b,c"))
                     .collect();
                 i += 1;
             }
-            "--no-guards" => opts.guards = false,
-            "--no-active-set" => opts.active_set = false,
+            "--no-guards" => opts.step.guards = Guards::Off,
+            "--no-active-set" => opts.step.rows = RowSelection::All,
             "--lift" => lift_on_stall = true,
-            "--trace" => opts.progress = Some(|s| eprintln!("  {s:?}")),
+            "--trace" => run.trace = true,
             s => panic!("unknown argument {s}"),
         }
         i += 1;
@@ -232,8 +413,10 @@ fn main() {
                 continue;
             }
         };
-        let start: Proven = match prove(&seed, &opts.bnb) {
-            Ok(Some(p)) => p,
+        // phase 1: the quadratic to `lift_at` (or the target), from the seed (proven first)
+        let m1 = lift_at.map_or(case.target, |m| m.min(case.target));
+        let res = match continuation(&seed, m1, &run) {
+            Ok(Some(r)) => r,
             Ok(None) => {
                 println!("{:8} the E1 seed was not proven by the verifier", case.name);
                 continue;
@@ -243,25 +426,17 @@ fn main() {
                 continue;
             }
         };
-        // phase 1: the quadratic to `lift_at` (or the target)
-        let m1 = lift_at.map_or(case.target, |m| m.min(case.target));
-        let res = match continuation(&start, m1, &opts) {
-            Ok(r) => r,
-            Err(e) => {
-                println!("{:8} error: {e}", case.name);
-                continue;
-            }
-        };
         report(case, &res, t0.elapsed().as_secs_f64());
-        let mut last = res.best.clone();
+        let reached = res.reached;
+        let mut last = res.best;
         // phase 2: the same V in the quartic basis, shrunk (towards the case's bound when
         // this is the target box, else as far as `--shrink` rounds go)
-        if lift_on_stall || lift_at.is_some() || (res.reached && case.target_bound.is_finite()) {
+        if lift_on_stall || lift_at.is_some() || (reached && case.target_bound.is_finite()) {
             if let Some(pq) = lift(&last.candidate, Basis::Quartic)
                 .ok()
-                .and_then(|q| prove(&q, &opts.bnb).ok().flatten())
+                .and_then(|q| prove(&q, &run.options.verifier).ok().flatten())
             {
-                last = pq;
+                last = Found::of_proven(&pq);
             }
         }
         let at_target = last.candidate.pbox.m_sigma() >= case.target;
@@ -271,38 +446,41 @@ fn main() {
         {
             let tb = if at_target { case.target_bound } else { 0.0 };
             if tb.is_finite() {
-                match shrink(&last, tb, shrink_rounds, &opts) {
-                    Ok(r) => {
+                match shrink(&last.candidate, tb, shrink_rounds, &run) {
+                    Ok(Ok(r)) => {
                         report(case, &r, t0.elapsed().as_secs_f64());
                         last = r.best;
                     }
+                    Ok(Err(why)) => println!("{:8} shrink: {why}", case.name),
                     Err(e) => println!("{:8} shrink error: {e}", case.name),
                 }
             }
         }
         // phase 3: the quartic homotopy to the target, reshaping at every box
         if !at_target && last.candidate.basis != Basis::Quadratic {
-            match continuation(&last, case.target, &opts) {
-                Ok(r) => {
+            match continuation(&last.candidate, case.target, &run) {
+                Ok(Some(r)) => {
                     report(case, &r, t0.elapsed().as_secs_f64());
                     last = r.best;
                 }
+                Ok(None) => println!("{:8} the quartic start was not proven", case.name),
                 Err(e) => println!("{:8} error: {e}", case.name),
             }
             // phase 4: at the target box, shrink towards the case's bound
             let reached = last.candidate.pbox.m_sigma() >= case.target;
             if reached && shrink_rounds > 0 && case.target_bound.is_finite() {
-                match shrink(&last, case.target_bound, shrink_rounds, &opts) {
-                    Ok(r) => {
+                match shrink(&last.candidate, case.target_bound, shrink_rounds, &run) {
+                    Ok(Ok(r)) => {
                         report(case, &r, t0.elapsed().as_secs_f64());
                         last = r.best;
                     }
+                    Ok(Err(why)) => println!("{:8} shrink: {why}", case.name),
                     Err(e) => println!("{:8} shrink error: {e}", case.name),
                 }
             }
         }
         if let Some(dir) = &out_dir {
-            write_certificate(case, &last, dir, &opts);
+            write_certificate(case, last, dir, &run.options);
         }
     }
 }
