@@ -7,8 +7,7 @@
 //! default file is `nonlinear-certificate.json` in the working directory).
 
 use slipcert::{
-    certify_nonlinear, verify, BranchStatus, CertificateFile, Event, Gains,
-    NonlinearPlan, ParamBox,
+    certify_nonlinear, verify, BranchStatus, CertificateFile, Event, Gains, NonlinearPlan, ParamBox,
 };
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -45,7 +44,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // what a reader of the file does: parse it and re-prove every claim
     let back = CertificateFile::from_json(&std::fs::read_to_string(&out)?)?;
     let report = verify(&back.certificates[0])?;
-    let claims = back.certificates[0].shell_claims().expect("a shell certificate");
+    let claims = back.certificates[0]
+        .shell_claims()
+        .expect("a shell certificate");
     println!(
         "best: {} basis, ultimately ‖e‖ ≤ {:.4}, |e_i| ≤ [{:.4}, {:.4}, {:.4}] on the true dynamics",
         claims.basis.name(),
@@ -59,7 +60,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         steps,
         outcome.solves,
         outcome.time_s,
-        if report.is_valid() { "valid" } else { "INVALID" }
+        if report.is_valid() {
+            "valid"
+        } else {
+            "INVALID"
+        }
     );
     if !report.is_valid() {
         std::process::exit(1);

@@ -18,12 +18,11 @@
 //!   certificate makes admissible, maximized;
 //! - [`TuneObjective::MaxDecay`]: the ellipsoid certificate's decay rate `α`, maximized;
 //! - [`TuneObjective::MaxMSigmaShell`]: the largest `M_σ` with a shell certificate proven on
-//!   the true dynamics ([`crate::analysis::frontier::walk`], the continuation in `M_σ` from the
+//!   the true dynamics ([`crate::NonlinearPlan::tune`], the continuation in `M_σ` from the
 //!   E1 seed with a budget of SDP solves), maximized. Every `M_σ` of the walk is proven by the
 //!   shell verifier; the best point's certificate is exported and re-verified by the full
-//!   `verify` ([`crate::analysis::frontier::largest_m_sigma_shell`]). A walk the SDP solver
-//!   broke down in is inconclusive, not "no certificate"; a stall below `hi` is the value
-//!   reached ("none found beyond", a lower bound of the true largest `M_σ`).
+//!   `verify` ([`crate::certify_nonlinear`]). A stall below `hi` is the value reached ("none
+//!   found beyond", a lower bound of the true largest `M_σ`).
 //!
 //! A gain point without a certificate has no value (it ranks below every certified point);
 //! a point whose solver failed is counted apart, never as "no certificate".
@@ -80,8 +79,8 @@ pub enum TuneObjective {
     /// Largest ellipsoid decay rate `α`.
     MaxDecay,
     /// Largest `M_σ ∈ (0, hi]` with a shell certificate proven on the true dynamics
-    /// ([`crate::analysis::frontier::walk`] with the default continuation options but
-    /// `max_solves`; the embedding of [`TuneConfig`] is not used).
+    /// ([`crate::NonlinearPlan::tune`]: the frontier's walk without the sextic, with
+    /// `max_solves` as its budget; the embedding of [`TuneConfig`] is not used).
     MaxMSigmaShell {
         /// Upper end of the walk (it also places the E1 seed: `hi`, `hi/2`, …).
         hi: f64,

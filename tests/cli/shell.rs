@@ -315,11 +315,10 @@ fn certify_nonlinear_shrinks_the_richer_bases_by_default_and_reports_an_unshrunk
 #[test]
 fn the_library_example_certifies_iis_box_and_its_file_verifies() {
     let bin = std::path::Path::new(env!("CARGO_BIN_EXE_slipcert"));
-    let ex = bin
-        .parent()
-        .unwrap()
-        .join("examples")
-        .join(format!("nonlinear_certificate{}", std::env::consts::EXE_SUFFIX));
+    let ex = bin.parent().unwrap().join("examples").join(format!(
+        "nonlinear_certificate{}",
+        std::env::consts::EXE_SUFFIX
+    ));
     assert!(ex.exists(), "{} not built", ex.display());
     let d = tmp("nonlinear-example");
     let out = d.join("ii.json");

@@ -106,6 +106,9 @@ where
     })
 }
 
+/// A proven start, or how the walk ends without one.
+type StartOutcome = Result<Proven, (WalkStatus, StopReason)>;
+
 /// The start of the walk: the proven seed (or given candidate) and its `M_σ`, or why there is
 /// none.
 fn start(
@@ -113,7 +116,7 @@ fn start(
     pbox: &ParamBox,
     plan: &NonlinearPlan,
     target: f64,
-) -> Result<(Option<f64>, Result<Proven, (WalkStatus, StopReason)>), SearchError> {
+) -> Result<(Option<f64>, StartOutcome), SearchError> {
     let verifier = &plan.walk[0].options.verifier;
     let (m0, cand) = match &plan.start {
         Start::Candidate(c) => (c.pbox.m_sigma(), (**c).clone()),

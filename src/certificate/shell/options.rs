@@ -64,7 +64,7 @@ pub struct SamplerOptions {
     pub cex_spread: f64,
 }
 
-/// The step SDP (module page of [`super::step_sdp`]) and how a failing step is retried.
+/// The step SDP (`docs/math.md §9`) and how a failing step is retried.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepOptions {
     /// Least sampled margin `m` (fraction of α).

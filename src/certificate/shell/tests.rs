@@ -60,7 +60,13 @@ fn limits(max_solves: usize) -> Limits {
 }
 
 /// The old raw continuation: steps from `h` down to `floor`, no observer.
-fn walk_to(start: &Proven, target: f64, opts: &SearchOptions, (h, floor): (f64, f64), max: usize) -> LoopResult {
+fn walk_to(
+    start: &Proven,
+    target: f64,
+    opts: &SearchOptions,
+    (h, floor): (f64, f64),
+    max: usize,
+) -> LoopResult {
     continue_in_m_sigma(start, target, (h, floor), opts, &limits(max), &mut |_| {}).unwrap()
 }
 
@@ -72,8 +78,7 @@ fn a_dilated_v_is_v_of_the_scaled_error() {
     let mut c = q.clone();
     for i in 0..n {
         for j in 0..n {
-            c.p[i * n + j] +=
-                0.01 * (1.0 + ((i + j) % 3) as f64) + if i == j { 1.0 } else { 0.0 };
+            c.p[i * n + j] += 0.01 * (1.0 + ((i + j) % 3) as f64) + if i == j { 1.0 } else { 0.0 };
         }
     }
     let lam = 1.37;
@@ -318,7 +323,10 @@ fn both_ways(m_sigma: f64, margin: f64) -> (StepSdp, StepSdp, usize) {
 #[test]
 fn the_active_set_loop_gives_the_full_row_sdp_answer() {
     let (act, full, rows) = both_ways(0.06, coarse().step.margin);
-    assert_eq!((act.result, full.result), (SdpResult::Solved, SdpResult::Solved));
+    assert_eq!(
+        (act.result, full.result),
+        (SdpResult::Solved, SdpResult::Solved)
+    );
     assert_eq!(full.rows_used, rows);
     assert_eq!(full.rounds, 1);
     // far fewer rows, possibly several rounds, the same optimum
@@ -389,7 +397,11 @@ fn nothing_is_proven_on_the_box_of_simulation_iv() {
     assert!(prove(&seed, &opts.verifier).unwrap().is_none());
     let start = prove(&e1_seed(), &opts.verifier).unwrap().unwrap();
     let res = walk_to(&start, 1.0, &opts, (0.95, 0.5), COARSE_SOLVES);
-    assert!(matches!(res.stop, StopReason::StepFloor { .. }), "{:?}", res.stop);
+    assert!(
+        matches!(res.stop, StopReason::StepFloor { .. }),
+        "{:?}",
+        res.stop
+    );
     assert!(res.best.candidate.pbox.m_sigma() < 1.0);
 }
 
@@ -434,7 +446,10 @@ fn the_sextic_class_continues_a_quartic_and_its_result_exports() {
     assert_eq!(best.candidate.basis, Basis::Sextic);
     assert!(best.report.cells <= MAX_VERIFY_CELLS);
     let Some(Ok(c)) = &out.walk_certificate else {
-        panic!("the class's result does not export: {:?}", out.walk_certificate)
+        panic!(
+            "the class's result does not export: {:?}",
+            out.walk_certificate
+        )
     };
     assert!(crate::certificate::verify::verify(c).is_valid());
 }
@@ -445,10 +460,12 @@ fn the_reserve_of_the_last_class_is_at_most_a_quarter_of_the_budget() {
     let r = NonlinearPlan::frontier(0.1).reserve_last.unwrap();
     let share = |budget: usize| r.most.min(budget / r.divisor);
     assert_eq!((share(400), share(100), share(3)), (40, 25, 0));
-    assert!(NonlinearPlan::frontier_with(0.1, Some(Basis::Quartic), None)
-        .unwrap()
-        .reserve_last
-        .is_none());
+    assert!(
+        NonlinearPlan::frontier_with(0.1, Some(Basis::Quartic), None)
+            .unwrap()
+            .reserve_last
+            .is_none()
+    );
 }
 
 /// A time limit stops the walk where it is and still answers with what was proven (here the
@@ -489,7 +506,10 @@ fn the_certify_plan_reports_every_branch_by_its_status() {
     plan.walk[0].options.sampler.rays = 400;
     let steps = std::sync::atomic::AtomicUsize::new(0);
     let out = certify_nonlinear(&Gains::PAPER, &pbox, &plan, |e: &Event<'_>| {
-        if let Event::Step { line: Line::Walk, .. } = e {
+        if let Event::Step {
+            line: Line::Walk, ..
+        } = e
+        {
             steps.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
     })
@@ -498,10 +518,19 @@ fn the_certify_plan_reports_every_branch_by_its_status() {
     let attempts: usize = out.walk.stages.iter().map(|s| s.attempts).sum();
     assert_eq!(steps.into_inner(), attempts);
     let status: Vec<_> = out.branches.iter().map(|b| (b.basis, &b.status)).collect();
-    assert!(matches!(status[0], (Basis::Quartic, BranchStatus::SameAsWalk)));
+    assert!(matches!(
+        status[0],
+        (Basis::Quartic, BranchStatus::SameAsWalk)
+    ));
     assert!(matches!(status[1], (Basis::Trig, BranchStatus::NoSeed)));
-    assert!(matches!(status[2], (Basis::Lifted, BranchStatus::SameAsWalk)));
-    assert!(matches!(status[3], (Basis::Quadratic, BranchStatus::Certified(_))));
+    assert!(matches!(
+        status[2],
+        (Basis::Lifted, BranchStatus::SameAsWalk)
+    ));
+    assert!(matches!(
+        status[3],
+        (Basis::Quadratic, BranchStatus::Certified(_))
+    ));
     let c = out.certificate().unwrap();
     assert_eq!(c.shell_claims().unwrap().basis, Basis::Quadratic);
     assert!(crate::certificate::verify::verify(c).is_valid());
