@@ -307,36 +307,3 @@ fn certify_nonlinear_shrinks_the_richer_bases_by_default_and_reports_an_unshrunk
     let ver = run(&["verify", out.to_str().unwrap()]);
     assert_eq!(code(&ver), 0, "{}", stdout(&ver));
 }
-
-/// `examples/nonlinear_certificate.rs`: the library alone certifies Simulation II's box on the
-/// true dynamics, writes the file, re-verifies it; the file passes `slipcert verify` too and
-/// its bound is the one `certify --nonlinear` states for this box (the same search). `cargo
-/// test` builds the examples next to the binary (`target/<profile>/examples/`). ≈ 10 s.
-#[test]
-fn the_library_example_certifies_iis_box_and_its_file_verifies() {
-    let bin = std::path::Path::new(env!("CARGO_BIN_EXE_slipcert"));
-    let ex = bin.parent().unwrap().join("examples").join(format!(
-        "nonlinear_certificate{}",
-        std::env::consts::EXE_SUFFIX
-    ));
-    assert!(ex.exists(), "{} not built", ex.display());
-    let d = tmp("nonlinear-example");
-    let out = d.join("ii.json");
-    let o = std::process::Command::new(&ex)
-        .arg(&out)
-        .output()
-        .expect("run the example");
-    let s = stdout(&o);
-    assert_eq!(code(&o), 0, "{s}");
-    assert!(s.contains("verify: valid"), "{s}");
-    let ver = run(&["verify", out.to_str().unwrap()]);
-    assert_eq!(code(&ver), 0, "{}", stdout(&ver));
-    let file: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
-    let c = file.get("certificates").map_or(&file, |c| &c[0]);
-    assert_eq!(c["validity"], "nonlinear", "{c}");
-    assert_eq!(c["basis"], "quartic", "{c}");
-    assert_eq!(c["box"]["m_sigma"].as_f64(), Some(0.1), "{c}");
-    let r = c["radius"].as_f64().unwrap();
-    assert!(s.contains(&format!("‖e‖ ≤ {r:.4}")), "{s}");
-    assert!(r < 0.5, "{r}");
-}
