@@ -125,122 +125,28 @@ pub(crate) fn solve_step(
 ) -> Result<StepSdp, SearchError> {
     let StepProblem {
         prev,
-        pbox,
-        alpha,
         rho,
         bound_weight,
         t_prev,
         pts,
-        band,
+        ..
     } = *problem;
     let basis = prev.basis;
     let n = basis.dim();
-    let m = n * (n + 1) / 2;
-    let zs: Vec<Vec<f64>> = pts.iter().map(|e| basis.eval(e)).collect();
-    // P = S P̃ S, S = diag(s), s_i = 1/rms(z_i) over the samples
-    let s: Vec<f64> = (0..n)
-        .map(|i| {
-            let ms = zs.iter().map(|z| z[i] * z[i]).sum::<f64>() / zs.len() as f64;
-            if ms > 0.0 {
-                1.0 / ms.sqrt()
-            } else {
-                1.0
-            }
-        })
-        .collect();
+    let s = scaling(basis, pts);
     let pairs: Vec<(usize, usize)> = (0..n).flat_map(|i| (i..n).map(move |j| (i, j))).collect();
+    let m = pairs.len();
     let mut rows = Rows::new(m);
-    let mut a = vec![0.0; m];
-    // guards: the new shell stays inside the sampled band along each ray, V grows outward
     if opts.step.guards != Guards::Off && basis != Basis::Quadratic {
-        let v_coefs = |e: &[f64; 3], sign: f64, a: &mut [f64]| {
-            let z = basis.eval(e);
-            for (k, &(i, j)) in pairs.iter().enumerate() {
-                let c = if i == j {
-                    z[i] * z[i]
-                } else {
-                    2.0 * z[i] * z[j]
-                };
-                a[k] = sign * c * s[i] * s[j];
-            }
-        };
-        let lo = 1.0 - opts.sampler.beta / 2.0;
-        let hi = prev.gamma_b * (1.0 + opts.sampler.beta / 2.0);
-        for e in &band.inner {
-            // lo − V(e) ≥ 0
-            v_coefs(e, -1.0, &mut a);
-            rows.push(lo, &a, 0.0);
-        }
-        for e in &band.outer {
-            // V(e) − hi ≥ 0
-            v_coefs(e, 1.0, &mut a);
-            rows.push(-hi, &a, 0.0);
-        }
-        let monotone: Vec<&[f64; 3]> = if opts.step.guards == Guards::BandAndOutward {
-            pts.iter().chain(&band.outer).collect()
-        } else {
-            pts.iter().collect()
-        };
-        let o = band.centre;
-        for e in monotone {
-            // (e − o)·∇V = 2 zᵀ P (J_z (e − o)) ≥ 0
-            let (z, jz) = basis.jacobian(e);
-            let d = [e[0] - o[0], e[1] - o[1], e[2] - o[2]];
-            let y: Vec<f64> = jz
-                .iter()
-                .map(|r| r[0] * d[0] + r[1] * d[1] + r[2] * d[2])
-                .collect();
-            for (k, &(i, j)) in pairs.iter().enumerate() {
-                let c = if i == j {
-                    2.0 * z[i] * y[i]
-                } else {
-                    2.0 * (z[i] * y[j] + y[i] * z[j])
-                };
-                a[k] = c * s[i] * s[j];
-            }
-            rows.push(0.0, &a, 0.0);
-        }
+        guard_rows(&mut rows, problem, &s, &pairs, opts);
     }
-    let corners = pbox.distinct_corners();
-    for e in pts {
-        for th in &corners {
-            let mc = basis::psi_coefficients(basis, &prev.gains, th, alpha, e);
-            for (k, &(i, j)) in pairs.iter().enumerate() {
-                let c = if i == j {
-                    mc[i * n + i]
-                } else {
-                    mc[i * n + j] + mc[j * n + i]
-                };
-                a[k] = -c * s[i] * s[j];
-            }
-            // α − ⟨P, M⟩ − s α ≥ 0
-            rows.push(alpha, &a, -alpha);
-        }
-    }
+    psi_rows(&mut rows, problem, &s, &pairs);
     let total = rows.len();
     let prev_scaled: Vec<f64> = pairs
         .iter()
         .map(|&(i, j)| prev.p[i * n + j] / (s[i] * s[j]))
         .collect();
-    // the rows of the first solve
-    let mut active: Vec<usize> =
-        if opts.step.rows == RowSelection::ActiveSet && total > ACTIVE_INITIAL + ACTIVE_COVER {
-            let mut order: Vec<(f64, usize)> = (0..total)
-                .map(|k| (rows.slack(k, &prev_scaled, opts.step.margin), k))
-                .collect();
-            order.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-            let mut pick = vec![false; total];
-            for &(_, k) in order.iter().take(ACTIVE_INITIAL) {
-                pick[k] = true;
-            }
-            let stride = total.div_ceil(ACTIVE_COVER);
-            for k in (0..total).step_by(stride) {
-                pick[k] = true;
-            }
-            (0..total).filter(|&k| pick[k]).collect()
-        } else {
-            (0..total).collect()
-        };
+    let mut active = first_rows(&rows, &prev_scaled, opts);
     let mut in_set = vec![false; total];
     for &k in &active {
         in_set[k] = true;
@@ -338,5 +244,131 @@ pub(crate) fn solve_step(
             rows_used: active.len(),
             rounds,
         });
+    }
+}
+
+/// `s_i = 1/rms(z_i)` over the samples: `P = S P̃ S`, `S = diag(s)`, so the SDP's entries
+/// are of one scale.
+fn scaling(basis: Basis, pts: &[[f64; 3]]) -> Vec<f64> {
+    let n = basis.dim();
+    let zs: Vec<Vec<f64>> = pts.iter().map(|e| basis.eval(e)).collect();
+    (0..n)
+        .map(|i| {
+            let ms = zs.iter().map(|z| z[i] * z[i]).sum::<f64>() / zs.len() as f64;
+            if ms > 0.0 {
+                1.0 / ms.sqrt()
+            } else {
+                1.0
+            }
+        })
+        .collect()
+}
+
+/// The guard rows: the new shell stays inside the sampled band along each ray (`V ≤ 1 − β/2`
+/// at the inner points, `V ≥ γ_b (1 + β/2)` at the outer ones), and `V` grows outward from
+/// the rays' origin at the samples (and at the outer points with
+/// [`Guards::BandAndOutward`]).
+fn guard_rows(
+    rows: &mut Rows,
+    problem: &StepProblem<'_>,
+    s: &[f64],
+    pairs: &[(usize, usize)],
+    opts: &SearchOptions,
+) {
+    let (basis, band) = (problem.prev.basis, problem.band);
+    let mut a = vec![0.0; pairs.len()];
+    let v_coefs = |e: &[f64; 3], sign: f64, a: &mut [f64]| {
+        let z = basis.eval(e);
+        for (k, &(i, j)) in pairs.iter().enumerate() {
+            let c = if i == j {
+                z[i] * z[i]
+            } else {
+                2.0 * z[i] * z[j]
+            };
+            a[k] = sign * c * s[i] * s[j];
+        }
+    };
+    let lo = 1.0 - opts.sampler.beta / 2.0;
+    let hi = problem.prev.gamma_b * (1.0 + opts.sampler.beta / 2.0);
+    for e in &band.inner {
+        // lo − V(e) ≥ 0
+        v_coefs(e, -1.0, &mut a);
+        rows.push(lo, &a, 0.0);
+    }
+    for e in &band.outer {
+        // V(e) − hi ≥ 0
+        v_coefs(e, 1.0, &mut a);
+        rows.push(-hi, &a, 0.0);
+    }
+    let monotone: Vec<&[f64; 3]> = if opts.step.guards == Guards::BandAndOutward {
+        problem.pts.iter().chain(&band.outer).collect()
+    } else {
+        problem.pts.iter().collect()
+    };
+    let o = band.centre;
+    for e in monotone {
+        // (e − o)·∇V = 2 zᵀ P (J_z (e − o)) ≥ 0
+        let (z, jz) = basis.jacobian(e);
+        let d = [e[0] - o[0], e[1] - o[1], e[2] - o[2]];
+        let y: Vec<f64> = jz
+            .iter()
+            .map(|r| r[0] * d[0] + r[1] * d[1] + r[2] * d[2])
+            .collect();
+        for (k, &(i, j)) in pairs.iter().enumerate() {
+            let c = if i == j {
+                2.0 * z[i] * y[i]
+            } else {
+                2.0 * (z[i] * y[j] + y[i] * z[j])
+            };
+            a[k] = c * s[i] * s[j];
+        }
+        rows.push(0.0, &a, 0.0);
+    }
+}
+
+/// The rows of the claim: `ψ_P(θ_j, e_k) ≤ −s·α` at every sample and distinct corner.
+fn psi_rows(rows: &mut Rows, problem: &StepProblem<'_>, s: &[f64], pairs: &[(usize, usize)]) {
+    let (prev, alpha) = (problem.prev, problem.alpha);
+    let (basis, n) = (prev.basis, prev.basis.dim());
+    let mut a = vec![0.0; pairs.len()];
+    let corners = problem.pbox.distinct_corners();
+    for e in problem.pts {
+        for th in &corners {
+            let mc = basis::psi_coefficients(basis, &prev.gains, th, alpha, e);
+            for (k, &(i, j)) in pairs.iter().enumerate() {
+                let c = if i == j {
+                    mc[i * n + i]
+                } else {
+                    mc[i * n + j] + mc[j * n + i]
+                };
+                a[k] = -c * s[i] * s[j];
+            }
+            // α − ⟨P, M⟩ − s α ≥ 0
+            rows.push(alpha, &a, -alpha);
+        }
+    }
+}
+
+/// The rows of the first solve: with [`RowSelection::ActiveSet`] (and enough rows) the
+/// [`ACTIVE_INITIAL`] of least slack under the previous candidate plus an even cover of
+/// [`ACTIVE_COVER`]; else every row.
+fn first_rows(rows: &Rows, prev_scaled: &[f64], opts: &SearchOptions) -> Vec<usize> {
+    let total = rows.len();
+    if opts.step.rows == RowSelection::ActiveSet && total > ACTIVE_INITIAL + ACTIVE_COVER {
+        let mut order: Vec<(f64, usize)> = (0..total)
+            .map(|k| (rows.slack(k, prev_scaled, opts.step.margin), k))
+            .collect();
+        order.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let mut pick = vec![false; total];
+        for &(_, k) in order.iter().take(ACTIVE_INITIAL) {
+            pick[k] = true;
+        }
+        let stride = total.div_ceil(ACTIVE_COVER);
+        for k in (0..total).step_by(stride) {
+            pick[k] = true;
+        }
+        (0..total).filter(|&k| pick[k]).collect()
+    } else {
+        (0..total).collect()
     }
 }
