@@ -16,6 +16,38 @@ use super::step::{step, Limits, StepEnd};
 /// Weight of `t / t_prev` in [`shrink`]: the bound dominates the margin term.
 const SHRINK_WEIGHT: f64 = 100.0;
 
+/// The attempts of a loop so far.
+#[derive(Default)]
+struct Tally {
+    solves: usize,
+    trace: Vec<StepRecord>,
+}
+
+/// One [`step`] whose attempts go to `tally` and to `on_step` as they are made.
+fn traced_step(
+    best: &Proven,
+    pbox: &ParamBox,
+    bound_weight: f64,
+    opts: &SearchOptions,
+    limits: &Limits,
+    tally: &mut Tally,
+    on_step: &mut dyn FnMut(&StepRecord),
+) -> Result<StepEnd, SearchError> {
+    let mut record = |r: StepRecord| {
+        on_step(&r);
+        tally.trace.push(r);
+    };
+    step(
+        best,
+        pbox,
+        bound_weight,
+        opts,
+        limits,
+        &mut tally.solves,
+        &mut record,
+    )
+}
+
 /// What a loop gives.
 #[derive(Debug, Clone)]
 pub(crate) struct LoopResult {
@@ -41,13 +73,12 @@ pub(crate) fn continue_in_m_sigma(
     on_step: &mut dyn FnMut(&StepRecord),
 ) -> Result<LoopResult, SearchError> {
     let mut best = start.clone();
-    let mut trace = Vec::new();
-    let mut solves = 0usize;
+    let mut tally = Tally::default();
     let mut h = first_step;
     let mut stop = StopReason::TargetReached;
     while best.m_sigma() < target {
         // the limits first: a step cut short by them halves h too, and is no failed step
-        if let Some(why) = limits.exhausted(solves) {
+        if let Some(why) = limits.exhausted(tally.solves) {
             stop = why;
             break;
         }
@@ -62,18 +93,14 @@ pub(crate) fn continue_in_m_sigma(
             .candidate
             .pbox
             .with_m_sigma((best.m_sigma() + h).min(target))?;
-        let mut record = |r: StepRecord| {
-            on_step(&r);
-            trace.push(r);
-        };
-        match step(
+        match traced_step(
             &best,
             &pbox,
             opts.step.bound_weight,
             opts,
             limits,
-            &mut solves,
-            &mut record,
+            &mut tally,
+            on_step,
         )? {
             StepEnd::Proven(p) => {
                 best = *p;
@@ -92,8 +119,8 @@ pub(crate) fn continue_in_m_sigma(
     Ok(LoopResult {
         best,
         stop,
-        trace,
-        solves,
+        trace: tally.trace,
+        solves: tally.solves,
     })
 }
 
@@ -109,8 +136,7 @@ pub(crate) fn shrink(
     on_step: &mut dyn FnMut(&StepRecord),
 ) -> Result<LoopResult, SearchError> {
     let mut best = start.clone();
-    let mut trace = Vec::new();
-    let mut solves = 0usize;
+    let mut tally = Tally::default();
     let mut stop = StopReason::RoundsDone { rounds };
     let mut bound = lin_bound(&best.candidate);
     let pbox: ParamBox = best.candidate.pbox;
@@ -122,22 +148,18 @@ pub(crate) fn shrink(
             };
             break;
         }
-        if let Some(why) = limits.exhausted(solves) {
+        if let Some(why) = limits.exhausted(tally.solves) {
             stop = why;
             break;
         }
-        let mut record = |r: StepRecord| {
-            on_step(&r);
-            trace.push(r);
-        };
-        match step(
+        match traced_step(
             &best,
             &pbox,
             SHRINK_WEIGHT,
             opts,
             limits,
-            &mut solves,
-            &mut record,
+            &mut tally,
+            on_step,
         )? {
             StepEnd::NoSamples(why) => {
                 stop = why;
@@ -166,8 +188,8 @@ pub(crate) fn shrink(
     Ok(LoopResult {
         best,
         stop,
-        trace,
-        solves,
+        trace: tally.trace,
+        solves: tally.solves,
     })
 }
 

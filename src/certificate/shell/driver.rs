@@ -193,7 +193,8 @@ fn run_walk(
             _ => 0,
         };
         let Some(left) = left.checked_sub(reserve).filter(|&l| l > 0) else {
-            let report = skipped(class.basis, from);
+            let mut report = starting(StageKind::Walk, class.basis, &best);
+            report.stop = StopReason::NoBudgetLeft;
             emit(&Event::StageDone {
                 line: Line::Walk,
                 report: &report,
@@ -241,18 +242,18 @@ fn run_walk(
     Ok(walk)
 }
 
-/// The report of a class that got no budget.
-fn skipped(basis: Basis, from: f64) -> StageReport {
+/// The report of a stage of `kind` in `basis` about to start from `from`, before it ran.
+fn starting(kind: StageKind, basis: Basis, from: &Proven) -> StageReport {
     StageReport {
-        kind: StageKind::Walk,
+        kind,
         basis,
-        from_m_sigma: from,
-        reached_m_sigma: from,
+        from_m_sigma: from.m_sigma(),
+        reached_m_sigma: from.m_sigma(),
         failed_at: None,
-        stop: StopReason::NoBudgetLeft,
+        stop: StopReason::TargetReached,
         solves: 0,
         attempts: 0,
-        bound: [f64::NAN; 2],
+        bound: [lin_bound(&from.candidate); 2],
         time_s: 0.0,
     }
 }
@@ -279,18 +280,7 @@ fn walk_stage(
 ) -> Result<(StageReport, Option<Proven>), SearchError> {
     let ts = Instant::now();
     let from_m = from.m_sigma();
-    let mut report = StageReport {
-        kind: StageKind::Walk,
-        basis,
-        from_m_sigma: from_m,
-        reached_m_sigma: from_m,
-        failed_at: None,
-        stop: StopReason::TargetReached,
-        solves: 0,
-        attempts: 0,
-        bound: [lin_bound(&from.candidate); 2],
-        time_s: 0.0,
-    };
+    let mut report = starting(StageKind::Walk, basis, from);
     let start = if from.candidate.basis == basis {
         from.clone()
     } else {
@@ -411,18 +401,7 @@ fn run_branch(
             break; // shrinking below the target gives nothing to report
         }
         let ts = Instant::now();
-        let mut report = StageReport {
-            kind: StageKind::Walk,
-            basis: branch.basis,
-            from_m_sigma: best.m_sigma(),
-            reached_m_sigma: best.m_sigma(),
-            failed_at: None,
-            stop: StopReason::TargetReached,
-            solves: 0,
-            attempts: 0,
-            bound: [lin_bound(&best.candidate); 2],
-            time_s: 0.0,
-        };
+        let mut report = starting(StageKind::Walk, branch.basis, &best);
         let mut on_step = |r: &StepRecord| {
             emit(&Event::Step {
                 line,
