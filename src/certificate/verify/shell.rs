@@ -14,15 +14,24 @@
 //!    [`crate::certificate::format::MIN_BOUND_TOLERANCE`]): the stated `radius` and
 //!    `component_bounds` must be at least those sound bounds.
 
-use super::{qf, VerifyError, VerifyReport};
+use super::exact_checks::{check_le_f64, check_psd, check_symmetric_p, exact_matrix, qf};
+use super::report::{VerifyError, VerifyReport};
 use crate::certificate::basis::ShellCandidate;
 use crate::certificate::bnb::{sublevel_bounds, verify_shell_in_region, BnbOptions, Verdict};
 use crate::certificate::format::{ShellClaims, ShellProof};
-use crate::exact::{self, QMat};
+use crate::exact;
 use crate::model::{Gains, ParamBox};
 
+#[cfg(test)]
+mod tests;
+
+/// What `verify` does with a shell certificate, in one sentence (for reports).
+pub const SHELL_VERIFY: &str = "P symmetric and P ⪰ 0 exactly, w̄ ≥ M_v·M_σ, α > 0, γ_b > 1 \
+exactly; V > γ_b on ∂R and ψ ≤ 0 on the shell re-proven by interval branch and bound within the \
+stated cell budget; the stated bounds ≥ the sound bounds of {V ≤ 1} ∩ R recomputed";
+
 /// The branch-and-bound limits `verify` uses for a certificate's stated proof settings.
-pub(crate) fn verify_options(proof: &ShellProof) -> BnbOptions {
+fn verify_options(proof: &ShellProof) -> BnbOptions {
     BnbOptions {
         max_cells: proof.verify_max_cells,
         bound_max_cells: proof.verify_max_cells,
@@ -30,18 +39,6 @@ pub(crate) fn verify_options(proof: &ShellProof) -> BnbOptions {
         max_counterexamples: 1,
         ..BnbOptions::default()
     }
-}
-
-fn check_exact_le(report: &mut VerifyReport, claim: &str, lhs: f64, rhs: f64, strict: bool) {
-    // f64 comparisons are exact comparisons of the rationals the numbers denote.
-    let ok = if strict { lhs < rhs } else { lhs <= rhs };
-    let op = if strict { "<" } else { "≤" };
-    let detail = if ok {
-        format!("{lhs:e} {op} {rhs:e}")
-    } else {
-        format!("fails: {lhs:e} is not {op} {rhs:e}")
-    };
-    report.push(claim, ok, detail);
 }
 
 /// Checks `c` for `gains` and `pbox` into `report` (module docs). `Err` for malformed input
@@ -59,11 +56,7 @@ pub(super) fn verify_shell_claims(
             c.basis.name()
         )));
     }
-    let flat: Vec<f64> = c.p.iter().flatten().copied().collect();
-    let mut pq = QMat::zeros(n, n);
-    for (k, x) in flat.iter().enumerate() {
-        pq.set(k / n, k % n, qf(*x, "p")?);
-    }
+    let pq = exact_matrix(&c.p, "p")?;
     for (name, x) in [
         ("alpha", c.alpha),
         ("w_bar", c.w_bar),
@@ -89,37 +82,12 @@ pub(super) fn verify_shell_claims(
             "proof.bound_tolerance = {tol:e} violates the rule {min_tol:e} <= bound_tolerance < 1"
         )));
     }
-    let sym = pq.is_symmetric();
-    report.push(
-        "P is symmetric",
-        sym,
-        match pq.first_asymmetry() {
-            None => "exactly".to_string(),
-            Some((i, j)) => format!(
-                "P[{i}][{j}] = {} but P[{j}][{i}] = {}",
-                c.p[i][j], c.p[j][i]
-            ),
-        },
-    );
+    let sym = check_symmetric_p(report, &pq, &c.p);
     if sym {
-        match exact::check_positive_semidefinite(&pq) {
-            Ok(exact::Semidefiniteness::PositiveSemidefinite { rank }) => {
-                report.push("P ⪰ 0", true, format!("positive semidefinite, rank {rank}"))
-            }
-            Ok(exact::Semidefiniteness::NotPositiveSemidefinite { minor, determinant }) => report
-                .push(
-                    "P ⪰ 0",
-                    false,
-                    format!(
-                        "not positive semidefinite: the principal minor on {minor:?} is {}",
-                        exact::fmt_q(&determinant)
-                    ),
-                ),
-            Err(e) => report.push("P ⪰ 0", false, e.to_string()),
-        }
+        check_psd(report, "P ⪰ 0".into(), &pq);
     }
-    check_exact_le(report, "alpha > 0", 0.0, c.alpha, true);
-    check_exact_le(report, "gamma_b > 1", 1.0, c.gamma_b, true);
+    check_le_f64(report, "alpha > 0", 0.0, c.alpha, true);
+    check_le_f64(report, "gamma_b > 1", 1.0, c.gamma_b, true);
     let mv_ms = qf(pbox.m_v(), "m_v")? * qf(pbox.m_sigma(), "m_sigma")?;
     let wq = qf(c.w_bar, "w_bar")?;
     report.push(
@@ -185,7 +153,7 @@ pub(super) fn verify_shell_claims(
     }
     let cand = ShellCandidate {
         basis: c.basis,
-        p: flat,
+        p: c.p.iter().flatten().copied().collect(),
         alpha: c.alpha,
         gamma_b: c.gamma_b,
         gains: *gains,
@@ -248,7 +216,7 @@ pub(super) fn verify_shell_claims(
         return Ok(());
     }
     let b = sublevel_bounds(c.basis, &cand.p, &c.region, 1.0, tol, opts.bound_max_cells);
-    check_exact_le(
+    check_le_f64(
         report,
         "radius ≥ sound bound of max |e| over {V ≤ 1} ∩ R",
         b.radius,
@@ -256,7 +224,7 @@ pub(super) fn verify_shell_claims(
         false,
     );
     for i in 0..3 {
-        check_exact_le(
+        check_le_f64(
             report,
             &format!(
                 "component_bounds[{i}] ≥ sound bound of max |e{}| over {{V ≤ 1}} ∩ R",
@@ -268,123 +236,4 @@ pub(super) fn verify_shell_claims(
         );
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use crate::certificate::format::{CertEmbedding, Certificate, Claims};
-    use crate::certificate::verify::verify_certificate;
-
-    const SHELL: &str =
-        include_str!("../../../certificates/shell-quadratic-straight-v0.6-msigma0.08.json");
-
-    fn cert() -> Certificate {
-        Certificate::from_json(SHELL).unwrap()
-    }
-
-    fn claims(c: &mut Certificate) -> &mut crate::certificate::format::ShellClaims {
-        match &mut c.claims {
-            Claims::Shell(s) => s,
-            _ => panic!("a shell certificate"),
-        }
-    }
-
-    fn first_failure(c: &Certificate) -> String {
-        let r = verify_certificate(c).unwrap();
-        assert!(!r.is_valid());
-        r.first_failure().unwrap()
-    }
-
-    #[test]
-    fn the_committed_certificate_is_valid_and_round_trips() {
-        let c = cert();
-        assert_eq!(c.embedding, CertEmbedding::NoPolytope);
-        assert_eq!(c.to_json(), SHELL);
-        assert!(verify_certificate(&c).unwrap().is_valid());
-    }
-
-    #[test]
-    fn tampering_fails_and_an_exhausted_budget_is_not_verified() {
-        let mut c = cert();
-        claims(&mut c).alpha *= 3.0;
-        assert!(first_failure(&c).starts_with("psi"));
-        let mut c = cert();
-        claims(&mut c).gamma_b *= 1.5;
-        assert!(first_failure(&c).contains("boundary of R"));
-        let mut c = cert();
-        claims(&mut c).radius *= 0.9;
-        assert!(first_failure(&c).starts_with("radius"));
-        let mut c = cert();
-        c.param_box.m_sigma *= 1.5;
-        assert!(first_failure(&c).starts_with("w_bar"));
-        let mut c = cert();
-        claims(&mut c).proof.verify_max_cells = 10;
-        assert!(first_failure(&c).contains("not verified (budget)"));
-    }
-
-    #[test]
-    fn a_p_whose_unit_set_misses_the_origin_fails_before_any_branch_and_bound() {
-        let c = cert();
-        let r = verify_certificate(&c).expect("well-formed");
-        let check = r
-            .checks
-            .iter()
-            .find(|k| k.claim.starts_with("V(0) < 1"))
-            .expect("the origin check is reported");
-        assert!(check.passed, "{}", check.detail);
-        // adding 1 to P's constant entry keeps P ⪰ 0 but lifts V(0) above 1: {V ≤ 1} no
-        // longer holds e = 0 (and for a large shift is empty, its shell vacuously "proven")
-        let mut c = Certificate::from_json(include_str!(
-            "../../../certificates/shell-quartic-straight-v0.3-msigma0.5.json"
-        ))
-        .unwrap();
-        let s = claims(&mut c);
-        assert!(
-            s.basis.eval(&[0.0f64; 3])[0] == 1.0,
-            "a basis with a constant term"
-        );
-        s.p[0][0] += 1.0;
-        assert!(
-            first_failure(&c).starts_with("V(0) < 1"),
-            "{}",
-            first_failure(&c)
-        );
-        let r = verify_certificate(&c).expect("well-formed");
-        assert!(r.checks.iter().any(|k| k.detail.contains("not attempted")));
-    }
-
-    #[test]
-    fn malformed_shell_input_is_an_error_and_a_polytope_method_needs_a_polytope() {
-        let mut c = cert();
-        claims(&mut c).p.pop();
-        assert!(verify_certificate(&c).is_err());
-        let mut c = cert();
-        claims(&mut c).proof.bound_tolerance = 0.0;
-        assert!(verify_certificate(&c).is_err());
-        // issue 10: the budget came from the file uncapped (20 million cells took 64 s and
-        // 830 MB); above the stated limit it is refused before any work
-        let mut c = cert();
-        claims(&mut c).proof.verify_max_cells = crate::certificate::format::MAX_VERIFY_CELLS + 1;
-        let e = verify_certificate(&c).unwrap_err().to_string();
-        assert!(e.contains("exceeds the limit 500000"), "{e}");
-        // and a tolerance so fine that the four sublevel bounds used the whole budget (7.5 s)
-        let mut c = cert();
-        claims(&mut c).proof.bound_tolerance = 1e-9;
-        let e = verify_certificate(&c).unwrap_err().to_string();
-        assert!(
-            e.contains("violates the rule 1e-4 <= bound_tolerance < 1"),
-            "{e}"
-        );
-        let mut e1 = crate::certificate::format::CertificateFile::from_json(include_str!(
-            "../../../certificates/e1-both-straight-v0.6-msigma0.05.json"
-        ))
-        .unwrap()
-        .certificates[0]
-            .clone();
-        e1.embedding = CertEmbedding::NoPolytope;
-        assert!(verify_certificate(&e1).is_err());
-        let mut c = cert();
-        c.embedding = CertEmbedding::E0;
-        assert!(!verify_certificate(&c).unwrap().is_valid());
-    }
 }

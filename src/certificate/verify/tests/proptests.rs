@@ -1,16 +1,16 @@
-//! Property tests of the gate (issue 10): every certificate the searches export for random
-//! valid boxes and gains passes `verify`, and a single change beyond the back-off margin —
-//! `P` scaled, a bound shrunk, a box edge widened, `α` raised — is caught.
+//! Property tests of the gate: every certificate the searches export for random valid boxes
+//! and gains passes `verify`, and a single change beyond the back-off margin — `P` scaled, a
+//! bound shrunk, a box edge widened, `α` raised — is caught.
 //!
-//! Cheap by design (E0 only, 16 cases each, about 10 ms per case): the searches and the exact
-//! check are what is exercised, not the solver's range.
+//! Cheap by design (E0 only, 16 cases each): the searches and the exact check are what is
+//! exercised, not the solver's range.
 
 use proptest::prelude::*;
 
-use super::verify_certificate;
 use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
 use crate::certificate::format::{Certificate, Claims};
 use crate::certificate::lemma1::{certify, Lemma1Config, Lemma1Outcome};
+use crate::certificate::verify::verify_certificate;
 use crate::model::{Gains, ParamBox};
 
 /// Gains and a box: `k1 ∈ [0.5, 2]`, `k2 ∈ [5, 30]`, `k3 ∈ [0.3, 2]`, `μ ∈ [0.05, 0.6]`,
