@@ -8,7 +8,7 @@
 //! For each: verdict, cells, certified margin, sampled max of ψ, time of the shell proof and
 //! of the sublevel bounds. Then, per committed shell certificate (`certificates/shell-*.json`):
 //! the verifier's cells and certified margin, the time of the shell proof on the stated region,
-//! and the time of the full `verify` (`verify_certificate`: P ⪰ 0 exactly, faces, shell, sound
+//! and the time of the full `verify` (`slipcert::verify`: P ⪰ 0 exactly, faces, shell, sound
 //! bounds), each the median of `--runs N` runs (default 3).
 //! Run: `cargo run --release --example bench_shell_verify [--runs N] [--committed-only]`
 //! (`RAYON_NUM_THREADS=1` for the single-core figure).
@@ -19,7 +19,7 @@ use slipcert::certificate::bnb::{
 };
 use slipcert::certificate::ellipsoid::{search, EllipsoidSearch, Objective};
 use slipcert::certificate::format::CertificateFile;
-use slipcert::certificate::verify::verify_certificate;
+use slipcert::certificate::verify::verify;
 use slipcert::embedding::e0_vertices;
 use slipcert::model::{Gains, ParamBox};
 use std::time::Instant;
@@ -160,7 +160,7 @@ fn committed(runs: usize) {
                 shell_t.push(t.elapsed().as_secs_f64());
                 last = Some(rep);
                 let t = Instant::now();
-                valid &= verify_certificate(cert).expect("well-formed").is_valid();
+                valid &= verify(cert).expect("well-formed").is_valid();
                 verify_t.push(t.elapsed().as_secs_f64());
             }
             let rep = last.expect("one run");

@@ -128,10 +128,10 @@ pub use analysis::tune::{
 };
 pub use certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
 pub use certificate::format::{CertificateFile, FormatError, Objective};
-pub use certificate::verify::VerifyError;
+pub use certificate::verify::{verify, VerifyError};
 pub use certificate::{
-    certify, verify_certificate as verify, Certificate, CertificateError, Guarantee, Lemma1Config,
-    Lemma1Domain, Lemma1Outcome, VerifyReport,
+    certify, Certificate, CertificateError, Guarantee, Lemma1Config, Lemma1Domain, Lemma1Outcome,
+    VerifyReport,
 };
 pub use embedding::Embedding;
 pub use model::{Gains, ParamBox};

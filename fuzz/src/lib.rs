@@ -3,7 +3,7 @@
 //! functions, so the corpus runs in `cargo test` without nightly.
 
 use slipcert::certificate::format::{CertificateFile, MAX_FILE_BYTES};
-use slipcert::certificate::verify_certificate;
+use slipcert::certificate::verify::verify;
 
 /// The binary's command line, compiled in here so the target exercises its real clap parser,
 /// the one-line error text `main` prints and the value rules of `cli::args`.
@@ -29,7 +29,7 @@ pub fn parse_and_verify(data: &[u8]) -> Option<bool> {
     for cert in &file.certificates {
         let _ = cert.method();
         let _ = cert.informational_keys();
-        match verify_certificate(cert) {
+        match verify(cert) {
             Ok(r) => valid &= r.is_valid(),
             Err(_) => return None,
         }

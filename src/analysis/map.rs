@@ -630,7 +630,7 @@ fn non_monotone(m_sigma: &Axis, cols: &[ColumnResult]) -> Vec<NonMonotone> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::certificate::verify_certificate;
+    use crate::certificate::verify::verify;
 
     fn cfg(kinds: Vec<Kind>, nv: usize, ns: usize, rel_tol: Option<f64>) -> MapConfig {
         MapConfig {
@@ -688,7 +688,7 @@ mod tests {
                     (Some(s), Some(cert)) => {
                         let text = cert.to_json();
                         let back = Certificate::from_json(&text).unwrap();
-                        assert!(verify_certificate(&back).unwrap().is_valid());
+                        assert!(verify(&back).unwrap().is_valid());
                         assert_eq!((cert.param_box.m_v, cert.param_box.m_sigma), (col.m_v, s));
                         assert_eq!(col.delta, Some(col.m_v * s));
                     }

@@ -625,7 +625,7 @@ pub fn tune(cfg: &TuneConfig, progress: &(dyn Fn() + Sync)) -> Result<TuneResult
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::certificate::verify_certificate;
+    use crate::certificate::verify::verify;
 
     fn cfg(objective: TuneObjective, n: [usize; 3], refine_evals: usize) -> TuneConfig {
         TuneConfig {
@@ -689,7 +689,7 @@ mod tests {
             .any(|e| e.value.is_none_or(|v| v > brute.value.unwrap())));
         let cert = r.certificate.as_ref().unwrap();
         let back = Certificate::from_json(&cert.to_json()).unwrap();
-        assert!(verify_certificate(&back).unwrap().is_valid());
+        assert!(verify(&back).unwrap().is_valid());
         assert_eq!(back.ellipsoid_claims().unwrap().radius, best.value.unwrap());
         assert_eq!(r.top[0], best);
         for w in r.top.windows(2) {
@@ -768,7 +768,7 @@ mod tests {
             .as_ref()
             .expect("the best point's certificate");
         let back = Certificate::from_json(&cert.to_json()).unwrap();
-        assert!(verify_certificate(&back).unwrap().is_valid());
+        assert!(verify(&back).unwrap().is_valid());
         assert!(back.shell_claims().is_some());
         assert_eq!(back.param_box.m_sigma, v);
         assert_eq!([back.gains.k1, back.gains.k2, back.gains.k3], best.gains);

@@ -29,4 +29,4 @@ pub use error::CertificateError;
 pub use format::Certificate;
 pub use guarantee::{Basin, Guarantee, Lyapunov};
 pub use lemma1::{certify, Lemma1Config, Lemma1Domain, Lemma1Outcome};
-pub use verify::{verify_certificate, VerifyReport};
+pub use verify::VerifyReport;

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 
-use slipcert::certificate::verify_certificate;
+use slipcert::certificate::verify::verify;
 
 /// Arguments of `slipcert verify`.
 #[derive(Debug, Clone, Args)]
@@ -23,7 +23,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<ExitCode> {
     let file = super::certify::read_certificates(&args.file)?;
     let mut reports = Vec::new();
     for (i, cert) in file.certificates.iter().enumerate() {
-        let r = verify_certificate(cert).map_err(|e| {
+        let r = verify(cert).map_err(|e| {
             if file.certificates.len() == 1 {
                 anyhow::anyhow!("{}: {e}", args.file.display())
             } else {

@@ -651,7 +651,7 @@ mod tests {
         let Ok(ShellExport::Certified(c)) = export(&best.candidate, &o.bnb) else {
             panic!("the stage's result does not export")
         };
-        let v = crate::certificate::verify::verify(&c);
+        let v = crate::certificate::verify::verify_own_export(&c);
         assert!(v.is_valid(), "{:?}", v.first_failure());
     }
 

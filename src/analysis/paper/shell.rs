@@ -18,7 +18,7 @@ use super::{BoxBounds, FalsifySettings, FalsifyVerdict, PaperError, PaperRun};
 use crate::analysis::falsify::{falsify, FalsifyConfig, FalsifyReport};
 use crate::certificate::basis::Basis;
 use crate::certificate::format::CertificateFile;
-use crate::certificate::verify::verify_certificate;
+use crate::certificate::verify::verify;
 use crate::certificate::Certificate;
 use crate::model::{Gains, ParamBox};
 use crate::sim::Scenario;
@@ -185,7 +185,7 @@ fn parse(e: &EmbeddedShell, reprove: bool) -> Result<Embedded, PaperError> {
     }
     let cert = f.certificates.remove(0);
     let proof = if reprove {
-        let v = verify_certificate(&cert).map_err(|x| bad(x.to_string()))?;
+        let v = verify(&cert).map_err(|x| bad(x.to_string()))?;
         ProofCheck::Reproved {
             valid: v.is_valid(),
         }

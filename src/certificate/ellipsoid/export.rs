@@ -72,7 +72,7 @@ pub(super) fn export(
             Claims::Ellipsoid(claims),
             solver.clone(),
         );
-        let report = crate::certificate::verify::verify(&cert);
+        let report = crate::certificate::verify::verify_own_export(&cert);
         if report.is_valid() {
             return EllipsoidOutcome::Certified(Box::new(cert));
         }

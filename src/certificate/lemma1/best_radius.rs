@@ -56,7 +56,7 @@ pub fn best_radius(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::certificate::verify::verify;
+    use crate::certificate::verify::verify_own_export;
 
     /// Lemma 1 on E1: a verified nonlinear certificate; with the radius maximizing ρ(d)·d it
     /// admits a small slip (δ = 6e-4 < sup ρ(d) d ≈ 2.4e-3) but, as the E0 bound
@@ -74,7 +74,11 @@ mod tests {
         };
         let d = d.unwrap();
         assert_eq!(c.validity, crate::embedding::Validity::Nonlinear);
-        assert!(verify(&c).is_valid(), "{:?}", verify(&c).first_failure());
+        assert!(
+            verify_own_export(&c).is_valid(),
+            "{:?}",
+            verify_own_export(&c).first_failure()
+        );
         let l = c.lemma1_claims().unwrap();
         assert!(l.admissible, "rho d = {} vs delta {}", l.rho * d, l.delta);
         assert!(l.rho * d > 1e-3 && l.rho * d < 0.03, "{}", l.rho * d);

@@ -163,7 +163,7 @@ fn backed_off(
     while margin <= 1e-3 {
         match export(gains, pbox, cfg, vm, p, margin, solver_info) {
             Some(cert) => {
-                let report = crate::certificate::verify::verify(&cert);
+                let report = crate::certificate::verify::verify_own_export(&cert);
                 if report.is_valid() {
                     return Ok(cert);
                 }
@@ -283,7 +283,7 @@ pub(super) fn infeasibility_outcome(
             solve_time_s: cfg.record_time.then_some(evidence.solve_time_s),
         },
     );
-    let report = crate::certificate::verify::verify(&certificate);
+    let report = crate::certificate::verify::verify_own_export(&certificate);
     if report.is_valid() {
         Lemma1Outcome::NoCertificate(Box::new(NoCqlf {
             evidence,

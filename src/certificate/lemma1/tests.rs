@@ -2,7 +2,7 @@
 use super::export::{infeasibility_outcome, setup};
 use super::search::{existence_verdict, Existence};
 use super::*;
-use crate::certificate::verify::verify;
+use crate::certificate::verify::verify_own_export;
 use crate::lmi::SdpStatus;
 use nalgebra::Matrix3;
 
@@ -20,7 +20,7 @@ fn paper_box_has_no_e0_cqlf() {
         Lemma1Outcome::NoCertificate(no) => {
             let ev = &no.evidence;
             assert_eq!(ev.status, "primal_infeasible");
-            assert!(verify(&no.certificate).is_valid());
+            assert!(verify_own_export(&no.certificate).is_valid());
             let back = Certificate::from_json(&no.certificate.to_json()).unwrap();
             assert_eq!(back, no.certificate);
             // the Farkas ray is a real one: positive trace, small residual, PSD blocks
@@ -90,7 +90,7 @@ fn straight_slow_box_is_certified_and_verifies() {
     };
     assert_eq!(cert.validity, crate::embedding::Validity::Local);
     assert_eq!(cert.embedding, Embedding::E0);
-    let report = verify(&cert);
+    let report = verify_own_export(&cert);
     assert!(report.is_valid(), "{:?}", report.first_failure());
     let c = cert.lemma1_claims().unwrap();
     assert!(c.c1 > 0.0 && c.c3 > 0.0 && c.c2 >= c.c1);
@@ -172,7 +172,7 @@ fn a_failed_one_shot_sdp_falls_back_on_the_kappa_search() {
     let Lemma1Outcome::Certified(c) = certify(&g, &b, &reproducible()).unwrap() else {
         panic!()
     };
-    assert!(verify(&c).is_valid());
+    assert!(verify_own_export(&c).is_valid());
     assert_eq!(
         c.solver.solves == 1,
         opt.status.is_solved(),

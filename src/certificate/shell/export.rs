@@ -5,13 +5,13 @@
 //! rationals), then proves **that** candidate ([`verify_shell`]: region `R` and shell), computes the sound
 //! bounds of `{V ≤ 1} ∩ R` ([`sublevel_bounds`]), states the numbers rounded in their sound
 //! direction (bounds one ulp up; `w̄` = [`crate::exact::w_bar_up`]), and re-checks the written
-//! certificate with the full `verify` ([`verify_certificate`]). Only a certificate that passes
+//! certificate with the full [`verify`]. Only a certificate that passes
 //! that re-check is returned as [`ShellExport::Certified`].
 
 use crate::certificate::basis::{ShellCandidate, ShellError};
 use crate::certificate::bnb::{sublevel_bounds, verify_shell, BnbOptions, Counterexample, Verdict};
 use crate::certificate::format::{Certificate, ShellClaims, ShellProof, SolverInfo};
-use crate::certificate::verify::verify_certificate;
+use crate::certificate::verify::verify;
 
 impl ShellCandidate {
     /// The candidate a shell certificate states: its basis, `P` (row-major), α, γ_b, gains and
@@ -119,7 +119,7 @@ pub fn export(cand: &ShellCandidate, opts: &BnbOptions) -> Result<ShellExport, S
         Ok(c) => c,
         Err(e) => return Ok(ShellExport::Inconclusive(format!("re-read failed: {e}"))),
     };
-    match verify_certificate(&back) {
+    match verify(&back) {
         Ok(v) if v.is_valid() => Ok(ShellExport::Certified(Box::new(back))),
         Ok(v) => Ok(ShellExport::Inconclusive(format!(
             "the written certificate fails its re-check: {}",
@@ -233,7 +233,7 @@ mod tests {
         let text = cert.to_json();
         assert_eq!(Certificate::from_json(&text).unwrap(), *cert);
         let t = std::time::Instant::now();
-        assert!(verify_certificate(&cert).unwrap().is_valid());
+        assert!(verify(&cert).unwrap().is_valid());
         eprintln!("verify {:.2} s", t.elapsed().as_secs_f64());
         // the E0 ellipsoid of M_σ = 0.05 breaks on the true dynamics
         assert!(matches!(
@@ -294,7 +294,7 @@ mod tests {
         assert_ne!(written, p);
         assert!(written[5 * n + 5] > 0.0);
         // what is written is what verify proves
-        assert!(verify_certificate(&cert).unwrap().is_valid());
+        assert!(verify(&cert).unwrap().is_valid());
         // and what from_certificate reads back: the written P, the candidate's α, γ_b, box
         let back = ShellCandidate::from_certificate(&cert).unwrap();
         assert_eq!(back.p, written);

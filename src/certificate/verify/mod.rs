@@ -10,7 +10,7 @@
 //! All matrix inequalities of a certificate are checked *strictly* (positive definiteness),
 //! which is stronger than the non-strict statements of Lemma 1.
 //!
-//! [`verify_certificate`] dispatches by method to one file each — `lemma1`, `ellipsoid`, `infeasibility`
+//! [`verify`] dispatches by method to one file each — `lemma1`, `ellipsoid`, `infeasibility`
 //! (the exactly checked proof that no Lemma 1 certificate exists) and `shell` — which stand on
 //! the exact checks they share (`exact_checks`: symmetry, definiteness by LDLᵀ, comparisons,
 //! the vertex matrices of the stated model) and on the report they fill (`report`:
@@ -38,7 +38,7 @@ pub use report::{Check, VerifyError, VerifyReport};
 pub use shell::SHELL_VERIFY;
 
 /// Checks a certificate. `Err` only for malformed inputs; failed claims are in the report.
-pub fn verify_certificate(cert: &Certificate) -> Result<VerifyReport, VerifyError> {
+pub fn verify(cert: &Certificate) -> Result<VerifyReport, VerifyError> {
     // the controller and the embedding are enums: an unknown one is a format error
     let embedding = cert.embedding;
     let g = cert.gains;
@@ -87,10 +87,11 @@ pub fn verify_certificate(cert: &Certificate) -> Result<VerifyReport, VerifyErro
     Ok(report)
 }
 
-/// Convenience for the certificate search: verification of a certificate this crate made
-/// (inputs are valid by construction; a malformed one yields a failing report).
-pub fn verify(cert: &Certificate) -> VerifyReport {
-    match verify_certificate(cert) {
+/// [`verify`] for the searches' exports: a certificate this crate made has valid inputs by
+/// construction, so a malformed one is a failing report (check "well-formed inputs"), not an
+/// error to propagate.
+pub(crate) fn verify_own_export(cert: &Certificate) -> VerifyReport {
+    match verify(cert) {
         Ok(r) => r,
         Err(e) => {
             let mut r = VerifyReport::default();

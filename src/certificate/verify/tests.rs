@@ -2,7 +2,7 @@
 //! listed vertices as a set, the eigenvalue bracket of the first failure — and the helpers the
 //! methods' tests use.
 
-use super::{verify_certificate, VerifyError};
+use super::{verify, VerifyError};
 use crate::certificate::format::{Certificate, CertificateFile, Claims, FormatError, Lemma1Claims};
 use crate::certificate::lemma1::{certify, Lemma1Config, Lemma1Outcome};
 use crate::model::{Gains, InvalidValue, ParamBox};
@@ -42,7 +42,7 @@ pub(super) fn claims(c: &mut Certificate) -> &mut Lemma1Claims {
 }
 
 pub(super) fn failed(c: &Certificate) -> Vec<String> {
-    verify_certificate(c)
+    verify(c)
         .unwrap()
         .failures()
         .map(|f| f.claim.clone())
@@ -73,7 +73,7 @@ fn malformed_inputs_are_errors_not_failures() {
     let mut c = cert();
     c.gains.k2 = -1.0;
     assert!(matches!(
-        verify_certificate(&c),
+        verify(&c),
         Err(VerifyError::Invalid(InvalidValue { name: "k2", .. }))
     ));
     let text = cert().to_json().replace("\"e0\"", "\"e7\"");
@@ -125,7 +125,7 @@ fn vertices_are_a_set_of_exact_matrices() {
             }
             Claims::Shell(_) => unreachable!(),
         }
-        let r = verify_certificate(&t).unwrap();
+        let r = verify(&t).unwrap();
         assert!(r.is_valid(), "{method}: {:?}", r.first_failure());
         // a vertex that is not one of the model's still fails
         let mut bad = t.clone();
@@ -144,7 +144,7 @@ fn vertices_are_a_set_of_exact_matrices() {
     if let Claims::Lemma1Infeasibility(i) = &mut c.claims {
         i.vertices.reverse();
     }
-    assert!(!verify_certificate(&c).unwrap().is_valid());
+    assert!(!verify(&c).unwrap().is_valid());
 }
 
 /// Only the first failing inequality gets the costly eigenvalue bracket (a 60-step exact
@@ -153,7 +153,7 @@ fn vertices_are_a_set_of_exact_matrices() {
 fn only_the_first_failing_inequality_gets_an_eigenvalue_bracket() {
     let mut c = cert();
     claims(&mut c).c3 *= 100.0;
-    let r = verify_certificate(&c).unwrap();
+    let r = verify(&c).unwrap();
     let lmis: Vec<_> = r
         .failures()
         .filter(|f| f.claim.starts_with("vertex "))

@@ -2,7 +2,7 @@
 
 use crate::certificate::format::{Certificate, Claims, EllipsoidClaims};
 use crate::certificate::verify::tests::{committed, failed, E0_BOTH, E1_BOTH};
-use crate::certificate::verify::verify_certificate;
+use crate::certificate::verify::verify;
 
 fn ellipsoid(c: &mut Certificate) -> &mut EllipsoidClaims {
     match &mut c.claims {
@@ -17,7 +17,7 @@ fn ellipsoid(c: &mut Certificate) -> &mut EllipsoidClaims {
 fn negated_component_bounds_fail_e0_and_e1() {
     for text in [E0_BOTH, E1_BOTH] {
         let mut c = committed(text, "ellipsoid");
-        assert!(verify_certificate(&c).unwrap().is_valid());
+        assert!(verify(&c).unwrap().is_valid());
         let e = ellipsoid(&mut c);
         e.component_bounds = e.component_bounds.map(|b| -b);
         let f = failed(&c);

@@ -3,16 +3,16 @@
 use crate::certificate::format::{Certificate, Lemma1Claims};
 use crate::certificate::lemma1::{certify, Lemma1Config, Lemma1Outcome};
 use crate::certificate::verify::tests::{cert, claims, committed, failed, E0_BOTH};
-use crate::certificate::verify::verify_certificate;
+use crate::certificate::verify::verify;
 use crate::model::{Gains, ParamBox};
 
 #[test]
 fn exported_certificate_verifies_and_survives_json() {
     let c = cert();
-    assert!(verify_certificate(&c).unwrap().is_valid());
+    assert!(verify(&c).unwrap().is_valid());
     let back = Certificate::from_json(&c.to_json()).unwrap();
     assert_eq!(back, c);
-    assert!(verify_certificate(&back).unwrap().is_valid());
+    assert!(verify(&back).unwrap().is_valid());
 }
 
 #[test]
@@ -53,7 +53,7 @@ fn inflated_c3_fails_a_vertex_lmi() {
     let f = failed(&c);
     assert!(!f.is_empty());
     assert!(f.iter().all(|s| s.starts_with("vertex ")), "{f:?}");
-    let r = verify_certificate(&c).unwrap();
+    let r = verify(&c).unwrap();
     let first = r.failures().next().unwrap();
     assert!(
         first.detail.contains("smallest eigenvalue in ["),
@@ -133,7 +133,7 @@ fn zero_ultimate_bound_only_for_zero_slip() {
     let l = c0.lemma1_claims().unwrap();
     assert_eq!(l.u_b, Some(0.0));
     assert!(l.admissible);
-    let r = verify_certificate(&c0).unwrap();
+    let r = verify(&c0).unwrap();
     assert!(r.is_valid(), "{:?}", r.first_failure());
     assert!(r
         .checks
@@ -157,21 +157,21 @@ fn a_non_admissible_certificate_states_no_bound() {
     assert!(!l.admissible);
     assert_eq!((l.u_b, l.basin_radius), (None, None));
     assert!(l1.to_json().contains("\"u_b\": null"));
-    assert!(verify_certificate(&l1).unwrap().is_valid());
+    assert!(verify(&l1).unwrap().is_valid());
     let mut c = l1.clone();
     claims(&mut c).u_b = Some(100.0);
-    let e = verify_certificate(&c).unwrap_err().to_string();
+    let e = verify(&c).unwrap_err().to_string();
     assert!(e.contains("null when admissible is false"), "{e}");
     let mut c = cert();
     claims(&mut c).basin_radius = None;
-    let e = verify_certificate(&c).unwrap_err().to_string();
+    let e = verify(&c).unwrap_err().to_string();
     assert!(e.contains("states u_b and basin_radius"), "{e}");
     // schema /1 files stored the numbers: still read, checked and labelled
     let old = Certificate::from_json(include_str!(
         "../../../../tests/data/schema1-lemma1-e0.json"
     ))
     .unwrap();
-    let r = verify_certificate(&old).unwrap();
+    let r = verify(&old).unwrap();
     assert!(r.is_valid(), "{:?}", r.first_failure());
     assert!(r
         .checks

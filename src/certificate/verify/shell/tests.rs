@@ -1,7 +1,7 @@
 //! The shell re-proof's checks: the committed certificate, tampered copies, malformed input.
 
 use crate::certificate::format::{CertEmbedding, Certificate, Claims};
-use crate::certificate::verify::verify_certificate;
+use crate::certificate::verify::verify;
 
 const SHELL: &str =
     include_str!("../../../../certificates/shell-quadratic-straight-v0.6-msigma0.08.json");
@@ -18,7 +18,7 @@ fn claims(c: &mut Certificate) -> &mut crate::certificate::format::ShellClaims {
 }
 
 fn first_failure(c: &Certificate) -> String {
-    let r = verify_certificate(c).unwrap();
+    let r = verify(c).unwrap();
     assert!(!r.is_valid());
     r.first_failure().unwrap()
 }
@@ -28,7 +28,7 @@ fn the_committed_certificate_is_valid_and_round_trips() {
     let c = cert();
     assert_eq!(c.embedding, CertEmbedding::NoPolytope);
     assert_eq!(c.to_json(), SHELL);
-    assert!(verify_certificate(&c).unwrap().is_valid());
+    assert!(verify(&c).unwrap().is_valid());
 }
 
 #[test]
@@ -53,7 +53,7 @@ fn tampering_fails_and_an_exhausted_budget_is_not_verified() {
 #[test]
 fn a_p_whose_unit_set_misses_the_origin_fails_before_any_branch_and_bound() {
     let c = cert();
-    let r = verify_certificate(&c).expect("well-formed");
+    let r = verify(&c).expect("well-formed");
     let check = r
         .checks
         .iter()
@@ -77,7 +77,7 @@ fn a_p_whose_unit_set_misses_the_origin_fails_before_any_branch_and_bound() {
         "{}",
         first_failure(&c)
     );
-    let r = verify_certificate(&c).expect("well-formed");
+    let r = verify(&c).expect("well-formed");
     assert!(r.checks.iter().any(|k| k.detail.contains("not attempted")));
 }
 
@@ -85,20 +85,20 @@ fn a_p_whose_unit_set_misses_the_origin_fails_before_any_branch_and_bound() {
 fn malformed_shell_input_is_an_error_and_a_polytope_method_needs_a_polytope() {
     let mut c = cert();
     claims(&mut c).p.pop();
-    assert!(verify_certificate(&c).is_err());
+    assert!(verify(&c).is_err());
     let mut c = cert();
     claims(&mut c).proof.bound_tolerance = 0.0;
-    assert!(verify_certificate(&c).is_err());
+    assert!(verify(&c).is_err());
     // the budget comes from the file: above the stated limit it is refused before any work
     // (the re-proof's time and memory grow with it)
     let mut c = cert();
     claims(&mut c).proof.verify_max_cells = crate::certificate::format::MAX_VERIFY_CELLS + 1;
-    let e = verify_certificate(&c).unwrap_err().to_string();
+    let e = verify(&c).unwrap_err().to_string();
     assert!(e.contains("exceeds the limit 500000"), "{e}");
     // and so is a tolerance so fine that the four sublevel bounds would spend the whole budget
     let mut c = cert();
     claims(&mut c).proof.bound_tolerance = 1e-9;
-    let e = verify_certificate(&c).unwrap_err().to_string();
+    let e = verify(&c).unwrap_err().to_string();
     assert!(
         e.contains("violates the rule 1e-4 <= bound_tolerance < 1"),
         "{e}"
@@ -110,8 +110,8 @@ fn malformed_shell_input_is_an_error_and_a_polytope_method_needs_a_polytope() {
     .certificates[0]
         .clone();
     e1.embedding = CertEmbedding::NoPolytope;
-    assert!(verify_certificate(&e1).is_err());
+    assert!(verify(&e1).is_err());
     let mut c = cert();
     c.embedding = CertEmbedding::E0;
-    assert!(!verify_certificate(&c).unwrap().is_valid());
+    assert!(!verify(&c).unwrap().is_valid());
 }

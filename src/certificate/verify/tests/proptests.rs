@@ -10,7 +10,7 @@ use proptest::prelude::*;
 use crate::certificate::ellipsoid::{certify_ellipsoid, EllipsoidConfig, EllipsoidOutcome};
 use crate::certificate::format::{Certificate, Claims};
 use crate::certificate::lemma1::{certify, Lemma1Config, Lemma1Outcome};
-use crate::certificate::verify::verify_certificate;
+use crate::certificate::verify::verify;
 use crate::model::{Gains, ParamBox};
 
 /// Gains and a box: `k1 ∈ [0.5, 2]`, `k2 ∈ [5, 30]`, `k3 ∈ [0.3, 2]`, `μ ∈ [0.05, 0.6]`,
@@ -34,12 +34,12 @@ fn model() -> impl Strategy<Value = (Gains, ParamBox)> {
 }
 
 fn valid(c: &Certificate) -> bool {
-    verify_certificate(c).is_ok_and(|r| r.is_valid())
+    verify(c).is_ok_and(|r| r.is_valid())
 }
 
 /// The first failing claim, or `"none"` (for messages).
 fn why(c: &Certificate) -> String {
-    match verify_certificate(c) {
+    match verify(c) {
         Ok(r) => r.first_failure().unwrap_or_else(|| "none".into()),
         Err(e) => e.to_string(),
     }
