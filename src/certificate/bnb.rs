@@ -145,14 +145,64 @@ pub struct Counterexample {
 
 /// How a verification ended.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Verdict {
     /// `ψ ≤ 0` on the whole shell in `R`, for all θ ∈ Θ.
     Proven,
     /// A rigorous violation.
     Counterexample(Counterexample),
-    /// Neither within the limits (budget, or a cell at the width floor without a violation
-    /// at its centre, or no region `R` found); never a claim that the inequality is false.
-    Inconclusive(String),
+    /// Neither within the limits, and why; never a claim that the inequality is false.
+    Inconclusive(Inconclusive),
+}
+
+/// Why a branch and bound ended without proof or counterexample. Callers decide by the
+/// variant; the `Display` text is for people.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Inconclusive {
+    /// [`verify_shell`]: [`find_region`] found no box `R` with `V > γ_b` on its boundary.
+    NoRegion {
+        /// The level `γ_b` the faces were to exceed.
+        gamma_b: f64,
+    },
+    /// The face proof of `V > γ_b` on `∂R` spent its cell budget.
+    FacesBudget {
+        /// The budget ([`BnbOptions::max_cells`]).
+        max_cells: u64,
+    },
+    /// The face proof of `V > γ_b` on `∂R` failed within its budget: a face cell whose centre
+    /// is not shown to have `V > γ_b`, or a face cell too narrow to split.
+    FacesNotProven,
+    /// The shell proof spent its cell budget.
+    ShellBudget {
+        /// The budget ([`BnbOptions::max_cells`]).
+        max_cells: u64,
+    },
+    /// A shell cell reached [`BnbOptions::min_scaled_width`] without a violation at its centre.
+    WidthFloor,
+}
+
+impl std::fmt::Display for Inconclusive {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Inconclusive::NoRegion { gamma_b } => write!(
+                f,
+                "no box R with V > γ_b = {gamma_b} on its boundary was found"
+            ),
+            Inconclusive::FacesBudget { max_cells } => write!(
+                f,
+                "V > γ_b on ∂R not proven: cell budget of {max_cells} exhausted"
+            ),
+            Inconclusive::FacesNotProven => write!(f, "V > γ_b on ∂R not proven"),
+            Inconclusive::ShellBudget { max_cells } => {
+                write!(f, "cell budget of {max_cells} exhausted")
+            }
+            Inconclusive::WidthFloor => write!(
+                f,
+                "a cell reached the width floor without a violation at its centre"
+            ),
+        }
+    }
 }
 
 impl Verdict {
@@ -640,10 +690,9 @@ pub fn verify_shell(cand: &ShellCandidate, opts: &BnbOptions) -> Result<ShellRep
     let (region, region_cells) = find_region(cand.basis, &cand.p, cand.gamma_b);
     let Some(r) = region else {
         return Ok(ShellReport {
-            verdict: Verdict::Inconclusive(format!(
-                "no box R with V > γ_b = {} on its boundary was found",
-                cand.gamma_b
-            )),
+            verdict: Verdict::Inconclusive(Inconclusive::NoRegion {
+                gamma_b: cand.gamma_b,
+            }),
             region: None,
             region_cells,
             cells: 0,
@@ -690,12 +739,11 @@ pub fn verify_shell_in_region(
     rep.region_cells = fcells;
     if faces.is_err() {
         rep.verdict = Verdict::Inconclusive(if fcells > opts.max_cells {
-            format!(
-                "V > γ_b on ∂R not proven: cell budget of {} exhausted",
-                opts.max_cells
-            )
+            Inconclusive::FacesBudget {
+                max_cells: opts.max_cells,
+            }
         } else {
-            "V > γ_b on ∂R not proven".into()
+            Inconclusive::FacesNotProven
         });
         rep.time_s = t0.elapsed().as_secs_f64();
         return Ok(rep);
@@ -758,10 +806,7 @@ pub fn verify_shell_in_region(
                 }
                 Step::Floor => {
                     if stop.is_none() {
-                        stop = Some(Verdict::Inconclusive(
-                            "a cell reached the width floor without a violation at its centre"
-                                .into(),
-                        ));
+                        stop = Some(Verdict::Inconclusive(Inconclusive::WidthFloor));
                     }
                 }
             }
@@ -784,8 +829,9 @@ pub fn verify_shell_in_region(
             break;
         }
         if over {
-            rep.verdict =
-                Verdict::Inconclusive(format!("cell budget of {} exhausted", opts.max_cells));
+            rep.verdict = Verdict::Inconclusive(Inconclusive::ShellBudget {
+                max_cells: opts.max_cells,
+            });
             break;
         }
         gen = next;

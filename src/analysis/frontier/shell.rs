@@ -315,7 +315,7 @@ fn finish(
                     x.e
                 )),
             ),
-            Ok(ShellExport::Inconclusive(why)) => (None, None, Some(why)),
+            Ok(ShellExport::Inconclusive(why)) => (None, None, Some(why.to_string())),
             Err(e) => (None, None, Some(e.to_string())),
         };
         let c = &b.candidate;

@@ -9,9 +9,11 @@
 //! that re-check is returned as [`ShellExport::Certified`].
 
 use crate::certificate::basis::{ShellCandidate, ShellError};
-use crate::certificate::bnb::{sublevel_bounds, verify_shell, BnbOptions, Counterexample, Verdict};
-use crate::certificate::format::{Certificate, ShellClaims, ShellProof, SolverInfo};
-use crate::certificate::verify::verify;
+use crate::certificate::bnb::{
+    sublevel_bounds, verify_shell, BnbOptions, Counterexample, Inconclusive, Verdict,
+};
+use crate::certificate::format::{Certificate, FormatError, ShellClaims, ShellProof, SolverInfo};
+use crate::certificate::verify::{verify, VerifyError};
 
 impl ShellCandidate {
     /// The candidate a shell certificate states: its basis, `P` (row-major), α, γ_b, gains and
@@ -37,13 +39,51 @@ impl ShellCandidate {
 
 /// The outcome of [`export`].
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum ShellExport {
     /// Proven, written, and re-verified.
     Certified(Box<Certificate>),
     /// The verifier found a point of the shell where `ψ > 0`: the candidate is false.
     Refuted(Box<Counterexample>),
-    /// Neither (budget, no region, or the written certificate failed its re-check).
-    Inconclusive(String),
+    /// Neither, and why.
+    Inconclusive(NotExported),
+}
+
+/// Why [`export`] returned no certificate for a candidate it did not refute. Callers decide by
+/// the variant; the `Display` text is for people.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum NotExported {
+    /// `P` is not positive semidefinite and no small shift of its diagonal makes it so.
+    NotPsd,
+    /// The branch and bound decided nothing (no region, a spent budget, the width floor).
+    Verifier(Inconclusive),
+    /// The branch and bound reported a proof without a region (a bug).
+    ProvenWithoutRegion,
+    /// The written certificate did not read back.
+    ReRead(FormatError),
+    /// The written certificate failed its re-check; the first failed claim.
+    ReCheck(String),
+    /// The written certificate is malformed input for `verify`.
+    Malformed(VerifyError),
+}
+
+impl std::fmt::Display for NotExported {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NotExported::NotPsd => write!(
+                f,
+                "P is not positive semidefinite and no small shift of its diagonal makes it so"
+            ),
+            NotExported::Verifier(why) => write!(f, "{why}"),
+            NotExported::ProvenWithoutRegion => write!(f, "proven without a region (a bug)"),
+            NotExported::ReRead(e) => write!(f, "re-read failed: {e}"),
+            NotExported::ReCheck(first) => {
+                write!(f, "the written certificate fails its re-check: {first}")
+            }
+            NotExported::Malformed(e) => write!(f, "the written certificate is malformed: {e}"),
+        }
+    }
 }
 
 /// Proves `cand` with `opts` and writes the certificate (module docs). `verify_max_cells` of the
@@ -56,9 +96,7 @@ pub fn export(cand: &ShellCandidate, opts: &BnbOptions) -> Result<ShellExport, S
     cand.validate()?;
     let n = cand.basis.dim();
     let Some(p) = exactly_psd(&cand.p, n) else {
-        return Ok(ShellExport::Inconclusive(
-            "P is not positive semidefinite and no small shift of its diagonal makes it so".into(),
-        ));
+        return Ok(ShellExport::Inconclusive(NotExported::NotPsd));
     };
     // what is proven below, written and re-checked is this candidate, never the one before the shift
     let shifted = ShellCandidate { p, ..cand.clone() };
@@ -67,11 +105,11 @@ pub fn export(cand: &ShellCandidate, opts: &BnbOptions) -> Result<ShellExport, S
     let r = match (&rep.verdict, rep.region) {
         (Verdict::Proven, Some(r)) => r,
         (Verdict::Counterexample(x), _) => return Ok(ShellExport::Refuted(Box::new(x.clone()))),
-        (Verdict::Inconclusive(why), _) => return Ok(ShellExport::Inconclusive(why.clone())),
+        (Verdict::Inconclusive(why), _) => {
+            return Ok(ShellExport::Inconclusive(NotExported::Verifier(*why)))
+        }
         (Verdict::Proven, None) => {
-            return Ok(ShellExport::Inconclusive(
-                "proven without a region (a bug)".into(),
-            ))
+            return Ok(ShellExport::Inconclusive(NotExported::ProvenWithoutRegion))
         }
     };
     let bound_budget = (2 * rep.cells.max(rep.region_cells))
@@ -117,17 +155,14 @@ pub fn export(cand: &ShellCandidate, opts: &BnbOptions) -> Result<ShellExport, S
     // what is written is what is checked: through the JSON text
     let back = match Certificate::from_json(&cert.to_json()) {
         Ok(c) => c,
-        Err(e) => return Ok(ShellExport::Inconclusive(format!("re-read failed: {e}"))),
+        Err(e) => return Ok(ShellExport::Inconclusive(NotExported::ReRead(e))),
     };
     match verify(&back) {
         Ok(v) if v.is_valid() => Ok(ShellExport::Certified(Box::new(back))),
-        Ok(v) => Ok(ShellExport::Inconclusive(format!(
-            "the written certificate fails its re-check: {}",
-            v.first_failure().unwrap_or_default()
+        Ok(v) => Ok(ShellExport::Inconclusive(NotExported::ReCheck(
+            v.first_failure().unwrap_or_default(),
         ))),
-        Err(e) => Ok(ShellExport::Inconclusive(format!(
-            "the written certificate is malformed: {e}"
-        ))),
+        Err(e) => Ok(ShellExport::Inconclusive(NotExported::Malformed(e))),
     }
 }
 

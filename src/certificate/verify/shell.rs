@@ -17,7 +17,9 @@
 use super::exact_checks::{check_le_f64, check_psd, check_symmetric_p, exact_matrix, qf};
 use super::report::{VerifyError, VerifyReport};
 use crate::certificate::basis::ShellCandidate;
-use crate::certificate::bnb::{sublevel_bounds, verify_shell_in_region, BnbOptions, Verdict};
+use crate::certificate::bnb::{
+    sublevel_bounds, verify_shell_in_region, BnbOptions, Inconclusive, Verdict,
+};
 use crate::certificate::format::{ShellClaims, ShellProof};
 use crate::exact;
 use crate::model::{Gains, ParamBox};
@@ -162,43 +164,55 @@ pub(super) fn verify_shell_claims(
     let opts = verify_options(&c.proof);
     let rep = verify_shell_in_region(&cand, &c.region, &opts)
         .map_err(|e| VerifyError::Input(e.to_string()))?;
-    let faces_ok = !matches!(&rep.verdict, Verdict::Inconclusive(m) if m.contains("∂R"));
-    report.push(
-        "V > gamma_b on the boundary of R (branch and bound over the faces)",
-        faces_ok,
-        match &rep.verdict {
-            Verdict::Inconclusive(m) if m.contains("∂R") && m.contains("budget") => format!(
-                "not verified (budget): {m} after {} face cells",
-                rep.region_cells
-            ),
-            _ => format!("{} face cells", rep.region_cells),
-        },
-    );
-    if faces_ok {
-        let (ok, detail) = match &rep.verdict {
-            Verdict::Proven => (
+    // Two checks from one verdict: the faces of R, then — only with the faces proven — ψ on
+    // the shell. A spent budget is "not verified (budget)": failed, never passed.
+    let face_cells = format!("{} face cells", rep.region_cells);
+    let (faces, shell) = match &rep.verdict {
+        Verdict::Inconclusive(why @ Inconclusive::FacesBudget { .. }) => (
+            (false, format!("not verified (budget): {why} after {face_cells}")),
+            None,
+        ),
+        Verdict::Inconclusive(Inconclusive::FacesNotProven) => ((false, face_cells), None),
+        Verdict::Proven => (
+            (true, face_cells),
+            Some((
                 true,
                 format!(
                     "proven on {} cells (margin {:.3e}, budget {}) in {:.2} s",
                     rep.cells, rep.margin, opts.max_cells, rep.time_s
                 ),
-            ),
-            Verdict::Counterexample(x) => (
+            )),
+        ),
+        Verdict::Counterexample(x) => (
+            (true, face_cells),
+            Some((
                 false,
                 format!(
                     "refuted (violated at a point, not a spent budget): at e = {:?}, theta = ({}, {}, {}), V ∈ [{}, {}] and psi ∈ [{:.3e}, {:.3e}] > 0 (found after {} cells in {:.2} s)",
                     x.e, x.theta.v_ref, x.theta.omega_ref, x.theta.sigma, x.v.lo, x.v.hi, x.psi.lo, x.psi.hi, rep.cells, rep.time_s
                 ),
-            ),
-            Verdict::Inconclusive(why) if why.contains("budget") => (
+            )),
+        ),
+        Verdict::Inconclusive(why @ Inconclusive::ShellBudget { .. }) => (
+            (true, face_cells),
+            Some((
                 false,
                 format!(
                     "not verified (budget): {why} after {:.2} s, no violation found (the claim may be true or false)",
                     rep.time_s
                 ),
-            ),
-            Verdict::Inconclusive(why) => (false, format!("not verified: {why}")),
-        };
+            )),
+        ),
+        Verdict::Inconclusive(why @ (Inconclusive::WidthFloor | Inconclusive::NoRegion { .. })) => {
+            ((true, face_cells), Some((false, format!("not verified: {why}"))))
+        }
+    };
+    report.push(
+        "V > gamma_b on the boundary of R (branch and bound over the faces)",
+        faces.0,
+        faces.1,
+    );
+    if let Some((ok, detail)) = shell {
         report.push(
             "psi = grad V·(f + Bw) + alpha (V − 1) ≤ 0 on {1 ≤ V ≤ gamma_b} ∩ R at every corner of the box (branch and bound)",
             ok,

@@ -171,7 +171,8 @@ fn finish(
         Ok(ShellExport::Refuted(x)) => {
             KindOutcome::NoneFound(format!("the candidate was refuted at e = {:?}", x.e))
         }
-        Ok(ShellExport::Inconclusive(why)) => KindOutcome::Inconclusive(why),
+        Ok(ShellExport::Inconclusive(why)) => KindOutcome::Inconclusive(why.to_string()),
+        Ok(other) => KindOutcome::Inconclusive(format!("{other:?}")),
         Err(e) => KindOutcome::Inconclusive(e.to_string()),
     };
     progress(format_args!(

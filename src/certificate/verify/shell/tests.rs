@@ -50,6 +50,55 @@ fn tampering_fails_and_an_exhausted_budget_is_not_verified() {
     assert!(first_failure(&c).contains("not verified (budget)"));
 }
 
+/// Each way the branch and bound ends without a verdict fails its own check, decided by the
+/// verdict's variant (not its text): the faces' budget and a face proof that fails fail the
+/// boundary check and skip ψ; the shell's budget fails ψ after the faces are proven. The
+/// texts are pinned: they are what `slipcert verify` prints.
+#[test]
+fn each_inconclusive_verdict_fails_its_own_check() {
+    let check = |c: &Certificate, claim: &str| {
+        verify(c)
+            .unwrap()
+            .checks
+            .into_iter()
+            .find(|k| k.claim.starts_with(claim))
+    };
+    let (faces, psi) = ("V > gamma_b on the boundary of R", "psi = grad V");
+    // the faces' budget (the committed proof needs 82 face cells)
+    let mut c = cert();
+    claims(&mut c).proof.verify_max_cells = 10;
+    let f = check(&c, faces).expect("the faces are checked");
+    assert!(!f.passed);
+    assert_eq!(
+        f.detail,
+        "not verified (budget): V > γ_b on ∂R not proven: cell budget of 10 exhausted after 11 face cells"
+    );
+    assert!(check(&c, psi).is_none());
+    // a face proof that fails within its budget: γ_b raised above V somewhere on ∂R
+    let mut c = cert();
+    claims(&mut c).gamma_b *= 1.5;
+    let f = check(&c, faces).expect("the faces are checked");
+    assert!(!f.passed);
+    assert!(
+        f.detail.ends_with(" face cells") && !f.detail.contains("budget"),
+        "{}",
+        f.detail
+    );
+    assert!(check(&c, psi).is_none());
+    // the shell's budget (the committed proof needs 22,253 shell cells), the faces proven
+    let mut c = cert();
+    claims(&mut c).proof.verify_max_cells = 1000;
+    assert!(check(&c, faces).expect("the faces are checked").passed);
+    let p = check(&c, psi).expect("psi is checked");
+    assert!(!p.passed);
+    assert!(
+        p.detail
+            .starts_with("not verified (budget): cell budget of 1000 exhausted after "),
+        "{}",
+        p.detail
+    );
+}
+
 #[test]
 fn a_p_whose_unit_set_misses_the_origin_fails_before_any_branch_and_bound() {
     let c = cert();
