@@ -50,8 +50,8 @@
 //!   the **shifted** evaluator: `V(c + d) = z(d)ᵀ Q z(d)`, `Q = T(c)ᵀ P T(c)` formed per cell
 //!   in f64 with a rigorous radius and evaluated on `D = X − c` (`eval::VEval::shifted`,
 //!   `docs/math.md §9`): the cancellations between entries of `P` happen once, in `Q`, instead
-//!   of between interval terms that each carry the cell's width (2.6–3.3× fewer cells for the
-//!   (18) box's sextics); below, "`V(X)`" etc. mean those enclosures.
+//!   of between interval terms that each carry the cell's width, so a cell is decided while
+//!   larger; below, "`V(X)`" etc. mean those enclosures.
 //! * `z(X)`, `J_z(X)` by interval duals, `V(X) ⊆ zᵀ(Pz)` (natural) `∩ (V(c) + ∇V(X)·(X − c))`
 //!   (mean value theorem: `V(e) = V(c) + ∇V(ξ)·(e − c)` with `ξ ∈ X`). If `V > γ_b` or
 //!   `V < 1` on all of `X` the cell holds no shell point: pruned.

@@ -437,18 +437,15 @@ pub struct ShellClaims {
     pub proof: ShellProof,
 }
 
-/// The largest [`ShellProof::verify_max_cells`] `verify` grants (500,000 cells; export writes
-/// twice the cells its proofs used, capped here: the committed (18)-box certificates at
-/// M_σ = 0.04838 (quartic) and 0.05 (sextic) use 320,285 and 271,689 and state 500,000). A larger
-/// request is malformed input: the re-proof's time and memory grow with the budget (single-thread
-/// CPU per cell about 2.3 µs for the quadratic basis, 6.7 µs for the quartic, 13 µs for the
-/// sextic; about 40 bytes per cell), so a tampered file that spends the whole budget costs at
-/// most about 6.5 s of CPU (a sextic), about 3.5 s on two cores, and the number comes from the file.
+/// The largest [`ShellProof::verify_max_cells`] `verify` grants (export writes twice the cells
+/// its proofs used, capped here). A larger request is malformed input: the number comes from
+/// the file, and the re-proof's time and memory grow with it, so the cap bounds what a
+/// tampered file can make `verify` spend.
 pub const MAX_VERIFY_CELLS: u64 = 500_000;
 
-/// The smallest [`ShellProof::bound_tolerance`] `verify` accepts (`1e-4`; the search writes
-/// `1e-3`). The sublevel-set bounds refine until within the tolerance: at `1e-9` the four of
-/// them used the whole budget (7.5 s for 2 million cells), at `1e-4` 0.65 s.
+/// The smallest [`ShellProof::bound_tolerance`] `verify` accepts (the search writes `1e-3`).
+/// The sublevel-set bounds refine until within the tolerance, so a finer one from a file would
+/// make them spend the whole budget.
 pub const MIN_BOUND_TOLERANCE: f64 = 1e-4;
 
 /// Statistics of the branch-and-bound proof behind a shell certificate (informational,

@@ -220,8 +220,9 @@ pub(super) fn verify_shell_claims(
         );
     }
     if report.checks.iter().any(|k| !k.passed) {
-        // the certificate already fails; its bounds would cost another branch and bound of the
-        // whole budget (a tampered file made verify take 13 s) and cannot make it valid
+        // the certificate already fails: recomputing its bounds (four more branch and bounds of
+        // up to the whole budget each, after a shell proof that may have spent it) cannot make
+        // it valid
         report.push(
             "radius and component_bounds ≥ sound bounds over {V ≤ 1} ∩ R",
             false,
