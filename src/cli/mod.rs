@@ -3,6 +3,36 @@
 //! Exit codes (as ripgrep): 0 = yes (certificate found, certificate valid, run finished),
 //! 1 = the answer is no (no certificate exists, a claim fails, a bound was broken),
 //! 2 = bad input or I/O error (one line on stderr naming the value and the rule).
+//!
+//! Standard output closed by its reader (`slipcert paper | head -1`) ends the run quietly
+//! with exit code 0, as ripgrep does: the reader has what it wanted. Every `print!` and
+//! `println!` of the command line goes through the two macros below, which decide by the
+//! write's `io::ErrorKind`.
+
+/// The command line's `print!`: std's, except that a write to a closed pipe
+/// (`io::ErrorKind::BrokenPipe`) exits quietly (code 0) instead of panicking. Any other write
+/// error panics as std's does. Defined before the `mod` lines, it shadows std's `print!` in
+/// this file and in every module below it (textual scope), so no call site names it.
+macro_rules! print {
+    ($($arg:tt)*) => {
+        match ::std::io::Write::write_fmt(&mut ::std::io::stdout(), format_args!($($arg)*)) {
+            Ok(()) => {}
+            Err(e) if e.kind() == ::std::io::ErrorKind::BrokenPipe => ::std::process::exit(0),
+            Err(e) => panic!("failed printing to stdout: {e}"),
+        }
+    };
+}
+
+/// The command line's `println!`: the `print!` above with a newline (std's `println!`
+/// shadowed the same way).
+macro_rules! println {
+    () => {
+        print!("\n")
+    };
+    ($($arg:tt)*) => {
+        print!("{}\n", format_args!($($arg)*))
+    };
+}
 
 pub(crate) mod args;
 mod certify;
@@ -66,7 +96,6 @@ pub enum Command {
 /// Parses the command line, runs the subcommand and maps the outcome to an exit code.
 /// Errors (bad input, I/O) print one line `error: …` on stderr and exit 2.
 pub fn main() -> ExitCode {
-    quiet_on_closed_stdout();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -119,25 +148,6 @@ fn clap_one_line(msg: &str) -> String {
     } else {
         parts.join(" ")
     }
-}
-
-/// Writing to a closed pipe (`slipcert paper | head -1`) makes `println!` panic with "failed
-/// printing to stdout: Broken pipe": the reader has what it wanted, so exit quietly (code 0,
-/// as ripgrep) instead of printing a panic. Any other panic keeps the default report.
-fn quiet_on_closed_stdout() {
-    let default = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        let msg = info
-            .payload()
-            .downcast_ref::<String>()
-            .map(String::as_str)
-            .or_else(|| info.payload().downcast_ref::<&str>().copied())
-            .unwrap_or("");
-        if msg.contains("failed printing to stdout") && msg.contains("Broken pipe") {
-            std::process::exit(0);
-        }
-        default(info);
-    }));
 }
 
 /// Flattens an error chain into one line: `outer: inner: …`. A cause whose message the line

@@ -130,17 +130,19 @@ fn tiny_slip_gets_an_ellipsoid_that_verifies() {
 }
 
 /// Issue 10: `slipcert paper | head -1` panicked "failed printing to stdout: Broken pipe".
+/// The pipe's reader is closed before the child starts, so its first write fails for sure
+/// (the test cannot pass by the child writing before the reader is gone).
 #[test]
 fn a_closed_stdout_ends_quietly() {
     use std::process::{Command, Stdio};
-    let mut child = Command::new(env!("CARGO_BIN_EXE_slipcert"))
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader); // the reader is gone before the first line
+    let o = Command::new(env!("CARGO_BIN_EXE_slipcert"))
         .args(["verify", SIM5])
-        .stdout(Stdio::piped())
+        .stdout(writer)
         .stderr(Stdio::piped())
-        .spawn()
+        .output()
         .unwrap();
-    drop(child.stdout.take()); // the reader is gone before the first line
-    let o = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         !err.contains("panicked") && !err.contains("Broken pipe"),
