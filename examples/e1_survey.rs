@@ -30,6 +30,7 @@ fn survey(verts: &[Matrix3<f64>]) -> Answer {
         Ok(RhoSearch::Found { rho, .. }) => Answer::Rho(rho),
         Ok(RhoSearch::NoCqlf { .. }) => Answer::NoCqlf,
         Ok(RhoSearch::Trouble(_)) => Answer::Inconclusive("solver"),
+        Ok(_) => Answer::Inconclusive("unknown outcome"),
         Err(_) => Answer::Inconclusive("setup"),
     }
 }

@@ -127,6 +127,7 @@ impl Equilibrium {
 
 /// Why no equilibrium was returned.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum EquilibriumError {
     /// Bad parameters (`v_ref > 0`, finite σ).
     #[error(transparent)]

@@ -20,6 +20,7 @@ pub use shell::{
 
 /// What a single probe of the frontier found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Probe {
     /// A certificate exists (and passed the exact check).
     Certified,

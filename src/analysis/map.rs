@@ -166,6 +166,7 @@ impl MapConfig {
 /// What one probe found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Status {
     /// A certificate of the kind, exactly verified.
     Certified,
@@ -427,6 +428,7 @@ pub fn compute_unit(
 
 /// Why columns do not make a map.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum AssembleError {
     /// A unit is missing.
     #[error("unit {0} is missing")]

@@ -382,6 +382,7 @@ pub struct EquilibriumReport {
 /// What a scenario's run does over its window, read from its window statistics.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum RunBehaviour {
     /// Every component varies by at most [`SETTLED_SWING`] over the window.
     Settles,
@@ -446,6 +447,7 @@ impl From<&ParamBox> for BoxBounds {
 /// Lemma 1 on one box (E0: local).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "status", rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Lemma1Result {
     /// Exactly verified.
     Certified {
@@ -468,6 +470,7 @@ pub enum Lemma1Result {
 /// Why a "not found" ellipsoid search failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum NotFoundCause {
     /// The E1 domain iteration found no self-consistent domain with `|e3| < π`.
     NoSelfConsistentDomain,
@@ -478,6 +481,7 @@ pub enum NotFoundCause {
 /// Why an ellipsoid search was not run on a box.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum SkipReason {
     /// Lemma 1 proved that no CQLF exists; an invariant ellipsoid would be one.
     NoCqlf,
@@ -492,6 +496,7 @@ pub enum SkipReason {
 /// An invariant-ellipsoid search on one box.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "status", rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum EllipsoidResult {
     /// Exactly verified.
     Certified {
@@ -606,6 +611,7 @@ pub struct StraightLineE1 {
 /// Outcome of a falsification run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum FalsifyVerdict {
     /// No trajectory left a certified bound.
     Held,

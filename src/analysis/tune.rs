@@ -48,6 +48,7 @@ pub const MAX_GRID_POINTS: usize = 1_000_000;
 
 /// Why tuning could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum TuneError {
     /// A setting breaks its rule.
     #[error(transparent)]
@@ -288,6 +289,7 @@ impl TuneConfig {
 /// What one gain point gave.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum EvalStatus {
     /// A certificate, exactly verified, gives the value.
     Certified,

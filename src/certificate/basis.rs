@@ -599,6 +599,7 @@ pub fn psi_coefficients(
 
 /// Why a [`ShellCandidate`] is malformed.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum ShellError {
     /// `p` does not have `dim²` entries.
     #[error("P has {got} entries, the {basis} basis needs {want}")]

@@ -183,6 +183,7 @@ pub fn behaviour_text(s: &SimulatedBehaviour) -> String {
         Behaviour::Undecided { t, steps } => format!(
             "undecided: the run spent its {steps} integrator steps by t = {t:.3e} s (stiff at this speed); the linear analysis above stands unconfirmed"
         ),
+        other => other.name().to_string(),
     }
 }
 

@@ -83,6 +83,7 @@ fn verdict_name(v: Verdict) -> &'static str {
         Verdict::Held => "held",
         Verdict::LocalExcursions => "local-excursions",
         Verdict::Broken => "broken",
+        _ => "unknown",
     }
 }
 
@@ -377,6 +378,7 @@ pub fn summary(
                 g.validity,
                 rep.stopped.len()
             ),
+            other => format!("{other:?}"),
         }
     );
     s

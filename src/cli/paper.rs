@@ -287,6 +287,7 @@ pub fn prediction_text(q: &slipcert::analysis::paper::EquilibriumReport) -> Stri
         }
         RunBehaviour::SpinsAway { reason } => format!("spins away ({reason})"),
         RunBehaviour::Diverges { reason } => format!("diverges ({reason})"),
+        other => format!("{other:?}"),
     };
     let near = match &q.near_equilibrium {
         slipcert::analysis::stability::Behaviour::LimitCycle { period, .. } => {
@@ -318,6 +319,7 @@ pub fn lemma1_text(o: &Lemma1Result) -> String {
         }
         Lemma1Result::NoCertificate => "no CQLF exists (infeasible)".to_string(),
         Lemma1Result::Inconclusive { .. } => "inconclusive (solver)".to_string(),
+        other => format!("{other:?}"),
     }
 }
 
@@ -339,6 +341,7 @@ pub fn ellipsoid_text(o: &EllipsoidResult) -> String {
         ),
         EllipsoidResult::NotFound { .. } => "none found".to_string(),
         EllipsoidResult::Inconclusive { .. } => "inconclusive (solver)".to_string(),
+        other => format!("{other:?}"),
     }
 }
 
@@ -357,6 +360,7 @@ pub fn verdict_text(v: slipcert::analysis::paper::FalsifyVerdict) -> &'static st
         V::Held => "held",
         V::LocalExcursions => "left a LOCAL bound (allowed: validity local)",
         V::Broken => "BROKEN (a bug somewhere)",
+        _ => "unknown",
     }
 }
 
@@ -518,6 +522,7 @@ pub fn proof_text(p: &ProofCheck) -> &'static str {
         ProofCheck::Committed => {
             "committed, proven by slipcert verify (not re-run here: --reprove)"
         }
+        _ => "unknown",
     }
 }
 
@@ -551,6 +556,7 @@ pub fn shell_result_text(r: &ShellScenarioResult, simulation: &str) -> String {
         ShellScenarioResult::NeverCertified { .. } => {
             "never certified (the robot spins away)".to_string()
         }
+        other => format!("{other:?}"),
     }
 }
 
@@ -612,6 +618,7 @@ fn shell_text(rep: &PaperReport, out_dir: &std::path::Path) -> String {
                 let _ = writeln!(s, "       simulated max ‖e‖ = {n:.3e}");
             }
             (ShellScenarioResult::NoneFound { .. }, None) => {}
+            _ => {}
         }
     }
     s

@@ -98,6 +98,7 @@ fn behaviour_key(b: &Behaviour) -> &'static str {
         Behaviour::SpinsAway { .. } => "spins_away",
         Behaviour::Diverges { .. } => "diverges",
         Behaviour::Undecided { .. } => "undecided",
+        _ => "unknown",
     }
 }
 

@@ -160,6 +160,7 @@ fn attack(a: &TuneArgs, cert: &slipcert::certificate::Certificate) -> anyhow::Re
                 "local excursions (allowed: E0 speaks of the linearization)"
             }
             Verdict::Broken => "BROKEN",
+            _ => "unknown",
         },
     })
 }

@@ -24,6 +24,7 @@ use num_traits::{One, Signed, Zero};
 
 /// Outcome of an exact positive-definiteness test (an outcome, not an error).
 #[derive(Debug, Clone, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Definiteness {
     /// Every pivot of the unpivoted LDLᵀ is positive: the matrix is positive
     /// definite.
@@ -50,6 +51,7 @@ impl Definiteness {
 
 /// Outcome of an exact positive-semidefiniteness test.
 #[derive(Debug, Clone, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Semidefiniteness {
     /// The matrix is positive semidefinite.
     PositiveSemidefinite {

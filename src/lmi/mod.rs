@@ -622,6 +622,7 @@ impl Compiled {
 
 /// How a solve ended. Outcomes, not errors.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum SdpStatus {
     /// An optimal point was found (`reduced_accuracy`: Clarabel's `AlmostSolved`).
     Solved {

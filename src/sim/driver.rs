@@ -74,6 +74,7 @@ pub trait Observer {
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum DriveEnd {
     /// `t_end` was reached.
     Completed,

@@ -110,6 +110,7 @@ pub struct SimResult {
 /// Why a simulation counts as diverged. `Display` gives the sentence of the reports;
 /// serialized as that sentence.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Divergence {
     /// The heading error left `|e3| ≤ limit` ([`Sampling::max_abs_e3`]).
     HeadingError {

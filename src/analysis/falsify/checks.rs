@@ -73,6 +73,7 @@ impl Excursion {
 /// Why a trial stopped before `t_end`. `Display` gives the sentence of the reports;
 /// serialized as that sentence.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum StopReason {
     /// `‖e‖` exceeded the divergence limit (or is not finite).
     Diverged {

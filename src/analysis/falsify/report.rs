@@ -8,6 +8,7 @@ use crate::certificate::Guarantee;
 
 /// The conclusion of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Verdict {
     /// No trajectory left a certified bound.
     Held,

@@ -67,6 +67,7 @@ pub fn shell_falsify_config() -> FalsifyConfig {
 /// How the proof of an embedded certificate stands in this report.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum ProofCheck {
     /// Re-proven here by the full `verify` (branch and bound on the true dynamics).
     Reproved {
@@ -98,6 +99,7 @@ pub struct ShellFalsification {
 /// The shell certificate result of one scenario box.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "status", rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum ShellScenarioResult {
     /// A committed certificate whose box contains the scenario's steady box.
     Certified {

@@ -117,6 +117,7 @@ impl BehaviourConfig {
 /// What the simulation did (module docs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Behaviour {
     /// Came to rest at the equilibrium.
     Settles {

@@ -234,6 +234,7 @@ pub enum MapUnit {
 
 /// Why units do not make a map.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum AssembleError {
     /// A unit index is missing.
     #[error("unit {0} is missing")]

@@ -78,6 +78,7 @@ pub struct E1Step {
 
 /// Why one step of the domain iteration failed.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum StepFailure {
     /// Not even the linearization E0 has an invariant ellipsoid (Clarabel statuses seen).
     NoE0Ellipsoid {

@@ -29,6 +29,7 @@ pub struct EllipsoidSolution {
 
 /// Result of the search over `α`. Outcomes, not errors.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum EllipsoidSearch {
     /// The best ellipsoid found.
     Found(EllipsoidSolution),

@@ -91,6 +91,7 @@ fn to_m3(m: &DMatrix<f64>) -> Matrix3<f64> {
 
 /// The result of stages 2 and 3 (existence, then the κ search) on a vertex list, in f64.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum RhoSearch {
     /// A CQLF; the `P` with the largest ρ found (not yet backed off or verified).
     Found {

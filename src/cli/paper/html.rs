@@ -468,6 +468,7 @@ fn shell_certificates(s: &mut String, rep: &PaperReport) {
                 cells.push(format!("<td colspan=\"2\">{}</td>", esc(&text)));
                 cells.push(format!("<td colspan=\"4\">{}</td>", esc(diverged)));
             }
+            _ => cells.push(format!("<td colspan=\"6\">{}</td>", esc(&text))),
         }
         s.push_str(&row(&cells));
     }
