@@ -155,10 +155,10 @@ pub use certificate::shell::{
     certify_nonlinear, BranchOutcome, BranchStatus, Event, NonlinearOutcome, NonlinearPlan,
     SearchError, SearchOptions, StageReport, StopReason, WalkReport, WalkStatus,
 };
-pub use certificate::verify::VerifyError;
+pub use certificate::verify::{verify, VerifyError};
 pub use certificate::{
-    certify, verify_certificate as verify, Certificate, CertificateError, Guarantee, Lemma1Config,
-    Lemma1Domain, Lemma1Outcome, VerifyReport,
+    certify, Certificate, CertificateError, Guarantee, Lemma1Config, Lemma1Domain, Lemma1Outcome,
+    VerifyReport,
 };
 pub use embedding::Embedding;
 pub use model::{Gains, ParamBox};

@@ -12,6 +12,7 @@
 
 /// What a single probe of the frontier found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Probe {
     /// A certificate exists (and passed the exact check).
     Certified,

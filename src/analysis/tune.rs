@@ -46,6 +46,7 @@ pub const MAX_GRID_POINTS: usize = 1_000_000;
 
 /// Why tuning could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum TuneError {
     /// A setting breaks its rule.
     #[error(transparent)]
@@ -275,6 +276,7 @@ impl TuneConfig {
 /// What one gain point gave.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum EvalStatus {
     /// A certificate, exactly verified, gives the value.
     Certified,
@@ -605,7 +607,7 @@ pub fn tune(cfg: &TuneConfig, progress: &(dyn Fn() + Sync)) -> Result<TuneResult
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::certificate::verify_certificate;
+    use crate::certificate::verify::verify;
 
     fn cfg(objective: TuneObjective, n: [usize; 3], refine_evals: usize) -> TuneConfig {
         TuneConfig {
@@ -669,7 +671,7 @@ mod tests {
             .any(|e| e.value.is_none_or(|v| v > brute.value.unwrap())));
         let cert = r.certificate.as_ref().unwrap();
         let back = Certificate::from_json(&cert.to_json()).unwrap();
-        assert!(verify_certificate(&back).unwrap().is_valid());
+        assert!(verify(&back).unwrap().is_valid());
         assert_eq!(back.ellipsoid_claims().unwrap().radius, best.value.unwrap());
         assert_eq!(r.top[0], best);
         for w in r.top.windows(2) {
@@ -748,7 +750,7 @@ mod tests {
             .as_ref()
             .expect("the best point's certificate");
         let back = Certificate::from_json(&cert.to_json()).unwrap();
-        assert!(verify_certificate(&back).unwrap().is_valid());
+        assert!(verify(&back).unwrap().is_valid());
         assert!(back.shell_claims().is_some());
         assert_eq!(back.param_box.m_sigma, v);
         assert_eq!([back.gains.k1, back.gains.k2, back.gains.k3], best.gains);

@@ -18,7 +18,7 @@ use super::{BoxBounds, FalsifySettings, FalsifyVerdict, PaperError, PaperRun};
 use crate::analysis::falsify::{falsify, FalsifyConfig, FalsifyReport};
 use crate::certificate::basis::Basis;
 use crate::certificate::format::CertificateFile;
-use crate::certificate::verify::verify_certificate;
+use crate::certificate::verify::verify;
 use crate::certificate::Certificate;
 use crate::model::{Gains, ParamBox};
 use crate::sim::Scenario;
@@ -67,6 +67,7 @@ pub fn shell_falsify_config() -> FalsifyConfig {
 /// How the proof of an embedded certificate stands in this report.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum ProofCheck {
     /// Re-proven here by the full `verify` (branch and bound on the true dynamics).
     Reproved {
@@ -98,6 +99,7 @@ pub struct ShellFalsification {
 /// The shell certificate result of one scenario box.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "status", rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum ShellScenarioResult {
     /// A committed certificate whose box contains the scenario's steady box.
     Certified {
@@ -185,7 +187,7 @@ fn parse(e: &EmbeddedShell, reprove: bool) -> Result<Embedded, PaperError> {
     }
     let cert = f.certificates.remove(0);
     let proof = if reprove {
-        let v = verify_certificate(&cert).map_err(|x| bad(x.to_string()))?;
+        let v = verify(&cert).map_err(|x| bad(x.to_string()))?;
         ProofCheck::Reproved {
             valid: v.is_valid(),
         }

@@ -467,7 +467,7 @@ fn export_line(
     let out = match export(&best.candidate, &plan.export)? {
         ShellExport::Certified(c) => Ok(c),
         ShellExport::Refuted(x) => Err(ExportFailure::Refuted { e: x.e }),
-        ShellExport::Inconclusive(why) => Err(ExportFailure::Inconclusive(why.to_string())),
+        ShellExport::Inconclusive(why) => Err(ExportFailure::Inconclusive(why)),
     };
     emit(&Event::Exported {
         line,

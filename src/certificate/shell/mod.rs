@@ -46,7 +46,7 @@ pub mod transform;
 
 pub use driver::{certify_nonlinear, check_box};
 pub use error::SearchError;
-pub use export::{export, ShellExport};
+pub use export::{export, NotExported, ShellExport};
 pub use options::{
     Guards, RayOrigin, RowSelection, SamplerOptions, SearchOptions, StepFloor, StepOptions,
     StepSize, WalkOptions,

@@ -9,6 +9,8 @@ use crate::certificate::basis::{Basis, ShellCandidate};
 use crate::certificate::bnb::ShellReport;
 use crate::certificate::format::{Certificate, ShellClaims};
 
+use super::export::NotExported;
+
 /// A candidate with the verifier's report proving it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Proven {
@@ -211,14 +213,14 @@ pub enum ExportFailure {
     },
     /// The export could not decide or write it (budget, no region, or the written file failed
     /// its re-check).
-    Inconclusive(String),
+    Inconclusive(NotExported),
 }
 
 impl fmt::Display for ExportFailure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ExportFailure::Refuted { e } => write!(f, "the candidate was refuted at e = {e:?}"),
-            ExportFailure::Inconclusive(why) => f.write_str(why),
+            ExportFailure::Inconclusive(why) => write!(f, "{why}"),
         }
     }
 }

@@ -451,7 +451,7 @@ fn the_sextic_class_continues_a_quartic_and_its_result_exports() {
             out.walk_certificate
         )
     };
-    assert!(crate::certificate::verify::verify(c).is_valid());
+    assert!(crate::certificate::verify::verify(c).unwrap().is_valid());
 }
 
 /// The last class's share: never the whole of a small budget (`--budget 1` still walks).
@@ -533,5 +533,5 @@ fn the_certify_plan_reports_every_branch_by_its_status() {
     ));
     let c = out.certificate().unwrap();
     assert_eq!(c.shell_claims().unwrap().basis, Basis::Quadratic);
-    assert!(crate::certificate::verify::verify(c).is_valid());
+    assert!(crate::certificate::verify::verify(c).unwrap().is_valid());
 }
