@@ -84,6 +84,7 @@
 //! libm, and every f64 datum (P, gains, θ corners, α, γ_b) is used as the exact number it is.
 
 use super::basis::{error_rhs_with_trig, v_gradient, Basis, ShellCandidate, ShellError};
+use super::rays::{fibonacci_direction, RayMarch};
 use crate::exact::{check_positive_semidefinite, q as exact_q, QMat};
 use crate::interval::{sin_cos_point, Interval};
 use crate::model::Theta;
@@ -559,41 +560,12 @@ fn ray_extent(basis: Basis, p: &[f64], level: f64) -> Option<[f64; 3]> {
             dirs.push(u);
         }
     }
-    // Fibonacci sphere
     let n = 400;
-    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    for i in 0..n {
-        let y = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-        let rad = (1.0 - y * y).sqrt();
-        let t = golden * i as f64;
-        dirs.push([rad * t.cos(), y, rad * t.sin()]);
-    }
+    dirs.extend((0..n).map(|i| fibonacci_direction(i, n)));
+    let v = |e: &[f64; 3]| basis_v(basis, p, e);
     let mut ext = [0.0f64; 3];
     for u in dirs {
-        let mut s = 0.0;
-        let mut h = 1e-3;
-        let mut out = None;
-        while s < 10.0 {
-            let ns = s + h;
-            let e = [ns * u[0], ns * u[1], ns * u[2]];
-            if basis_v(basis, p, &e) > level {
-                // refine the crossing in [s, ns]
-                let (mut a, mut b) = (s, ns);
-                for _ in 0..30 {
-                    let m = 0.5 * (a + b);
-                    if basis_v(basis, p, &[m * u[0], m * u[1], m * u[2]]) > level {
-                        b = m;
-                    } else {
-                        a = m;
-                    }
-                }
-                out = Some(b);
-                break;
-            }
-            s = ns;
-            h = (h * 1.05).min(0.01);
-        }
-        let s = out?;
+        let s = RayMarch::REGION.first_crossing(v, &[0.0; 3], &u, level)?;
         for a in 0..3 {
             ext[a] = ext[a].max(s * u[a].abs());
         }
@@ -748,13 +720,8 @@ pub fn verify_shell_in_region(
         rep.time_s = t0.elapsed().as_secs_f64();
         return Ok(rep);
     }
-    // Distinct corners only (a straight box, M_ω = 0 and μ = M_v, has 2 of its 8).
-    let mut corners: Vec<Theta> = Vec::with_capacity(8);
-    for th in cand.pbox.corners() {
-        if !corners.contains(&th) {
-            corners.push(th);
-        }
-    }
+    // distinct corners only (a straight box, M_ω = 0 and μ = M_v, has 2 of its 8)
+    let corners = cand.pbox.distinct_corners();
     let prob = Problem {
         cand,
         ev: VEval::new(cand.basis, &cand.p),
