@@ -19,6 +19,14 @@ use crate::model::{Gains, ParamBox, Theta};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+mod monomial;
+mod table;
+mod trig;
+
+pub(crate) use table::Table;
+#[cfg(test)]
+use table::NMAX;
+
 /// A named basis `z(e)` (the JSON names are the lowercase variant names).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -65,6 +73,18 @@ impl Basis {
             Basis::Trig => "trig",
             Basis::Quartic => "quartic",
             Basis::Sextic => "sextic",
+        }
+    }
+
+    /// The basis's derived [`Table`] (its monomials' list for a polynomial basis).
+    #[cfg_attr(not(test), allow(dead_code))]
+    pub(crate) fn table(&self) -> &'static Table {
+        match self {
+            Basis::Quadratic => &monomial::QUADRATIC_TABLE,
+            Basis::Lifted => &monomial::LIFTED_TABLE,
+            Basis::Trig => &trig::TRIG_TABLE,
+            Basis::Quartic => &monomial::QUARTIC_TABLE,
+            Basis::Sextic => &monomial::SEXTIC_TABLE,
         }
     }
 

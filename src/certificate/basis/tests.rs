@@ -157,3 +157,194 @@ fn gradient_hessian_and_coefficients_match_finite_differences() {
         }
     }
 }
+
+// ---- the derived tables against the hand-written forms (issue 17, item 5) ----
+
+/// Points where the derived forms are compared with the hand-written ones: 0, the unit
+/// vectors, and random points at scales from 1e-8 to 10.
+fn sample_points(rng: &mut Rng, count: usize) -> Vec<[f64; 3]> {
+    let mut pts = vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]];
+    while pts.len() < count {
+        let s = 10f64.powf(rng.uniform(-8.0, 1.0));
+        pts.push([0, 1, 2].map(|_| s * rng.uniform(-1.0, 1.0)));
+    }
+    pts
+}
+
+/// Boxes `c ± w` about the sample points, widths from 1e-12 to 1 (and point boxes).
+fn sample_boxes(rng: &mut Rng, count: usize) -> Vec<[Interval; 3]> {
+    sample_points(rng, count)
+        .into_iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let w = if i % 7 == 0 {
+                0.0
+            } else {
+                10f64.powf(rng.uniform(-12.0, 0.0))
+            };
+            c.map(|m| Interval::new(m - w, m + w))
+        })
+        .collect()
+}
+
+fn same_f64(a: f64, b: f64) -> bool {
+    a.to_bits() == b.to_bits()
+}
+
+fn same_iv(a: Interval, b: Interval) -> bool {
+    same_f64(a.lo, b.lo) && same_f64(a.hi, b.hi)
+}
+
+/// The full Hessians `∂²z_k/∂e²` from a table's entries `hz` (zeros elsewhere).
+fn full_hessians<T: Scalar>(t: &Table, hz: &[T]) -> Vec<[[T; 3]; 3]> {
+    let zero = T::from_f64(0.0);
+    let mut h = vec![[[zero; 3]; 3]; t.n];
+    for (i, e) in t.hess().iter().enumerate() {
+        h[e.k][e.a][e.b] = hz[i];
+        h[e.k][e.b][e.a] = hz[i];
+    }
+    h
+}
+
+/// The derived tables say what the hand-written ones say: the length, the monomials (as
+/// factor lists), the degrees, the indices of `e`, which derivatives are nonzero, the
+/// shift closure.
+#[test]
+fn derived_tables_match_the_hand_written_monomial_lists() {
+    for b in ALL_BASES {
+        let t = b.table();
+        assert_eq!(t.n, b.dim(), "{b:?}");
+        assert_eq!(t.lin, b.linear_indices(), "{b:?}");
+        assert_eq!(t.e_linear, b.contains_e_linearly(), "{b:?}");
+        let degrees = t
+            .exponents()
+            .map(|ex| ex.iter().map(|m| (m[0] + m[1] + m[2]) as i32).collect());
+        assert_eq!(degrees, b.degrees(), "{b:?}");
+        let factors = t.exponents().map(|ex| {
+            ex.iter()
+                .map(|m| {
+                    (0..3)
+                        .flat_map(|a| std::iter::repeat_n(a, m[a] as usize))
+                        .collect::<Vec<usize>>()
+                })
+                .collect::<Vec<_>>()
+        });
+        let Some(monos) = b.monomials() else {
+            assert_eq!((b, factors), (Basis::Trig, None));
+            assert!(t.shift().is_empty());
+            continue;
+        };
+        let factors = factors.unwrap();
+        assert_eq!(factors.len(), monos.len());
+        assert_eq!(
+            Some(factors.clone()),
+            b.shift_monomials().or(
+                // the quadratic has no shift table, its monomials are e1, e2, e3
+                (b == Basis::Quadratic).then(|| vec![vec![0], vec![1], vec![2]])
+            )
+        );
+        assert_eq!(t.shift().is_empty(), b.shift_monomials().is_none(), "{b:?}");
+        for (k, m) in monos.iter().enumerate() {
+            for a in 0..3 {
+                assert_eq!(t.depends(k, a), m.contains(a), "{b:?} J {k} {a}");
+                for c in a..3 {
+                    let listed = t.hess().iter().any(|h| (h.k, h.a, h.b) == (k, a, c));
+                    assert_eq!(listed, m.second_nonzero(a, c), "{b:?} H {k} {a} {c}");
+                }
+            }
+        }
+    }
+}
+
+/// The derived `z` is the hand-written [`Basis::eval`], bit for bit, in f64 and intervals.
+#[test]
+fn derived_z_is_the_hand_written_z() {
+    let mut rng = Rng(71);
+    for b in ALL_BASES {
+        let t = b.table();
+        for e in sample_points(&mut rng, 400) {
+            let old = b.eval(&e);
+            let mut z = [0.0; NMAX];
+            t.z_into(&e, None, &mut z);
+            let d = t.derivs(&e, None);
+            for k in 0..t.n {
+                assert!(
+                    same_f64(z[k], old[k]) && same_f64(d.z[k], old[k]),
+                    "{b:?} z_{k}"
+                );
+            }
+        }
+        for x in sample_boxes(&mut rng, 400) {
+            let old = b.eval(&x);
+            let mut z = [Interval::point(0.0); NMAX];
+            t.z_into(&x, None, &mut z);
+            let d = t.derivs(&x, None);
+            for k in 0..t.n {
+                assert!(
+                    same_iv(z[k], old[k]) && same_iv(d.z[k], old[k]),
+                    "{b:?} z_{k}"
+                );
+            }
+        }
+    }
+}
+
+/// The derived `J_z`, `∇²z` of the polynomial bases are the hand-written closed forms
+/// ([`Basis::second_derivatives`]), bit for bit in f64 and intervals; the trig closed form
+/// equals the nested duals of [`Basis::eval`] in f64 and, on boxes, contains the point values
+/// and is no wider than the duals' enclosure (which multiply by exact zeros and ones).
+#[test]
+fn derived_derivatives_are_the_hand_written_ones() {
+    let mut rng = Rng(73);
+    for b in ALL_BASES {
+        let t = b.table();
+        for e in sample_points(&mut rng, 400) {
+            let (z, j, h) = b.second_derivatives(&e);
+            let d = t.derivs(&e, None);
+            let dh = full_hessians(t, &d.hz);
+            for k in 0..t.n {
+                assert!(same_f64(d.z[k], z[k]), "{b:?} z_{k}");
+                for a in 0..3 {
+                    if b == Basis::Trig {
+                        // the duals add exact zeros (signed zeros may differ)
+                        assert_eq!(d.j[k][a], j[k][a], "{b:?} J {k} {a}");
+                    } else {
+                        assert!(same_f64(d.j[k][a], j[k][a]), "{b:?} J {k} {a}");
+                    }
+                    for c in 0..3 {
+                        if b == Basis::Trig {
+                            assert_eq!(dh[k][a][c], h[k][a][c], "{b:?} H {k} {a} {c}");
+                        } else {
+                            assert!(same_f64(dh[k][a][c], h[k][a][c]), "{b:?} H {k} {a} {c}");
+                        }
+                    }
+                }
+            }
+        }
+        for x in sample_boxes(&mut rng, 400) {
+            let (z, j, h) = b.second_derivatives(&x);
+            let d = t.derivs(&x, None);
+            let dh = full_hessians(t, &d.hz);
+            let mid = x.map(|v| v.mid());
+            let (pz, pj, ph) = b.second_derivatives(&mid);
+            for k in 0..t.n {
+                assert!(same_iv(d.z[k], z[k]), "{b:?} z_{k}");
+                let pairs = (0..3).map(|a| (d.j[k][a], j[k][a], pj[k][a])).chain(
+                    (0..9).map(|i| (dh[k][i / 3][i % 3], h[k][i / 3][i % 3], ph[k][i / 3][i % 3])),
+                );
+                for (new, old, point) in pairs {
+                    if b == Basis::Trig {
+                        assert!(new.contains(point), "{b:?} {new:?} ∌ {point}");
+                        assert!(
+                            new.lo >= old.lo && new.hi <= old.hi,
+                            "{b:?} {new:?} wider than {old:?}"
+                        );
+                    } else {
+                        assert!(same_iv(new, old), "{b:?} entry of {k}: {new:?} vs {old:?}");
+                    }
+                }
+                assert!(d.z[k].contains(pz[k]));
+            }
+        }
+    }
+}

@@ -828,6 +828,83 @@ mod tests {
         }
     }
 
+    /// The basis tables derived from the monomial lists say what the hand-written layouts
+    /// and shift tables say: the same nonzero derivatives in the same order (the order of the
+    /// Hessian sums), and the same shift entries, row by row (the per-cell `Q = TᵀPT` sums
+    /// each entry over the rows `k` in increasing order, so equal rows give equal bits).
+    #[test]
+    fn derived_tables_are_the_hand_written_layouts_and_shift_tables() {
+        for b in ALL_BASES {
+            let t = b.table();
+            let lay = layout(b);
+            assert_eq!(t.n, lay.n, "{b:?}");
+            for a in 0..3 {
+                assert_eq!(t.nz(a), lay.nz[a], "{b:?} nz[{a}]");
+            }
+            let hess: Vec<_> = t.hess().iter().map(|h| (h.k, h.a, h.b)).collect();
+            assert_eq!(hess, lay.hess, "{b:?} hess");
+            let mut old: Vec<_> = shift_entries(b)
+                .iter()
+                .map(|e| (e.k, e.j, e.mult.to_bits(), e.f[..e.nf].to_vec()))
+                .collect();
+            let new: Vec<_> = t
+                .shift()
+                .iter()
+                .map(|e| (e.k, e.j, e.mult.to_bits(), e.f[..e.nf].to_vec()))
+                .collect();
+            assert!(
+                new.windows(2).all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1)),
+                "{b:?}"
+            );
+            old.sort();
+            assert_eq!(new, old, "{b:?} shift table");
+            assert!(t.shift().len() <= SHIFT_MAX);
+        }
+        assert_eq!(Basis::Sextic.table().shift().len(), 84);
+    }
+
+    /// The table's `z`, `J_z`, `∇²z` on cells are the hand-written closed forms bit for bit
+    /// (the same products in the same order), for every basis, on boxes from points to width
+    /// 2 and centres from 0 to 10.
+    #[test]
+    fn derived_cell_derivatives_are_the_hand_written_ones() {
+        let mut rng = Rng(37);
+        let same = |a: &Interval, b: &Interval| {
+            a.lo.to_bits() == b.lo.to_bits() && a.hi.to_bits() == b.hi.to_bits()
+        };
+        for b in ALL_BASES {
+            let t = b.table();
+            for i in 0..2000 {
+                let s = 10f64.powf(rng.uniform(-8.0, 1.0));
+                let c = [0, 1, 2].map(|_| {
+                    if i % 11 == 0 {
+                        0.0
+                    } else {
+                        s * rng.uniform(-1.0, 1.0)
+                    }
+                });
+                let w = if i % 5 == 0 {
+                    0.0
+                } else {
+                    10f64.powf(rng.uniform(-12.0, 0.0))
+                };
+                let x = c.map(|m| Interval::new(m - w, m + w));
+                let sc = x[2].sin_cos();
+                let old = derivs(b, &x, sc);
+                let new = t.derivs(&x, Some(sc));
+                for k in 0..t.n {
+                    assert!(same(&new.z[k], &old.z[k]), "{b:?} z_{k}");
+                    for a in 0..3 {
+                        assert!(same(&new.j[k][a], &old.j[k][a]), "{b:?} J {k} {a}");
+                    }
+                }
+                for h in 0..t.hess().len() {
+                    assert!(same(&new.hz[h], &old.hz[h]), "{b:?} hess entry {h}");
+                }
+            }
+        }
+    }
+
     /// The hand-written `∂F/∂e` encloses the duals' and the duals' enclose the exact values.
     #[test]
     fn hand_written_rhs_jacobian_matches_the_duals() {
