@@ -20,8 +20,6 @@
 //! where the product by 1 is formed too (the arithmetic of the hand-written closed forms the
 //! tables replaced, kept so that every committed certificate takes the same cells).
 
-#![cfg_attr(not(test), allow(dead_code))] // used by the switch-over (next commit)
-
 use super::table::{Factor, Form, HessEntry, ShiftEntry, Table, ZForm, HMAX, NMAX, SHIFT_MAX};
 
 /// `(e1, e2, e3)`.

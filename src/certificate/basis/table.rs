@@ -8,8 +8,6 @@
 //! table is built at compile time; the trig basis keeps its closed form ([`super::trig`]) and
 //! a hand-written table of the same shape.
 
-#![cfg_attr(not(test), allow(dead_code))] // used by the switch-over (next commit)
-
 use crate::interval::Scalar;
 
 /// Largest basis dimension (the sextic's).
@@ -178,6 +176,7 @@ impl Table {
     }
 
     /// Whether `∂z_k/∂e_a ≢ 0`.
+    #[cfg(test)]
     pub(crate) fn depends(&self, k: usize, a: usize) -> bool {
         self.nz(a).contains(&k)
     }

@@ -1,7 +1,10 @@
 //! Tests of the bases, their derivatives, the dynamics and ψ's coefficients.
 
+#![allow(clippy::needless_range_loop)] // index loops read like the sums
+
+use super::legacy::Old;
 use super::*;
-use crate::interval::Interval;
+use crate::interval::{Dual, Interval};
 use nalgebra::Vector3;
 
 use crate::exact::tests::Rng;
@@ -57,28 +60,29 @@ fn error_rhs_matches_the_model() {
     }
 }
 
+/// The table's `J_z`, `∇²z` are the nested duals of `z` (an independent differentiation of
+/// the same entries): equal in f64 for the entries of degree ≤ 2 and trig (the duals add
+/// exact zeros), to 1e-14 for the cubic monomials (the duals' product rule sums the same
+/// terms in another order); on boxes the enclosures contain the point values.
 #[test]
-fn closed_form_derivatives_equal_the_nested_duals_of_eval() {
+fn table_derivatives_are_the_nested_duals_of_z() {
     let mut rng = Rng(5);
     for b in ALL_BASES {
-        let Some(_) = b.monomials() else {
-            assert_eq!(b, Basis::Trig);
-            continue;
-        };
-        for _ in 0..20 {
+        let t = b.table();
+        for _ in 0..200 {
             let e = [
                 rng.uniform(-2.0, 2.0),
                 rng.uniform(-2.0, 2.0),
                 rng.uniform(-2.0, 2.0),
             ];
-            let (z, j, h) = b.poly_derivatives(&e).unwrap();
+            let (z, j, h) = b.second_derivatives(&e);
             let zd = b.eval(&Dual::<Dual<f64>>::variables2(&e));
             assert_eq!(z, b.eval(&e), "{}", b.name());
             for k in 0..z.len() {
                 assert_eq!(z[k], zd[k].v.v);
                 let hd = [zd[k].d[0].d, zd[k].d[1].d, zd[k].d[2].d];
-                if matches!(b.monomials().unwrap()[k], Mono::Cubic(..)) {
-                    // the duals' product rule sums the same terms in another order
+                let cubic = t.exponents().is_some_and(|m| m[k].iter().sum::<u8>() == 3);
+                if cubic {
                     let near = |x: f64, y: f64| (x - y).abs() <= 1e-14 * (1.0 + y.abs());
                     for a in 0..3 {
                         assert!(near(j[k][a], zd[k].v.d[a]), "{} J row {k}", b.name());
@@ -88,12 +92,23 @@ fn closed_form_derivatives_equal_the_nested_duals_of_eval() {
                     }
                 } else {
                     assert_eq!(j[k], zd[k].v.d, "{} J row {k}", b.name());
-                    assert_eq!(h[k], hd);
+                    assert_eq!(h[k], hd, "{} H row {k}", b.name());
+                }
+                // outside the table's sparsity the duals are exactly 0
+                for a in 0..3 {
+                    if !t.depends(k, a) {
+                        assert_eq!(zd[k].v.d[a], 0.0, "{} ∂z_{k}/∂e{a}", b.name());
+                    }
+                    for c in a..3 {
+                        if !t.hess().iter().any(|x| (x.k, x.a, x.b) == (k, a, c)) {
+                            assert_eq!(hd[a][c], 0.0, "{} ∂²z_{k}/∂e{a}∂e{c}", b.name());
+                        }
+                    }
                 }
             }
             // interval enclosures contain the point values
             let x = e.map(|c| Interval::new(c - 0.1, c + 0.1));
-            let (zi, ji, hi) = b.poly_derivatives(&x).unwrap();
+            let (zi, ji, hi) = b.second_derivatives(&x);
             for k in 0..z.len() {
                 assert!(zi[k].contains(z[k]));
                 for a in 0..3 {
@@ -213,13 +228,13 @@ fn full_hessians<T: Scalar>(t: &Table, hz: &[T]) -> Vec<[[T; 3]; 3]> {
 fn derived_tables_match_the_hand_written_monomial_lists() {
     for b in ALL_BASES {
         let t = b.table();
-        assert_eq!(t.n, b.dim(), "{b:?}");
-        assert_eq!(t.lin, b.linear_indices(), "{b:?}");
-        assert_eq!(t.e_linear, b.contains_e_linearly(), "{b:?}");
+        assert_eq!(t.n, Old(b).dim(), "{b:?}");
+        assert_eq!(t.lin, Old(b).linear_indices(), "{b:?}");
+        assert_eq!(t.e_linear, Old(b).contains_e_linearly(), "{b:?}");
         let degrees = t
             .exponents()
             .map(|ex| ex.iter().map(|m| (m[0] + m[1] + m[2]) as i32).collect());
-        assert_eq!(degrees, b.degrees(), "{b:?}");
+        assert_eq!(degrees, Old(b).degrees(), "{b:?}");
         let factors = t.exponents().map(|ex| {
             ex.iter()
                 .map(|m| {
@@ -229,7 +244,7 @@ fn derived_tables_match_the_hand_written_monomial_lists() {
                 })
                 .collect::<Vec<_>>()
         });
-        let Some(monos) = b.monomials() else {
+        let Some(monos) = Old(b).monomials() else {
             assert_eq!((b, factors), (Basis::Trig, None));
             assert!(t.shift().is_empty());
             continue;
@@ -238,12 +253,16 @@ fn derived_tables_match_the_hand_written_monomial_lists() {
         assert_eq!(factors.len(), monos.len());
         assert_eq!(
             Some(factors.clone()),
-            b.shift_monomials().or(
+            Old(b).shift_monomials().or(
                 // the quadratic has no shift table, its monomials are e1, e2, e3
                 (b == Basis::Quadratic).then(|| vec![vec![0], vec![1], vec![2]])
             )
         );
-        assert_eq!(t.shift().is_empty(), b.shift_monomials().is_none(), "{b:?}");
+        assert_eq!(
+            t.shift().is_empty(),
+            Old(b).shift_monomials().is_none(),
+            "{b:?}"
+        );
         for (k, m) in monos.iter().enumerate() {
             for a in 0..3 {
                 assert_eq!(t.depends(k, a), m.contains(a), "{b:?} J {k} {a}");
@@ -263,7 +282,7 @@ fn derived_z_is_the_hand_written_z() {
     for b in ALL_BASES {
         let t = b.table();
         for e in sample_points(&mut rng, 400) {
-            let old = b.eval(&e);
+            let old = Old(b).eval(&e);
             let mut z = [0.0; NMAX];
             t.z_into(&e, None, &mut z);
             let d = t.derivs(&e, None);
@@ -275,7 +294,7 @@ fn derived_z_is_the_hand_written_z() {
             }
         }
         for x in sample_boxes(&mut rng, 400) {
-            let old = b.eval(&x);
+            let old = Old(b).eval(&x);
             let mut z = [Interval::point(0.0); NMAX];
             t.z_into(&x, None, &mut z);
             let d = t.derivs(&x, None);
@@ -299,7 +318,7 @@ fn derived_derivatives_are_the_hand_written_ones() {
     for b in ALL_BASES {
         let t = b.table();
         for e in sample_points(&mut rng, 400) {
-            let (z, j, h) = b.second_derivatives(&e);
+            let (z, j, h) = Old(b).second_derivatives(&e);
             let d = t.derivs(&e, None);
             let dh = full_hessians(t, &d.hz);
             for k in 0..t.n {
@@ -322,11 +341,11 @@ fn derived_derivatives_are_the_hand_written_ones() {
             }
         }
         for x in sample_boxes(&mut rng, 400) {
-            let (z, j, h) = b.second_derivatives(&x);
+            let (z, j, h) = Old(b).second_derivatives(&x);
             let d = t.derivs(&x, None);
             let dh = full_hessians(t, &d.hz);
             let mid = x.map(|v| v.mid());
-            let (pz, pj, ph) = b.second_derivatives(&mid);
+            let (pz, pj, ph) = Old(b).second_derivatives(&mid);
             for k in 0..t.n {
                 assert!(same_iv(d.z[k], z[k]), "{b:?} z_{k}");
                 let pairs = (0..3).map(|a| (d.j[k][a], j[k][a], pj[k][a])).chain(
@@ -344,6 +363,57 @@ fn derived_derivatives_are_the_hand_written_ones() {
                     }
                 }
                 assert!(d.z[k].contains(pz[k]));
+            }
+        }
+    }
+}
+
+/// The public functions, now on the tables, give what the hand-written code gave: `z`,
+/// `J_z`, `∇²z`, `V`, `∇V`, `∇²V` bit for bit for the polynomial bases (f64 and intervals);
+/// for trig equal in f64 (the hand-written path summed the same terms with exact zeros
+/// between them) and on boxes no wider (the duals' products with 0 and 1 each cost an
+/// outward rounding).
+#[test]
+fn public_functions_on_the_tables_give_the_hand_written_results() {
+    let mut rng = Rng(79);
+    for b in ALL_BASES {
+        let p = random_p(&mut rng, b.dim());
+        for e in sample_points(&mut rng, 300) {
+            assert_eq!(b.dim(), Old(b).dim());
+            let (z, j) = b.jacobian(&e);
+            let (oz, oj) = Old(b).jacobian(&e);
+            let (v, g, h) = v_hessian(b, &p, &e);
+            let (ov, og, oh) = legacy::v_hessian(b, &p, &e);
+            let news = z.iter().chain(j.iter().flatten()).chain([&v]).chain(&g);
+            let olds = oz.iter().chain(oj.iter().flatten()).chain([&ov]).chain(&og);
+            let news = news.chain(h.iter().flatten()).copied().collect::<Vec<_>>();
+            let olds = olds.chain(oh.iter().flatten()).copied().collect::<Vec<_>>();
+            for (x, y) in news.iter().zip(&olds) {
+                if b == Basis::Trig {
+                    assert_eq!(x, y, "{b:?} at {e:?}");
+                } else {
+                    assert!(same_f64(*x, *y), "{b:?} at {e:?}: {x} vs {y}");
+                }
+            }
+        }
+        for x in sample_boxes(&mut rng, 300) {
+            let (v, g, h) = v_hessian(b, &p, &x);
+            let (ov, og, oh) = legacy::v_hessian(b, &p, &x);
+            let (pv, pg, ph) = v_hessian(b, &p, &x.map(|c| c.mid()));
+            let news = [v].into_iter().chain(g).chain(h.into_iter().flatten());
+            let olds = [ov].into_iter().chain(og).chain(oh.into_iter().flatten());
+            let points = [pv].into_iter().chain(pg).chain(ph.into_iter().flatten());
+            for ((new, old), point) in news.zip(olds).zip(points) {
+                if b == Basis::Trig {
+                    let tol = 1e-12 * (1.0 + point.abs());
+                    assert!(new.lo <= point + tol && point - tol <= new.hi, "{b:?}");
+                    assert!(
+                        new.lo >= old.lo && new.hi <= old.hi,
+                        "{b:?}: {new:?} {old:?}"
+                    );
+                } else {
+                    assert!(same_iv(new, old), "{b:?}: {new:?} vs {old:?}");
+                }
             }
         }
     }

@@ -3,8 +3,6 @@
 //! the polynomial bases': which derivatives are nonzero, where `e1, e2, sin e3` sit) is
 //! written by hand. It has no shift table and no polynomial degrees.
 
-#![cfg_attr(not(test), allow(dead_code))] // used by the switch-over (next commit)
-
 use super::table::{
     Derivs, Factor, Form, HessEntry, ShiftEntry, Table, ZForm, HMAX, NMAX, SHIFT_MAX,
 };

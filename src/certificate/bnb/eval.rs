@@ -4,8 +4,8 @@
 //! The same formulas as [`super::super::basis`] (`∇V = 2 J_zᵀ P z`,
 //! `∇²V = 2 J_zᵀ P J_z + 2 Σ_k (P z)_k ∇²z_k`), with three changes that only make them cheaper:
 //!
-//! * `z`, `J_z` and `∇²z` are written in closed form per basis into fixed-size arrays, with the
-//!   structural zeros of each basis listed once ([`Layout`]) and skipped;
+//! * `z`, `J_z` and `∇²z` come from the basis's [`Table`] ([`Table::derivs`], into fixed-size
+//!   arrays), whose structural zeros (`Table::nz`, `Table::hess`) are skipped;
 //! * the products of the point matrix `P` with interval vectors (`P z` and the columns
 //!   `P ∂z/∂e_a`) are midpoint-radius sums ([`PointMatrix::mul_cols_into`]), as tight as the end-point
 //!   form up to a few ulps and a fraction of its cost;
@@ -17,285 +17,28 @@
 
 #![allow(clippy::needless_range_loop)] // index loops read like the sums
 
-use super::super::basis::{cubic_derivatives, error_rhs_with_trig, Basis};
+use super::super::basis::{error_rhs_with_trig, Basis, Derivs, Table, NMAX, SHIFT_MAX};
 use crate::interval::{Interval, PointMatrix};
 use crate::model::{Gains, Theta};
 
-/// Largest basis dimension.
-const NMAX: usize = 20;
-/// Most structurally nonzero Hessian entries `(k, a ≤ b)` of a basis (the sextic's).
-const HMAX: usize = 24;
 const ZERO: Interval = Interval { lo: 0.0, hi: 0.0 };
+#[cfg(test)]
 const ONE: Interval = Interval { lo: 1.0, hi: 1.0 };
 const TWO: Interval = Interval { lo: 2.0, hi: 2.0 };
-
-/// The sparsity of a basis: which `∂z_k/∂e_a` and `∂²z_k/∂e_a∂e_b` are not identically 0.
-pub(super) struct Layout {
-    n: usize,
-    /// `nz[a]`: the `k` with `∂z_k/∂e_a ≢ 0`.
-    nz: [&'static [usize]; 3],
-    /// `(k, a, b)`, `a ≤ b`, with `∂²z_k/∂e_a∂e_b ≢ 0` (the values come from [`derivs`]).
-    hess: &'static [(usize, usize, usize)],
-}
-
-fn layout(basis: Basis) -> Layout {
-    match basis {
-        Basis::Quadratic => Layout {
-            n: 3,
-            nz: [&[0], &[1], &[2]],
-            hess: &[],
-        },
-        Basis::Lifted => Layout {
-            n: 7,
-            nz: [&[1, 4], &[2, 5], &[3, 4, 5, 6]],
-            hess: &[(4, 0, 2), (5, 1, 2), (6, 2, 2)],
-        },
-        Basis::Trig => Layout {
-            n: 7,
-            nz: [&[1, 6], &[2, 5], &[3, 4, 5, 6]],
-            hess: &[
-                (3, 2, 2),
-                (4, 2, 2),
-                (5, 1, 2),
-                (5, 2, 2),
-                (6, 0, 2),
-                (6, 2, 2),
-            ],
-        },
-        Basis::Quartic => Layout {
-            n: 10,
-            nz: [&[1, 4, 7, 8], &[2, 5, 7, 9], &[3, 6, 8, 9]],
-            hess: &[
-                (4, 0, 0),
-                (5, 1, 1),
-                (6, 2, 2),
-                (7, 0, 1),
-                (8, 0, 2),
-                (9, 1, 2),
-            ],
-        },
-        Basis::Sextic => Layout {
-            n: 20,
-            nz: [
-                &[1, 4, 7, 8, 10, 13, 14, 15, 17, 19],
-                &[2, 5, 7, 9, 11, 13, 15, 16, 18, 19],
-                &[3, 6, 8, 9, 12, 14, 16, 17, 18, 19],
-            ],
-            hess: &SEXTIC_HESS,
-        },
-    }
-}
-
-/// The sextic's structurally nonzero `∂²z_k/∂e_a∂e_b` (`a ≤ b`), in the order of `k`: the
-/// quartic's six constants, then per cubic monomial those of [`cubic_derivatives`].
-const SEXTIC_HESS: [(usize, usize, usize); HMAX] = [
-    (4, 0, 0),
-    (5, 1, 1),
-    (6, 2, 2),
-    (7, 0, 1),
-    (8, 0, 2),
-    (9, 1, 2),
-    (10, 0, 0),
-    (11, 1, 1),
-    (12, 2, 2),
-    (13, 0, 0),
-    (13, 0, 1),
-    (14, 0, 0),
-    (14, 0, 2),
-    (15, 0, 1),
-    (15, 1, 1),
-    (16, 1, 1),
-    (16, 1, 2),
-    (17, 0, 2),
-    (17, 2, 2),
-    (18, 1, 2),
-    (18, 2, 2),
-    (19, 0, 1),
-    (19, 0, 2),
-    (19, 1, 2),
-];
-
-/// The sextic's cubic monomials `(a, b, c)`, `z_k = e_a e_b e_c` for `k = 10 …`.
-const SEXTIC_CUBICS: [(usize, usize, usize); 10] = [
-    (0, 0, 0),
-    (1, 1, 1),
-    (2, 2, 2),
-    (0, 0, 1),
-    (0, 0, 2),
-    (0, 1, 1),
-    (1, 1, 2),
-    (0, 2, 2),
-    (1, 2, 2),
-    (0, 1, 2),
-];
-
-/// `z`, `J_z` (row `k`: `∂z_k/∂e`; entries outside the layout are 0) and the values of the
-/// layout's Hessian entries.
-struct Derivs {
-    z: [Interval; NMAX],
-    j: [[Interval; 3]; NMAX],
-    hz: [Interval; HMAX],
-}
-
-/// Closed-form `z(e)`, `J_z(e)`, `∇²z(e)` ([`Basis::eval`] differentiated by hand; the tests
-/// compare them with the nested duals). `sc` = enclosures of `(sin e3, cos e3)` (used by the
-/// trig basis only).
-fn derivs(basis: Basis, e: &[Interval; 3], sc: (Interval, Interval)) -> Derivs {
-    let [e1, e2, e3] = *e;
-    let mut d = Derivs {
-        z: [ZERO; NMAX],
-        j: [[ZERO; 3]; NMAX],
-        hz: [ZERO; HMAX],
-    };
-    match basis {
-        Basis::Quadratic => {
-            d.z[..3].copy_from_slice(&[e1, e2, e3]);
-            for a in 0..3 {
-                d.j[a][a] = ONE;
-            }
-        }
-        Basis::Lifted => {
-            // (1, e1, e2, e3, e1 e3, e2 e3, e3²)
-            d.z[..7].copy_from_slice(&[ONE, e1, e2, e3, e1 * e3, e2 * e3, e3 * e3]);
-            d.j[1][0] = ONE;
-            d.j[2][1] = ONE;
-            d.j[3][2] = ONE;
-            d.j[4] = [e3, ZERO, e1];
-            d.j[5] = [ZERO, e3, e2];
-            d.j[6][2] = TWO * e3;
-            d.hz[..3].copy_from_slice(&[ONE, ONE, TWO]);
-        }
-        Basis::Trig => {
-            // (1, e1, e2, sin e3, 1 − cos e3, e2 sin e3, e1 sin e3)
-            let (s, c) = sc;
-            d.z[..7].copy_from_slice(&[ONE, e1, e2, s, ONE - c, e2 * s, e1 * s]);
-            d.j[1][0] = ONE;
-            d.j[2][1] = ONE;
-            d.j[3][2] = c;
-            d.j[4][2] = s;
-            d.j[5] = [ZERO, s, e2 * c];
-            d.j[6] = [s, ZERO, e1 * c];
-            // (3,2,2) −sin, (4,2,2) cos, (5,1,2) cos, (5,2,2) −e2 sin, (6,0,2) cos, (6,2,2) −e1 sin
-            d.hz[..6].copy_from_slice(&[-s, c, c, -(e2 * s), c, -(e1 * s)]);
-        }
-        Basis::Quartic => {
-            // (1, e1, e2, e3, e1², e2², e3², e1 e2, e1 e3, e2 e3), products as Basis::eval forms them
-            d.z[..10].copy_from_slice(&[
-                ONE,
-                e1,
-                e2,
-                e3,
-                e1 * e1,
-                e2 * e2,
-                e3 * e3,
-                e1 * e2,
-                e1 * e3,
-                e2 * e3,
-            ]);
-            d.j[1][0] = ONE;
-            d.j[2][1] = ONE;
-            d.j[3][2] = ONE;
-            d.j[4][0] = TWO * e1;
-            d.j[5][1] = TWO * e2;
-            d.j[6][2] = TWO * e3;
-            d.j[7] = [e2, e1, ZERO];
-            d.j[8] = [e3, ZERO, e1];
-            d.j[9] = [ZERO, e3, e2];
-            d.hz[..6].copy_from_slice(&[TWO, TWO, TWO, ONE, ONE, ONE]);
-        }
-        Basis::Sextic => {
-            // the quartic's ten entries, then the cubic monomials by the one closed form
-            // shared with Basis::second_derivatives
-            let mut q = derivs(Basis::Quartic, e, sc);
-            for (i, &(a, b, c)) in SEXTIC_CUBICS.iter().enumerate() {
-                let k = 10 + i;
-                let (zk, jk, hk) = cubic_derivatives(e, a, b, c);
-                q.z[k] = zk;
-                q.j[k] = jk;
-                for (t, &(kk, ha, hb)) in SEXTIC_HESS.iter().enumerate() {
-                    if kk == k {
-                        q.hz[t] = hk[ha][hb];
-                    }
-                }
-            }
-            d = q;
-        }
-    }
-    d
-}
 
 /// `V`, `∇V` (and `∇²V`) of one candidate on interval boxes, without allocation.
 pub(super) struct VEval {
     basis: Basis,
-    lay: Layout,
+    table: &'static Table,
     p: PointMatrix,
-    /// `P` row-major, and the entries of the shift matrix `T(c)` (empty: no shifted form).
+    /// `P` row-major (empty for a shifted evaluator: no second shift).
     p_rows: Vec<f64>,
-    shift: Vec<ShiftEntry>,
-}
-
-/// One structurally nonzero entry `T_kj(c) = mult · Π_f c_f` of the shift matrix of a basis:
-/// `z_k(c + d) = Σ_j T_kj(c) z_j(d)` (`z_k` a monomial, `z_j` a divisor of it).
-#[derive(Debug, Clone, Copy)]
-struct ShiftEntry {
-    k: usize,
-    j: usize,
-    /// How many ways the divisor arises (1, 2 or 3: `e1² = (c1 + d1)²` has `2 c1 d1`).
-    mult: f64,
-    /// Indices of the factors of `c` (at most 3; `nf` used).
-    f: [usize; 3],
-    nf: usize,
-}
-
-/// The shift entries of a basis closed under shifts ([`Basis::shift_monomials`]), sorted by
-/// `(k, j, factors)`, equal terms merged into `mult`.
-fn shift_entries(basis: Basis) -> Vec<ShiftEntry> {
-    let Some(monos) = basis.shift_monomials() else {
-        return Vec::new();
-    };
-    let mut out: Vec<ShiftEntry> = Vec::new();
-    for (k, fac) in monos.iter().enumerate() {
-        for mask in 0u32..(1 << fac.len()) {
-            let (mut sub, mut cf) = (Vec::new(), Vec::new());
-            for (i, &a) in fac.iter().enumerate() {
-                if mask & (1 << i) != 0 {
-                    sub.push(a);
-                } else {
-                    cf.push(a);
-                }
-            }
-            sub.sort_unstable();
-            cf.sort_unstable();
-            let j = monos
-                .iter()
-                .position(|m| *m == sub)
-                .expect("Basis::shift_monomials: closed under division");
-            let mut f = [0usize; 3];
-            f[..cf.len()].copy_from_slice(&cf);
-            match out
-                .iter_mut()
-                .find(|e| e.k == k && e.j == j && e.nf == cf.len() && e.f[..e.nf] == cf[..])
-            {
-                Some(e) => e.mult += 1.0,
-                None => out.push(ShiftEntry {
-                    k,
-                    j,
-                    mult: 1.0,
-                    f,
-                    nf: cf.len(),
-                }),
-            }
-        }
-    }
-    out
 }
 
 /// `2⁻⁴⁶`, the relative error bound of [`VEval::shifted`]'s `Q`.
 const TWO_M46: f64 = 1.0 / 70_368_744_177_664.0;
 /// `2⁻⁷⁰⁰` (biased exponent `1023 − 700`): covers every underflow in [`VEval::shifted`]'s `Q`.
 const TINY: f64 = f64::from_bits(323u64 << 52);
-/// Most entries of a shift table (the sextic's: `1 + 3·2 + 6·4 + 10·8 = 111`, fewer after merging).
-const SHIFT_MAX: usize = 128;
 /// Largest `|c_a|` for which [`VEval::shifted`] is used (no overflow of `T`, `Q`).
 const SHIFT_MAX_C: f64 = 1.0e3;
 /// Smaller `|c_a|` are taken as 0 by [`VEval::shifted`] (no underflow in `T`).
@@ -306,30 +49,25 @@ impl VEval {
     /// (`d = 0`): `z(0) = (1, 0, …)`, so `V(c') = Q_00` and `∇V(c')_a = 2 Q_{ℓ_a 0}` with
     /// `ℓ_a` the index of `e_a` ([`Basis::linear_indices`]), read off `Q̂ ± R`.
     pub(super) fn centre_values(&self) -> (Interval, [Interval; 3]) {
-        let lin = self.basis.linear_indices();
+        let lin = self.table.lin;
         (self.p.entry(0, 0), lin.map(|l| TWO * self.p.entry(l, 0)))
     }
 
     /// The evaluator of `V = z(e)ᵀ P z(e)` (`p` row-major, `dim × dim`).
     pub(super) fn new(basis: Basis, p: &[f64]) -> Self {
-        let lay = layout(basis);
+        let table = basis.table();
         VEval {
             basis,
-            p: PointMatrix::new(lay.n, p),
-            lay,
+            table,
+            p: PointMatrix::new(table.n, p),
             p_rows: p.to_vec(),
-            shift: {
-                let sh = shift_entries(basis);
-                assert!(sh.len() <= SHIFT_MAX, "shift table too long");
-                sh
-            },
         }
     }
 
     /// The **shifted** evaluator about a point near `c`: with `c'` = `c` with components below
     /// [`SHIFT_MIN_C`] in magnitude set to 0, returns `(c', W)` where `W` evaluates
     /// `d ↦ V(c' + d) = z(d)ᵀ Q z(d)`, `Q = T(c')ᵀ P T(c')` (`z(c' + d) = T(c') z(d)`,
-    /// [`Basis::shift_monomials`]). On a cell `X`, `W` at `D = X − c'` (a box about 0)
+    /// the basis's [`Table::shift`]). On a cell `X`, `W` at `D = X − c'` (a box about 0)
     /// encloses `V`, `∇V`, `∇²V` on `X` (the derivatives in `d` and `e` agree) with far less
     /// overestimation than `self` at `X`: the cancellations between the entries of `P`
     /// happen once, in `Q`, instead of between interval terms that each carry the cell's
@@ -348,26 +86,30 @@ impl VEval {
     /// at most `n (n·3·10⁹ + 1)·2⁻¹⁰⁷⁴ < 2⁻⁷⁰⁰` in all. `Q` is then any matrix in
     /// `Q̂ ± R` ([`PointMatrix::with_radius`]).
     pub(super) fn shifted(&self, c: &[f64; 3]) -> Option<([f64; 3], VEval)> {
-        if self.shift.is_empty() || c.iter().any(|x| x.is_nan() || x.abs() > SHIFT_MAX_C) {
+        let shift = self.table.shift();
+        if shift.is_empty()
+            || self.p_rows.is_empty()
+            || c.iter().any(|x| x.is_nan() || x.abs() > SHIFT_MAX_C)
+        {
             return None;
         }
         let c = c.map(|x| if x.abs() < SHIFT_MIN_C { 0.0 } else { x });
-        let n = self.lay.n;
+        let n = self.table.n;
         let p = &self.p_rows;
         // T̂ entries
         let mut tv = [0.0f64; SHIFT_MAX];
-        for (t, e) in tv.iter_mut().zip(&self.shift) {
+        for (t, e) in tv.iter_mut().zip(shift) {
             let mut v = 1.0;
             for &a in &e.f[..e.nf] {
                 v *= c[a];
             }
             *t = e.mult * v;
         }
-        let tv = &tv[..self.shift.len()];
+        let tv = &tv[..shift.len()];
         // Y = P T̂, Yabs = |P||T̂| (column j of Y from the entries (k, j))
         let mut y = [0.0f64; NMAX * NMAX];
         let mut ya = [0.0f64; NMAX * NMAX];
-        for (e, &t) in self.shift.iter().zip(tv) {
+        for (e, &t) in shift.iter().zip(tv) {
             let ta = t.abs();
             for i in 0..n {
                 let pik = p[i * n + e.k];
@@ -380,7 +122,7 @@ impl VEval {
         // Q_jm is one of Q_mj
         let mut q = vec![0.0f64; n * n];
         let mut a = vec![0.0f64; n * n];
-        for (e, &t) in self.shift.iter().zip(tv) {
+        for (e, &t) in shift.iter().zip(tv) {
             let ta = t.abs();
             let (qr, ar) = (
                 &mut q[e.j * n + e.j..(e.j + 1) * n],
@@ -413,20 +155,11 @@ impl VEval {
             c,
             VEval {
                 basis: self.basis,
+                table: self.table,
                 p: PointMatrix::with_radius_transposed(n, q, a),
-                lay: layout(self.basis),
                 p_rows: Vec::new(),
-                shift: Vec::new(),
             },
         ))
-    }
-
-    fn sc(&self, e: &[Interval; 3], sc: Option<(Interval, Interval)>) -> (Interval, Interval) {
-        match (self.basis, sc) {
-            (Basis::Trig, None) => e[2].sin_cos(),
-            (_, Some(sc)) => sc,
-            _ => (ZERO, ZERO),
-        }
     }
 
     /// `(V(e), ∇V(e))` enclosed over the box `e`; `sc` = `(sin e3, cos e3)` if known.
@@ -435,16 +168,16 @@ impl VEval {
         e: &[Interval; 3],
         sc: Option<(Interval, Interval)>,
     ) -> (Interval, [Interval; 3]) {
-        let d = derivs(self.basis, e, self.sc(e, sc));
-        let n = self.lay.n;
+        let d = self.table.derivs(e, sc);
+        let n = self.table.n;
         let mut y = [ZERO; NMAX];
         self.p.mul_into(&d.z[..n], &mut y);
         (dot(&d.z[..n], &y[..n]), self.grad(&d, &y))
     }
 
-    fn grad(&self, d: &Derivs, y: &[Interval; NMAX]) -> [Interval; 3] {
+    fn grad(&self, d: &Derivs<Interval>, y: &[Interval; NMAX]) -> [Interval; 3] {
         [0, 1, 2].map(|a| {
-            let nz = self.lay.nz[a];
+            let nz = self.table.nz(a);
             let mut acc = d.j[nz[0]][a] * y[nz[0]];
             for &k in &nz[1..] {
                 acc = acc + d.j[k][a] * y[k];
@@ -470,8 +203,8 @@ impl VEval {
         e: &[Interval; 3],
         sc: Option<(Interval, Interval)>,
     ) -> (Interval, [Interval; 3], Partial) {
-        let d = derivs(self.basis, e, self.sc(e, sc));
-        let n = self.lay.n;
+        let d = self.table.derivs(e, sc);
+        let n = self.table.n;
         let mut y = [ZERO; NMAX];
         self.p.mul_into(&d.z[..n], &mut y);
         let g = self.grad(&d, &y);
@@ -485,22 +218,23 @@ impl VEval {
         let mut pc = [[ZERO; NMAX]; 3];
         for b in 0..3 {
             let mut col = [ZERO; NMAX];
-            for &k in self.lay.nz[b] {
+            let nz = self.table.nz(b);
+            for &k in nz {
                 col[k] = d.j[k][b];
             }
-            self.p.mul_cols_into(self.lay.nz[b], &col, &mut pc[b]);
+            self.p.mul_cols_into(nz, &col, &mut pc[b]);
         }
         let mut h = [[ZERO; 3]; 3];
         for a in 0..3 {
             for b in a..3 {
-                let nz = self.lay.nz[a];
+                let nz = self.table.nz(a);
                 let mut acc = d.j[nz[0]][a] * pc[b][nz[0]];
                 for &i in &nz[1..] {
                     acc = acc + d.j[i][a] * pc[b][i];
                 }
-                for (t, &(k, ha, hb)) in self.lay.hess.iter().enumerate() {
-                    if (ha, hb) == (a, b) {
-                        acc = acc + y[k] * d.hz[t];
+                for (t, h) in self.table.hess().iter().enumerate() {
+                    if (h.a, h.b) == (a, b) {
+                        acc = acc + y[h.k] * d.hz[t];
                     }
                 }
                 h[a][b] = TWO * acc;
@@ -513,7 +247,7 @@ impl VEval {
 
 /// What [`VEval::hess`] needs from [`VEval::v_grad_partial`]: `z`, `J_z`, `∇²z` and `P z`.
 pub(super) struct Partial {
-    d: Derivs,
+    d: Derivs<Interval>,
     y: [Interval; NMAX],
 }
 
@@ -564,6 +298,277 @@ pub(super) fn rhs_jacobian(
         [ZERO, -k2v, Interval::point(-k3)],
     ];
     (f, jf)
+}
+
+/// The hand-written closed forms, layouts and shift tables the basis [`Table`]s replaced
+/// (issue 17, item 5), kept for one commit so that the tests compare the derived forms with
+/// them.
+#[cfg(test)]
+mod legacy {
+    #![allow(dead_code)]
+    use super::super::super::basis::{cubic_derivatives, Basis};
+    use crate::interval::Interval;
+
+    const NMAX: usize = 20;
+    const HMAX: usize = 24;
+    const ZERO: Interval = Interval { lo: 0.0, hi: 0.0 };
+    const ONE: Interval = Interval { lo: 1.0, hi: 1.0 };
+    const TWO: Interval = Interval { lo: 2.0, hi: 2.0 };
+
+    /// The sparsity of a basis: which `∂z_k/∂e_a` and `∂²z_k/∂e_a∂e_b` are not identically 0.
+    pub(in super::super) struct Layout {
+        pub(in super::super) n: usize,
+        /// `nz[a]`: the `k` with `∂z_k/∂e_a ≢ 0`.
+        pub(in super::super) nz: [&'static [usize]; 3],
+        /// `(k, a, b)`, `a ≤ b`, with `∂²z_k/∂e_a∂e_b ≢ 0` (the values come from [`derivs`]).
+        pub(in super::super) hess: &'static [(usize, usize, usize)],
+    }
+
+    pub(in super::super) fn layout(basis: Basis) -> Layout {
+        match basis {
+            Basis::Quadratic => Layout {
+                n: 3,
+                nz: [&[0], &[1], &[2]],
+                hess: &[],
+            },
+            Basis::Lifted => Layout {
+                n: 7,
+                nz: [&[1, 4], &[2, 5], &[3, 4, 5, 6]],
+                hess: &[(4, 0, 2), (5, 1, 2), (6, 2, 2)],
+            },
+            Basis::Trig => Layout {
+                n: 7,
+                nz: [&[1, 6], &[2, 5], &[3, 4, 5, 6]],
+                hess: &[
+                    (3, 2, 2),
+                    (4, 2, 2),
+                    (5, 1, 2),
+                    (5, 2, 2),
+                    (6, 0, 2),
+                    (6, 2, 2),
+                ],
+            },
+            Basis::Quartic => Layout {
+                n: 10,
+                nz: [&[1, 4, 7, 8], &[2, 5, 7, 9], &[3, 6, 8, 9]],
+                hess: &[
+                    (4, 0, 0),
+                    (5, 1, 1),
+                    (6, 2, 2),
+                    (7, 0, 1),
+                    (8, 0, 2),
+                    (9, 1, 2),
+                ],
+            },
+            Basis::Sextic => Layout {
+                n: 20,
+                nz: [
+                    &[1, 4, 7, 8, 10, 13, 14, 15, 17, 19],
+                    &[2, 5, 7, 9, 11, 13, 15, 16, 18, 19],
+                    &[3, 6, 8, 9, 12, 14, 16, 17, 18, 19],
+                ],
+                hess: &SEXTIC_HESS,
+            },
+        }
+    }
+
+    /// The sextic's structurally nonzero `∂²z_k/∂e_a∂e_b` (`a ≤ b`), in the order of `k`: the
+    /// quartic's six constants, then per cubic monomial those of [`cubic_derivatives`].
+    const SEXTIC_HESS: [(usize, usize, usize); HMAX] = [
+        (4, 0, 0),
+        (5, 1, 1),
+        (6, 2, 2),
+        (7, 0, 1),
+        (8, 0, 2),
+        (9, 1, 2),
+        (10, 0, 0),
+        (11, 1, 1),
+        (12, 2, 2),
+        (13, 0, 0),
+        (13, 0, 1),
+        (14, 0, 0),
+        (14, 0, 2),
+        (15, 0, 1),
+        (15, 1, 1),
+        (16, 1, 1),
+        (16, 1, 2),
+        (17, 0, 2),
+        (17, 2, 2),
+        (18, 1, 2),
+        (18, 2, 2),
+        (19, 0, 1),
+        (19, 0, 2),
+        (19, 1, 2),
+    ];
+
+    /// The sextic's cubic monomials `(a, b, c)`, `z_k = e_a e_b e_c` for `k = 10 …`.
+    const SEXTIC_CUBICS: [(usize, usize, usize); 10] = [
+        (0, 0, 0),
+        (1, 1, 1),
+        (2, 2, 2),
+        (0, 0, 1),
+        (0, 0, 2),
+        (0, 1, 1),
+        (1, 1, 2),
+        (0, 2, 2),
+        (1, 2, 2),
+        (0, 1, 2),
+    ];
+
+    /// `z`, `J_z` (row `k`: `∂z_k/∂e`; entries outside the layout are 0) and the values of the
+    /// layout's Hessian entries.
+    pub(in super::super) struct Derivs {
+        pub(in super::super) z: [Interval; NMAX],
+        pub(in super::super) j: [[Interval; 3]; NMAX],
+        pub(in super::super) hz: [Interval; HMAX],
+    }
+
+    /// Closed-form `z(e)`, `J_z(e)`, `∇²z(e)` ([`Basis::eval`] differentiated by hand; the tests
+    /// compare them with the nested duals). `sc` = enclosures of `(sin e3, cos e3)` (used by the
+    /// trig basis only).
+    pub(in super::super) fn derivs(
+        basis: Basis,
+        e: &[Interval; 3],
+        sc: (Interval, Interval),
+    ) -> Derivs {
+        let [e1, e2, e3] = *e;
+        let mut d = Derivs {
+            z: [ZERO; NMAX],
+            j: [[ZERO; 3]; NMAX],
+            hz: [ZERO; HMAX],
+        };
+        match basis {
+            Basis::Quadratic => {
+                d.z[..3].copy_from_slice(&[e1, e2, e3]);
+                for a in 0..3 {
+                    d.j[a][a] = ONE;
+                }
+            }
+            Basis::Lifted => {
+                // (1, e1, e2, e3, e1 e3, e2 e3, e3²)
+                d.z[..7].copy_from_slice(&[ONE, e1, e2, e3, e1 * e3, e2 * e3, e3 * e3]);
+                d.j[1][0] = ONE;
+                d.j[2][1] = ONE;
+                d.j[3][2] = ONE;
+                d.j[4] = [e3, ZERO, e1];
+                d.j[5] = [ZERO, e3, e2];
+                d.j[6][2] = TWO * e3;
+                d.hz[..3].copy_from_slice(&[ONE, ONE, TWO]);
+            }
+            Basis::Trig => {
+                // (1, e1, e2, sin e3, 1 − cos e3, e2 sin e3, e1 sin e3)
+                let (s, c) = sc;
+                d.z[..7].copy_from_slice(&[ONE, e1, e2, s, ONE - c, e2 * s, e1 * s]);
+                d.j[1][0] = ONE;
+                d.j[2][1] = ONE;
+                d.j[3][2] = c;
+                d.j[4][2] = s;
+                d.j[5] = [ZERO, s, e2 * c];
+                d.j[6] = [s, ZERO, e1 * c];
+                // (3,2,2) −sin, (4,2,2) cos, (5,1,2) cos, (5,2,2) −e2 sin, (6,0,2) cos, (6,2,2) −e1 sin
+                d.hz[..6].copy_from_slice(&[-s, c, c, -(e2 * s), c, -(e1 * s)]);
+            }
+            Basis::Quartic => {
+                // (1, e1, e2, e3, e1², e2², e3², e1 e2, e1 e3, e2 e3), products as Basis::eval forms them
+                d.z[..10].copy_from_slice(&[
+                    ONE,
+                    e1,
+                    e2,
+                    e3,
+                    e1 * e1,
+                    e2 * e2,
+                    e3 * e3,
+                    e1 * e2,
+                    e1 * e3,
+                    e2 * e3,
+                ]);
+                d.j[1][0] = ONE;
+                d.j[2][1] = ONE;
+                d.j[3][2] = ONE;
+                d.j[4][0] = TWO * e1;
+                d.j[5][1] = TWO * e2;
+                d.j[6][2] = TWO * e3;
+                d.j[7] = [e2, e1, ZERO];
+                d.j[8] = [e3, ZERO, e1];
+                d.j[9] = [ZERO, e3, e2];
+                d.hz[..6].copy_from_slice(&[TWO, TWO, TWO, ONE, ONE, ONE]);
+            }
+            Basis::Sextic => {
+                // the quartic's ten entries, then the cubic monomials by the one closed form
+                // shared with Basis::second_derivatives
+                let mut q = derivs(Basis::Quartic, e, sc);
+                for (i, &(a, b, c)) in SEXTIC_CUBICS.iter().enumerate() {
+                    let k = 10 + i;
+                    let (zk, jk, hk) = cubic_derivatives(e, a, b, c);
+                    q.z[k] = zk;
+                    q.j[k] = jk;
+                    for (t, &(kk, ha, hb)) in SEXTIC_HESS.iter().enumerate() {
+                        if kk == k {
+                            q.hz[t] = hk[ha][hb];
+                        }
+                    }
+                }
+                d = q;
+            }
+        }
+        d
+    }
+
+    /// One structurally nonzero entry `T_kj(c) = mult · Π_f c_f` of the shift matrix of a basis:
+    /// `z_k(c + d) = Σ_j T_kj(c) z_j(d)` (`z_k` a monomial, `z_j` a divisor of it).
+    #[derive(Debug, Clone, Copy)]
+    pub(in super::super) struct ShiftEntry {
+        pub(in super::super) k: usize,
+        pub(in super::super) j: usize,
+        /// How many ways the divisor arises (1, 2 or 3: `e1² = (c1 + d1)²` has `2 c1 d1`).
+        pub(in super::super) mult: f64,
+        /// Indices of the factors of `c` (at most 3; `nf` used).
+        pub(in super::super) f: [usize; 3],
+        pub(in super::super) nf: usize,
+    }
+
+    /// The shift entries of a basis closed under shifts ([`Basis::shift_monomials`]), sorted by
+    /// `(k, j, factors)`, equal terms merged into `mult`.
+    pub(in super::super) fn shift_entries(basis: Basis) -> Vec<ShiftEntry> {
+        let Some(monos) = super::super::super::basis::legacy_shift_monomials(basis) else {
+            return Vec::new();
+        };
+        let mut out: Vec<ShiftEntry> = Vec::new();
+        for (k, fac) in monos.iter().enumerate() {
+            for mask in 0u32..(1 << fac.len()) {
+                let (mut sub, mut cf) = (Vec::new(), Vec::new());
+                for (i, &a) in fac.iter().enumerate() {
+                    if mask & (1 << i) != 0 {
+                        sub.push(a);
+                    } else {
+                        cf.push(a);
+                    }
+                }
+                sub.sort_unstable();
+                cf.sort_unstable();
+                let j = monos
+                    .iter()
+                    .position(|m| *m == sub)
+                    .expect("Basis::shift_monomials: closed under division");
+                let mut f = [0usize; 3];
+                f[..cf.len()].copy_from_slice(&cf);
+                match out
+                    .iter_mut()
+                    .find(|e| e.k == k && e.j == j && e.nf == cf.len() && e.f[..e.nf] == cf[..])
+                {
+                    Some(e) => e.mult += 1.0,
+                    None => out.push(ShiftEntry {
+                        k,
+                        j,
+                        mult: 1.0,
+                        f,
+                        nf: cf.len(),
+                    }),
+                }
+            }
+        }
+        out
+    }
 }
 
 #[cfg(test)]
@@ -667,7 +672,7 @@ mod tests {
     fn shift_tables_expand_z_of_a_shifted_point() {
         let mut rng = Rng(57);
         for b in ALL_BASES {
-            let table = shift_entries(b);
+            let table = b.table().shift();
             assert_eq!(
                 table.is_empty(),
                 matches!(b, Basis::Quadratic | Basis::Trig)
@@ -679,7 +684,7 @@ mod tests {
                 let zs: Vec<f64> = b.eval(&[c[0] + d[0], c[1] + d[1], c[2] + d[2]]);
                 let zd: Vec<f64> = b.eval(&d);
                 let mut tz = vec![0.0; b.dim()];
-                for e in &table {
+                for e in table {
                     let cf: f64 = e.f[..e.nf].iter().map(|&a| c[a]).product();
                     tz[e.k] += e.mult * cf * zd[e.j];
                 }
@@ -724,9 +729,9 @@ mod tests {
                     assert_eq!(cs[a], if c[a].abs() < SHIFT_MIN_C { 0.0 } else { c[a] });
                 }
                 // exact T(c') and Q
-                let table = shift_entries(b);
+                let table = b.table().shift();
                 let mut t = vec![qx(0.0).unwrap(); n * n];
-                for e in &table {
+                for e in table {
                     let mut v = qx(e.mult).unwrap();
                     for &a in &e.f[..e.nf] {
                         v *= qx(cs[a]).unwrap();
@@ -836,14 +841,14 @@ mod tests {
     fn derived_tables_are_the_hand_written_layouts_and_shift_tables() {
         for b in ALL_BASES {
             let t = b.table();
-            let lay = layout(b);
+            let lay = legacy::layout(b);
             assert_eq!(t.n, lay.n, "{b:?}");
             for a in 0..3 {
                 assert_eq!(t.nz(a), lay.nz[a], "{b:?} nz[{a}]");
             }
             let hess: Vec<_> = t.hess().iter().map(|h| (h.k, h.a, h.b)).collect();
             assert_eq!(hess, lay.hess, "{b:?} hess");
-            let mut old: Vec<_> = shift_entries(b)
+            let mut old: Vec<_> = legacy::shift_entries(b)
                 .iter()
                 .map(|e| (e.k, e.j, e.mult.to_bits(), e.f[..e.nf].to_vec()))
                 .collect();
@@ -890,7 +895,7 @@ mod tests {
                 };
                 let x = c.map(|m| Interval::new(m - w, m + w));
                 let sc = x[2].sin_cos();
-                let old = derivs(b, &x, sc);
+                let old = legacy::derivs(b, &x, sc);
                 let new = t.derivs(&x, Some(sc));
                 for k in 0..t.n {
                     assert!(same(&new.z[k], &old.z[k]), "{b:?} z_{k}");
