@@ -93,6 +93,19 @@ impl Basis {
         }
     }
 
+    /// `z`, `J_z`, `∇²z` at `e` ([`Table::derivs`] of [`Basis::table`]), each basis's call
+    /// on its table as a constant, so that the compiler can unroll the table's loops.
+    #[inline(always)]
+    pub(crate) fn derivs<T: Scalar>(&self, e: &[T; 3], sc: Option<(T, T)>) -> Derivs<T> {
+        match self {
+            Basis::Quadratic => monomial::QUADRATIC_TABLE.derivs(e, sc),
+            Basis::Lifted => monomial::LIFTED_TABLE.derivs(e, sc),
+            Basis::Trig => trig::TRIG_TABLE.derivs(e, sc),
+            Basis::Quartic => monomial::QUARTIC_TABLE.derivs(e, sc),
+            Basis::Sextic => monomial::SEXTIC_TABLE.derivs(e, sc),
+        }
+    }
+
     /// The basis with this [`Basis::name`].
     pub fn parse(s: &str) -> Option<Basis> {
         ALL_BASES.into_iter().find(|b| b.name() == s)
@@ -129,14 +142,14 @@ impl Basis {
     /// `z(e)` and its Jacobian rows `∂z_i/∂e` (from the basis's table).
     pub fn jacobian<T: Scalar>(&self, e: &[T; 3]) -> (Vec<T>, Vec<[T; 3]>) {
         let t = self.table();
-        let d = t.derivs(e, None);
+        let d = self.derivs(e, None);
         (d.z[..t.n].to_vec(), d.j[..t.n].to_vec())
     }
 
     /// `z(e)`, its Jacobian rows and the Hessians `∂²z_i/∂e²` (from the basis's table).
     pub fn second_derivatives<T: Scalar>(&self, e: &[T; 3]) -> BasisDerivatives<T> {
         let t = self.table();
-        let d = t.derivs(e, None);
+        let d = self.derivs(e, None);
         let zero = T::from_f64(0.0);
         let mut h = vec![[[zero; 3]; 3]; t.n];
         for (i, he) in t.hess().iter().enumerate() {
@@ -204,7 +217,7 @@ fn grad_from<T: Scalar>(j: &[[T; 3]], y: &[T]) -> [T; 3] {
 #[allow(clippy::needless_range_loop)] // index loops read like the sums
 pub fn v_hessian<T: Scalar>(basis: Basis, p: &[f64], e: &[T; 3]) -> (T, [T; 3], [[T; 3]; 3]) {
     let t = basis.table();
-    let d = t.derivs(e, None);
+    let d = basis.derivs(e, None);
     let n = t.n;
     let z = &d.z[..n];
     let y = mat_vec(p, z);

@@ -190,7 +190,7 @@ impl Table {
     }
 
     /// `z(e)` into `out[..n]`; `sc` = `(sin e3, cos e3)` if known (trig only).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn z_into<T: Scalar>(&self, e: &[T; 3], sc: Option<(T, T)>, out: &mut [T]) {
         match self.form {
             Form::Monomials(_) => {
@@ -212,7 +212,7 @@ impl Table {
     /// `z`, `J_z`, `∇²z` at `e` (a point or, for intervals, enclosures over a box): the
     /// polynomial entries from [`ZForm`] and [`Factor`], the trig ones from its closed form.
     /// `sc` = `(sin e3, cos e3)` if known (trig only).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn derivs<T: Scalar>(&self, e: &[T; 3], sc: Option<(T, T)>) -> Derivs<T> {
         let zero = T::from_f64(0.0);
         let mut d = Derivs {

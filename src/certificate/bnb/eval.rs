@@ -168,7 +168,7 @@ impl VEval {
         e: &[Interval; 3],
         sc: Option<(Interval, Interval)>,
     ) -> (Interval, [Interval; 3]) {
-        let d = self.table.derivs(e, sc);
+        let d = self.basis.derivs(e, sc);
         let n = self.table.n;
         let mut y = [ZERO; NMAX];
         self.p.mul_into(&d.z[..n], &mut y);
@@ -203,7 +203,7 @@ impl VEval {
         e: &[Interval; 3],
         sc: Option<(Interval, Interval)>,
     ) -> (Interval, [Interval; 3], Partial) {
-        let d = self.table.derivs(e, sc);
+        let d = self.basis.derivs(e, sc);
         let n = self.table.n;
         let mut y = [ZERO; NMAX];
         self.p.mul_into(&d.z[..n], &mut y);
