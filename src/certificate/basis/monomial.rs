@@ -16,9 +16,9 @@
 //! * the indices of `e1, e2, e3` and the degrees.
 //!
 //! Rounding: a multiple `a · z_j` with `a > 1` costs one product (exact in f64, one outward
-//! rounding in intervals); with `a = 1` it is `z_j` itself, except in a monomial of degree ≥ 3,
-//! where the product by 1 is formed too (the arithmetic of the hand-written closed forms the
-//! tables replaced, kept so that every committed certificate takes the same cells).
+//! rounding in intervals); with `a = 1` it is `z_j` itself. (The hand-written closed form of
+//! the cubic monomials multiplied by 1 too, one outward rounding more; the committed
+//! certificates take the same cells either way.)
 
 use super::table::{Factor, Form, HessEntry, ShiftEntry, Table, ZForm, HMAX, NMAX, SHIFT_MAX};
 
@@ -145,7 +145,7 @@ const fn derivative(exps: &[[u8; 3]], m: [u8; 3], x: usize, y: Option<usize>) ->
     Some(Factor {
         src,
         mult: mult as f64,
-        scale: mult != 1 || degree(m) >= 3,
+        scale: mult != 1,
     })
 }
 

@@ -27,8 +27,8 @@ pub(crate) struct Factor {
     pub(crate) src: Option<usize>,
     /// The multiplicity (`1 ≤ mult ≤ 6`, exact in f64).
     pub(crate) mult: f64,
-    /// Whether the product `z_src · mult` is formed even for `mult = 1` (it costs an outward
-    /// rounding for intervals; see [`super::monomial`] for the rule).
+    /// Whether the product `z_src · mult` is formed (`mult ≠ 1`: for intervals it costs an
+    /// outward rounding).
     pub(crate) scale: bool,
 }
 

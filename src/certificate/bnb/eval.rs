@@ -869,7 +869,8 @@ mod tests {
     }
 
     /// The table's `z`, `J_z`, `∇²z` on cells are the hand-written closed forms bit for bit
-    /// (the same products in the same order), for every basis, on boxes from points to width
+    /// (the same products in the same order; a cubic monomial's `1 · z_j` without the product
+    /// by 1), for every basis, on boxes from points to width
     /// 2 and centres from 0 to 10.
     #[test]
     fn derived_cell_derivatives_are_the_hand_written_ones() {
@@ -897,14 +898,26 @@ mod tests {
                 let sc = x[2].sin_cos();
                 let old = legacy::derivs(b, &x, sc);
                 let new = t.derivs(&x, Some(sc));
+                // the one change: a cubic monomial's derivative `1 · z_j` is `z_j`, without the
+                // hand-written product by 1 (one outward rounding)
+                let cubic = |k: usize| t.exponents().is_some_and(|m| m[k].iter().sum::<u8>() == 3);
+                let same_or_unrounded = |new: &Interval, old: &Interval, k: usize| {
+                    same(new, old) || (cubic(k) && same(&new.mul_f64(1.0), old))
+                };
                 for k in 0..t.n {
                     assert!(same(&new.z[k], &old.z[k]), "{b:?} z_{k}");
                     for a in 0..3 {
-                        assert!(same(&new.j[k][a], &old.j[k][a]), "{b:?} J {k} {a}");
+                        assert!(
+                            same_or_unrounded(&new.j[k][a], &old.j[k][a], k),
+                            "{b:?} J {k} {a}"
+                        );
                     }
                 }
-                for h in 0..t.hess().len() {
-                    assert!(same(&new.hz[h], &old.hz[h]), "{b:?} hess entry {h}");
+                for (h, e) in t.hess().iter().enumerate() {
+                    assert!(
+                        same_or_unrounded(&new.hz[h], &old.hz[h], e.k),
+                        "{b:?} hess entry {h}"
+                    );
                 }
             }
         }
