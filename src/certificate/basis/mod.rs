@@ -22,20 +22,39 @@ use crate::model::{Gains, ParamBox, Theta};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-#[cfg(test)]
-mod legacy;
 mod monomial;
 mod table;
 mod trig;
 
 pub(crate) use table::{Derivs, Table, NMAX, SHIFT_MAX};
 
-#[cfg(test)]
-pub(crate) use legacy::cubic_derivatives;
-/// The hand-written shift monomials (for the comparison tests of `bnb::eval`).
-#[cfg(test)]
-pub(crate) fn legacy_shift_monomials(b: Basis) -> Option<Vec<Vec<usize>>> {
-    legacy::Old(b).shift_monomials()
+/// `$body` with `$t` the table of the basis `$b` as a constant (one arm per basis, so that
+/// inlined table loops unroll).
+macro_rules! on_table {
+    ($b:expr, $t:ident => $body:expr) => {
+        match $b {
+            Basis::Quadratic => {
+                let $t = &monomial::QUADRATIC_TABLE;
+                $body
+            }
+            Basis::Lifted => {
+                let $t = &monomial::LIFTED_TABLE;
+                $body
+            }
+            Basis::Trig => {
+                let $t = &trig::TRIG_TABLE;
+                $body
+            }
+            Basis::Quartic => {
+                let $t = &monomial::QUARTIC_TABLE;
+                $body
+            }
+            Basis::Sextic => {
+                let $t = &monomial::SEXTIC_TABLE;
+                $body
+            }
+        }
+    };
 }
 
 /// A named basis `z(e)` (the JSON names are the lowercase variant names).
@@ -84,26 +103,15 @@ impl Basis {
 
     /// The basis's derived [`Table`] (its monomials' list for a polynomial basis).
     pub(crate) fn table(&self) -> &'static Table {
-        match self {
-            Basis::Quadratic => &monomial::QUADRATIC_TABLE,
-            Basis::Lifted => &monomial::LIFTED_TABLE,
-            Basis::Trig => &trig::TRIG_TABLE,
-            Basis::Quartic => &monomial::QUARTIC_TABLE,
-            Basis::Sextic => &monomial::SEXTIC_TABLE,
-        }
+        on_table!(self, t => t)
     }
 
-    /// `z`, `J_z`, `∇²z` at `e` ([`Table::derivs`] of [`Basis::table`]), each basis's call
-    /// on its table as a constant, so that the compiler can unroll the table's loops.
+    /// `z`, `J_z`, `∇²z` at `e` ([`Table::derivs`]; `sc` = `(sin e3, cos e3)` if known, trig
+    /// only), each basis's table a constant, so that the compiler unrolls the table's loops
+    /// into straight-line code.
     #[inline(always)]
     pub(crate) fn derivs<T: Scalar>(&self, e: &[T; 3], sc: Option<(T, T)>) -> Derivs<T> {
-        match self {
-            Basis::Quadratic => monomial::QUADRATIC_TABLE.derivs(e, sc),
-            Basis::Lifted => monomial::LIFTED_TABLE.derivs(e, sc),
-            Basis::Trig => trig::TRIG_TABLE.derivs(e, sc),
-            Basis::Quartic => monomial::QUARTIC_TABLE.derivs(e, sc),
-            Basis::Sextic => monomial::SEXTIC_TABLE.derivs(e, sc),
-        }
+        on_table!(self, t => t.derivs(e, sc))
     }
 
     /// The basis with this [`Basis::name`].
@@ -133,10 +141,9 @@ impl Basis {
 
     /// `z(e)`: the monomials of the basis's list, or the trig closed form.
     pub fn eval<T: Scalar>(&self, e: &[T; 3]) -> Vec<T> {
-        let t = self.table();
         let mut z = [T::from_f64(0.0); NMAX];
-        t.z_into(e, None, &mut z);
-        z[..t.n].to_vec()
+        on_table!(self, t => t.z_into(e, None, &mut z));
+        z[..self.dim()].to_vec()
     }
 
     /// `z(e)` and its Jacobian rows `∂z_i/∂e` (from the basis's table).

@@ -16,9 +16,7 @@
 //! * the indices of `e1, e2, e3` and the degrees.
 //!
 //! Rounding: a multiple `a · z_j` with `a > 1` costs one product (exact in f64, one outward
-//! rounding in intervals); with `a = 1` it is `z_j` itself. (The hand-written closed form of
-//! the cubic monomials multiplied by 1 too, one outward rounding more; the committed
-//! certificates take the same cells either way.)
+//! rounding in intervals); with `a = 1` it is `z_j` itself.
 
 use super::table::{Factor, Form, HessEntry, ShiftEntry, Table, ZForm, HMAX, NMAX, SHIFT_MAX};
 
@@ -145,7 +143,6 @@ const fn derivative(exps: &[[u8; 3]], m: [u8; 3], x: usize, y: Option<usize>) ->
     Some(Factor {
         src,
         mult: mult as f64,
-        scale: mult != 1,
     })
 }
 

@@ -14,8 +14,8 @@ use crate::interval::Scalar;
 pub(crate) const NMAX: usize = 20;
 /// Most structurally nonzero Hessian entries `(k, a ≤ b)` of a basis (the sextic's).
 pub(crate) const HMAX: usize = 24;
-/// Most entries of a shift table (the sextic's: 81, the 111 products `c_f d_g` of the
-/// expansion with the equal ones merged).
+/// Most entries of a shift table (the sextic's: 84, the 111 products of the expansion of
+/// its monomials with the equal ones merged).
 pub(crate) const SHIFT_MAX: usize = 128;
 
 /// A nonzero derivative of a monomial, `mult · z_src` (`src = None`: the constant `mult`):
@@ -25,18 +25,16 @@ pub(crate) const SHIFT_MAX: usize = 128;
 pub(crate) struct Factor {
     /// The entry of `z` the derivative is a multiple of (`None`: of 1).
     pub(crate) src: Option<usize>,
-    /// The multiplicity (`1 ≤ mult ≤ 6`, exact in f64).
+    /// The multiplicity (`1 ≤ mult ≤ 6`, exact in f64). A multiple `mult · z_src` with
+    /// `mult ≠ 1` costs one product (exact in f64, one outward rounding in intervals); with
+    /// `mult = 1` it is `z_src` itself.
     pub(crate) mult: f64,
-    /// Whether the product `z_src · mult` is formed (`mult ≠ 1`: for intervals it costs an
-    /// outward rounding).
-    pub(crate) scale: bool,
 }
 
 impl Factor {
     pub(crate) const NONE: Factor = Factor {
         src: None,
         mult: 0.0,
-        scale: false,
     };
 
     /// The derivative's value from the entries `z` of the basis.
@@ -44,7 +42,7 @@ impl Factor {
     pub(crate) fn value<T: Scalar>(&self, z: &[T]) -> T {
         match self.src {
             None => T::from_f64(self.mult),
-            Some(j) if self.scale => z[j].mul_f64(self.mult),
+            Some(j) if self.mult != 1.0 => z[j].mul_f64(self.mult),
             Some(j) => z[j],
         }
     }

@@ -2,7 +2,6 @@
 
 #![allow(clippy::needless_range_loop)] // index loops read like the sums
 
-use super::legacy::Old;
 use super::*;
 use crate::interval::{Dual, Interval};
 use nalgebra::Vector3;
@@ -69,12 +68,7 @@ fn table_derivatives_are_the_nested_duals_of_z() {
     let mut rng = Rng(5);
     for b in ALL_BASES {
         let t = b.table();
-        for _ in 0..200 {
-            let e = [
-                rng.uniform(-2.0, 2.0),
-                rng.uniform(-2.0, 2.0),
-                rng.uniform(-2.0, 2.0),
-            ];
+        for e in sample_points(&mut rng, 400) {
             let (z, j, h) = b.second_derivatives(&e);
             let zd = b.eval(&Dual::<Dual<f64>>::variables2(&e));
             assert_eq!(z, b.eval(&e), "{}", b.name());
@@ -106,15 +100,19 @@ fn table_derivatives_are_the_nested_duals_of_z() {
                     }
                 }
             }
-            // interval enclosures contain the point values
-            let x = e.map(|c| Interval::new(c - 0.1, c + 0.1));
+            // interval enclosures contain the values at points of the box
+            let w = 10f64.powf(rng.uniform(-12.0, 0.0));
+            let x = e.map(|c| Interval::new(c - w, c + w));
             let (zi, ji, hi) = b.second_derivatives(&x);
-            for k in 0..z.len() {
-                assert!(zi[k].contains(z[k]));
-                for a in 0..3 {
-                    assert!(ji[k][a].contains(j[k][a]));
-                    for c in 0..3 {
-                        assert!(hi[k][a][c].contains(h[k][a][c]));
+            for pt in [e, [0, 1, 2].map(|a| e[a] + w * rng.uniform(-1.0, 1.0))] {
+                let (z, j, h) = b.second_derivatives(&pt);
+                for k in 0..z.len() {
+                    assert!(zi[k].contains(z[k]), "{b:?} z_{k}");
+                    for a in 0..3 {
+                        assert!(ji[k][a].contains(j[k][a]), "{b:?} J {k} {a}");
+                        for c in 0..3 {
+                            assert!(hi[k][a][c].contains(h[k][a][c]), "{b:?} H {k} {a} {c}");
+                        }
                     }
                 }
             }
@@ -173,10 +171,7 @@ fn gradient_hessian_and_coefficients_match_finite_differences() {
     }
 }
 
-// ---- the derived tables against the hand-written forms (issue 17, item 5) ----
-
-/// Points where the derived forms are compared with the hand-written ones: 0, the unit
-/// vectors, and random points at scales from 1e-8 to 10.
+/// Points: 0, the unit vectors, and random points at scales from 1e-8 to 10.
 fn sample_points(rng: &mut Rng, count: usize) -> Vec<[f64; 3]> {
     let mut pts = vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]];
     while pts.len() < count {
@@ -186,252 +181,126 @@ fn sample_points(rng: &mut Rng, count: usize) -> Vec<[f64; 3]> {
     pts
 }
 
-/// Boxes `c ± w` about the sample points, widths from 1e-12 to 1 (and point boxes).
-fn sample_boxes(rng: &mut Rng, count: usize) -> Vec<[Interval; 3]> {
-    sample_points(rng, count)
-        .into_iter()
-        .enumerate()
-        .map(|(i, c)| {
-            let w = if i % 7 == 0 {
-                0.0
-            } else {
-                10f64.powf(rng.uniform(-12.0, 0.0))
-            };
-            c.map(|m| Interval::new(m - w, m + w))
-        })
-        .collect()
-}
-
-fn same_f64(a: f64, b: f64) -> bool {
-    a.to_bits() == b.to_bits()
-}
-
-fn same_iv(a: Interval, b: Interval) -> bool {
-    same_f64(a.lo, b.lo) && same_f64(a.hi, b.hi)
-}
-
-/// The full Hessians `∂²z_k/∂e²` from a table's entries `hz` (zeros elsewhere).
-fn full_hessians<T: Scalar>(t: &Table, hz: &[T]) -> Vec<[[T; 3]; 3]> {
-    let zero = T::from_f64(0.0);
-    let mut h = vec![[[zero; 3]; 3]; t.n];
-    for (i, e) in t.hess().iter().enumerate() {
-        h[e.k][e.a][e.b] = hz[i];
-        h[e.k][e.b][e.a] = hz[i];
-    }
-    h
-}
-
-/// The derived tables say what the hand-written ones say: the length, the monomials (as
-/// factor lists), the degrees, the indices of `e`, which derivatives are nonzero, the
-/// shift closure.
-#[test]
-fn derived_tables_match_the_hand_written_monomial_lists() {
-    for b in ALL_BASES {
-        let t = b.table();
-        assert_eq!(t.n, Old(b).dim(), "{b:?}");
-        assert_eq!(t.lin, Old(b).linear_indices(), "{b:?}");
-        assert_eq!(t.e_linear, Old(b).contains_e_linearly(), "{b:?}");
-        let degrees = t
-            .exponents()
-            .map(|ex| ex.iter().map(|m| (m[0] + m[1] + m[2]) as i32).collect());
-        assert_eq!(degrees, Old(b).degrees(), "{b:?}");
-        let factors = t.exponents().map(|ex| {
-            ex.iter()
-                .map(|m| {
-                    (0..3)
-                        .flat_map(|a| std::iter::repeat_n(a, m[a] as usize))
-                        .collect::<Vec<usize>>()
-                })
-                .collect::<Vec<_>>()
-        });
-        let Some(monos) = Old(b).monomials() else {
-            assert_eq!((b, factors), (Basis::Trig, None));
-            assert!(t.shift().is_empty());
-            continue;
-        };
-        let factors = factors.unwrap();
-        assert_eq!(factors.len(), monos.len());
-        assert_eq!(
-            Some(factors.clone()),
-            Old(b).shift_monomials().or(
-                // the quadratic has no shift table, its monomials are e1, e2, e3
-                (b == Basis::Quadratic).then(|| vec![vec![0], vec![1], vec![2]])
-            )
-        );
-        assert_eq!(
-            t.shift().is_empty(),
-            Old(b).shift_monomials().is_none(),
-            "{b:?}"
-        );
-        for (k, m) in monos.iter().enumerate() {
-            for a in 0..3 {
-                assert_eq!(t.depends(k, a), m.contains(a), "{b:?} J {k} {a}");
-                for c in a..3 {
-                    let listed = t.hess().iter().any(|h| (h.k, h.a, h.b) == (k, a, c));
-                    assert_eq!(listed, m.second_nonzero(a, c), "{b:?} H {k} {a} {c}");
-                }
-            }
-        }
+/// The name of a monomial, as `docs/math.md §9` writes it (`e1² e3`, `1`).
+fn monomial_name(m: [u8; 3]) -> String {
+    let sup = ["", "", "²", "³"];
+    let parts: Vec<String> = (0..3)
+        .filter(|&a| m[a] > 0)
+        .map(|a| format!("e{}{}", a + 1, sup[m[a] as usize]))
+        .collect();
+    if parts.is_empty() {
+        "1".into()
+    } else {
+        parts.join(" ")
     }
 }
 
-/// The derived `z` is the hand-written [`Basis::eval`], bit for bit, in f64 and intervals.
+/// The order of `z` is the documented one (`docs/math.md §9`, the `Basis` variants): the
+/// committed certificate files store `P` in it, so a table may only ever grow at its end.
 #[test]
-fn derived_z_is_the_hand_written_z() {
+fn the_order_of_z_is_the_documented_one() {
+    let quartic = "1, e1, e2, e3, e1², e2², e3², e1 e2, e1 e3, e2 e3";
+    let cubics = "e1³, e2³, e3³, e1² e2, e1² e3, e1 e2², e2² e3, e1 e3², e2 e3², e1 e2 e3";
+    for (b, want) in [
+        (Basis::Quadratic, "e1, e2, e3".to_string()),
+        (
+            Basis::Lifted,
+            "1, e1, e2, e3, e1 e3, e2 e3, e3²".to_string(),
+        ),
+        (Basis::Quartic, quartic.to_string()),
+        (Basis::Sextic, format!("{quartic}, {cubics}")),
+    ] {
+        let exps = b.table().exponents().expect("a polynomial basis");
+        let names: Vec<String> = exps.iter().map(|&m| monomial_name(m)).collect();
+        assert_eq!(names.join(", "), want, "{b:?}");
+        assert_eq!(b.dim(), exps.len());
+        let degrees: Vec<i32> = exps.iter().map(|m| (m[0] + m[1] + m[2]) as i32).collect();
+        assert_eq!(b.degrees(), Some(degrees));
+    }
+    assert!(Basis::Trig.table().exponents().is_none() && Basis::Trig.degrees().is_none());
+    assert_eq!(Basis::Trig.dim(), 7);
+}
+
+/// `z` is the product of the listed monomials (`e1^a1 e2^a2 e3^a3` by `powi`), and the trig
+/// `z` its formula; on boxes the enclosures hold the values at points of the box. The
+/// indices of `e` and the e-linearity are where the monomials say.
+#[test]
+fn z_is_the_product_of_the_listed_monomials() {
     let mut rng = Rng(71);
     for b in ALL_BASES {
         let t = b.table();
         for e in sample_points(&mut rng, 400) {
-            let old = Old(b).eval(&e);
-            let mut z = [0.0; NMAX];
-            t.z_into(&e, None, &mut z);
-            let d = t.derivs(&e, None);
-            for k in 0..t.n {
+            let z = b.eval(&e);
+            let want: Vec<f64> = match t.exponents() {
+                Some(exps) => exps
+                    .iter()
+                    .map(|m| (0..3).map(|a| e[a].powi(m[a] as i32)).product())
+                    .collect(),
+                None => {
+                    let (s, c) = (e[2].sin(), e[2].cos());
+                    vec![1.0, e[0], e[1], s, 1.0 - c, e[1] * s, e[0] * s]
+                }
+            };
+            for k in 0..z.len() {
                 assert!(
-                    same_f64(z[k], old[k]) && same_f64(d.z[k], old[k]),
-                    "{b:?} z_{k}"
+                    (z[k] - want[k]).abs() <= 4.0 * f64::EPSILON * want[k].abs(),
+                    "{b:?} z_{k}: {} vs {}",
+                    z[k],
+                    want[k]
                 );
+            }
+            for _ in 0..3 {
+                let w = 10f64.powf(rng.uniform(-12.0, 0.0));
+                let x = e.map(|m| Interval::new(m - w, m + w));
+                let zi = b.eval(&x);
+                let pt = [0, 1, 2].map(|a| e[a] + w * rng.uniform(-1.0, 1.0));
+                for (k, v) in b.eval(&pt).into_iter().enumerate() {
+                    assert!(zi[k].contains(v), "{b:?} z_{k}: {:?} ∌ {v}", zi[k]);
+                }
             }
         }
-        for x in sample_boxes(&mut rng, 400) {
-            let old = Old(b).eval(&x);
-            let mut z = [Interval::point(0.0); NMAX];
-            t.z_into(&x, None, &mut z);
-            let d = t.derivs(&x, None);
-            for k in 0..t.n {
-                assert!(
-                    same_iv(z[k], old[k]) && same_iv(d.z[k], old[k]),
-                    "{b:?} z_{k}"
-                );
+        let lin = b.linear_indices();
+        if let Some(exps) = t.exponents() {
+            for a in 0..3 {
+                let mut unit = [0u8; 3];
+                unit[a] = 1;
+                assert_eq!(exps[lin[a]], unit, "{b:?}");
             }
+            assert!(b.contains_e_linearly());
+        } else {
+            assert_eq!(lin, [1, 2, 3]);
+            assert!(!b.contains_e_linearly());
         }
     }
 }
 
-/// The derived `J_z`, `∇²z` of the polynomial bases are the hand-written closed forms
-/// ([`Basis::second_derivatives`]), bit for bit in f64 and intervals, except that a cubic
-/// monomial's derivative `1 · z_j` is `z_j` without the hand-written product by 1 (one
-/// outward rounding less); the trig closed form
-/// equals the nested duals of [`Basis::eval`] in f64 and, on boxes, contains the point values
-/// and is no wider than the duals' enclosure (which multiply by exact zeros and ones).
+/// The tables' sparsity is exact: every derivative the table lists is nonzero somewhere
+/// (its values and the unlisted zeros are checked against the nested duals in
+/// [`table_derivatives_are_the_nested_duals_of_z`]); the sizes the verifier's fixed arrays
+/// hold.
 #[test]
-fn derived_derivatives_are_the_hand_written_ones() {
+fn the_tables_list_exactly_the_nonzero_derivatives() {
     let mut rng = Rng(73);
+    let pts = sample_points(&mut rng, 50);
     for b in ALL_BASES {
         let t = b.table();
-        for e in sample_points(&mut rng, 400) {
-            let (z, j, h) = Old(b).second_derivatives(&e);
-            let d = t.derivs(&e, None);
-            let dh = full_hessians(t, &d.hz);
-            for k in 0..t.n {
-                assert!(same_f64(d.z[k], z[k]), "{b:?} z_{k}");
-                for a in 0..3 {
-                    if b == Basis::Trig {
-                        // the duals add exact zeros (signed zeros may differ)
-                        assert_eq!(d.j[k][a], j[k][a], "{b:?} J {k} {a}");
-                    } else {
-                        assert!(same_f64(d.j[k][a], j[k][a]), "{b:?} J {k} {a}");
-                    }
-                    for c in 0..3 {
-                        if b == Basis::Trig {
-                            assert_eq!(dh[k][a][c], h[k][a][c], "{b:?} H {k} {a} {c}");
-                        } else {
-                            assert!(same_f64(dh[k][a][c], h[k][a][c]), "{b:?} H {k} {a} {c}");
-                        }
-                    }
-                }
+        let nonzero_somewhere = |f: &dyn Fn(&BasisDerivatives<f64>) -> f64| {
+            pts.iter().any(|e| f(&b.second_derivatives(e)) != 0.0)
+        };
+        for a in 0..3 {
+            for &k in t.nz(a) {
+                assert!(nonzero_somewhere(&|d| d.1[k][a]), "{b:?} ∂z_{k}/∂e{a}");
             }
         }
-        for x in sample_boxes(&mut rng, 400) {
-            let (z, j, h) = Old(b).second_derivatives(&x);
-            let d = t.derivs(&x, None);
-            let dh = full_hessians(t, &d.hz);
-            let mid = x.map(|v| v.mid());
-            let (pz, pj, ph) = Old(b).second_derivatives(&mid);
-            for k in 0..t.n {
-                assert!(same_iv(d.z[k], z[k]), "{b:?} z_{k}");
-                let pairs = (0..3).map(|a| (d.j[k][a], j[k][a], pj[k][a])).chain(
-                    (0..9).map(|i| (dh[k][i / 3][i % 3], h[k][i / 3][i % 3], ph[k][i / 3][i % 3])),
-                );
-                for (new, old, point) in pairs {
-                    if b == Basis::Trig {
-                        assert!(new.contains(point), "{b:?} {new:?} ∌ {point}");
-                        assert!(
-                            new.lo >= old.lo && new.hi <= old.hi,
-                            "{b:?} {new:?} wider than {old:?}"
-                        );
-                    } else if !same_iv(new, old) {
-                        // the one change: a cubic monomial's derivative `1 · z_j` is `z_j`,
-                        // without the hand-written form's product by 1 (one rounding)
-                        let cubic = t.exponents().unwrap()[k].iter().sum::<u8>() == 3;
-                        assert!(
-                            cubic && same_iv(new.mul_f64(1.0), old),
-                            "{b:?} entry of {k}: {new:?} vs {old:?}"
-                        );
-                    }
-                }
-                assert!(d.z[k].contains(pz[k]));
-            }
+        for h in t.hess() {
+            assert!(h.a <= h.b);
+            assert!(nonzero_somewhere(&|d| d.2[h.k][h.a][h.b]), "{b:?} {h:?}");
         }
+        assert!(t.n <= NMAX && t.hess().len() <= table::HMAX && t.shift().len() <= SHIFT_MAX);
     }
-}
-
-/// The public functions, now on the tables, give what the hand-written code gave: `z`,
-/// `J_z`, `∇²z`, `V`, `∇V`, `∇²V` bit for bit for the polynomial bases in f64 and in
-/// intervals (the sextic's `∇V`, `∇²V` enclosures no wider: see
-/// [`derived_derivatives_are_the_hand_written_ones`]);
-/// for trig equal in f64 (the hand-written path summed the same terms with exact zeros
-/// between them) and on boxes no wider (the duals' products with 0 and 1 each cost an
-/// outward rounding).
-#[test]
-fn public_functions_on_the_tables_give_the_hand_written_results() {
-    let mut rng = Rng(79);
-    for b in ALL_BASES {
-        let p = random_p(&mut rng, b.dim());
-        for e in sample_points(&mut rng, 300) {
-            assert_eq!(b.dim(), Old(b).dim());
-            let (z, j) = b.jacobian(&e);
-            let (oz, oj) = Old(b).jacobian(&e);
-            let (v, g, h) = v_hessian(b, &p, &e);
-            let (ov, og, oh) = legacy::v_hessian(b, &p, &e);
-            let news = z.iter().chain(j.iter().flatten()).chain([&v]).chain(&g);
-            let olds = oz.iter().chain(oj.iter().flatten()).chain([&ov]).chain(&og);
-            let news = news.chain(h.iter().flatten()).copied().collect::<Vec<_>>();
-            let olds = olds.chain(oh.iter().flatten()).copied().collect::<Vec<_>>();
-            for (x, y) in news.iter().zip(&olds) {
-                if b == Basis::Trig {
-                    assert_eq!(x, y, "{b:?} at {e:?}");
-                } else {
-                    assert!(same_f64(*x, *y), "{b:?} at {e:?}: {x} vs {y}");
-                }
-            }
-        }
-        for x in sample_boxes(&mut rng, 300) {
-            let (v, g, h) = v_hessian(b, &p, &x);
-            let (ov, og, oh) = legacy::v_hessian(b, &p, &x);
-            let (pv, pg, ph) = v_hessian(b, &p, &x.map(|c| c.mid()));
-            let news = [v].into_iter().chain(g).chain(h.into_iter().flatten());
-            let olds = [ov].into_iter().chain(og).chain(oh.into_iter().flatten());
-            let points = [pv].into_iter().chain(pg).chain(ph.into_iter().flatten());
-            for ((new, old), point) in news.zip(olds).zip(points) {
-                if b == Basis::Trig {
-                    let tol = 1e-12 * (1.0 + point.abs());
-                    assert!(new.lo <= point + tol && point - tol <= new.hi, "{b:?}");
-                    assert!(
-                        new.lo >= old.lo && new.hi <= old.hi,
-                        "{b:?}: {new:?} {old:?}"
-                    );
-                } else if b == Basis::Sextic {
-                    // its cubic monomials' derivatives lost a product by 1 (one rounding)
-                    assert!(new.contains(point) || (new.mid() - point).abs() < 1e-9);
-                    assert!(
-                        new.lo >= old.lo && new.hi <= old.hi,
-                        "{b:?}: {new:?} {old:?}"
-                    );
-                } else {
-                    assert!(same_iv(new, old), "{b:?}: {new:?} vs {old:?}");
-                }
-            }
-        }
-    }
+    let sextic = Basis::Sextic.table();
+    assert_eq!(
+        (sextic.n, sextic.hess().len(), sextic.shift().len()),
+        (20, 24, 84)
+    );
 }

@@ -300,277 +300,6 @@ pub(super) fn rhs_jacobian(
     (f, jf)
 }
 
-/// The hand-written closed forms, layouts and shift tables the basis [`Table`]s replaced
-/// (issue 17, item 5), kept for one commit so that the tests compare the derived forms with
-/// them.
-#[cfg(test)]
-mod legacy {
-    #![allow(dead_code)]
-    use super::super::super::basis::{cubic_derivatives, Basis};
-    use crate::interval::Interval;
-
-    const NMAX: usize = 20;
-    const HMAX: usize = 24;
-    const ZERO: Interval = Interval { lo: 0.0, hi: 0.0 };
-    const ONE: Interval = Interval { lo: 1.0, hi: 1.0 };
-    const TWO: Interval = Interval { lo: 2.0, hi: 2.0 };
-
-    /// The sparsity of a basis: which `∂z_k/∂e_a` and `∂²z_k/∂e_a∂e_b` are not identically 0.
-    pub(in super::super) struct Layout {
-        pub(in super::super) n: usize,
-        /// `nz[a]`: the `k` with `∂z_k/∂e_a ≢ 0`.
-        pub(in super::super) nz: [&'static [usize]; 3],
-        /// `(k, a, b)`, `a ≤ b`, with `∂²z_k/∂e_a∂e_b ≢ 0` (the values come from [`derivs`]).
-        pub(in super::super) hess: &'static [(usize, usize, usize)],
-    }
-
-    pub(in super::super) fn layout(basis: Basis) -> Layout {
-        match basis {
-            Basis::Quadratic => Layout {
-                n: 3,
-                nz: [&[0], &[1], &[2]],
-                hess: &[],
-            },
-            Basis::Lifted => Layout {
-                n: 7,
-                nz: [&[1, 4], &[2, 5], &[3, 4, 5, 6]],
-                hess: &[(4, 0, 2), (5, 1, 2), (6, 2, 2)],
-            },
-            Basis::Trig => Layout {
-                n: 7,
-                nz: [&[1, 6], &[2, 5], &[3, 4, 5, 6]],
-                hess: &[
-                    (3, 2, 2),
-                    (4, 2, 2),
-                    (5, 1, 2),
-                    (5, 2, 2),
-                    (6, 0, 2),
-                    (6, 2, 2),
-                ],
-            },
-            Basis::Quartic => Layout {
-                n: 10,
-                nz: [&[1, 4, 7, 8], &[2, 5, 7, 9], &[3, 6, 8, 9]],
-                hess: &[
-                    (4, 0, 0),
-                    (5, 1, 1),
-                    (6, 2, 2),
-                    (7, 0, 1),
-                    (8, 0, 2),
-                    (9, 1, 2),
-                ],
-            },
-            Basis::Sextic => Layout {
-                n: 20,
-                nz: [
-                    &[1, 4, 7, 8, 10, 13, 14, 15, 17, 19],
-                    &[2, 5, 7, 9, 11, 13, 15, 16, 18, 19],
-                    &[3, 6, 8, 9, 12, 14, 16, 17, 18, 19],
-                ],
-                hess: &SEXTIC_HESS,
-            },
-        }
-    }
-
-    /// The sextic's structurally nonzero `∂²z_k/∂e_a∂e_b` (`a ≤ b`), in the order of `k`: the
-    /// quartic's six constants, then per cubic monomial those of [`cubic_derivatives`].
-    const SEXTIC_HESS: [(usize, usize, usize); HMAX] = [
-        (4, 0, 0),
-        (5, 1, 1),
-        (6, 2, 2),
-        (7, 0, 1),
-        (8, 0, 2),
-        (9, 1, 2),
-        (10, 0, 0),
-        (11, 1, 1),
-        (12, 2, 2),
-        (13, 0, 0),
-        (13, 0, 1),
-        (14, 0, 0),
-        (14, 0, 2),
-        (15, 0, 1),
-        (15, 1, 1),
-        (16, 1, 1),
-        (16, 1, 2),
-        (17, 0, 2),
-        (17, 2, 2),
-        (18, 1, 2),
-        (18, 2, 2),
-        (19, 0, 1),
-        (19, 0, 2),
-        (19, 1, 2),
-    ];
-
-    /// The sextic's cubic monomials `(a, b, c)`, `z_k = e_a e_b e_c` for `k = 10 …`.
-    const SEXTIC_CUBICS: [(usize, usize, usize); 10] = [
-        (0, 0, 0),
-        (1, 1, 1),
-        (2, 2, 2),
-        (0, 0, 1),
-        (0, 0, 2),
-        (0, 1, 1),
-        (1, 1, 2),
-        (0, 2, 2),
-        (1, 2, 2),
-        (0, 1, 2),
-    ];
-
-    /// `z`, `J_z` (row `k`: `∂z_k/∂e`; entries outside the layout are 0) and the values of the
-    /// layout's Hessian entries.
-    pub(in super::super) struct Derivs {
-        pub(in super::super) z: [Interval; NMAX],
-        pub(in super::super) j: [[Interval; 3]; NMAX],
-        pub(in super::super) hz: [Interval; HMAX],
-    }
-
-    /// Closed-form `z(e)`, `J_z(e)`, `∇²z(e)` ([`Basis::eval`] differentiated by hand; the tests
-    /// compare them with the nested duals). `sc` = enclosures of `(sin e3, cos e3)` (used by the
-    /// trig basis only).
-    pub(in super::super) fn derivs(
-        basis: Basis,
-        e: &[Interval; 3],
-        sc: (Interval, Interval),
-    ) -> Derivs {
-        let [e1, e2, e3] = *e;
-        let mut d = Derivs {
-            z: [ZERO; NMAX],
-            j: [[ZERO; 3]; NMAX],
-            hz: [ZERO; HMAX],
-        };
-        match basis {
-            Basis::Quadratic => {
-                d.z[..3].copy_from_slice(&[e1, e2, e3]);
-                for a in 0..3 {
-                    d.j[a][a] = ONE;
-                }
-            }
-            Basis::Lifted => {
-                // (1, e1, e2, e3, e1 e3, e2 e3, e3²)
-                d.z[..7].copy_from_slice(&[ONE, e1, e2, e3, e1 * e3, e2 * e3, e3 * e3]);
-                d.j[1][0] = ONE;
-                d.j[2][1] = ONE;
-                d.j[3][2] = ONE;
-                d.j[4] = [e3, ZERO, e1];
-                d.j[5] = [ZERO, e3, e2];
-                d.j[6][2] = TWO * e3;
-                d.hz[..3].copy_from_slice(&[ONE, ONE, TWO]);
-            }
-            Basis::Trig => {
-                // (1, e1, e2, sin e3, 1 − cos e3, e2 sin e3, e1 sin e3)
-                let (s, c) = sc;
-                d.z[..7].copy_from_slice(&[ONE, e1, e2, s, ONE - c, e2 * s, e1 * s]);
-                d.j[1][0] = ONE;
-                d.j[2][1] = ONE;
-                d.j[3][2] = c;
-                d.j[4][2] = s;
-                d.j[5] = [ZERO, s, e2 * c];
-                d.j[6] = [s, ZERO, e1 * c];
-                // (3,2,2) −sin, (4,2,2) cos, (5,1,2) cos, (5,2,2) −e2 sin, (6,0,2) cos, (6,2,2) −e1 sin
-                d.hz[..6].copy_from_slice(&[-s, c, c, -(e2 * s), c, -(e1 * s)]);
-            }
-            Basis::Quartic => {
-                // (1, e1, e2, e3, e1², e2², e3², e1 e2, e1 e3, e2 e3), products as Basis::eval forms them
-                d.z[..10].copy_from_slice(&[
-                    ONE,
-                    e1,
-                    e2,
-                    e3,
-                    e1 * e1,
-                    e2 * e2,
-                    e3 * e3,
-                    e1 * e2,
-                    e1 * e3,
-                    e2 * e3,
-                ]);
-                d.j[1][0] = ONE;
-                d.j[2][1] = ONE;
-                d.j[3][2] = ONE;
-                d.j[4][0] = TWO * e1;
-                d.j[5][1] = TWO * e2;
-                d.j[6][2] = TWO * e3;
-                d.j[7] = [e2, e1, ZERO];
-                d.j[8] = [e3, ZERO, e1];
-                d.j[9] = [ZERO, e3, e2];
-                d.hz[..6].copy_from_slice(&[TWO, TWO, TWO, ONE, ONE, ONE]);
-            }
-            Basis::Sextic => {
-                // the quartic's ten entries, then the cubic monomials by the one closed form
-                // shared with Basis::second_derivatives
-                let mut q = derivs(Basis::Quartic, e, sc);
-                for (i, &(a, b, c)) in SEXTIC_CUBICS.iter().enumerate() {
-                    let k = 10 + i;
-                    let (zk, jk, hk) = cubic_derivatives(e, a, b, c);
-                    q.z[k] = zk;
-                    q.j[k] = jk;
-                    for (t, &(kk, ha, hb)) in SEXTIC_HESS.iter().enumerate() {
-                        if kk == k {
-                            q.hz[t] = hk[ha][hb];
-                        }
-                    }
-                }
-                d = q;
-            }
-        }
-        d
-    }
-
-    /// One structurally nonzero entry `T_kj(c) = mult · Π_f c_f` of the shift matrix of a basis:
-    /// `z_k(c + d) = Σ_j T_kj(c) z_j(d)` (`z_k` a monomial, `z_j` a divisor of it).
-    #[derive(Debug, Clone, Copy)]
-    pub(in super::super) struct ShiftEntry {
-        pub(in super::super) k: usize,
-        pub(in super::super) j: usize,
-        /// How many ways the divisor arises (1, 2 or 3: `e1² = (c1 + d1)²` has `2 c1 d1`).
-        pub(in super::super) mult: f64,
-        /// Indices of the factors of `c` (at most 3; `nf` used).
-        pub(in super::super) f: [usize; 3],
-        pub(in super::super) nf: usize,
-    }
-
-    /// The shift entries of a basis closed under shifts ([`Basis::shift_monomials`]), sorted by
-    /// `(k, j, factors)`, equal terms merged into `mult`.
-    pub(in super::super) fn shift_entries(basis: Basis) -> Vec<ShiftEntry> {
-        let Some(monos) = super::super::super::basis::legacy_shift_monomials(basis) else {
-            return Vec::new();
-        };
-        let mut out: Vec<ShiftEntry> = Vec::new();
-        for (k, fac) in monos.iter().enumerate() {
-            for mask in 0u32..(1 << fac.len()) {
-                let (mut sub, mut cf) = (Vec::new(), Vec::new());
-                for (i, &a) in fac.iter().enumerate() {
-                    if mask & (1 << i) != 0 {
-                        sub.push(a);
-                    } else {
-                        cf.push(a);
-                    }
-                }
-                sub.sort_unstable();
-                cf.sort_unstable();
-                let j = monos
-                    .iter()
-                    .position(|m| *m == sub)
-                    .expect("Basis::shift_monomials: closed under division");
-                let mut f = [0usize; 3];
-                f[..cf.len()].copy_from_slice(&cf);
-                match out
-                    .iter_mut()
-                    .find(|e| e.k == k && e.j == j && e.nf == cf.len() && e.f[..e.nf] == cf[..])
-                {
-                    Some(e) => e.mult += 1.0,
-                    None => out.push(ShiftEntry {
-                        k,
-                        j,
-                        mult: 1.0,
-                        f,
-                        nf: cf.len(),
-                    }),
-                }
-            }
-        }
-        out
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::super::super::basis::{error_rhs, v_gradient, v_hessian, ALL_BASES};
@@ -667,7 +396,8 @@ mod tests {
     }
 
     /// The shift table expands `z(c + d) = T(c) z(d)` for every polynomial basis closed
-    /// under shifts (and only those have one).
+    /// under shifts (and only those have one), at random `c`, `d` (so every multiplicity,
+    /// a product of binomial coefficients, is right).
     #[test]
     fn shift_tables_expand_z_of_a_shifted_point() {
         let mut rng = Rng(57);
@@ -678,6 +408,21 @@ mod tests {
                 matches!(b, Basis::Quadratic | Basis::Trig)
             );
             assert!(table.len() <= SHIFT_MAX);
+            // one entry per (k, j), ordered by k (the order of VEval::shifted's sums), each a
+            // divisor z_j of z_k times c to the missing degree
+            assert!(table
+                .windows(2)
+                .all(|w| (w[0].k, w[0].j) < (w[1].k, w[1].j)));
+            if let Some(exps) = b.table().exponents() {
+                for e in table {
+                    let (mk, mj) = (exps[e.k], exps[e.j]);
+                    let mut rest = [0u8; 3];
+                    for &a in &e.f[..e.nf] {
+                        rest[a] += 1;
+                    }
+                    assert_eq!([0, 1, 2].map(|a| mj[a] + rest[a]), mk, "{b:?} {e:?}");
+                }
+            }
             for _ in 0..200 {
                 let c = [0, 1, 2].map(|_| rng.uniform(-2.0, 2.0));
                 let d = [0, 1, 2].map(|_| rng.uniform(-2.0, 2.0));
@@ -830,96 +575,6 @@ mod tests {
             // measured (this P): lifted 1.5×, quartic 3.0×, sextic 5.3× (more products that cancel)
             let gain = if b == Basis::Lifted { 1.2 } else { 2.0 };
             assert!(ws * gain < wd, "{b:?}: shifted widths {ws} vs direct {wd}");
-        }
-    }
-
-    /// The basis tables derived from the monomial lists say what the hand-written layouts
-    /// and shift tables say: the same nonzero derivatives in the same order (the order of the
-    /// Hessian sums), and the same shift entries, row by row (the per-cell `Q = TᵀPT` sums
-    /// each entry over the rows `k` in increasing order, so equal rows give equal bits).
-    #[test]
-    fn derived_tables_are_the_hand_written_layouts_and_shift_tables() {
-        for b in ALL_BASES {
-            let t = b.table();
-            let lay = legacy::layout(b);
-            assert_eq!(t.n, lay.n, "{b:?}");
-            for a in 0..3 {
-                assert_eq!(t.nz(a), lay.nz[a], "{b:?} nz[{a}]");
-            }
-            let hess: Vec<_> = t.hess().iter().map(|h| (h.k, h.a, h.b)).collect();
-            assert_eq!(hess, lay.hess, "{b:?} hess");
-            let mut old: Vec<_> = legacy::shift_entries(b)
-                .iter()
-                .map(|e| (e.k, e.j, e.mult.to_bits(), e.f[..e.nf].to_vec()))
-                .collect();
-            let new: Vec<_> = t
-                .shift()
-                .iter()
-                .map(|e| (e.k, e.j, e.mult.to_bits(), e.f[..e.nf].to_vec()))
-                .collect();
-            assert!(
-                new.windows(2).all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1)),
-                "{b:?}"
-            );
-            old.sort();
-            assert_eq!(new, old, "{b:?} shift table");
-            assert!(t.shift().len() <= SHIFT_MAX);
-        }
-        assert_eq!(Basis::Sextic.table().shift().len(), 84);
-    }
-
-    /// The table's `z`, `J_z`, `∇²z` on cells are the hand-written closed forms bit for bit
-    /// (the same products in the same order; a cubic monomial's `1 · z_j` without the product
-    /// by 1), for every basis, on boxes from points to width
-    /// 2 and centres from 0 to 10.
-    #[test]
-    fn derived_cell_derivatives_are_the_hand_written_ones() {
-        let mut rng = Rng(37);
-        let same = |a: &Interval, b: &Interval| {
-            a.lo.to_bits() == b.lo.to_bits() && a.hi.to_bits() == b.hi.to_bits()
-        };
-        for b in ALL_BASES {
-            let t = b.table();
-            for i in 0..2000 {
-                let s = 10f64.powf(rng.uniform(-8.0, 1.0));
-                let c = [0, 1, 2].map(|_| {
-                    if i % 11 == 0 {
-                        0.0
-                    } else {
-                        s * rng.uniform(-1.0, 1.0)
-                    }
-                });
-                let w = if i % 5 == 0 {
-                    0.0
-                } else {
-                    10f64.powf(rng.uniform(-12.0, 0.0))
-                };
-                let x = c.map(|m| Interval::new(m - w, m + w));
-                let sc = x[2].sin_cos();
-                let old = legacy::derivs(b, &x, sc);
-                let new = t.derivs(&x, Some(sc));
-                // the one change: a cubic monomial's derivative `1 · z_j` is `z_j`, without the
-                // hand-written product by 1 (one outward rounding)
-                let cubic = |k: usize| t.exponents().is_some_and(|m| m[k].iter().sum::<u8>() == 3);
-                let same_or_unrounded = |new: &Interval, old: &Interval, k: usize| {
-                    same(new, old) || (cubic(k) && same(&new.mul_f64(1.0), old))
-                };
-                for k in 0..t.n {
-                    assert!(same(&new.z[k], &old.z[k]), "{b:?} z_{k}");
-                    for a in 0..3 {
-                        assert!(
-                            same_or_unrounded(&new.j[k][a], &old.j[k][a], k),
-                            "{b:?} J {k} {a}"
-                        );
-                    }
-                }
-                for (h, e) in t.hess().iter().enumerate() {
-                    assert!(
-                        same_or_unrounded(&new.hz[h], &old.hz[h], e.k),
-                        "{b:?} hess entry {h}"
-                    );
-                }
-            }
         }
     }
 
