@@ -771,7 +771,7 @@ mod tests {
         assert!(tune(&c, &|| {})
             .unwrap_err()
             .to_string()
-            .contains("contains e linearly"));
+            .contains("holds the previous class's V"));
         c.objective = TuneObjective::MaxMSigmaShell {
             hi: f64::INFINITY,
             lift_to: None,
@@ -780,7 +780,7 @@ mod tests {
         assert!(tune(&c, &|| {})
             .unwrap_err()
             .to_string()
-            .contains("max > 0"));
+            .contains("target > 0 and finite"));
     }
 
     #[test]

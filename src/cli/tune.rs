@@ -15,12 +15,13 @@ use super::certify::{ModelArgs, ObjectiveArg};
 use super::frontier::LiftArg;
 use super::io::write_atomic;
 use slipcert::analysis::tune::{
-    evaluate_value, rule17, tune, Evaluation, GainRange, Rule17, TuneConfig, TuneObjective,
-    TuneResult,
+    evaluate_value, rule17, tune, Evaluation, GainRange, Rule17, TuneConfig, TuneError,
+    TuneObjective, TuneResult,
 };
 use slipcert::certificate::ellipsoid::EllipsoidConfig;
 use slipcert::certificate::format::Objective;
 use slipcert::plot::map::{render_map, Cells, MapChart, Marker};
+use slipcert::SearchError;
 
 /// `--objective`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -235,13 +236,7 @@ pub fn config(a: &TuneArgs) -> anyhow::Result<TuneConfig> {
     }
     let objective = match (a.nonlinear, a.objective) {
         (true, None | Some(TuneObjectiveArg::MaxMsigma)) => {
-            if a.budget == 0 {
-                bail!("--budget 0 violates the rule budget >= 1");
-            }
-            if !(a.max.is_finite() && a.max > 0.0) {
-                bail!("--max {} violates the rule max > 0 and finite", a.max);
-            }
-            super::args::model_value("--max", a.max)?;
+            // the search's own rules (budget >= 1, target > 0) are its plan's: see below
             TuneObjective::MaxMSigmaShell {
                 hi: a.max,
                 lift_to: a.lift.basis(),
@@ -276,7 +271,21 @@ pub fn config(a: &TuneArgs) -> anyhow::Result<TuneConfig> {
         min_step: a.min_step,
         top: a.top,
     };
-    cfg.validate()?;
+    cfg.validate().map_err(|e| match e {
+        // the shell search's rules, named by the flags that set them
+        TuneError::Shell(SearchError::Option { name, value, rule }) => {
+            let flag = match name {
+                "budget" => "--budget",
+                "target" => "--max",
+                other => other,
+            };
+            anyhow::anyhow!("{flag} {value} violates the rule {rule}")
+        }
+        e => e.into(),
+    })?;
+    if a.nonlinear {
+        super::args::model_value("--max", a.max)?;
+    }
     Ok(cfg)
 }
 
