@@ -26,7 +26,7 @@ mod monomial;
 mod table;
 mod trig;
 
-pub(crate) use table::{Derivs, Table, NMAX, SHIFT_MAX};
+pub(crate) use table::{Derivs, Table, HMAX, NMAX, SHIFT_MAX};
 
 /// `$body` with `$t` the table of the basis `$b` as a constant (one arm per basis, so that
 /// inlined table loops unroll).
@@ -111,7 +111,18 @@ impl Basis {
     /// into straight-line code.
     #[inline(always)]
     pub(crate) fn derivs<T: Scalar>(&self, e: &[T; 3], sc: Option<(T, T)>) -> Derivs<T> {
-        on_table!(self, t => t.derivs(e, sc))
+        if let Basis::Trig = self {
+            let (s, c) = sc.unwrap_or_else(|| e[2].sin_cos());
+            let zero = T::from_f64(0.0);
+            let mut d = Derivs {
+                z: [zero; NMAX],
+                j: [[zero; 3]; NMAX],
+                hz: [zero; HMAX],
+            };
+            trig::derivs(e, s, c, &mut d);
+            return d;
+        }
+        on_table!(self, t => t.derivs(e))
     }
 
     /// The basis with this [`Basis::name`].
@@ -141,8 +152,12 @@ impl Basis {
 
     /// `z(e)`: the monomials of the basis's list, or the trig closed form.
     pub fn eval<T: Scalar>(&self, e: &[T; 3]) -> Vec<T> {
+        if let Basis::Trig = self {
+            let (s, c) = e[2].sin_cos();
+            return trig::z(e, s, c).to_vec();
+        }
         let mut z = [T::from_f64(0.0); NMAX];
-        on_table!(self, t => t.z_into(e, None, &mut z));
+        on_table!(self, t => t.z_into(e, &mut z));
         z[..self.dim()].to_vec()
     }
 

@@ -187,53 +187,38 @@ impl Table {
         }
     }
 
-    /// `z(e)` into `out[..n]`; `sc` = `(sin e3, cos e3)` if known (trig only).
+    /// `z(e)` into `out[..n]` of a polynomial basis (the trig basis's closed form is
+    /// `super::trig::z`; [`super::Basis::eval`] dispatches).
     #[inline(always)]
-    pub(crate) fn z_into<T: Scalar>(&self, e: &[T; 3], sc: Option<(T, T)>, out: &mut [T]) {
-        match self.form {
-            Form::Monomials(_) => {
-                for k in 0..self.n {
-                    out[k] = match self.zform[k] {
-                        ZForm::One => T::from_f64(1.0),
-                        ZForm::Var(a) => e[a],
-                        ZForm::Times(p, a) => out[p] * e[a],
-                    };
-                }
-            }
-            Form::Trig => {
-                let (s, c) = sc.unwrap_or_else(|| e[2].sin_cos());
-                out[..7].copy_from_slice(&super::trig::z(e, s, c));
-            }
+    pub(crate) fn z_into<T: Scalar>(&self, e: &[T; 3], out: &mut [T]) {
+        for k in 0..self.n {
+            out[k] = match self.zform[k] {
+                ZForm::One => T::from_f64(1.0),
+                ZForm::Var(a) => e[a],
+                ZForm::Times(p, a) => out[p] * e[a],
+            };
         }
     }
 
-    /// `z`, `J_z`, `∇²z` at `e` (a point or, for intervals, enclosures over a box): the
-    /// polynomial entries from [`ZForm`] and [`Factor`], the trig ones from its closed form.
-    /// `sc` = `(sin e3, cos e3)` if known (trig only).
+    /// `z`, `J_z`, `∇²z` of a polynomial basis at `e` (a point or, for intervals,
+    /// enclosures over a box), from [`ZForm`] and [`Factor`] (the trig basis's closed form is
+    /// `super::trig::derivs`; [`super::Basis::derivs`] dispatches).
     #[inline(always)]
-    pub(crate) fn derivs<T: Scalar>(&self, e: &[T; 3], sc: Option<(T, T)>) -> Derivs<T> {
+    pub(crate) fn derivs<T: Scalar>(&self, e: &[T; 3]) -> Derivs<T> {
         let zero = T::from_f64(0.0);
         let mut d = Derivs {
             z: [zero; NMAX],
             j: [[zero; 3]; NMAX],
             hz: [zero; HMAX],
         };
-        match self.form {
-            Form::Monomials(_) => {
-                self.z_into(e, None, &mut d.z);
-                for a in 0..3 {
-                    for t in 0..self.nz_len[a] {
-                        d.j[self.nz[a][t]][a] = self.jac[a][t].value(&d.z);
-                    }
-                }
-                for t in 0..self.hess_len {
-                    d.hz[t] = self.hess[t].f.value(&d.z);
-                }
+        self.z_into(e, &mut d.z);
+        for a in 0..3 {
+            for t in 0..self.nz_len[a] {
+                d.j[self.nz[a][t]][a] = self.jac[a][t].value(&d.z);
             }
-            Form::Trig => {
-                let (s, c) = sc.unwrap_or_else(|| e[2].sin_cos());
-                super::trig::derivs(e, s, c, &mut d);
-            }
+        }
+        for t in 0..self.hess_len {
+            d.hz[t] = self.hess[t].f.value(&d.z);
         }
         d
     }
