@@ -24,52 +24,27 @@ use super::table::{Factor, Form, HessEntry, ShiftEntry, Table, ZForm, HMAX, NMAX
 pub(crate) const QUADRATIC: &[[u8; 3]] = &[[1, 0, 0], [0, 1, 0], [0, 0, 1]];
 
 /// `(1, e1, e2, e3, e1 e3, e2 e3, e3²)`.
+#[rustfmt::skip]
 pub(crate) const LIFTED: &[[u8; 3]] = &[
-    [0, 0, 0],
-    [1, 0, 0],
-    [0, 1, 0],
-    [0, 0, 1],
-    [1, 0, 1],
-    [0, 1, 1],
-    [0, 0, 2],
+    [0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1],
+    [1, 0, 1], [0, 1, 1], [0, 0, 2],
 ];
 
 /// `(1, e1, e2, e3, e1², e2², e3², e1 e2, e1 e3, e2 e3)`.
+#[rustfmt::skip]
 pub(crate) const QUARTIC: &[[u8; 3]] = &[
-    [0, 0, 0],
-    [1, 0, 0],
-    [0, 1, 0],
-    [0, 0, 1],
-    [2, 0, 0],
-    [0, 2, 0],
-    [0, 0, 2],
-    [1, 1, 0],
-    [1, 0, 1],
-    [0, 1, 1],
+    [0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1],
+    [2, 0, 0], [0, 2, 0], [0, 0, 2], [1, 1, 0], [1, 0, 1], [0, 1, 1],
 ];
 
 /// The quartic's `z`, then `e1³, e2³, e3³, e1² e2, e1² e3, e1 e2², e2² e3, e1 e3², e2 e3²,
 /// e1 e2 e3`.
+#[rustfmt::skip]
 pub(crate) const SEXTIC: &[[u8; 3]] = &[
-    [0, 0, 0],
-    [1, 0, 0],
-    [0, 1, 0],
-    [0, 0, 1],
-    [2, 0, 0],
-    [0, 2, 0],
-    [0, 0, 2],
-    [1, 1, 0],
-    [1, 0, 1],
-    [0, 1, 1],
-    [3, 0, 0],
-    [0, 3, 0],
-    [0, 0, 3],
-    [2, 1, 0],
-    [2, 0, 1],
-    [1, 2, 0],
-    [0, 2, 1],
-    [1, 0, 2],
-    [0, 1, 2],
+    [0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1],
+    [2, 0, 0], [0, 2, 0], [0, 0, 2], [1, 1, 0], [1, 0, 1], [0, 1, 1],
+    [3, 0, 0], [0, 3, 0], [0, 0, 3],
+    [2, 1, 0], [2, 0, 1], [1, 2, 0], [0, 2, 1], [1, 0, 2], [0, 1, 2],
     [1, 1, 1],
 ];
 
@@ -179,10 +154,9 @@ impl Table {
         let mut k = 0;
         while k < n {
             let m = exps[k];
-            assert!(
-                degree(m) <= 3,
-                "monomials of degree ≤ 3 only (intervals of T(c))"
-            );
+            // (an entry of T(c) is then a product of at most three components of c, which
+            // VEval::shifted's error bound of T̂ assumes)
+            assert!(degree(m) <= 3, "monomials of degree ≤ 3 only");
             let mut i = 0;
             while i < k {
                 assert!(!eq(exps[i], m), "a monomial listed twice");
@@ -229,8 +203,10 @@ impl Table {
                 }
                 a += 1;
             }
-            // row k of T(c): every divisor β ≤ m, in the order of z
+            // row k of T(c): every divisor β ≤ m, in the order of z (with 1 in the list, all
+            // of its (m1 + 1)(m2 + 1)(m3 + 1) divisors must be: the build fails otherwise)
             if constant {
+                let row = t.shift_len;
                 let mut j = 0;
                 while j < n {
                     let d = exps[j];
@@ -257,26 +233,13 @@ impl Table {
                     }
                     j += 1;
                 }
+                let all = (m[0] as usize + 1) * (m[1] as usize + 1) * (m[2] as usize + 1);
+                assert!(
+                    t.shift_len - row == all,
+                    "a basis with 1 must hold every divisor"
+                );
             }
             k += 1;
-        }
-        if constant {
-            // closed under shifts: every divisor of every monomial is listed
-            let mut k = 0;
-            while k < n {
-                let m = exps[k];
-                let mut count = 0;
-                let mut i = 0;
-                while i < t.shift_len {
-                    if t.shift[i].k == k {
-                        count += 1;
-                    }
-                    i += 1;
-                }
-                let all = (m[0] as usize + 1) * (m[1] as usize + 1) * (m[2] as usize + 1);
-                assert!(count == all, "a basis with 1 must hold every divisor");
-                k += 1;
-            }
         }
         t.e_linear = t.lin[0] != usize::MAX && t.lin[1] != usize::MAX && t.lin[2] != usize::MAX;
         t
