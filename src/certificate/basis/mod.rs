@@ -28,35 +28,6 @@ mod trig;
 
 pub(crate) use table::{Derivs, Table, NMAX, SHIFT_MAX};
 
-/// `$body` with `$t` the table of the basis `$b` as a constant (one arm per basis, so that
-/// inlined table loops unroll).
-macro_rules! on_table {
-    ($b:expr, $t:ident => $body:expr) => {
-        match $b {
-            Basis::Quadratic => {
-                let $t = &monomial::QUADRATIC_TABLE;
-                $body
-            }
-            Basis::Lifted => {
-                let $t = &monomial::LIFTED_TABLE;
-                $body
-            }
-            Basis::Trig => {
-                let $t = &trig::TRIG_TABLE;
-                $body
-            }
-            Basis::Quartic => {
-                let $t = &monomial::QUARTIC_TABLE;
-                $body
-            }
-            Basis::Sextic => {
-                let $t = &monomial::SEXTIC_TABLE;
-                $body
-            }
-        }
-    };
-}
-
 /// A named basis `z(e)` (the JSON names are the lowercase variant names).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -103,15 +74,28 @@ impl Basis {
 
     /// The basis's derived [`Table`] (its monomials' list for a polynomial basis).
     pub(crate) fn table(&self) -> &'static Table {
-        on_table!(self, t => t)
+        match self {
+            Basis::Quadratic => &monomial::QUADRATIC_TABLE,
+            Basis::Lifted => &monomial::LIFTED_TABLE,
+            Basis::Trig => &trig::TRIG_TABLE,
+            Basis::Quartic => &monomial::QUARTIC_TABLE,
+            Basis::Sextic => &monomial::SEXTIC_TABLE,
+        }
     }
 
-    /// `z`, `J_z`, `∇²z` at `e` ([`Table::derivs`]; `sc` = `(sin e3, cos e3)` if known, trig
-    /// only), each basis's table a constant, so that the compiler unrolls the table's loops
-    /// into straight-line code.
+    /// `z`, `J_z`, `∇²z` at `e`, the one evaluation of every basis (`sc` = `(sin e3, cos e3)`
+    /// if known, trig only): a polynomial table's [`Table::derivs`] with the table a
+    /// constant, so that the compiler unrolls its loops into straight-line code; the trig
+    /// closed form.
     #[inline(always)]
     pub(crate) fn derivs<T: Scalar>(&self, e: &[T; 3], sc: Option<(T, T)>) -> Derivs<T> {
-        on_table!(self, t => t.derivs(e, sc))
+        match self {
+            Basis::Quadratic => monomial::QUADRATIC_TABLE.derivs(e),
+            Basis::Lifted => monomial::LIFTED_TABLE.derivs(e),
+            Basis::Trig => trig::derivs(e, sc),
+            Basis::Quartic => monomial::QUARTIC_TABLE.derivs(e),
+            Basis::Sextic => monomial::SEXTIC_TABLE.derivs(e),
+        }
     }
 
     /// The basis with this [`Basis::name`].
@@ -142,7 +126,13 @@ impl Basis {
     /// `z(e)`: the monomials of the basis's list, or the trig closed form.
     pub fn eval<T: Scalar>(&self, e: &[T; 3]) -> Vec<T> {
         let mut z = [T::from_f64(0.0); NMAX];
-        on_table!(self, t => t.z_into(e, None, &mut z));
+        match self {
+            Basis::Quadratic => monomial::QUADRATIC_TABLE.z_into(e, &mut z),
+            Basis::Lifted => monomial::LIFTED_TABLE.z_into(e, &mut z),
+            Basis::Trig => z[..7].copy_from_slice(&trig::z(e, None)),
+            Basis::Quartic => monomial::QUARTIC_TABLE.z_into(e, &mut z),
+            Basis::Sextic => monomial::SEXTIC_TABLE.z_into(e, &mut z),
+        }
         z[..self.dim()].to_vec()
     }
 

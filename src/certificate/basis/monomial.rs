@@ -15,10 +15,15 @@
 //!   every divisor of its monomials): `(c + d)^α = Σ_{β ≤ α} Π_x C(α_x, β_x) c^(α−β) d^β`;
 //! * the indices of `e1, e2, e3` and the degrees.
 //!
-//! Rounding: a multiple `a · z_j` with `a > 1` costs one product (exact in f64, one outward
-//! rounding in intervals); with `a = 1` it is `z_j` itself.
+//! [`Table::z_into`] and [`Table::derivs`] evaluate a polynomial table: `z` by its
+//! [`ZForm`]s, each derivative a [`Factor`] of an entry of `z`. Rounding: a multiple `a · z_j`
+//! with `a > 1` costs one product (exact in f64, one outward rounding in intervals); with
+//! `a = 1` it is `z_j` itself.
 
-use super::table::{Factor, Form, HessEntry, ShiftEntry, Table, ZForm, HMAX, NMAX, SHIFT_MAX};
+use super::table::{
+    Derivs, Factor, Form, HessEntry, ShiftEntry, Table, ZForm, HMAX, NMAX, SHIFT_MAX,
+};
+use crate::interval::Scalar;
 
 /// `(e1, e2, e3)`.
 pub(crate) const QUADRATIC: &[[u8; 3]] = &[[1, 0, 0], [0, 1, 0], [0, 0, 1]];
@@ -243,5 +248,37 @@ impl Table {
         }
         t.e_linear = t.lin[0] != usize::MAX && t.lin[1] != usize::MAX && t.lin[2] != usize::MAX;
         t
+    }
+}
+
+impl Table {
+    /// `z(e)` of a polynomial table into `out[..n]`.
+    #[inline(always)]
+    pub(crate) fn z_into<T: Scalar>(&self, e: &[T; 3], out: &mut [T]) {
+        debug_assert!(matches!(self.form, Form::Monomials(_)));
+        for k in 0..self.n {
+            out[k] = match self.zform[k] {
+                ZForm::One => T::from_f64(1.0),
+                ZForm::Var(a) => e[a],
+                ZForm::Times(p, a) => out[p] * e[a],
+            };
+        }
+    }
+
+    /// `z`, `J_z`, `∇²z` of a polynomial table at `e` (a point or, for intervals, enclosures
+    /// over a box): `z` by [`Table::z_into`], each derivative its [`Factor`] of `z`.
+    #[inline(always)]
+    pub(crate) fn derivs<T: Scalar>(&self, e: &[T; 3]) -> Derivs<T> {
+        let mut d = Derivs::zeros();
+        self.z_into(e, &mut d.z);
+        for a in 0..3 {
+            for t in 0..self.nz_len[a] {
+                d.j[self.nz[a][t]][a] = self.jac[a][t].value(&d.z);
+            }
+        }
+        for t in 0..self.hess_len {
+            d.hz[t] = self.hess[t].f.value(&d.z);
+        }
+        d
     }
 }

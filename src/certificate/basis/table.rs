@@ -1,12 +1,12 @@
 //! What the code needs to know about a basis `z`, in one derived [`Table`] per basis: its
 //! length, which `∂z_k/∂e_a` and `∂²z_k/∂e_a∂e_b` are not identically zero and how each is
 //! formed, the indices of `e1, e2, e3`, the polynomial degrees, and the shift table `T(c)`
-//! with `z(c + d) = T(c) z(d)`; and the one evaluation of `z`, `J_z`, `∇²z` from it
-//! ([`Table::derivs`]) that the generic code and the verifier's cell evaluation share.
+//! with `z(c + d) = T(c) z(d)`; and [`Derivs`], what the one evaluation of `z`, `J_z`, `∇²z`
+//! (`Basis::derivs`) hands to the generic code and the verifier's cell evaluation.
 //!
 //! A polynomial basis is a list of monomial exponents ([`super::monomial`]) from which the
-//! table is built at compile time; the trig basis keeps its closed form ([`super::trig`]) and
-//! a hand-written table of the same shape.
+//! table is built at compile time, and evaluated from it; the trig basis keeps its closed
+//! form ([`super::trig`]) and a hand-written table of the same shape.
 
 use crate::interval::Scalar;
 
@@ -186,55 +186,17 @@ impl Table {
             Form::Trig => None,
         }
     }
+}
 
-    /// `z(e)` into `out[..n]`; `sc` = `(sin e3, cos e3)` if known (trig only).
+impl<T: Scalar> Derivs<T> {
+    /// All entries 0.
     #[inline(always)]
-    pub(crate) fn z_into<T: Scalar>(&self, e: &[T; 3], sc: Option<(T, T)>, out: &mut [T]) {
-        match self.form {
-            Form::Monomials(_) => {
-                for k in 0..self.n {
-                    out[k] = match self.zform[k] {
-                        ZForm::One => T::from_f64(1.0),
-                        ZForm::Var(a) => e[a],
-                        ZForm::Times(p, a) => out[p] * e[a],
-                    };
-                }
-            }
-            Form::Trig => {
-                let (s, c) = sc.unwrap_or_else(|| e[2].sin_cos());
-                out[..7].copy_from_slice(&super::trig::z(e, s, c));
-            }
-        }
-    }
-
-    /// `z`, `J_z`, `∇²z` at `e` (a point or, for intervals, enclosures over a box): the
-    /// polynomial entries from [`ZForm`] and [`Factor`], the trig ones from its closed form.
-    /// `sc` = `(sin e3, cos e3)` if known (trig only).
-    #[inline(always)]
-    pub(crate) fn derivs<T: Scalar>(&self, e: &[T; 3], sc: Option<(T, T)>) -> Derivs<T> {
+    pub(crate) fn zeros() -> Self {
         let zero = T::from_f64(0.0);
-        let mut d = Derivs {
+        Derivs {
             z: [zero; NMAX],
             j: [[zero; 3]; NMAX],
             hz: [zero; HMAX],
-        };
-        match self.form {
-            Form::Monomials(_) => {
-                self.z_into(e, None, &mut d.z);
-                for a in 0..3 {
-                    for t in 0..self.nz_len[a] {
-                        d.j[self.nz[a][t]][a] = self.jac[a][t].value(&d.z);
-                    }
-                }
-                for t in 0..self.hess_len {
-                    d.hz[t] = self.hess[t].f.value(&d.z);
-                }
-            }
-            Form::Trig => {
-                let (s, c) = sc.unwrap_or_else(|| e[2].sin_cos());
-                super::trig::derivs(e, s, c, &mut d);
-            }
         }
-        d
     }
 }

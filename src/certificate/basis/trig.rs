@@ -58,22 +58,25 @@ const fn hess(entries: &[(usize, usize, usize)]) -> [HessEntry; HMAX] {
     out
 }
 
-/// `z(e)` with `s = sin e3`, `c = cos e3`.
-#[inline]
-pub(super) fn z<T: Scalar>(e: &[T; 3], s: T, c: T) -> [T; 7] {
+/// `z(e)`; `sc` = `(sin e3, cos e3)` if known.
+#[inline(always)]
+pub(super) fn z<T: Scalar>(e: &[T; 3], sc: Option<(T, T)>) -> [T; 7] {
+    let (s, c) = sc.unwrap_or_else(|| e[2].sin_cos());
     let one = T::from_f64(1.0);
     let [e1, e2, _] = *e;
     [one, e1, e2, s, one - c, e2 * s, e1 * s]
 }
 
-/// `z`, `J_z` and the Hessian entries of [`TRIG_TABLE`] (in its order) in closed form, with
-/// `s = sin e3`, `c = cos e3`: `d sin = cos`, `d(1 − cos) = sin`, the products by the
-/// product rule.
-#[inline]
-pub(super) fn derivs<T: Scalar>(e: &[T; 3], s: T, c: T, d: &mut Derivs<T>) {
+/// `z`, `J_z` and the Hessian entries of [`TRIG_TABLE`] (in its order) in closed form
+/// (`sc` = `(sin e3, cos e3)` if known): `d sin = cos`, `d(1 − cos) = sin`, the products by
+/// the product rule.
+#[inline(always)]
+pub(super) fn derivs<T: Scalar>(e: &[T; 3], sc: Option<(T, T)>) -> Derivs<T> {
+    let (s, c) = sc.unwrap_or_else(|| e[2].sin_cos());
     let (zero, one) = (T::from_f64(0.0), T::from_f64(1.0));
     let [e1, e2, _] = *e;
-    let z = z(e, s, c);
+    let z = z(e, Some((s, c)));
+    let mut d = Derivs::zeros();
     d.z[..7].copy_from_slice(&z);
     d.j[1][0] = one;
     d.j[2][1] = one;
@@ -83,4 +86,5 @@ pub(super) fn derivs<T: Scalar>(e: &[T; 3], s: T, c: T, d: &mut Derivs<T>) {
     d.j[6] = [s, zero, e1 * c];
     // (3,2,2) −sin, (4,2,2) cos, (5,1,2) cos, (5,2,2) −e2 sin, (6,0,2) cos, (6,2,2) −e1 sin
     d.hz[..6].copy_from_slice(&[-s, c, c, -z[5], c, -z[6]]);
+    d
 }
