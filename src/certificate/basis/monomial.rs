@@ -15,61 +15,41 @@
 //!   every divisor of its monomials): `(c + d)^α = Σ_{β ≤ α} Π_x C(α_x, β_x) c^(α−β) d^β`;
 //! * the indices of `e1, e2, e3` and the degrees.
 //!
-//! Rounding: a multiple `a · z_j` with `a > 1` costs one product (exact in f64, one outward
-//! rounding in intervals); with `a = 1` it is `z_j` itself.
+//! [`Table::z_into`] and [`Table::derivs`] evaluate a polynomial table: `z` by its
+//! [`ZForm`]s, each derivative a [`Factor`] of an entry of `z`. Rounding: a multiple `a · z_j`
+//! with `a > 1` costs one product (exact in f64, one outward rounding in intervals); with
+//! `a = 1` it is `z_j` itself.
 
-use super::table::{Factor, Form, HessEntry, ShiftEntry, Table, ZForm, HMAX, NMAX, SHIFT_MAX};
+use super::table::{
+    Derivs, Factor, Form, HessEntry, ShiftEntry, Table, ZForm, HMAX, NMAX, SHIFT_MAX,
+};
+use crate::interval::Scalar;
 
 /// `(e1, e2, e3)`.
 pub(crate) const QUADRATIC: &[[u8; 3]] = &[[1, 0, 0], [0, 1, 0], [0, 0, 1]];
 
 /// `(1, e1, e2, e3, e1 e3, e2 e3, e3²)`.
+#[rustfmt::skip]
 pub(crate) const LIFTED: &[[u8; 3]] = &[
-    [0, 0, 0],
-    [1, 0, 0],
-    [0, 1, 0],
-    [0, 0, 1],
-    [1, 0, 1],
-    [0, 1, 1],
-    [0, 0, 2],
+    [0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1],
+    [1, 0, 1], [0, 1, 1], [0, 0, 2],
 ];
 
 /// `(1, e1, e2, e3, e1², e2², e3², e1 e2, e1 e3, e2 e3)`.
+#[rustfmt::skip]
 pub(crate) const QUARTIC: &[[u8; 3]] = &[
-    [0, 0, 0],
-    [1, 0, 0],
-    [0, 1, 0],
-    [0, 0, 1],
-    [2, 0, 0],
-    [0, 2, 0],
-    [0, 0, 2],
-    [1, 1, 0],
-    [1, 0, 1],
-    [0, 1, 1],
+    [0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1],
+    [2, 0, 0], [0, 2, 0], [0, 0, 2], [1, 1, 0], [1, 0, 1], [0, 1, 1],
 ];
 
 /// The quartic's `z`, then `e1³, e2³, e3³, e1² e2, e1² e3, e1 e2², e2² e3, e1 e3², e2 e3²,
 /// e1 e2 e3`.
+#[rustfmt::skip]
 pub(crate) const SEXTIC: &[[u8; 3]] = &[
-    [0, 0, 0],
-    [1, 0, 0],
-    [0, 1, 0],
-    [0, 0, 1],
-    [2, 0, 0],
-    [0, 2, 0],
-    [0, 0, 2],
-    [1, 1, 0],
-    [1, 0, 1],
-    [0, 1, 1],
-    [3, 0, 0],
-    [0, 3, 0],
-    [0, 0, 3],
-    [2, 1, 0],
-    [2, 0, 1],
-    [1, 2, 0],
-    [0, 2, 1],
-    [1, 0, 2],
-    [0, 1, 2],
+    [0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1],
+    [2, 0, 0], [0, 2, 0], [0, 0, 2], [1, 1, 0], [1, 0, 1], [0, 1, 1],
+    [3, 0, 0], [0, 3, 0], [0, 0, 3],
+    [2, 1, 0], [2, 0, 1], [1, 2, 0], [0, 2, 1], [1, 0, 2], [0, 1, 2],
     [1, 1, 1],
 ];
 
@@ -179,10 +159,9 @@ impl Table {
         let mut k = 0;
         while k < n {
             let m = exps[k];
-            assert!(
-                degree(m) <= 3,
-                "monomials of degree ≤ 3 only (intervals of T(c))"
-            );
+            // (an entry of T(c) is then a product of at most three components of c, which
+            // VEval::shifted's error bound of T̂ assumes)
+            assert!(degree(m) <= 3, "monomials of degree ≤ 3 only");
             let mut i = 0;
             while i < k {
                 assert!(!eq(exps[i], m), "a monomial listed twice");
@@ -229,8 +208,10 @@ impl Table {
                 }
                 a += 1;
             }
-            // row k of T(c): every divisor β ≤ m, in the order of z
+            // row k of T(c): every divisor β ≤ m, in the order of z (with 1 in the list, all
+            // of its (m1 + 1)(m2 + 1)(m3 + 1) divisors must be: the build fails otherwise)
             if constant {
+                let row = t.shift_len;
                 let mut j = 0;
                 while j < n {
                     let d = exps[j];
@@ -257,28 +238,47 @@ impl Table {
                     }
                     j += 1;
                 }
+                let all = (m[0] as usize + 1) * (m[1] as usize + 1) * (m[2] as usize + 1);
+                assert!(
+                    t.shift_len - row == all,
+                    "a basis with 1 must hold every divisor"
+                );
             }
             k += 1;
         }
-        if constant {
-            // closed under shifts: every divisor of every monomial is listed
-            let mut k = 0;
-            while k < n {
-                let m = exps[k];
-                let mut count = 0;
-                let mut i = 0;
-                while i < t.shift_len {
-                    if t.shift[i].k == k {
-                        count += 1;
-                    }
-                    i += 1;
-                }
-                let all = (m[0] as usize + 1) * (m[1] as usize + 1) * (m[2] as usize + 1);
-                assert!(count == all, "a basis with 1 must hold every divisor");
-                k += 1;
-            }
-        }
         t.e_linear = t.lin[0] != usize::MAX && t.lin[1] != usize::MAX && t.lin[2] != usize::MAX;
         t
+    }
+}
+
+impl Table {
+    /// `z(e)` of a polynomial table into `out[..n]`.
+    #[inline(always)]
+    pub(crate) fn z_into<T: Scalar>(&self, e: &[T; 3], out: &mut [T]) {
+        debug_assert!(matches!(self.form, Form::Monomials(_)));
+        for k in 0..self.n {
+            out[k] = match self.zform[k] {
+                ZForm::One => T::from_f64(1.0),
+                ZForm::Var(a) => e[a],
+                ZForm::Times(p, a) => out[p] * e[a],
+            };
+        }
+    }
+
+    /// `z`, `J_z`, `∇²z` of a polynomial table at `e` (a point or, for intervals, enclosures
+    /// over a box): `z` by [`Table::z_into`], each derivative its [`Factor`] of `z`.
+    #[inline(always)]
+    pub(crate) fn derivs<T: Scalar>(&self, e: &[T; 3]) -> Derivs<T> {
+        let mut d = Derivs::zeros();
+        self.z_into(e, &mut d.z);
+        for a in 0..3 {
+            for t in 0..self.nz_len[a] {
+                d.j[self.nz[a][t]][a] = self.jac[a][t].value(&d.z);
+            }
+        }
+        for t in 0..self.hess_len {
+            d.hz[t] = self.hess[t].f.value(&d.z);
+        }
+        d
     }
 }
