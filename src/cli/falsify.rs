@@ -1,4 +1,5 @@
-//! `slipcert falsify --cert FILE`: adversarial simulations that try to break a certificate.
+//! `slipcert falsify --cert FILE`: adversarial simulations that try to break a certificate
+//! (`--box`, the attack on a box without a certificate, is [`super::falsify_box`]).
 //!
 //! Exit 0 when no trajectory left a binding certified bound (excursions from the bounds of a
 //! `local` certificate are reported but allowed), 1 when a trajectory left a bound of a
@@ -34,11 +35,11 @@ use slipcert::model::Gains;
 pub struct FalsifyArgs {
     /// The certificate file (one certificate or a set; every certificate is falsified). Its
     /// numbers are trusted: run `slipcert verify` for the exact check.
-    #[arg(long, value_name = "FILE")]
-    pub cert: PathBuf,
-    /// Number of trajectories per certificate.
-    #[arg(long, default_value_t = 200, value_name = "N", allow_negative_numbers = true, value_parser = super::args::parse_trials)]
-    pub trials: usize,
+    #[arg(long, value_name = "FILE", required_unless_present = "attack")]
+    pub cert: Option<PathBuf>,
+    /// Number of trajectories (per certificate) [default: 200 with --cert, 40 with --box].
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = super::args::parse_trials)]
+    pub trials: Option<usize>,
     /// Length of each simulation (s).
     #[arg(
         long,
@@ -59,6 +60,9 @@ pub struct FalsifyArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// `--box` and its flags.
+    #[command(flatten)]
+    pub box_flags: super::falsify_box::BoxFlags,
 }
 
 fn num(x: f64) -> Value {
@@ -390,8 +394,11 @@ fn reference_short(r: &ReferencePlan) -> String {
 
 /// Runs `slipcert falsify`.
 pub fn run(a: &FalsifyArgs) -> anyhow::Result<ExitCode> {
+    let Some(cert_path) = &a.cert else {
+        return super::falsify_box::run(a);
+    };
     let cfg = FalsifyConfig {
-        trials: a.trials,
+        trials: a.trials.unwrap_or(FalsifyConfig::default().trials),
         t_end: a.t_end,
         seed: a.seed,
         vary_reference: a.vary_reference,
@@ -399,13 +406,13 @@ pub fn run(a: &FalsifyArgs) -> anyhow::Result<ExitCode> {
     };
     cfg.validate()?;
     super::args::within("--t-end", a.t_end, super::args::MAX_T_END, "t_end (s)")?;
-    let file = super::certify::read_certificates(&a.cert)?;
+    let file = super::certify::read_certificates(cert_path)?;
     let count = file.certificates.len();
     let label = |i: usize| {
         if count == 1 {
-            a.cert.display().to_string()
+            cert_path.display().to_string()
         } else {
-            format!("{}: certificates[{i}]", a.cert.display())
+            format!("{}: certificates[{i}]", cert_path.display())
         }
     };
     // Validate every certificate before the (long) runs.
@@ -440,7 +447,7 @@ pub fn run(a: &FalsifyArgs) -> anyhow::Result<ExitCode> {
     }
     if a.json {
         let v = json!({
-            "file": a.cert.display().to_string(),
+            "file": cert_path.display().to_string(),
             "note": "falsify trusts the file's numbers (it does not run verify)",
             "config": config_json(&cfg),
             "certificates": outputs,
@@ -450,7 +457,7 @@ pub fn run(a: &FalsifyArgs) -> anyhow::Result<ExitCode> {
     } else {
         println!(
             "{}: {}",
-            a.cert.display(),
+            cert_path.display(),
             if pass {
                 "PASS (no binding certified bound broken)"
             } else {

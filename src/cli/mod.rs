@@ -38,6 +38,7 @@ pub(crate) mod args;
 mod certify;
 mod equilibrium;
 mod falsify;
+mod falsify_box;
 mod frontier;
 mod io;
 mod merge;

@@ -11,7 +11,9 @@
 //! - [`adversaries`]: the slips and references of the trials, the resonance they aim at;
 //! - [`trials`](mod@trials): the trial list (seeded) and running one trial;
 //! - [`checks`]: the certificate's claims checked along a trajectory;
-//! - [`report`]: the summary of a run.
+//! - [`report`]: the summary of a run;
+//! - [`box_attack`](mod@box_attack): no certificate — the strongest adversaries against the box
+//!   itself, measuring the ultimate error and whether the robot loops or spins away.
 //!
 //! The adversaries ([`Adversary`]):
 //!
@@ -83,6 +85,7 @@ use crate::ode::{OdeError, Options};
 use crate::sim::Driver;
 
 pub mod adversaries;
+pub mod box_attack;
 pub mod checks;
 pub mod report;
 #[cfg(test)]
@@ -92,6 +95,10 @@ pub mod trials;
 pub use crate::sim::postures_for_error;
 pub use crate::sim::slip::worst_sigma;
 pub use adversaries::{resonance, Adversary, ReferencePlan, Target, FREQ_HI, FREQ_LO};
+pub use box_attack::{
+    box_attack, box_trajectory, box_trials, BoxAdversary, BoxAttackConfig, BoxAttackReport,
+    BoxReference, BoxTrial, BoxTrialResult, BoxVerdict, Energy, Escape, Piece, TrajectorySample,
+};
 pub use checks::{Claim, Excursion, StopReason};
 pub use report::{FalsifyReport, Found, KindSummary, Verdict};
 pub use trials::{run_one, trials, Start, Trial, TrialResult};
