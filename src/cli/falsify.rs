@@ -37,7 +37,7 @@ pub struct FalsifyArgs {
     /// numbers are trusted: run `slipcert verify` for the exact check.
     #[arg(long, value_name = "FILE", required_unless_present = "attack")]
     pub cert: Option<PathBuf>,
-    /// Number of trajectories (per certificate) [default: 200 with --cert, 40 with --box].
+    /// Number of trajectories (per certificate) [default: 200 with --cert, 60 with --box].
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = super::args::parse_trials)]
     pub trials: Option<usize>,
     /// Length of each simulation (s).

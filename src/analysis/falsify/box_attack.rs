@@ -49,23 +49,27 @@ use crate::ode::{Dop853, OdeError, Options, System};
 use crate::sim::slip::{splitmix64, splitmix_unit};
 
 /// The quantity the greedy adversaries drive up.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Energy {
     /// `‖e‖²`.
     Norm,
-    /// `½(k2 v e2 + k3 e3)² + ½ k2 v² e3²` (`v = v_ref`): the energy of the lateral/heading
-    /// oscillator `ë3 + k3 ė3 + k2 v² e3 = …` of the straight-line linearization.
-    Oscillator,
+    /// `½(k2 v e2 + k3 e3)² + ½ k2 v² e3²`: the energy of the lateral/heading oscillator
+    /// `ë3 + k3 ė3 + k2 v² e3 = …` of the straight-line linearization at the speed `v` (fixed,
+    /// so that candidates at different reference corners are compared on one function).
+    Oscillator {
+        /// The speed of the oscillator (m/s).
+        v: f64,
+    },
     /// `e3²`: the heading error, whose growth past π is a loop.
     Heading,
 }
 
 impl Energy {
-    /// The energy at `e` with the reference speed `v`.
-    pub fn value(self, gains: &Gains, v: f64, e: &[f64; 3]) -> f64 {
+    /// The energy at `e`.
+    pub fn value(self, gains: &Gains, e: &[f64; 3]) -> f64 {
         match self {
             Energy::Norm => e[0] * e[0] + e[1] * e[1] + e[2] * e[2],
-            Energy::Oscillator => {
+            Energy::Oscillator { v } => {
                 let a = gains.k2() * v * e[1] + gains.k3() * e[2];
                 0.5 * a * a + 0.5 * gains.k2() * v * v * e[2] * e[2]
             }
@@ -73,11 +77,19 @@ impl Energy {
         }
     }
 
+    /// `norm`, `energy at v = …` or `heading`.
+    pub fn describe(self) -> String {
+        match self {
+            Energy::Oscillator { v } => format!("energy at v = {v:.4}"),
+            other => other.name().into(),
+        }
+    }
+
     /// `norm`, `energy` or `heading`.
     pub fn name(self) -> &'static str {
         match self {
             Energy::Norm => "norm",
-            Energy::Oscillator => "energy",
+            Energy::Oscillator { .. } => "energy",
             Energy::Heading => "heading",
         }
     }
@@ -146,10 +158,10 @@ impl BoxAdversary {
                 pieces,
             } => format!(
                 "receding horizon on {} (step {step:.4} s, look-ahead {pieces} steps)",
-                energy.name()
+                energy.describe()
             ),
             BoxAdversary::WorstCase { energy } => {
-                format!("worst-case state feedback on {}", energy.name())
+                format!("worst-case state feedback on {}", energy.describe())
             }
             BoxAdversary::BangBang { freq, phase } => {
                 format!("bang-bang at {freq:.4} rad/s, phase {phase:.4}")
@@ -335,11 +347,11 @@ pub struct BoxAttackConfig {
 }
 
 impl Default for BoxAttackConfig {
-    /// 40 trials of 200 s, seed 0, `‖e(0)‖ ≤ 0.1`, hold 0.02 s, samples every 0.02 s,
+    /// 60 trials of 200 s, seed 0, `‖e(0)‖ ≤ 0.1`, hold 0.02 s, samples every 0.02 s,
     /// spin-away at `‖e‖ > 50`, `rtol = atol = 1e−9`, no time limit.
     fn default() -> Self {
         BoxAttackConfig {
-            trials: 40,
+            trials: 60,
             t_end: 200.0,
             seed: 0,
             initial_error: 0.1,
@@ -452,9 +464,10 @@ pub fn reference_corners(b: &ParamBox) -> Vec<(f64, f64)> {
 }
 
 /// The trial list (a function of its arguments). Cycles through ten families: receding
-/// horizon on the oscillator energy, `‖e‖²` and `e3²` (step a quarter, a sixth or an eighth
-/// of the resonance period at `M_v`, look-ahead 4 steps), worst-case feedback on the three
-/// energies, two bang-bang frequencies in `[FREQ_LO, FREQ_HI]·ω_res`, random switching with
+/// horizon on the oscillator energy at `M_v` (look-ahead 3 and 4 steps) and on `‖e‖²`
+/// (3 steps), the step 1/12 to 1/3 of the resonance period at `(M_v, 0)` (the fastest
+/// oscillation of the box); worst-case feedback on the oscillator energy at `M_v`, on `‖e‖²`
+/// and on the oscillator energy at `(μ + M_v)/2`; two bang-bang frequencies in `[FREQ_LO, FREQ_HI]·ω_res`, random switching with
 /// dwell around the resonance half-period, constant `±M_σ`. Greedy trials on a box with
 /// several corners choose the reference (every other trial) or hold a corner; the others hold
 /// a corner or jump between random corners. Every third trial starts at `e = 0`, the others at
@@ -471,15 +484,21 @@ pub fn box_trials(gains: &Gains, pbox: &ParamBox, cfg: &BoxAttackConfig) -> Vec<
             let corner = corners[(round + i) % corners.len()];
             let w_res = resonance(gains, corner.0, corner.1).max(1e-6);
             let period = 2.0 * PI / w_res;
-            let fractions = [4.0, 6.0, 8.0];
+            // the fastest oscillation of the box: the decision steps of the receding search
+            let fast = 2.0 * PI / resonance(gains, pbox.m_v(), 0.0).max(1e-6);
+            let osc = Energy::Oscillator { v: pbox.m_v() };
+            let mid = Energy::Oscillator {
+                v: 0.5 * (pbox.mu() + pbox.m_v()),
+            };
             let adversary = match i % 10 {
                 k @ 0..=2 => BoxAdversary::Receding {
-                    energy: [Energy::Oscillator, Energy::Norm, Energy::Heading][k],
-                    step: period / fractions[round % 3],
-                    pieces: 4,
+                    energy: [osc, Energy::Norm, osc][k],
+                    step: fast / 12.0
+                        * [[1.0, 2.0, 3.0], [1.0, 2.0, 3.0], [1.5, 2.5, 4.0]][k][round % 3],
+                    pieces: [3, 3, 4][k],
                 },
                 k @ 3..=5 => BoxAdversary::WorstCase {
-                    energy: [Energy::Oscillator, Energy::Norm, Energy::Heading][k - 3],
+                    energy: [osc, Energy::Norm, mid][k - 3],
                 },
                 6 | 7 => {
                     let x = (0.5 + (2 * round + i % 2) as f64 * golden).fract();
@@ -777,8 +796,7 @@ impl Chooser<'_> {
                         let h = 1e-6;
                         let ep = [0, 1, 2].map(|i| e[i] + h * de[i]);
                         let em = [0, 1, 2].map(|i| e[i] - h * de[i]);
-                        let rate = (energy.value(self.gains, r.0, &ep)
-                            - energy.value(self.gains, r.0, &em))
+                        let rate = (energy.value(self.gains, &ep) - energy.value(self.gains, &em))
                             / (2.0 * h);
                         if best.as_ref().is_none_or(|(b, _)| rate > *b) {
                             best = Some((rate, p));
@@ -811,7 +829,7 @@ impl Chooser<'_> {
                         }
                         // a candidate that breaks the integrator is the best there is
                         let value = if ok {
-                            let v = energy.value(self.gains, r.0, &y);
+                            let v = energy.value(self.gains, &y);
                             if v.is_finite() {
                                 v
                             } else {
@@ -830,6 +848,25 @@ impl Chooser<'_> {
             }
         })
     }
+}
+
+/// Runs one trial (for tests and experiments with single trials; [`box_attack`] runs the list).
+pub fn run_box_trial(
+    gains: &Gains,
+    pbox: &ParamBox,
+    cfg: &BoxAttackConfig,
+    trial: &BoxTrial,
+) -> Result<BoxTrialResult, FalsifyError> {
+    cfg.validate()?;
+    let mut solver = Dop853::<3>::new(cfg.options)?;
+    Ok(run_trial(
+        &mut solver,
+        gains,
+        pbox,
+        &reference_corners(pbox),
+        cfg,
+        trial,
+    ))
 }
 
 fn run_trial(

@@ -86,6 +86,8 @@ use crate::sim::Driver;
 
 pub mod adversaries;
 pub mod box_attack;
+#[cfg(test)]
+mod box_tests;
 pub mod checks;
 pub mod report;
 #[cfg(test)]
@@ -96,8 +98,9 @@ pub use crate::sim::postures_for_error;
 pub use crate::sim::slip::worst_sigma;
 pub use adversaries::{resonance, Adversary, ReferencePlan, Target, FREQ_HI, FREQ_LO};
 pub use box_attack::{
-    box_attack, box_trajectory, box_trials, BoxAdversary, BoxAttackConfig, BoxAttackReport,
-    BoxReference, BoxTrial, BoxTrialResult, BoxVerdict, Energy, Escape, Piece, TrajectorySample,
+    box_attack, box_trajectory, box_trials, run_box_trial, BoxAdversary, BoxAttackConfig,
+    BoxAttackReport, BoxReference, BoxTrial, BoxTrialResult, BoxVerdict, Energy, Escape, Piece,
+    TrajectorySample,
 };
 pub use checks::{Claim, Excursion, StopReason};
 pub use report::{FalsifyReport, Found, KindSummary, Verdict};
