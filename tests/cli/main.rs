@@ -8,6 +8,7 @@ mod common;
 mod determinism;
 mod ellipsoid;
 mod falsify;
+mod falsify_box;
 mod frontier;
 mod frontier_map;
 mod hostile;

@@ -42,9 +42,10 @@ fn constant_slip_reaches_the_straight_line_equilibrium() {
     )
     .unwrap();
     let want = eq.e.norm();
-    // the equilibrium is a stable focus: the late error sits on it
+    // the equilibrium is a stable focus: the late error spirals into it (a lower bound of the
+    // late maximum, reached to within the decay left at t = 20 s)
     assert!(
-        (r.late_max_norm - want).abs() < 1e-6 * want + 1e-9,
+        r.late_max_norm >= want * (1.0 - 1e-9) && r.late_max_norm <= want * 1.001,
         "{} vs {want}",
         r.late_max_norm
     );
