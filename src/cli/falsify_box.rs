@@ -122,7 +122,7 @@ fn model(f: &BoxFlags) -> anyhow::Result<(Gains, ParamBox)> {
     Ok((gains, pbox))
 }
 
-fn trial_of<'r>(rep: &'r BoxAttackReport, i: usize) -> &'r BoxTrialResult {
+fn trial_of(rep: &BoxAttackReport, i: usize) -> &BoxTrialResult {
     rep.trials
         .iter()
         .find(|r| r.trial.index == i)

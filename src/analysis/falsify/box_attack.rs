@@ -640,8 +640,8 @@ impl Tally {
                 self.late_max_norm = n;
                 self.late_max_norm_t = t;
             }
-            for i in 0..3 {
-                self.late_max_abs[i] = self.late_max_abs[i].max(e[i].abs());
+            for (m, x) in self.late_max_abs.iter_mut().zip(e) {
+                *m = m.max(x.abs());
             }
         }
         ControlFlow::Continue(())
