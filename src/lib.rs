@@ -83,7 +83,7 @@
 //! (bisection on `M_σ`) and maps (the `(M_v, M_σ)` frontier of every certificate kind), the
 //! straight-line equilibria of §8 with their stability boundary (Hopf points), the stability map
 //! over `(v_ref, σ)`, and the falsifier that attacks a certificate with admissible adversarial
-//! slip; `plot` (feature `plot`) draws SVG figures. The command line lives in the
+//! slip (or, with no certificate, the box itself: `analysis::falsify::box_attack`); `plot` (feature `plot`) draws SVG figures. The command line lives in the
 //! binary (`src/main.rs`, feature `cli`): the library knows no clap, stdout or exit codes.
 //!
 //! The mathematics in full, with the notation the code uses, is `docs/math.md` in the
