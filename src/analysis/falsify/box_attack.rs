@@ -42,7 +42,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::report::{Found, KindSummary};
+use super::report::{by_kind, Found, KindSummary};
 use super::{resonance, rule, FalsifyError, FREQ_HI, FREQ_LO, MAX_TRIALS};
 use crate::model::{Gains, ParamBox};
 use crate::ode::{Dop853, OdeError, Options, System};
@@ -1000,29 +1000,11 @@ fn summarize(
         (Some(a), Some(b), Some(c)) => Some([a, b, c]),
         _ => None,
     };
-    let mut by_kind: Vec<KindSummary> = Vec::new();
-    for r in &trials {
-        let kind = r.trial.adversary.kind();
-        let pos = match by_kind.iter().position(|k| k.kind == kind) {
-            Some(p) => p,
-            None => {
-                by_kind.push(KindSummary {
-                    kind,
-                    trials: 0,
-                    late_max_norm: 0.0,
-                    late_max_abs: [0.0; 3],
-                });
-                by_kind.len() - 1
-            }
-        };
-        let k = &mut by_kind[pos];
-        k.trials += 1;
-        k.late_max_norm = k.late_max_norm.max(r.late_max_norm);
-        for i in 0..3 {
-            k.late_max_abs[i] = k.late_max_abs[i].max(r.late_max_abs[i]);
-        }
-    }
-    by_kind.sort_by(|a, b| a.kind.cmp(&b.kind));
+    let by_kind = by_kind(
+        trials
+            .iter()
+            .map(|r| (r.trial.adversary.kind(), r.late_max_norm, r.late_max_abs)),
+    );
     let earliest = |f: &dyn Fn(&BoxTrialResult) -> Option<f64>| {
         trials
             .iter()

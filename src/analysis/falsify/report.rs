@@ -41,6 +41,34 @@ pub struct KindSummary {
     pub late_max_abs: [f64; 3],
 }
 
+/// The largest late `‖e‖` and `|e_i|` per adversary kind, sorted by kind, from each trial's
+/// `(kind, late ‖e‖, late |e_i|)`.
+pub(crate) fn by_kind(trials: impl Iterator<Item = (String, f64, [f64; 3])>) -> Vec<KindSummary> {
+    let mut out: Vec<KindSummary> = Vec::new();
+    for (kind, norm, abs) in trials {
+        let pos = match out.iter().position(|k| k.kind == kind) {
+            Some(p) => p,
+            None => {
+                out.push(KindSummary {
+                    kind,
+                    trials: 0,
+                    late_max_norm: 0.0,
+                    late_max_abs: [0.0; 3],
+                });
+                out.len() - 1
+            }
+        };
+        let k = &mut out[pos];
+        k.trials += 1;
+        k.late_max_norm = k.late_max_norm.max(norm);
+        for (m, a) in k.late_max_abs.iter_mut().zip(abs) {
+            *m = m.max(a);
+        }
+    }
+    out.sort_by(|a, b| a.kind.cmp(&b.kind));
+    out
+}
+
 /// Everything a falsification run found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FalsifyReport {
@@ -110,29 +138,11 @@ pub(super) fn summarize(
         (Some(c), Some(f)) => Some([c[0] / f[0].value, c[1] / f[1].value, c[2] / f[2].value]),
         _ => None,
     };
-    let mut by_kind: Vec<KindSummary> = Vec::new();
-    for r in &trials {
-        let kind = r.trial.adversary.kind();
-        let pos = match by_kind.iter().position(|k| k.kind == kind) {
-            Some(p) => p,
-            None => {
-                by_kind.push(KindSummary {
-                    kind,
-                    trials: 0,
-                    late_max_norm: 0.0,
-                    late_max_abs: [0.0; 3],
-                });
-                by_kind.len() - 1
-            }
-        };
-        let k = &mut by_kind[pos];
-        k.trials += 1;
-        k.late_max_norm = k.late_max_norm.max(r.late_max_norm);
-        for i in 0..3 {
-            k.late_max_abs[i] = k.late_max_abs[i].max(r.late_max_abs[i]);
-        }
-    }
-    by_kind.sort_by(|a, b| a.kind.cmp(&b.kind));
+    let by_kind = by_kind(
+        trials
+            .iter()
+            .map(|r| (r.trial.adversary.kind(), r.late_max_norm, r.late_max_abs)),
+    );
     let mut worst: [Option<(usize, Excursion)>; CLAIM_SLOTS] = [None; CLAIM_SLOTS];
     for r in &trials {
         for x in &r.excursions {
