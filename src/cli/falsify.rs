@@ -395,7 +395,14 @@ fn reference_short(r: &ReferencePlan) -> String {
 /// Runs `slipcert falsify`.
 pub fn run(a: &FalsifyArgs) -> anyhow::Result<ExitCode> {
     let Some(cert_path) = &a.cert else {
-        return super::falsify_box::run(a);
+        let shared = super::falsify_box::Shared {
+            trials: a.trials,
+            t_end: a.t_end,
+            seed: a.seed,
+            json: a.json,
+            quiet: a.quiet,
+        };
+        return super::falsify_box::run(&a.box_flags, &shared);
     };
     let cfg = FalsifyConfig {
         trials: a.trials.unwrap_or(FalsifyConfig::default().trials),

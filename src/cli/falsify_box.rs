@@ -25,8 +25,6 @@ use slipcert::analysis::falsify::{
 };
 use slipcert::model::{Gains, ParamBox};
 
-use super::falsify::FalsifyArgs;
-
 /// The flags of `falsify --box` (each requires `--box`).
 #[derive(Debug, Clone, Args)]
 pub struct BoxFlags {
@@ -324,9 +322,23 @@ fn write_outputs(
     Ok(())
 }
 
+/// The flags `falsify --box` shares with `falsify --cert` (parsed there, handed in here, so
+/// that this file does not import the command it serves).
+pub struct Shared {
+    /// `--trials` (`None`: the box attack's default).
+    pub trials: Option<usize>,
+    /// `--t-end`.
+    pub t_end: f64,
+    /// `--seed`.
+    pub seed: u64,
+    /// `--json`.
+    pub json: bool,
+    /// `--quiet`.
+    pub quiet: bool,
+}
+
 /// Runs `slipcert falsify --box`.
-pub fn run(a: &FalsifyArgs) -> anyhow::Result<ExitCode> {
-    let f = &a.box_flags;
+pub fn run(f: &BoxFlags, a: &Shared) -> anyhow::Result<ExitCode> {
     let (gains, pbox) = model(f)?;
     let cfg = BoxAttackConfig {
         trials: a.trials.unwrap_or(BoxAttackConfig::default().trials),
